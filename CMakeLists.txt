@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.22)
+project(heed VERSION 0.1.0 LANGUAGES C CXX)
+# C is required: Cyclone DDS's idlc generates C sources for the message types.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(HEED_BUILD_TESTS "Build the unit, property and integration tests" ON)
+option(HEED_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(HEED_WERROR "Treat warnings as errors (on in CI)" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
+include(HeedHelpers)
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CycloneDDS REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(Bullet REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FCL REQUIRED IMPORTED_TARGET fcl)
+find_package(Boost 1.74 REQUIRED)
+
+# Where the project's data lives; compiled into the binaries as the default search
+# root, overridable at run time with HEED_ROOT or --root.
+set(HEED_SOURCE_ROOT ${CMAKE_SOURCE_DIR})
+
+add_subdirectory(core)
+foreach(module twin perception planner controller web)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
+if(EXISTS ${CMAKE_SOURCE_DIR}/cli/CMakeLists.txt)
+  add_subdirectory(cli)
+endif()
+
+if(HEED_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,152 @@
+// The registry of every tunable in heed: key, type, range, unit, meaning.
+//
+// The values live in config/heed.json and nowhere else; this table says what each
+// value may be. The configuration loader, `heed config schema`, the dashboard's
+// parameter editor and the benchmarks read this one list. To add a parameter: add a
+// row here and its value to config/heed.json (tests/core/config_test.cpp checks that
+// the two agree).
+#include "heed/core/config.hpp"
+
+#include <array>
+#include <limits>
+
+namespace heed::config {
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+using enum ParamType;
+
+// clang-format off
+constexpr ParamSpec kRegistry[] = {
+  // --- SPEC §0: clocks -----------------------------------------------------------
+  {"clock.physics_step_s", Number, 1e-4, 0.01, "s", "physics and trajectory-controller step (SPEC §0: 1 ms)"},
+  {"clock.attention_tick_s", Number, 1e-3, 0.1, "s", "attention/executive tick (SPEC §0: 10 ms)"},
+  {"clock.real_time_factor", Number, 0.01, 100, "1", "speed of simulated time against the wall clock in real-time mode", true},
+  {"clock.lockstep_timeout_s", Number, 0.1, 600, "s", "how long the clock owner waits for a lock-step node before reporting it stuck"},
+
+  // --- SPEC §1: spaces around the robot ---------------------------------------------
+  {"spaces.far_max_m", Number, 1, 20, "m", "outer edge of the far workspace (3, 5] m"},
+  {"spaces.interaction_max_m", Number, 0.5, 10, "m", "outer edge of the interaction space (1, 3] m"},
+  {"spaces.proximity_max_m", Number, 0.2, 5, "m", "outer edge of the proximity space [0.1, 1] m"},
+  {"spaces.contact_m", Number, 0, 1, "m", "below this pelvis distance the human is in contact"},
+
+  // --- SPEC §2: spatial reasoning ---------------------------------------------------
+  {"costmap.distance.head_radius_m", Number, 0, 1, "m", "R of Eq. 1: the sphere at the head"},
+  {"costmap.distance.closeness_range_m", Number, 0.05, 10, "m", "D of §2.1: closeness cost 1 - min(c_dist, D)/D"},
+  {"costmap.visibility.threshold", Number, 0, 1, "1", "K_visibility: visible when c_visib < K (0.5 = within 90 deg)"},
+  {"costmap.reach.threshold", Number, 0, 1, "1", "K_reachability: reachable when c_reach < K"},
+  {"costmap.reach.w_displacement", Number, 0, 100, "1", "w1 of Eq. 4: weight of f1, displacement from rest"},
+  {"costmap.reach.w_potential", Number, 0, 100, "1", "w2 of Eq. 4: weight of f2, potential energy"},
+  {"costmap.reach.w_limits", Number, 0, 100, "1", "w3 of Eq. 4: weight of f3, joint-limit penalty"},
+  {"costmap.reach.unreachable_tolerance_m", Number, 1e-4, 0.2, "m", "GIK error above which a point is unreachable (cost 1)"},
+  {"costmap.grid.resolution_m", Number, 0.005, 0.5, "m", "cell size of the precomputed 3-D grids"},
+  {"costmap.grid.human_extent_m", Number, 0.2, 3, "m", "half-width of the human reachability grid around the shoulder"},
+  {"costmap.grid.robot_extent_m", Number, 0.2, 3, "m", "half-width of the robot reachability grid around the base"},
+  {"planner.cost.w_distance", Number, 0, 100, "1", "weight of the closeness cost in Eq. 19"},
+  {"planner.cost.w_visibility", Number, 0, 100, "1", "weight of the visibility cost in Eq. 19"},
+  {"planner.cost.w_reach", Number, 0, 100, "1", "weight of the human reachability cost in Eq. 19"},
+
+  // --- SPEC §3: attentional behaviours ------------------------------------------------
+  {"attention.period_min", Integer, 1, 1000, "ticks", "p_min of every behaviour"},
+  {"attention.period_max", Integer, 1, 1000, "ticks", "p_max of every behaviour"},
+  {"attention.fixed_rate", Boolean, 0, 1, "", "baseline: every behaviour sensed every tick (period 1)", true},
+  {"attention.search.period", Integer, 1, 1000, "ticks", "p_sr: SEARCH's constant period"},
+  {"attention.track.range_m", Number, 0.1, 20, "m", "TRACK is enabled when a human is within this distance"},
+  {"attention.track.beta", Number, 0, 100, "ticks/m", "beta_tr: period per metre of pelvis distance", true},
+  {"attention.track.gamma", Number, -100, 100, "ticks/(m/s)", "gamma_tr: period per m/s of radial speed (about 1/v_max)", true},
+  {"attention.track.delta", Number, -100, 100, "ticks", "delta_tr: period offset", true},
+  {"attention.avoid.beta", Number, 0, 100, "ticks/m", "beta_av: period per metre of pelvis distance", true},
+  {"attention.avoid.gamma", Number, 0, 100, "ticks/m", "gamma_av: period per metre of body-robot distance", true},
+  {"attention.avoid.delta", Number, -100, 100, "ticks/(m/s)", "delta_av: period per m/s of radial speed (about 1/v_max)", true},
+  {"attention.avoid.lambda", Number, -100, 100, "ticks", "lambda_av: period offset", true},
+  {"attention.pick.dmax_m", Number, 0.05, 5, "m", "dmax_pk of Eq. 14"},
+  {"attention.pick.range_m", Number, 0.1, 10, "m", "PICK considers objects within this distance of the gripper"},
+  {"attention.place.dmax_m", Number, 0.05, 5, "m", "dmax_pl"},
+  {"attention.give.range_m", Number, 0.1, 10, "m", "GIVE/RECEIVE are released for humans within this pelvis distance"},
+  {"attention.give.beta", Number, 0, 1, "1", "beta_gv of Eq. 16: weight of the distance term against the speed term", true},
+  {"attention.give.gamma", Number, 0, 100, "s/m", "gamma_gv of Eq. 17: hand-speed normalisation", true},
+  {"attention.give.dmax_m", Number, 0.05, 5, "m", "distance normalisation of f1 in Eq. 16"},
+  {"attention.receive.beta", Number, 0, 1, "1", "beta_rc: as beta_gv for RECEIVE", true},
+  {"attention.receive.gamma", Number, 0, 100, "s/m", "gamma_rc: as gamma_gv for RECEIVE", true},
+  {"attention.receive.dmax_m", Number, 0.05, 5, "m", "distance normalisation of f1 for RECEIVE"},
+
+  // --- SPEC §4: executive ----------------------------------------------------------
+  {"executive.k_new_old", Integer, 0, 1000, "ticks", "K_new_old: a conflicting task must be this much shorter in period to win", true},
+  {"executive.n_confirm", Integer, 1, 1000, "evaluations", "consecutive evaluations the switch condition must hold"},
+
+  // --- SPEC §5: motion --------------------------------------------------------------
+  {"motion.velocity_scale", Number, 0.01, 1, "1", "fraction of the robot's joint velocity limits used by trajectories"},
+  {"motion.acceleration_max", Number, 0.01, 100, "rad/s^2", "joint acceleration bound of soft-motion trajectories"},
+  {"motion.jerk_max", Number, 0.1, 10000, "rad/s^3", "joint jerk bound of soft-motion trajectories"},
+  {"motion.alpha_rate_max", Number, 0.1, 1000, "1/s", "bound on d(alpha_s)/dt"},
+  {"motion.alpha_accel_max", Number, 1, 100000, "1/s^2", "bound on d^2(alpha_s)/dt^2"},
+  {"motion.ee_speed_max", Number, 0.01, 10, "m/s", "end-effector max speed (SPEC §6: 2 m/s)"},
+  {"planner.timeout_s", Number, 0.01, 60, "s", "a plan request fails with Timeout after this long"},
+  {"planner.trrt.temperature", Number, 1e-6, 1e6, "1", "T-RRT initial temperature"},
+  {"planner.trrt.range", Number, 0.01, 10, "rad", "T-RRT extension step"},
+  {"planner.smoothing.shortcut_iterations", Integer, 0, 100000, "1", "shortcut attempts"},
+  {"planner.smoothing.perturbation_iterations", Integer, 0, 100000, "1", "random via-point perturbations"},
+  {"planner.collision_margin_m", Number, 0, 0.5, "m", "clearance below which a configuration is in collision"},
+
+  // --- SPEC §6: human and robot limits -----------------------------------------------
+  {"human.v_max", Number, 0.1, 20, "m/s", "human pelvis max speed"},
+  {"robot.reach_m", Number, 0.1, 5, "m", "arm reach (LWR: 0.793 m)"},
+
+  // --- SPEC §7: speed and separation monitoring ----------------------------------------
+  {"safety.ssm.enabled", Boolean, 0, 1, "", "speed and separation monitor (off reproduces the paper)", true},
+  {"safety.ssm.robot_stop_time_s", Number, 0, 5, "s", "time the arm needs to stop from full speed"},
+  {"safety.ssm.reaction_time_s", Number, 0, 5, "s", "sensing and decision latency before a stop begins"},
+  {"safety.ssm.sensor_uncertainty_m", Number, 0, 1, "m", "position uncertainty of the human"},
+  {"safety.ssm.intrusion_m", Number, 0, 1, "m", "intrusion distance of ISO/TS 15066 (reach of a body part)"},
+  {"safety.ssm.min_separation_m", Number, 0, 2, "m", "separation kept even when both are still"},
+
+  // --- sensors (perception) -----------------------------------------------------------
+  {"sensors.skeleton.rate_hz", Number, 1, 1000, "Hz", "skeleton tracker rate (Kinect: about 30 Hz)"},
+  {"sensors.skeleton.latency_s", Number, 0, 1, "s", "skeleton tracker latency"},
+  {"sensors.skeleton.noise_m", Number, 0, 0.5, "m", "std dev of Gaussian joint noise"},
+  {"sensors.skeleton.dropout_probability", Number, 0, 1, "1", "probability a frame is lost"},
+  {"sensors.skeleton.outlier_probability", Number, 0, 1, "1", "probability a joint is an outlier"},
+  {"sensors.skeleton.outlier_m", Number, 0, 5, "m", "size of an outlier's error"},
+  {"sensors.skeleton.fov_deg", Number, 1, 360, "deg", "horizontal field of view of the tracker"},
+  {"sensors.skeleton.range_m", Number, 0.1, 20, "m", "tracker range"},
+  {"sensors.objects.rate_hz", Number, 1, 1000, "Hz", "marker localiser rate (about 15 Hz)"},
+  {"sensors.objects.latency_s", Number, 0, 1, "s", "marker localiser latency"},
+  {"sensors.objects.noise_m", Number, 0, 0.5, "m", "std dev of object position noise"},
+  {"sensors.objects.dropout_probability", Number, 0, 1, "1", "probability a marker is not seen"},
+  {"sensors.seed", Integer, 0, 2147483647, "", "seed of the sensor noise (a scenario's seed overrides it)"},
+
+  // --- twin --------------------------------------------------------------------------
+  {"twin.motor.max_force", Number, 0, 10000, "N m", "max torque of each arm joint motor"},
+  {"twin.motor.position_gain", Number, 0, 10, "1", "Bullet multibody motor position gain (kp)"},
+  {"twin.motor.velocity_gain", Number, 0, 10, "1", "Bullet multibody motor velocity gain (kd)"},
+  {"twin.gripper.close_speed", Number, 0.001, 1, "m/s", "finger closing speed"},
+  {"twin.gripper.max_opening_m", Number, 0.01, 0.3, "m", "gripper stroke"},
+  {"twin.handover.grasp_distance_m", Number, 0.001, 0.5, "m", "a hand this close to an object can take it"},
+  {"twin.gravity", Number, -20, 0, "m/s^2", "gravity along z"},
+  {"twin.command_timeout_s", Number, 0.001, 10, "s", "arm holds still when no JointCommand arrives for this long"},
+
+  // --- transport ---------------------------------------------------------------------
+  {"transport.domain_id", Integer, 0, 232, "", "DDS domain (one per robot cell)"},
+  {"transport.dds_config", String, 0, 0, "", "Cyclone DDS XML file, relative to the data root; loopback by default"},
+  {"transport.liveliness_lease_s", Number, 0.005, 60, "s", "lease of safety-relevant writers"},
+  {"transport.deadline_factor", Number, 1, 100, "1", "a reader's deadline is this many nominal periods"},
+
+  // --- web ---------------------------------------------------------------------------
+  {"web.bind_address", String, 0, 0, "", "address of the dashboard and Foxglove servers (127.0.0.1 by default)"},
+  {"web.http_port", Integer, 0, 65535, "", "dashboard port"},
+  {"web.foxglove_port", Integer, 0, 65535, "", "Foxglove WebSocket port"},
+  {"web.stream_rate_hz", Number, 1, 240, "Hz", "max rate of the scene/attention stream per client"},
+  {"web.client_queue_frames", Integer, 1, 10000, "frames", "bounded send queue per client"},
+  {"web.token", String, 0, 0, "", "command token; empty = a random one printed at start-up"},
+};
+// clang-format on
+}  // namespace
+
+std::span<const ParamSpec> registry() { return kRegistry; }
+
+const ParamSpec* find_spec(std::string_view key) {
+  for (const auto& spec : kRegistry)
+    if (spec.key == key) return &spec;
+  return nullptr;
+}
+
+}  // namespace heed::config

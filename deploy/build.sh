@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Configures (once) and builds heed into build/ with ccache. Extra arguments go to
+# CMake's configure step, e.g. deploy/build.sh -DHEED_WERROR=ON.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD="${HEED_BUILD_DIR:-$ROOT/build}"
+JOBS="${HEED_JOBS:-2}"
+export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/heed-ccache}"
+GEN=(); command -v ninja >/dev/null && GEN=(-G Ninja)
+if [ ! -f "$BUILD/CMakeCache.txt" ] || [ $# -gt 0 ]; then
+  cmake -S "$ROOT" -B "$BUILD" "${GEN[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@"
+fi
+cmake --build "$BUILD" -j "$JOBS"

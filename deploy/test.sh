@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# The second README command: installs what is missing, builds everything with
+# warnings as errors, and runs the whole test suite (unit, property, integration,
+# multi-process and browser tests, and the short form of the campaigns).
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+"$ROOT/deploy/install-deps.sh"
+"$ROOT/deploy/build.sh" -DHEED_WERROR=ON -DHEED_BUILD_TESTS=ON -DHEED_BUILD_BENCHMARKS=ON
+BUILD="${HEED_BUILD_DIR:-$ROOT/build}"
+cd "$BUILD"
+# Tests that start processes or servers use ports and DDS domains chosen per test,
+# so two may run at once on this 2-core machine.
+ctest --output-on-failure -j2 --timeout 600 "$@"
