@@ -47,3 +47,17 @@ function(heed_test)
     PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}"
     ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 endfunction()
+
+# heed_module_tests(module [DEPS ...]): one gtest program per *_test.cpp in the
+# calling folder, linked against heed::<module>; extra.cmake, if present, adds more.
+function(heed_module_tests module)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+  foreach(src ${tests})
+    get_filename_component(stem ${src} NAME_WE)
+    heed_test(NAME ${module}_${stem} SOURCES ${src} DEPS heed::${module} ${ARG_DEPS})
+  endforeach()
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake)
+    include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake)
+  endif()
+endfunction()

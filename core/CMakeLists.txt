@@ -1,14 +1,17 @@
 # heed::core — configuration, models and kinematics, geometry, the transport
 # interface and both transports, the IDL message types.
+#
+# Sources are globbed so that each part (config, kinematics, transport) adds files
+# without editing this list. The DDS part (idlc-generated types, Cyclone) lives in
+# dds.cmake.
 
+file(GLOB HEED_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 heed_library(NAME core
-  SOURCES
-    src/config.cpp
-    src/parameters.cpp
-    src/topics.cpp
-    src/inproc_transport.cpp
-  PUBLIC_DEPS Eigen3::Eigen Threads::Threads
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  SOURCES ${HEED_CORE_SOURCES}
+  PUBLIC_DEPS Eigen3::Eigen Threads::Threads nlohmann_json::nlohmann_json
+  PRIVATE_DEPS urdfdom::urdfdom_model)
 target_compile_definitions(heed_core PRIVATE HEED_SOURCE_ROOT="${HEED_SOURCE_ROOT}")
-# nlohmann/json_fwd.hpp appears in the public config header.
-target_link_libraries(heed_core PUBLIC nlohmann_json::nlohmann_json)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/dds.cmake)
+endif()

@@ -1,2 +1,3 @@
-heed_test(NAME core_config_test SOURCES config_test.cpp DEPS heed::core nlohmann_json::nlohmann_json)
-heed_test(NAME core_inproc_transport_test SOURCES inproc_transport_test.cpp DEPS heed::core)
+# Every tests/<module>/*_test.cpp is one test program linked against its module.
+# Tests that need more (other processes, a browser) add rules in extra.cmake.
+heed_module_tests(core)

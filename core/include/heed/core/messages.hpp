@@ -42,15 +42,20 @@ struct Clock {
   ClockMode mode = ClockMode::RealTime;
   double real_time_factor = 1.0;  // requested speed of simulated time vs wall time
   bool paused = false;
+  // Lock-step barrier (empty in real time): for each topic (index = transport::Topic),
+  // the number of samples every node together has written up to this step. A node
+  // reacts to this Clock only once it has received all of them (see node.hpp).
+  std::vector<std::int64_t> topic_totals;
 };
 
 // Published by every lock-step node when it has finished reacting to Clock `step`.
-// `published` is the node's cumulative count of samples written (all topics): the
-// clock owner uses it to make sure every sample of step k has arrived before k+1.
+// `published_per_topic` (index = transport::Topic) is the node's cumulative count of
+// samples written on each topic, this ack excluded: the clock owner sums them into
+// the next Clock's topic_totals.
 struct StepAck {
   std::string node;
   std::int64_t step = 0;
-  std::int64_t published = 0;
+  std::vector<std::int64_t> published_per_topic;
 };
 
 // Liveliness and identity of a process; also carries its state for the dashboard.
