@@ -23,6 +23,7 @@ struct Pending {
   int reader_id;
   std::shared_ptr<const void> sample;  // null for a status change
   ReaderStatus status{};
+  const void* writer_state = nullptr;  // the publishing transport's state
 };
 }  // namespace
 
@@ -33,6 +34,9 @@ struct InprocTransport::State {
   std::map<int, ReaderEntry> readers;
   std::int64_t published = 0;
   std::int64_t delivered = 0;
+  std::array<std::int64_t, kTopicCount> published_per_topic{};
+  std::array<std::int64_t, kTopicCount> delivered_per_topic{};
+  std::map<Topic, int> first_reader;  // the reader whose deliveries are counted per topic
   std::array<int, kTopicCount> writers_per_topic{};
 };
 
@@ -90,6 +94,7 @@ class InprocWriter final : public detail::RawWriter {
     {
       std::lock_guard own(owner_->mutex);
       ++owner_->published;
+      ++owner_->published_per_topic[static_cast<int>(topic_)];
     }
     const auto& info = topic_info(topic_);
     if (info.qos.durability == Durability::TransientLocal) {
@@ -102,7 +107,7 @@ class InprocWriter final : public detail::RawWriter {
       bool any = false;
       for (auto& [id, r] : s.readers)
         if (r.topic == topic_) {
-          s.pending.push_back({id, copy, {}});
+          s.pending.push_back({id, copy, {}, owner_.get()});
           any = true;
         }
       if (any) s.arrived.notify_all();
@@ -164,6 +169,7 @@ std::unique_ptr<detail::RawReader> InprocTransport::make_reader(Topic topic,
   const int id = bus_->next_reader_id++;
   std::lock_guard own(state_->mutex);
   state_->readers.emplace(id, ReaderEntry{id, topic, std::move(on_sample), std::move(on_status)});
+  state_->first_reader.try_emplace(topic, id);
   for (const auto& kept : bus_->retained[static_cast<int>(topic)])
     state_->pending.push_back({id, kept, {}});
   return std::make_unique<InprocReader>(bus_, state_, id, topic);
@@ -185,7 +191,13 @@ int InprocTransport::poll() {
       // Copies of the callbacks so a callback may create or destroy readers.
       if (next.sample) on_sample = it->second.on_sample;
       else on_status = it->second.on_status;
-      if (next.sample) ++state_->delivered;
+      if (next.sample) {
+        ++state_->delivered;
+        const auto first = state_->first_reader.find(it->second.topic);
+        if (next.writer_state != state_.get() && first != state_->first_reader.end() &&
+            first->second == next.reader_id)
+          ++state_->delivered_per_topic[static_cast<int>(it->second.topic)];
+      }
     }
     if (next.sample && on_sample) on_sample(next.sample.get());
     else if (on_status) on_status(next.status);
@@ -210,6 +222,16 @@ std::int64_t InprocTransport::published_count() const {
 std::int64_t InprocTransport::delivered_count() const {
   std::lock_guard lock(state_->mutex);
   return state_->delivered;
+}
+
+std::int64_t InprocTransport::published_count(Topic topic) const {
+  std::lock_guard lock(state_->mutex);
+  return state_->published_per_topic[static_cast<int>(topic)];
+}
+
+std::int64_t InprocTransport::delivered_count(Topic topic) const {
+  std::lock_guard lock(state_->mutex);
+  return state_->delivered_per_topic[static_cast<int>(topic)];
 }
 
 }  // namespace heed::transport

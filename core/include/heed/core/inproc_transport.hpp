@@ -30,6 +30,8 @@ class InprocTransport final : public Transport {
   int wait(std::chrono::nanoseconds timeout) override;
   std::int64_t published_count() const override;
   std::int64_t delivered_count() const override;
+  std::int64_t published_count(Topic topic) const override;
+  std::int64_t delivered_count(Topic topic) const override;
   std::string_view kind() const override { return "inproc"; }
   std::string_view node_name() const override { return name_; }
 

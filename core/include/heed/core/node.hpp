@@ -23,6 +23,7 @@
 #pragma once
 
 #include <string_view>
+#include <vector>
 
 #include "heed/core/messages.hpp"
 
@@ -39,6 +40,23 @@ class Node {
   // Called once when the runner stops (Ctrl-C, end of scenario): leave the hardware
   // (or the twin) in a safe state.
   virtual void on_shutdown() {}
+};
+
+}  // namespace heed
+
+namespace heed {
+
+// The clock owner (the twin in simulation). InprocSystem and the twin's own process
+// loop call advance() once per physics step.
+class ClockSource {
+ public:
+  virtual ~ClockSource() = default;
+  virtual std::string_view name() const = 0;
+  // Applies everything delivered so far, advances the world by one physics step,
+  // publishes its state and then Clock{step, topic_totals}. Returns that Clock.
+  virtual msg::Clock advance(const std::vector<std::int64_t>& topic_totals) = 0;
+  // True when the scenario has ended (success, failure or time limit).
+  virtual bool finished() const = 0;
 };
 
 }  // namespace heed

@@ -125,6 +125,10 @@ class Transport {
   virtual std::int64_t published_count() const = 0;
   // Cumulative number of samples this transport has delivered to readers.
   virtual std::int64_t delivered_count() const = 0;
+  // Per topic: samples written by this transport, and samples of other transports
+  // received by its first reader of that topic (the lock-step barrier's counts).
+  virtual std::int64_t published_count(Topic topic) const = 0;
+  virtual std::int64_t delivered_count(Topic topic) const = 0;
   virtual std::string_view kind() const = 0;  // "dds" or "inproc"
   virtual std::string_view node_name() const = 0;
 
