@@ -1,0 +1,433 @@
+// heed run: the launcher. Starts every heed process that this build has, with one
+// configuration, prefixes their output with their name, reports a crash loudly
+// (and stops the others: a half-running cell is not safe), and stops them all in a
+// safe order on Ctrl-C or when the scenario ends (--until-done).
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cli.hpp"
+#include "heed/core/config.hpp"
+
+extern char** environ;
+
+namespace heed::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::atomic<int> g_stop_signal{0};
+void on_signal(int sig) { g_stop_signal = sig; }
+
+struct RunOptions {
+  std::string scenario = "pick-and-give";
+  bool headless = false;
+  bool inproc = false;
+  bool lockstep = false;
+  std::string attention = "adaptive";
+  std::optional<long> seed;
+  bool until_done = false;
+  bool json = false;
+  std::string record;
+  std::string config_file;
+  std::vector<std::string> sets;
+  std::string bin_dir;
+  int http_port = -1;
+  int foxglove_port = -1;
+};
+
+const char* kUsage =
+    "usage: heed run [SCENARIO] [options]\n"
+    "  SCENARIO             a file, or a name from scenarios/ (default: pick-and-give)\n"
+    "  --headless           no dashboard (no web process)\n"
+    "  --processes          every node in its own process over DDS (default)\n"
+    "  --inproc             every node in this process over the in-process transport\n"
+    "  --realtime           pace to the wall clock (default)\n"
+    "  --lockstep           advance only when every node has answered (deterministic)\n"
+    "  --attention MODE     adaptive (default) | fixed (every behaviour every tick)\n"
+    "  --seed N             seed of the scenario and the sensor noise\n"
+    "  --until-done         stop when the scenario ends; exit code 0 only on success\n"
+    "  --json               print one JSON object with the run's figures at the end\n"
+    "  --record FILE.mcap   record every topic\n"
+    "  --config FILE        parameter file (default config/heed.json)\n"
+    "  --set KEY=VALUE      override one parameter (repeatable)\n"
+    "  --http-port P        dashboard port (default web.http_port, 8080)\n"
+    "  --foxglove-port P    Foxglove WebSocket port (default web.foxglove_port, 8765)\n"
+    "  --bin-dir DIR        where the heed-* executables are (default: beside heed)\n";
+
+std::optional<RunOptions> parse(int argc, char** argv, std::string& error) {
+  RunOptions o;
+  bool scenario_given = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* name) -> std::optional<std::string> {
+      if (i + 1 >= argc) {
+        error = std::string("heed run: ") + name + " needs a value";
+        return std::nullopt;
+      }
+      return std::string(argv[++i]);
+    };
+    auto number = [&](const char* name, long lo, long hi) -> std::optional<long> {
+      auto v = value(name);
+      if (!v) return std::nullopt;
+      char* end = nullptr;
+      errno = 0;
+      const long n = std::strtol(v->c_str(), &end, 10);
+      if (errno || end == v->c_str() || *end || n < lo || n > hi) {
+        error = std::string("heed run: ") + name + " = '" + *v + "': expected an integer in [" +
+                std::to_string(lo) + ", " + std::to_string(hi) + "]";
+        return std::nullopt;
+      }
+      return n;
+    };
+    if (a == "--headless") o.headless = true;
+    else if (a == "--inproc") o.inproc = true;
+    else if (a == "--processes") o.inproc = false;
+    else if (a == "--lockstep") o.lockstep = true;
+    else if (a == "--realtime") o.lockstep = false;
+    else if (a == "--until-done") o.until_done = true;
+    else if (a == "--json") o.json = true;
+    else if (a == "--attention") {
+      auto v = value("--attention");
+      if (!v) return std::nullopt;
+      if (*v != "adaptive" && *v != "fixed") {
+        error = "heed run: --attention = '" + *v + "': expected adaptive or fixed";
+        return std::nullopt;
+      }
+      o.attention = *v;
+    } else if (a == "--seed") {
+      auto n = number("--seed", 0, 2147483647);
+      if (!n) return std::nullopt;
+      o.seed = *n;
+    } else if (a == "--record") {
+      auto v = value("--record");
+      if (!v) return std::nullopt;
+      o.record = *v;
+    } else if (a == "--config") {
+      auto v = value("--config");
+      if (!v) return std::nullopt;
+      o.config_file = *v;
+    } else if (a == "--set") {
+      auto v = value("--set");
+      if (!v) return std::nullopt;
+      o.sets.push_back(*v);
+    } else if (a == "--bin-dir") {
+      auto v = value("--bin-dir");
+      if (!v) return std::nullopt;
+      o.bin_dir = *v;
+    } else if (a == "--http-port") {
+      auto n = number("--http-port", 0, 65535);
+      if (!n) return std::nullopt;
+      o.http_port = static_cast<int>(*n);
+    } else if (a == "--foxglove-port") {
+      auto n = number("--foxglove-port", 0, 65535);
+      if (!n) return std::nullopt;
+      o.foxglove_port = static_cast<int>(*n);
+    } else if (!a.empty() && a[0] == '-') {
+      error = "heed run: unknown option '" + a + "' (heed run --help)";
+      return std::nullopt;
+    } else if (!scenario_given) {
+      o.scenario = a;
+      scenario_given = true;
+    } else {
+      error = "heed run: a second scenario '" + a + "': give one";
+      return std::nullopt;
+    }
+  }
+  return o;
+}
+
+std::string self_dir() {
+  std::error_code ec;
+  const auto exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return HEED_BIN_DIR;
+  return exe.parent_path().string();
+}
+
+struct Child {
+  std::string name;  // "twin", "perception", ...
+  pid_t pid = -1;
+  int out_fd = -1;   // read end of the child's stdout+stderr
+  std::string partial;
+  bool exited = false;
+  int status = 0;
+};
+
+void forward_output(Child& c) {
+  char buffer[4096];
+  for (;;) {
+    const ssize_t n = read(c.out_fd, buffer, sizeof buffer);
+    if (n <= 0) break;
+    c.partial.append(buffer, static_cast<std::size_t>(n));
+    std::size_t nl;
+    while ((nl = c.partial.find('\n')) != std::string::npos) {
+      std::fprintf(stderr, "[%s] %s\n", c.name.c_str(), c.partial.substr(0, nl).c_str());
+      c.partial.erase(0, nl + 1);
+    }
+  }
+}
+
+std::optional<Child> spawn(const std::string& name, const std::string& exe,
+                           const std::vector<std::string>& args) {
+  int fds[2];
+  if (pipe2(fds, O_CLOEXEC) != 0) return std::nullopt;
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], STDERR_FILENO);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  // Own process group: the terminal's Ctrl-C reaches only the launcher, which then
+  // stops the processes in a safe order.
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setpgroup(&attr, 0);
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(exe.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, exe.c_str(), &actions, &attr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attr);
+  close(fds[1]);
+  if (rc != 0) {
+    close(fds[0]);
+    std::fprintf(stderr, "heed run: cannot start %s: %s\n", exe.c_str(), std::strerror(rc));
+    return std::nullopt;
+  }
+  fcntl(fds[0], F_SETFL, O_NONBLOCK);
+  Child c;
+  c.name = name;
+  c.pid = pid;
+  c.out_fd = fds[0];
+  return c;
+}
+
+std::string describe_status(int status) {
+  if (WIFEXITED(status)) return "exited with code " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    return "killed by signal " + std::to_string(sig) + " (" + sigdescr_np(sig) + ")";
+  }
+  return "stopped";
+}
+
+// Reaps children that have exited; returns true if any did.
+bool reap(std::vector<Child>& children) {
+  bool any = false;
+  for (auto& c : children) {
+    if (c.exited) continue;
+    int status = 0;
+    if (waitpid(c.pid, &status, WNOHANG) == c.pid) {
+      forward_output(c);
+      c.exited = true;
+      c.status = status;
+      any = true;
+    }
+  }
+  return any;
+}
+
+void pump_output(std::vector<Child>& children, int timeout_ms) {
+  std::vector<pollfd> fds;
+  for (auto& c : children)
+    if (!c.exited) fds.push_back({c.out_fd, POLLIN, 0});
+  if (fds.empty()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
+    return;
+  }
+  poll(fds.data(), fds.size(), timeout_ms);
+  for (auto& c : children)
+    if (!c.exited) forward_output(c);
+}
+
+// Stops the children in the given order (the clock owner last), each with SIGTERM
+// then, after a grace period, SIGKILL.
+void stop_all(std::vector<Child>& children) {
+  for (auto it = children.rbegin(); it != children.rend(); ++it) {
+    if (it->exited) continue;
+    kill(it->pid, SIGTERM);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+    while (!it->exited && std::chrono::steady_clock::now() < deadline) {
+      pump_output(children, 20);
+      reap(children);
+    }
+    if (!it->exited) {
+      std::fprintf(stderr, "heed run: %s (pid %d) did not stop in 3 s; killing it\n",
+                   it->name.c_str(), it->pid);
+      kill(it->pid, SIGKILL);
+      int status = 0;
+      waitpid(it->pid, &status, 0);
+      it->exited = true;
+      it->status = status;
+    }
+  }
+  for (auto& c : children) close(c.out_fd);
+}
+
+int run_processes(const RunOptions& o) {
+  const std::string bin = o.bin_dir.empty() ? self_dir() : o.bin_dir;
+  std::vector<std::string> common;
+  if (!o.config_file.empty()) common.insert(common.end(), {"--config", o.config_file});
+  for (const auto& s : o.sets) common.insert(common.end(), {"--set", s});
+  if (o.attention == "fixed") common.insert(common.end(), {"--set", "attention.fixed_rate=true"});
+  if (o.seed) common.insert(common.end(), {"--seed", std::to_string(*o.seed)});
+  common.push_back(o.lockstep ? "--lockstep" : "--realtime");
+
+  // Start order: observers and consumers first so that nothing the twin publishes
+  // at its first step is missed; the twin (the clock owner) last.
+  struct Planned {
+    std::string name;
+    std::vector<std::string> args;
+  };
+  std::vector<Planned> plan;
+  std::vector<std::string> lockstep_nodes;
+  const auto exists = [&](const std::string& name) {
+    return access((bin + "/heed-" + name).c_str(), X_OK) == 0;
+  };
+  if (!o.headless && exists("web")) {
+    auto args = common;
+    if (o.http_port >= 0) args.insert(args.end(), {"--http-port", std::to_string(o.http_port)});
+    if (o.foxglove_port >= 0) args.insert(args.end(), {"--foxglove-port", std::to_string(o.foxglove_port)});
+    if (!o.record.empty()) args.insert(args.end(), {"--record", o.record});
+    plan.push_back({"web", args});
+  } else if (!o.record.empty()) {
+    std::fprintf(stderr, "heed run: --record needs the web process, which is %s\n",
+                 o.headless ? "off with --headless" : "not built");
+    return 2;
+  }
+  for (const char* name : {"planner", "controller", "perception"}) {
+    if (!exists(name)) continue;
+    plan.push_back({name, common});
+    lockstep_nodes.push_back(name);
+  }
+  if (!exists("twin")) {
+    std::fprintf(stderr, "heed run: %s/heed-twin not found (build it first: deploy/build.sh)\n", bin.c_str());
+    return 2;
+  }
+  {
+    auto args = common;
+    args.insert(args.end(), {"--scenario", o.scenario});
+    if (o.until_done) args.push_back("--until-done");
+    if (o.lockstep && !lockstep_nodes.empty()) {
+      std::string list;
+      for (const auto& n : lockstep_nodes) list += (list.empty() ? "" : ",") + n;
+      args.insert(args.end(), {"--nodes", list});
+    }
+    plan.push_back({"twin", args});
+  }
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGPIPE, SIG_IGN);
+
+  std::vector<Child> children;
+  for (const auto& p : plan) {
+    auto c = spawn(p.name, bin + "/heed-" + p.name, p.args);
+    if (!c) {
+      stop_all(children);
+      return 1;
+    }
+    std::fprintf(stderr, "heed run: started %s (pid %d)\n", p.name.c_str(), c->pid);
+    children.push_back(std::move(*c));
+  }
+  if (!o.headless && exists("web")) {
+    int port = o.http_port;
+    if (port < 0) {
+      try {
+        port = (o.config_file.empty() ? config::Config::load_default() : config::Config::load(o.config_file))
+                   .integer("web.http_port");
+      } catch (const config::ConfigError&) {
+        port = 8080;
+      }
+    }
+    std::fprintf(stderr, "heed run: dashboard at http://127.0.0.1:%d  (Ctrl-C stops everything)\n", port);
+  }
+
+  int exit_code = 0;
+  for (;;) {
+    pump_output(children, 50);
+    if (g_stop_signal) {
+      std::fprintf(stderr, "\nheed run: stopping (signal %d)\n", g_stop_signal.load());
+      exit_code = 130;
+      break;
+    }
+    if (!reap(children)) continue;
+    const Child* twin = nullptr;
+    const Child* crashed = nullptr;
+    for (const auto& c : children) {
+      if (!c.exited) continue;
+      if (c.name == "twin") twin = &c;
+      else crashed = &c;
+    }
+    if (crashed) {
+      std::fprintf(stderr, "heed run: %s (pid %d) %s; stopping the others\n", crashed->name.c_str(),
+                   crashed->pid, describe_status(crashed->status).c_str());
+      exit_code = 1;
+      break;
+    }
+    if (twin) {
+      const bool ok = WIFEXITED(twin->status) && WEXITSTATUS(twin->status) == 0;
+      if (!ok || !o.until_done)
+        std::fprintf(stderr, "heed run: twin (pid %d) %s\n", twin->pid, describe_status(twin->status).c_str());
+      exit_code = ok ? 0 : 1;
+      break;
+    }
+  }
+  stop_all(children);
+  return exit_code;
+}
+
+}  // namespace
+
+int run_main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+  std::string error;
+  const auto options = parse(argc, argv, error);
+  if (!options) {
+    std::fprintf(stderr, "%s\n", error.c_str());
+    return 2;
+  }
+  // Validate the configuration once, here, so a bad file is reported before any
+  // process starts.
+  try {
+    auto c = options->config_file.empty() ? config::Config::load_default()
+                                          : config::Config::load(options->config_file);
+    for (const auto& s : options->sets)
+      if (auto err = c.set(s)) {
+        std::fprintf(stderr, "heed run: --set %s: %s\n", s.c_str(), err->c_str());
+        return 2;
+      }
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "heed run: %s\n", e.what());
+    return 2;
+  }
+  if (options->inproc) {
+    std::fprintf(stderr, "heed run --inproc: not available in this build yet (needs the in-process system runner)\n");
+    return 2;
+  }
+  return run_processes(*options);
+}
+
+}  // namespace heed::cli
