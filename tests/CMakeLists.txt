@@ -1,3 +1,6 @@
+if(TARGET heed)
+  add_subdirectory(cli)
+endif()
 foreach(module core twin perception planner controller web)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
