@@ -41,6 +41,7 @@ constexpr ParamSpec kRegistry[] = {
   {"costmap.grid.resolution_m", Number, 0.005, 0.5, "m", "cell size of the precomputed 3-D grids"},
   {"costmap.grid.human_extent_m", Number, 0.2, 3, "m", "half-width of the human reachability grid around the shoulder"},
   {"costmap.grid.robot_extent_m", Number, 0.2, 3, "m", "half-width of the robot reachability grid around the base"},
+  {"costmap.grid.cache_dir", String, 0, 0, "", "where `heed costmaps build` stores the grids, relative to the data root"},
   {"planner.cost.w_distance", Number, 0, 100, "1", "weight of the closeness cost in Eq. 19"},
   {"planner.cost.w_visibility", Number, 0, 100, "1", "weight of the visibility cost in Eq. 19"},
   {"planner.cost.w_reach", Number, 0, 100, "1", "weight of the human reachability cost in Eq. 19"},
@@ -93,7 +94,6 @@ constexpr ParamSpec kRegistry[] = {
 
   // --- SPEC §7: speed and separation monitoring ----------------------------------------
   {"safety.ssm.enabled", Boolean, 0, 1, "", "speed and separation monitor (off reproduces the paper)", true},
-  {"safety.ssm.robot_stop_time_s", Number, 0, 5, "s", "time the arm needs to stop from full speed"},
   {"safety.ssm.reaction_time_s", Number, 0, 5, "s", "sensing and decision latency before a stop begins"},
   {"safety.ssm.sensor_uncertainty_m", Number, 0, 1, "m", "position uncertainty of the human"},
   {"safety.ssm.intrusion_m", Number, 0, 1, "m", "intrusion distance of ISO/TS 15066 (reach of a body part)"},
@@ -112,7 +112,17 @@ constexpr ParamSpec kRegistry[] = {
   {"sensors.objects.latency_s", Number, 0, 1, "s", "marker localiser latency"},
   {"sensors.objects.noise_m", Number, 0, 0.5, "m", "std dev of object position noise"},
   {"sensors.objects.dropout_probability", Number, 0, 1, "1", "probability a marker is not seen"},
+  {"sensors.skeleton.gaze_noise_rad", Number, 0, 1, "rad", "std dev of the tracked gaze direction's error (per component)"},
+  {"sensors.skeleton.x_m", Number, -20, 20, "m", "skeleton tracker (the robot's camera) position x, world frame"},
+  {"sensors.skeleton.y_m", Number, -20, 20, "m", "skeleton tracker position y"},
+  {"sensors.skeleton.z_m", Number, 0, 10, "m", "skeleton tracker position z"},
+  {"sensors.skeleton.yaw_deg", Number, -180, 180, "deg", "skeleton tracker view direction about z (0 = +x)"},
   {"sensors.seed", Integer, 0, 2147483647, "", "seed of the sensor noise (a scenario's seed overrides it)"},
+  {"perception.rate_hz", Number, 1, 1000, "Hz", "rate of perception updates (SpatialFacts)"},
+  {"perception.velocity.alpha", Number, 0.01, 1, "1", "alpha-beta velocity filter: position gain"},
+  {"perception.velocity.beta", Number, 0.001, 2, "1", "alpha-beta velocity filter: velocity gain"},
+  {"perception.outlier_gate_m", Number, 0.01, 5, "m", "a tracked point jumping further than this (+ v_max dt) is an outlier"},
+  {"perception.track_timeout_s", Number, 0.01, 10, "s", "a human or object unseen this long is no longer tracked"},
 
   // --- twin --------------------------------------------------------------------------
   {"twin.motor.max_force", Number, 0, 10000, "N m", "max torque of each arm joint motor"},
