@@ -1,0 +1,214 @@
+// `heed trajectory`: the soft-motion generator from the command line.
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "heed/core/config.hpp"
+#include "heed/planner/commands.hpp"
+#include "heed/planner/soft_motion.hpp"
+
+namespace heed::planner {
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: heed trajectory --from Q --to Q [--via Q ...] [--vmax V] [--amax A] [--jmax J]\n"
+    "                       [--period S] [--json | --csv]\n"
+    "\n"
+    "Generates a soft-motion trajectory (bounded velocity, acceleration and jerk on every\n"
+    "joint, joints synchronised, via points blended) from Q to Q through the via points.\n"
+    "  Q            comma-separated joint positions, rad (e.g. 0,0.5,0,-1,0,0.5,0)\n"
+    "  --vmax V     velocity bound, rad/s: one value or one per joint (default 1)\n"
+    "  --amax A     acceleration bound, rad/s^2 (default: motion.acceleration_max)\n"
+    "  --jmax J     jerk bound, rad/s^3 (default: motion.jerk_max)\n"
+    "  --period S   sampling period of --json/--csv output, s (default 0.01)\n"
+    "  --json       print the sampled trajectory as one JSON object\n"
+    "  --csv        print the sampled trajectory as CSV (t, q*, v*, a*, j*)\n"
+    "Without --json or --csv it prints the duration in seconds.\n"
+    "Exit code: 0 ok, 1 no trajectory (the reason is printed), 2 bad arguments.\n";
+
+struct UsageError {
+  std::string message;
+};
+
+std::optional<std::vector<double>> parse_vector(std::string_view text, std::string& error) {
+  std::vector<double> values;
+  std::size_t item = 0;
+  while (true) {
+    const auto comma = text.find(',');
+    std::string piece(text.substr(0, comma));
+    ++item;
+    // Trim spaces.
+    const auto first = piece.find_first_not_of(" \t");
+    const auto last = piece.find_last_not_of(" \t");
+    piece = first == std::string::npos ? "" : piece.substr(first, last - first + 1);
+    double value = 0.0;
+    const auto* begin = piece.data();
+    const auto* end = piece.data() + piece.size();
+    const auto [ptr, ec] = std::from_chars(begin, end, value);
+    if (piece.empty() || ec != std::errc() || ptr != end) {
+      error = "item " + std::to_string(item) + " ('" + piece + "') is not a number";
+      return std::nullopt;
+    }
+    values.push_back(value);
+    if (comma == std::string_view::npos) break;
+    text.remove_prefix(comma + 1);
+  }
+  return values;
+}
+
+std::string num(double v) {
+  if (v == 0.0) v = 0.0;  // no "-0"
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.9g", v);
+  return buffer;
+}
+
+}  // namespace
+
+int trajectory_main(int argc, char** argv) {
+  std::optional<std::vector<double>> from, to, vmax, amax, jmax;
+  std::vector<std::vector<double>> via;
+  double period = 0.01;
+  bool json = false;
+  bool csv = false;
+  auto fail = [](const std::string& message) {
+    std::cerr << "heed trajectory: " << message << "\n(see heed trajectory --help)\n";
+    return 2;
+  };
+  for (int i = 1; i < argc; ++i) {
+    std::string arg = argv[i];
+    std::string value;
+    bool has_value = false;
+    if (const auto eq = arg.find('='); arg.rfind("--", 0) == 0 && eq != std::string::npos) {
+      value = arg.substr(eq + 1);
+      arg = arg.substr(0, eq);
+      has_value = true;
+    }
+    if (arg == "--help" || arg == "-h") {
+      std::cout << kUsage;
+      return 0;
+    }
+    if (arg == "--json") { json = true; continue; }
+    if (arg == "--csv") { csv = true; continue; }
+    const bool takes_value = arg == "--from" || arg == "--to" || arg == "--via" ||
+                             arg == "--vmax" || arg == "--amax" || arg == "--jmax" ||
+                             arg == "--period";
+    if (!takes_value) return fail("unknown argument '" + arg + "'");
+    if (!has_value) {
+      if (i + 1 >= argc) return fail(arg + ": missing value");
+      value = argv[++i];
+    }
+    std::string error;
+    auto parsed = parse_vector(value, error);
+    if (!parsed) return fail(arg + " '" + value + "': " + error);
+    if (arg == "--from") from = *parsed;
+    else if (arg == "--to") to = *parsed;
+    else if (arg == "--via") via.push_back(*parsed);
+    else if (arg == "--vmax") vmax = *parsed;
+    else if (arg == "--amax") amax = *parsed;
+    else if (arg == "--jmax") jmax = *parsed;
+    else if (arg == "--period") {
+      if (parsed->size() != 1 || !((*parsed)[0] > 0.0))
+        return fail("--period '" + value + "': must be one number > 0");
+      period = (*parsed)[0];
+    }
+  }
+  if (json && csv) return fail("--json and --csv: choose one");
+  if (!from) return fail("--from: missing (the start configuration)");
+  if (!to) return fail("--to: missing (the goal configuration)");
+  const std::size_t dofs = from->size();
+  if (to->size() != dofs)
+    return fail("--to has " + std::to_string(to->size()) + " values, --from has " +
+                std::to_string(dofs));
+  for (std::size_t i = 0; i < via.size(); ++i)
+    if (via[i].size() != dofs)
+      return fail("--via #" + std::to_string(i + 1) + " has " + std::to_string(via[i].size()) +
+                  " values, --from has " + std::to_string(dofs));
+
+  double default_a = 2.0;
+  double default_j = 10.0;
+  try {
+    const auto config = config::Config::load_default();
+    default_a = config.number("motion.acceleration_max");
+    default_j = config.number("motion.jerk_max");
+  } catch (const std::exception&) {
+    // No parameter file: the documented fallbacks above.
+  }
+  auto expand = [&](const std::optional<std::vector<double>>& given, double fallback,
+                    const char* name, std::vector<double>& out) -> std::optional<std::string> {
+    if (!given) { out.assign(dofs, fallback); return std::nullopt; }
+    if (given->size() == 1) { out.assign(dofs, (*given)[0]); }
+    else if (given->size() == dofs) { out = *given; }
+    else
+      return std::string(name) + " has " + std::to_string(given->size()) +
+             " values: expected 1 or " + std::to_string(dofs);
+    for (std::size_t j = 0; j < dofs; ++j)
+      if (!(out[j] > 0.0))
+        return std::string(name) + " value " + num(out[j]) + " (joint " + std::to_string(j) +
+               "): must be > 0";
+    return std::nullopt;
+  };
+  SoftMotionInput input;
+  input.start = *from;
+  input.goal = *to;
+  input.via = via;
+  if (auto e = expand(vmax, 1.0, "--vmax", input.max_velocity)) return fail(*e);
+  if (auto e = expand(amax, default_a, "--amax", input.max_acceleration)) return fail(*e);
+  if (auto e = expand(jmax, default_j, "--jmax", input.max_jerk)) return fail(*e);
+
+  SoftMotionOutput output;
+  if (const auto status = generate(input, output); status != SoftMotionStatus::Ok) {
+    std::cerr << "heed trajectory: " << to_string(status) << ": " << output.message << "\n";
+    return status == SoftMotionStatus::InvalidInput ? 2 : 1;
+  }
+  const SoftMotionTrajectory& tr = output.trajectory;
+  if (!json && !csv) {
+    std::cout << num(tr.duration()) << "\n";
+    return 0;
+  }
+  const auto steps = static_cast<long>(std::ceil(tr.duration() / period - 1e-9));
+  std::vector<double> q(dofs), v(dofs), a(dofs), j3(dofs);
+  std::ostringstream out;
+  if (csv) {
+    out << "t";
+    for (const char* name : {"q", "v", "a", "j"})
+      for (std::size_t j = 0; j < dofs; ++j) out << "," << name << j;
+    out << "\n";
+  } else {
+    out << "{\"duration_s\":" << num(tr.duration()) << ",\"dofs\":" << dofs
+        << ",\"sample_period_s\":" << num(period) << ",\"points\":[";
+  }
+  for (long s = 0; s <= steps; ++s) {
+    const double t = std::min(tr.duration(), static_cast<double>(s) * period);
+    tr.at(t, q, v, a, j3);
+    if (csv) {
+      out << num(t);
+      for (const auto* values : {&q, &v, &a, &j3})
+        for (double x : *values) out << "," << num(x);
+      out << "\n";
+    } else {
+      out << (s ? "," : "") << "{\"t\":" << num(t);
+      const std::pair<const char*, const std::vector<double>*> fields[] = {
+          {"q", &q}, {"v", &v}, {"a", &a}, {"j", &j3}};
+      for (const auto& [name, values] : fields) {
+        out << ",\"" << name << "\":[";
+        for (std::size_t j = 0; j < dofs; ++j) out << (j ? "," : "") << num((*values)[j]);
+        out << "]";
+      }
+      out << "}";
+    }
+  }
+  if (json) out << "]}\n";
+  std::cout << out.str();
+  return 0;
+}
+
+}  // namespace heed::planner

@@ -1,0 +1,1 @@
+heed_module_tests(planner)
