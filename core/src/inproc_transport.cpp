@@ -234,4 +234,9 @@ std::int64_t InprocTransport::delivered_count(Topic topic) const {
   return state_->delivered_per_topic[static_cast<int>(topic)];
 }
 
+bool InprocTransport::has_reader(Topic topic) const {
+  std::lock_guard lock(state_->mutex);
+  return state_->first_reader.contains(topic);
+}
+
 }  // namespace heed::transport

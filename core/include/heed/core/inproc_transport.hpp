@@ -32,6 +32,7 @@ class InprocTransport final : public Transport {
   std::int64_t delivered_count() const override;
   std::int64_t published_count(Topic topic) const override;
   std::int64_t delivered_count(Topic topic) const override;
+  bool has_reader(Topic topic) const override;
   std::string_view kind() const override { return "inproc"; }
   std::string_view node_name() const override { return name_; }
 

@@ -129,6 +129,9 @@ class Transport {
   // received by its first reader of that topic (the lock-step barrier's counts).
   virtual std::int64_t published_count(Topic topic) const = 0;
   virtual std::int64_t delivered_count(Topic topic) const = 0;
+  // True when this transport has a reader of `topic` (lock-step: the topics whose
+  // announced totals a node waits for). Fakes that do not know may keep the default.
+  virtual bool has_reader(Topic /*topic*/) const { return false; }
   virtual std::string_view kind() const = 0;  // "dds" or "inproc"
   virtual std::string_view node_name() const = 0;
 

@@ -1,0 +1,507 @@
+// The Cyclone DDS transport between real processes: samples cross, TRANSIENT_LOCAL
+// late joiners, liveliness of a killed writer (measured), deadlines, the lock-step
+// barrier, and that nothing leaves the loopback interface. The other process is
+// heed_dds_probe (dds_probe.cpp). Every test uses its own DDS domain, derived from
+// the process id, so tests running in parallel do not meet.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "heed/core/dds_transport.hpp"
+#include "heed/core/lockstep.hpp"
+
+extern char** environ;
+
+using namespace heed;
+using namespace std::chrono_literals;
+using transport::DdsOptions;
+using transport::DdsTransport;
+using transport::Topic;
+using SteadyClock = std::chrono::steady_clock;
+
+namespace {
+
+int fresh_domain() {
+  static int counter = 0;
+  return 1 + static_cast<int>((static_cast<long>(::getpid()) * 7 + counter++) % 230);
+}
+
+DdsOptions options_for(int domain, std::string name = "test") {
+  DdsOptions o;
+  o.node_name = std::move(name);
+  o.domain_id = domain;
+  return o;
+}
+
+// A child process with its stdout on a pipe; killed (SIGKILL) if still running at
+// destruction.
+class Child {
+ public:
+  explicit Child(std::vector<std::string> args) {
+    int fds[2];
+    if (::pipe(fds) != 0) throw std::runtime_error("pipe");
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+    posix_spawn_file_actions_addclose(&actions, fds[0]);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    ::close(fds[1]);
+    out_ = fds[0];
+    if (rc != 0) throw std::runtime_error("posix_spawn " + args[0] + " failed");
+  }
+  ~Child() {
+    if (pid_ > 0 && !reaped_) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+    ::close(out_);
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+
+  pid_t pid() const { return pid_; }
+
+  // Reads stdout until a line equal to `line` or the timeout.
+  bool wait_for_line(const std::string& line, std::chrono::milliseconds timeout) {
+    const auto end = SteadyClock::now() + timeout;
+    for (;;) {
+      for (auto pos = buffer_.find('\n'); pos != std::string::npos; pos = buffer_.find('\n')) {
+        const std::string got = buffer_.substr(0, pos);
+        buffer_.erase(0, pos + 1);
+        if (got == line) return true;
+      }
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - SteadyClock::now());
+      if (left.count() <= 0) return false;
+      pollfd p{out_, POLLIN, 0};
+      if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
+      char chunk[256];
+      const ssize_t n = ::read(out_, chunk, sizeof chunk);
+      if (n <= 0) return false;
+      buffer_.append(chunk, static_cast<std::size_t>(n));
+    }
+  }
+  void signal(int sig) const { ::kill(pid_, sig); }
+  // The exit code, or -signal; -1000 on timeout.
+  int wait(std::chrono::milliseconds timeout) {
+    const auto end = SteadyClock::now() + timeout;
+    while (SteadyClock::now() < end) {
+      int status = 0;
+      const pid_t r = ::waitpid(pid_, &status, WNOHANG);
+      if (r == pid_) {
+        reaped_ = true;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+      }
+      std::this_thread::sleep_for(5ms);
+    }
+    return -1000;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  int out_ = -1;
+  bool reaped_ = false;
+  std::string buffer_;
+};
+
+Child probe(const std::string& mode, int domain, std::vector<std::string> extra = {}) {
+  std::vector<std::string> args{HEED_DDS_PROBE, mode, std::to_string(domain)};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return Child(std::move(args));
+}
+
+template <class Pred> bool spin_until(DdsTransport& t, Pred pred, std::chrono::milliseconds timeout) {
+  const auto end = SteadyClock::now() + timeout;
+  while (!pred()) {
+    if (SteadyClock::now() > end) return false;
+    t.wait(2ms);
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST(DdsTransport, ComplexSamplesSurviveTheRoundTripBetweenTwoParticipants) {
+  const int domain = fresh_domain();
+  DdsTransport a(options_for(domain, "a")), b(options_for(domain, "b"));
+  std::vector<msg::WorldTruth> seen;
+  auto reader = b.reader<msg::WorldTruth>([&](const msg::WorldTruth& w) { seen.push_back(w); });
+  auto writer = a.writer<msg::WorldTruth>(transport::QosOverride{});
+  ASSERT_TRUE(spin_until(a, [&] { return a.matched_readers(Topic::WorldTruth) > 0; }, 5000ms));
+  msg::WorldTruth w;
+  w.stamp_ns = 123456789;
+  w.scenario = "pick-and-give";
+  msg::HumanTruth h;
+  h.id = "alice";
+  h.pelvis.position = {1, 2, 3};
+  h.hands[1] = {0.5, 0.25, 1.125};
+  h.hand_holding = {"", "cup"};
+  h.joints = {{"head", {0, 0, 1.7}}, {"neck", {0, 0, 1.5}}};
+  w.humans = {h, h};
+  w.humans[1].id = "bob";
+  msg::ObjectTruth o;
+  o.id = "cup";
+  o.shape = msg::ObjectShape::Cylinder;
+  o.holder = "alice/right";
+  w.objects = {o};
+  w.fixtures = {{"table", "table", {}, {1, 0.8, 0.75}}};
+  w.robot_links = std::vector<msg::Pose>(8);
+  w.robot_links[7].orientation = {0, 0, 0.7071, 0.7071};
+  // Best effort: publish until one arrives.
+  ASSERT_TRUE(spin_until(b, [&] {
+    writer.publish(w);
+    return !seen.empty();
+  }, 5000ms));
+  const auto& got = seen.front();
+  EXPECT_EQ(got.stamp_ns, w.stamp_ns);
+  EXPECT_EQ(got.scenario, "pick-and-give");
+  ASSERT_EQ(got.humans.size(), 2u);
+  EXPECT_EQ(got.humans[1].id, "bob");
+  EXPECT_EQ(got.humans[0].hands[1], h.hands[1]);
+  EXPECT_EQ(got.humans[0].hand_holding[1], "cup");
+  ASSERT_EQ(got.humans[0].joints.size(), 2u);
+  EXPECT_EQ(got.humans[0].joints[0].name, "head");
+  EXPECT_EQ(got.humans[0].joints[0].position[2], 1.7);
+  ASSERT_EQ(got.objects.size(), 1u);
+  EXPECT_EQ(got.objects[0].shape, msg::ObjectShape::Cylinder);
+  EXPECT_EQ(got.objects[0].holder, "alice/right");
+  EXPECT_EQ(got.fixtures[0].size[2], 0.75);
+  ASSERT_EQ(got.robot_links.size(), 8u);
+  EXPECT_EQ(got.robot_links[7].orientation[3], 0.7071);
+}
+
+TEST(DdsTransport, PlanResultWithTrajectoryRoundTrips) {
+  const int domain = fresh_domain();
+  DdsTransport a(options_for(domain, "a")), b(options_for(domain, "b"));
+  std::vector<msg::PlanResult> seen;
+  auto reader = b.reader<msg::PlanResult>([&](const msg::PlanResult& r) { seen.push_back(r); });
+  auto writer = a.writer<msg::PlanResult>();
+  ASSERT_TRUE(spin_until(a, [&] { return a.matched_readers(Topic::PlanResult) > 0; }, 5000ms));
+  msg::PlanResult r;
+  r.request_id = 7;
+  r.status = msg::PlanStatus::Timeout;
+  r.reason = "took too long";
+  r.path = {msg::ArmVector{1, 2, 3, 4, 5, 6, 7}, msg::ArmVector{}};
+  r.trajectory.resize(300);
+  for (std::size_t i = 0; i < r.trajectory.size(); ++i) {
+    r.trajectory[i].time = 0.01 * static_cast<double>(i);
+    r.trajectory[i].acceleration[6] = -static_cast<double>(i);
+  }
+  writer.publish(r);
+  ASSERT_TRUE(spin_until(b, [&] { return !seen.empty(); }, 5000ms));
+  EXPECT_EQ(seen[0].status, msg::PlanStatus::Timeout);
+  EXPECT_EQ(seen[0].reason, "took too long");
+  EXPECT_EQ(seen[0].path[0][6], 7.0);
+  ASSERT_EQ(seen[0].trajectory.size(), 300u);
+  EXPECT_EQ(seen[0].trajectory[299].acceleration[6], -299.0);
+}
+
+TEST(DdsTransport, OwnSamplesAreNotDeliveredBackToTheSameTransport) {
+  const int domain = fresh_domain();
+  DdsTransport a(options_for(domain, "a")), b(options_for(domain, "b"));
+  int own = 0, other = 0;
+  auto ra = a.reader<msg::Event>([&](const msg::Event&) { ++own; });
+  auto rb = b.reader<msg::Event>([&](const msg::Event&) { ++other; });
+  auto w = a.writer<msg::Event>();
+  ASSERT_TRUE(spin_until(a, [&] { return a.matched_readers(Topic::Event) > 0; }, 5000ms));
+  for (int i = 0; i < 5; ++i) w.publish(msg::Event{});
+  ASSERT_TRUE(spin_until(b, [&] { return other == 5; }, 5000ms));
+  a.poll();
+  EXPECT_EQ(own, 0);
+  EXPECT_EQ(a.published_count(Topic::Event), 5);
+  EXPECT_EQ(b.delivered_count(Topic::Event), 5);
+  EXPECT_EQ(a.delivered_count(Topic::Event), 0);
+}
+
+TEST(DdsTransport, UnreadableConfigurationFailsNamingTheFile) {
+  auto o = options_for(fresh_domain());
+  o.config_file = "/nonexistent/heed-dds.xml";
+  try {
+    DdsTransport t(o);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/heed-dds.xml"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DdsTransport, AppliesTheLoopbackConfigurationByDefault) {
+  DdsTransport t(options_for(fresh_domain()));
+  EXPECT_EQ(t.applied_config().filename(), "loopback.xml");
+  EXPECT_TRUE(std::filesystem::exists(t.applied_config()));
+}
+
+TEST(DdsTransport, SamplesCrossTwoProcessesInOrder) {
+  const int domain = fresh_domain();
+  DdsTransport t(options_for(domain));
+  std::vector<msg::Event> seen;
+  auto reader = t.reader<msg::Event>([&](const msg::Event& e) { seen.push_back(e); });
+  auto child = probe("events", domain, {"500"});
+  ASSERT_TRUE(child.wait_for_line("ready", 10000ms));
+  ASSERT_TRUE(spin_until(t, [&] { return seen.size() >= 500; }, 10000ms)) << "got " << seen.size();
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    ASSERT_EQ(seen[i].stamp_ns, static_cast<std::int64_t>(i + 1));
+    ASSERT_EQ(seen[i].detail, "sample " + std::to_string(i + 1));
+  }
+  EXPECT_EQ(seen.front().source, "probe");
+  EXPECT_EQ(t.delivered_count(Topic::Event), 500);
+  reader = {};  // the probe exits once its reader is gone
+  EXPECT_EQ(child.wait(10000ms), 0);
+}
+
+TEST(DdsTransport, TransientLocalLateJoinerGetsTheLastSample) {
+  const int domain = fresh_domain();
+  auto child = probe("latch", domain);
+  ASSERT_TRUE(child.wait_for_line("ready", 10000ms));
+  DdsTransport t(options_for(domain));
+  std::vector<msg::ScenarioStatus> seen;
+  auto reader = t.reader<msg::ScenarioStatus>([&](const msg::ScenarioStatus& s) { seen.push_back(s); });
+  ASSERT_TRUE(spin_until(t, [&] { return !seen.empty(); }, 10000ms));
+  t.wait(200ms);  // nothing more should come
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_EQ(seen[0].scenario, "last");
+  EXPECT_EQ(seen[0].last_command_id, 2);
+}
+
+TEST(DdsTransport, KilledWriterIsNoticedThroughLivelinessWithinBoundedTime) {
+  const int domain = fresh_domain();
+  constexpr double kLease = 0.05;
+  DdsTransport t(options_for(domain));
+  std::vector<transport::ReaderStatus> statuses;
+  int beats = 0;
+  SteadyClock::time_point lost_at{};
+  auto reader = t.reader<msg::Heartbeat>([&](const msg::Heartbeat&) { ++beats; },
+                                         [&](const transport::ReaderStatus& s) {
+                                           if (s.kind == transport::StatusKind::LivelinessLost &&
+                                               lost_at == SteadyClock::time_point{})
+                                             lost_at = SteadyClock::now();
+                                           statuses.push_back(s);
+                                         });
+  auto child = probe("alive", domain, {std::to_string(kLease)});
+  ASSERT_TRUE(child.wait_for_line("ready", 10000ms));
+  ASSERT_TRUE(spin_until(t, [&] { return beats > 0 && reader.alive_writers() == 1; }, 10000ms));
+  // Alive for several leases while the process runs.
+  t.wait(300ms);
+  t.poll();
+  EXPECT_EQ(lost_at, SteadyClock::time_point{}) << "liveliness lost while the writer was alive";
+  EXPECT_EQ(reader.alive_writers(), 1);
+  const auto killed_at = SteadyClock::now();
+  child.signal(SIGKILL);
+  ASSERT_TRUE(spin_until(t, [&] { return lost_at != SteadyClock::time_point{}; }, 5000ms));
+  const double noticed_ms = std::chrono::duration<double, std::milli>(lost_at - killed_at).count();
+  std::printf("liveliness: SIGKILL noticed after %.1f ms (lease %.0f ms)\n", noticed_ms, kLease * 1000);
+  RecordProperty("noticed_ms", std::to_string(noticed_ms));
+  EXPECT_LT(noticed_ms, 500.0);
+  EXPECT_EQ(reader.alive_writers(), 0);
+  const auto lost = std::find_if(statuses.begin(), statuses.end(), [](const auto& s) {
+    return s.kind == transport::StatusKind::LivelinessLost;
+  });
+  ASSERT_NE(lost, statuses.end());
+  EXPECT_EQ(lost->topic, Topic::Heartbeat);
+  EXPECT_EQ(lost->alive_writers, 0);
+  EXPECT_GE(lost->total_count, 1);
+}
+
+TEST(DdsTransport, DeadlineMissedIsReportedWhenTheWriterFallsSilent) {
+  const int domain = fresh_domain();
+  DdsTransport t(options_for(domain));
+  transport::QosOverride q;
+  q.deadline_s = 0.05;
+  int samples = 0;
+  int missed_while_flowing = 0;
+  std::int64_t missed_total = 0;
+  bool flowing = true;
+  auto reader = t.reader<msg::JointState>([&](const msg::JointState&) { ++samples; },
+                                          [&](const transport::ReaderStatus& s) {
+                                            if (s.kind != transport::StatusKind::DeadlineMissed) return;
+                                            if (flowing && samples > 0) ++missed_while_flowing;
+                                            missed_total = s.total_count;
+                                          },
+                                          q);
+  auto child = probe("deadline", domain, {"20", "10", "0.05"});
+  ASSERT_TRUE(child.wait_for_line("ready", 10000ms));
+  ASSERT_TRUE(spin_until(t, [&] { return samples >= 20; }, 10000ms)) << samples;
+  flowing = false;
+  const auto silent_from = SteadyClock::now();
+  ASSERT_TRUE(spin_until(t, [&] { return missed_total > 0; }, 2000ms));
+  const double after_ms = std::chrono::duration<double, std::milli>(SteadyClock::now() - silent_from).count();
+  std::printf("deadline: missed reported %.1f ms after the last sample (deadline 50 ms)\n", after_ms);
+  EXPECT_LT(after_ms, 500.0);
+  EXPECT_EQ(missed_while_flowing, 0) << "a 10 ms writer missed a 50 ms deadline";
+}
+
+TEST(DdsTransport, LockStepBarrierAcrossTwoProcessesLosesNothing) {
+  const int domain = fresh_domain();
+  auto o = options_for(domain, "twin");
+  o.lockstep = true;
+  DdsTransport t(o);
+  lockstep::LockstepBarrier barrier(t, {"probe"});
+  auto clock_writer = t.writer<msg::Clock>();
+  auto state_writer = t.writer<msg::JointState>();
+  std::vector<std::int64_t> events, commands, echoed;
+  auto er = t.reader<msg::Event>([&](const msg::Event& e) { events.push_back(e.stamp_ns); });
+  auto cr = t.reader<msg::JointCommand>([&](const msg::JointCommand& c) {
+    commands.push_back(c.stamp_ns);
+    echoed.push_back(static_cast<std::int64_t>(c.position[0]));
+  });
+  auto child = probe("lockstep-node", domain);
+  ASSERT_TRUE(spin_until(t, [&] {
+    return t.matched_readers(Topic::Clock) > 0 && t.matched_readers(Topic::JointState) > 0 &&
+           t.matched_writers(Topic::StepAck) > 0 && t.matched_writers(Topic::Event) > 0 &&
+           t.matched_writers(Topic::JointCommand) > 0;
+  }, 10000ms));
+  ASSERT_TRUE(child.wait_for_line("ready", 10000ms));
+  constexpr int kSteps = 300;
+  const auto start = SteadyClock::now();
+  for (int k = 1; k <= kSteps; ++k) {
+    if (k > 1) {
+      ASSERT_TRUE(barrier.wait_for_step(k - 1, 5s)) << "step " << k - 1;
+      // The node's output of step k-1 is here, all of it.
+      ASSERT_EQ(static_cast<int>(events.size()), k - 1);
+      ASSERT_EQ(static_cast<int>(commands.size()), k - 1);
+      ASSERT_EQ(echoed.back(), k - 1) << "the node reacted to Clock k-1 without the twin's state k-1";
+    }
+    msg::JointState s;
+    s.stamp_ns = k;
+    state_writer.publish(s);
+    msg::Clock c;
+    c.step = k;
+    c.stamp_ns = k * 1000000;
+    c.mode = msg::ClockMode::LockStep;
+    c.topic_totals = barrier.totals();
+    clock_writer.publish(c);
+  }
+  ASSERT_TRUE(barrier.wait_for_step(kSteps, 5s));
+  const double per_step_us =
+      std::chrono::duration<double, std::micro>(SteadyClock::now() - start).count() / kSteps;
+  std::printf("lock-step over DDS: %d steps, %.0f us per step\n", kSteps, per_step_us);
+  EXPECT_TRUE(barrier.missing().empty());
+  EXPECT_EQ(t.delivered_count(Topic::Event), kSteps);
+  EXPECT_EQ(t.delivered_count(Topic::JointCommand), kSteps);
+  for (int k = 1; k <= kSteps; ++k) {
+    ASSERT_EQ(events[static_cast<std::size_t>(k - 1)], k);
+    ASSERT_EQ(echoed[static_cast<std::size_t>(k - 1)], k);
+  }
+  const auto totals = barrier.totals();
+  EXPECT_EQ(totals[static_cast<std::size_t>(Topic::Event)], kSteps);
+  EXPECT_EQ(totals[static_cast<std::size_t>(Topic::JointState)], kSteps);
+  EXPECT_EQ(totals[static_cast<std::size_t>(Topic::Clock)], kSteps);
+  child.signal(SIGTERM);
+  EXPECT_EQ(child.wait(5000ms), 0) << "the node runner did not stop cleanly on SIGTERM";
+}
+
+namespace {
+
+// Multicast groups joined on this host (both families), as "interface group".
+std::set<std::string> multicast_groups() {
+  std::set<std::string> groups;
+  {
+    std::ifstream in("/proc/net/igmp");
+    std::string line, device;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::istringstream fields(line);
+      if (!line.empty() && line[0] != '\t' && line[0] != ' ') {
+        std::string index;
+        fields >> index >> device;
+      } else {
+        std::string group;
+        fields >> group;
+        groups.insert(device + " " + group);
+      }
+    }
+  }
+  {
+    std::ifstream in("/proc/net/igmp6");
+    std::string index, device, group;
+    while (in >> index >> device >> group) {
+      groups.insert(device + " " + group);
+      std::string rest;
+      std::getline(in, rest);
+    }
+  }
+  return groups;
+}
+
+std::string run(const std::string& command) {
+  std::string out;
+  FILE* p = ::popen(command.c_str(), "r");
+  if (!p) return out;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  ::pclose(p);
+  return out;
+}
+
+}  // namespace
+
+TEST(DdsTransport, RunningProcessJoinsNoMulticastGroupAndSendsNothingOffLoopback) {
+  if (::geteuid() != 0 || ::access("/usr/bin/tcpdump", X_OK) != 0)
+    GTEST_SKIP() << "needs root and tcpdump to capture";
+  const int domain = fresh_domain();
+  // Cyclone's ports for this domain: 7400 + 250 * domain + [0, 250).
+  const int base = 7400 + 250 * domain;
+  const std::string ports = "udp portrange " + std::to_string(base) + "-" + std::to_string(base + 249);
+  const std::string dir = ::testing::TempDir();
+  const std::string off_lo = dir + "heed-off-lo-" + std::to_string(::getpid()) + ".txt";
+  const std::string on_lo = dir + "heed-on-lo-" + std::to_string(::getpid()) + ".txt";
+  const auto before = multicast_groups();
+  // Everything of this domain that is not loopback-to-loopback, on every interface.
+  Child capture_off({"/usr/bin/tcpdump", "-i", "any", "-n", "-p", "-l", "-w", off_lo, "--immediate-mode",
+                     ports + " and not (src net 127.0.0.0/8 and dst net 127.0.0.0/8)"});
+  // The positive control: the same ports on lo must carry the traffic.
+  Child capture_on({"/usr/bin/tcpdump", "-i", "lo", "-n", "-p", "-l", "-w", on_lo, "--immediate-mode", ports});
+  std::this_thread::sleep_for(1500ms);  // tcpdump opens its capture
+  auto publisher = probe("publish", domain, {"3"});
+  auto pong = probe("pong", domain);
+  ASSERT_TRUE(publisher.wait_for_line("ready", 10000ms));
+  ASSERT_TRUE(pong.wait_for_line("ready", 10000ms));
+  std::this_thread::sleep_for(1000ms);
+  const auto during = multicast_groups();
+  const std::string sockets = run("ss -u -a -n -p 2>/dev/null | grep 'pid=" + std::to_string(publisher.pid()) + ",'");
+  EXPECT_EQ(publisher.wait(10000ms), 0);
+  pong.signal(SIGTERM);
+  EXPECT_EQ(pong.wait(5000ms), 0);
+  std::this_thread::sleep_for(500ms);
+  capture_off.signal(SIGINT);
+  capture_on.signal(SIGINT);
+  EXPECT_EQ(capture_off.wait(5000ms), 0);
+  EXPECT_EQ(capture_on.wait(5000ms), 0);
+  const auto count = [](const std::string& file) {
+    const std::string out = run("/usr/bin/tcpdump -n -r " + file + " 2>/dev/null | wc -l");
+    return std::atoi(out.c_str());
+  };
+  const int off = count(off_lo), on = count(on_lo);
+  std::printf("capture: %d packets of domain %d on lo, %d anywhere else\n", on, domain, off);
+  EXPECT_GT(on, 100) << "the positive control saw no loopback traffic: the capture is broken";
+  EXPECT_EQ(off, 0) << run("/usr/bin/tcpdump -n -r " + off_lo + " 2>/dev/null | head -5");
+  std::set<std::string> joined;
+  std::set_difference(during.begin(), during.end(), before.begin(), before.end(),
+                      std::inserter(joined, joined.end()));
+  EXPECT_TRUE(joined.empty()) << "new multicast group: " << *joined.begin();
+  ASSERT_FALSE(sockets.empty()) << "no UDP socket of the publisher found with ss";
+  // No socket bound to a multicast address (Cyclone's default would bind 239.255.0.1).
+  EXPECT_EQ(sockets.find("239.255."), std::string::npos) << sockets;
+  EXPECT_EQ(sockets.find("ff0"), std::string::npos) << sockets;
+  std::remove(off_lo.c_str());
+  std::remove(on_lo.c_str());
+}
