@@ -1,0 +1,127 @@
+// The web process's network side: the dashboard's HTTP + WebSocket server and the
+// Foxglove WebSocket server, both on one Asio io_context run by one thread.
+//
+// The dashboard port serves the static front end (GET /, /www files, /vendor/<npm
+// package>/...), /api/info and /api/schemas, and a WebSocket at /ws that streams
+// JSON (protocol "heed.dashboard.v1", documented in web/www/protocol.md):
+//   server -> client: hello, frame (latest of each high-rate stream plus every
+//                     attention tick since the last frame, at most stream_rate_hz),
+//                     event and status (sent at once, never dropped), dropped (how
+//                     many frames this client lost), reply (answer to a command);
+//   client -> server: any text message goes to the MessageHandler (commands).
+// The Foxglove port speaks foxglove.websocket.v1 (JSON encoding, jsonschema):
+// serverInfo, advertise, subscribe/unsubscribe and binary message data.
+//
+// Back pressure: every client has a bounded queue. A frame that would overflow it
+// replaces the oldest queued frame of a high-rate stream (events and status are never
+// dropped; a client whose never-dropped backlog exceeds 16 times the bound is cut
+// off), and the client is told how many it lost. Writes are asynchronous, so a slow
+// client never delays the others or the caller.
+//
+// Threading: every public method may be called from any thread; data is handed to
+// the io thread with asio::post. The MessageHandler runs in the io thread.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace heed::web {
+
+// The high-rate streams of a dashboard frame; each keeps only its latest value.
+enum class Stream : std::uint8_t { Attention, Joints, World, Facts, Divergence, Count };
+inline constexpr int kStreamCount = static_cast<int>(Stream::Count);
+std::string_view stream_key(Stream stream);  // the frame's field: "attention", ...
+
+// A Foxglove channel the server advertises.
+struct FoxgloveChannel {
+  std::uint32_t id = 0;
+  std::string topic;
+  std::string schema_name;
+  std::string schema;    // JSON Schema text
+  bool latest_only = true;  // rate-limited to stream_rate_hz (false: forwarded at once)
+};
+
+struct ServerOptions {
+  std::string bind_address = "127.0.0.1";
+  int http_port = 8080;      // 0 = any free port
+  int foxglove_port = 8765;  // 0 = any free port, -1 = no Foxglove server
+  double stream_rate_hz = 60.0;
+  int client_queue_frames = 64;
+  std::filesystem::path static_root;  // the dashboard's files (web/www)
+  std::filesystem::path vendor_root;  // web/node_modules: /vendor/three, /vendor/uplot
+  std::size_t max_message_bytes = 16 * 1024;  // larger client messages: refused, reason sent
+  std::size_t max_frame_bytes = 1 << 20;      // larger: connection closed (code 1009)
+  // Origins allowed to open the dashboard WebSocket besides http://127.0.0.1:<port>
+  // and http://localhost:<port>. A request without Origin (not a browser) is allowed.
+  std::vector<std::string> allowed_origins;
+  // Origins allowed on the Foxglove port besides local ones (read-only data).
+  std::vector<std::string> foxglove_origins{"https://app.foxglove.dev",
+                                            "https://studio.foxglove.dev"};
+  std::vector<FoxgloveChannel> foxglove_channels;
+  std::string server_name = "heed";
+
+  // Empty when valid, else what is wrong ("web.stream_rate_hz = 0: must be > 0").
+  [[nodiscard]] std::optional<std::string> validate() const;
+};
+
+struct ServerStats {
+  std::int64_t dashboard_clients = 0;
+  std::int64_t foxglove_clients = 0;
+  std::int64_t frames_built = 0;
+  std::int64_t messages_sent = 0;
+  std::int64_t frames_dropped = 0;
+  std::int64_t clients_cut_off = 0;
+  std::int64_t refused_upgrades = 0;
+};
+
+// Handles a text message from a dashboard client; returns the reply to send back to
+// that client (empty: none). Runs in the io thread.
+using MessageHandler = std::function<std::string(std::string_view text)>;
+
+class WebServer {
+ public:
+  explicit WebServer(ServerOptions options);
+  ~WebServer();
+  WebServer(const WebServer&) = delete;
+  WebServer& operator=(const WebServer&) = delete;
+
+  // Set before start().
+  void set_message_handler(MessageHandler handler);
+
+  // Binds both ports and starts the io thread. Returns the error message on failure
+  // (invalid options, address in use).
+  [[nodiscard]] std::optional<std::string> start();
+  // Closes every connection and joins the io thread. Idempotent.
+  void stop();
+
+  int http_port() const;      // the bound port (after start)
+  int foxglove_port() const;  // -1 when off
+
+  // Dashboard data (JSON texts). Thread-safe.
+  void update(Stream stream, std::string json);  // latest value, sent with the next frame
+  void append_tick(std::string json);            // one attention tick record, all are sent
+  void event(std::string json);                  // an Event, sent at once, never dropped
+  void status(std::string json);                 // a ScenarioStatus, at once, kept for new clients
+  void set_info(std::string json);               // the body of /api/info and of hello.info
+  void set_schemas(std::string json);            // the body of /api/schemas
+
+  // Foxglove data. Thread-safe.
+  void foxglove_publish(std::uint32_t channel, std::int64_t log_time_ns, std::string json);
+  void foxglove_new_session(std::string session_id);
+
+  ServerStats stats() const;
+
+  struct Impl;
+
+ private:
+  std::shared_ptr<Impl> impl_;
+};
+
+}  // namespace heed::web

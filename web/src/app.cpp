@@ -1,0 +1,211 @@
+// The web process's main loop (see app.hpp).
+#include "heed/web/app.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <random>
+
+#include <nlohmann/json.hpp>
+
+#include "heed/core/config.hpp"
+#include "heed/core/dds_transport.hpp"
+#include "heed/web/server.hpp"
+#include "heed/web/web_node.hpp"
+
+namespace heed::web {
+namespace {
+
+std::atomic<bool> g_signalled{false};
+extern "C" void on_signal(int) { g_signalled = true; }
+
+std::optional<int> parse_int(const std::string& s) {
+  try {
+    std::size_t used = 0;
+    const int v = std::stoi(s, &used);
+    if (used != s.size()) return std::nullopt;
+    return v;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+std::filesystem::path default_static_root() {
+#ifdef HEED_WEB_ROOT
+  std::filesystem::path built = HEED_WEB_ROOT;
+#else
+  std::filesystem::path built;
+#endif
+  const auto from_data = config::data_root() / "web";
+  std::error_code ec;
+  if (std::filesystem::exists(from_data / "www" / "index.html", ec)) return from_data / "www";
+  return built / "www";
+}
+
+}  // namespace
+
+std::string web_usage() {
+  return "usage: heed-web [--config FILE] [--bind ADDR] [--http-port N] [--foxglove-port N|-1]\n"
+         "                [--token T] [--record FILE.mcap] [--record-dir DIR] [--www DIR]\n"
+         "Serves the dashboard (default http://127.0.0.1:8080) and the Foxglove WebSocket\n"
+         "(default ws://127.0.0.1:8765) from the heed topics; commands need the token\n"
+         "(web.token, or a random one printed at start-up).\n";
+}
+
+std::optional<std::string> parse_web_args(int argc, char** argv, WebAppOptions& options, bool& help) {
+  help = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&]() -> std::optional<std::string> {
+      if (i + 1 >= argc) return std::nullopt;
+      return std::string(argv[++i]);
+    };
+    if (arg == "--help" || arg == "-h") {
+      help = true;
+      return std::nullopt;
+    }
+    if (arg == "--ready-json") {
+      options.print_ready_json = true;
+      continue;
+    }
+    const auto v = value();
+    if (!v) return arg + ": missing value (or unknown option)";
+    if (arg == "--config") {
+      options.config_file = *v;
+    } else if (arg == "--bind") {
+      options.bind_address = *v;
+    } else if (arg == "--http-port" || arg == "--foxglove-port") {
+      const auto n = parse_int(*v);
+      if (!n) return arg + " " + *v + ": expected an integer";
+      (arg == "--http-port" ? options.http_port : options.foxglove_port) = *n;
+    } else if (arg == "--token") {
+      options.token = *v;
+    } else if (arg == "--record") {
+      options.record_file = *v;
+    } else if (arg == "--record-dir") {
+      options.record_dir = *v;
+    } else if (arg == "--www") {
+      options.static_root = *v;
+    } else {
+      return "unknown option " + arg;
+    }
+  }
+  return std::nullopt;
+}
+
+std::vector<std::string> scenario_names() {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(config::data_root() / "scenarios", ec)) {
+    const auto ext = entry.path().extension();
+    if (entry.is_regular_file() && (ext == ".json" || ext == ".yaml" || ext == ".yml"))
+      names.push_back(entry.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::string random_token() {
+  std::random_device device;
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string token;
+  for (int i = 0; i < 4; ++i) {
+    auto v = device();
+    for (int k = 0; k < 8; ++k, v >>= 4) token += kHex[v & 0xf];
+  }
+  return token;
+}
+
+int run_web(transport::Transport& transport, const config::Config& config, const WebAppOptions& app,
+            std::atomic<bool>& stop, const std::function<void()>& each_loop, bool handle_signals) {
+  ServerOptions options;
+  options.bind_address = app.bind_address.value_or(config.string("web.bind_address"));
+  options.http_port = app.http_port.value_or(config.integer("web.http_port"));
+  options.foxglove_port = app.foxglove_port.value_or(config.integer("web.foxglove_port"));
+  options.stream_rate_hz = config.number("web.stream_rate_hz");
+  options.client_queue_frames = config.integer("web.client_queue_frames");
+  options.static_root = app.static_root.empty() ? default_static_root() : app.static_root;
+  options.vendor_root = options.static_root.parent_path() / "node_modules";
+  options.foxglove_channels = default_foxglove_channels();
+  std::string token = app.token.value_or(config.string("web.token"));
+  if (token.empty()) token = random_token();
+
+  WebServer server(options);
+  WebNodeOptions node_options;
+  node_options.token = token;
+  node_options.scenarios = scenario_names();
+  node_options.stream_rate_hz = options.stream_rate_hz;
+  node_options.record_dir = app.record_dir;
+  WebNode node(transport, server, node_options, config);
+  if (auto error = server.start()) {
+    std::cerr << "heed-web: " << *error << "\n";
+    return 1;
+  }
+  if (app.record_file) {
+    if (auto error = node.start_recording(*app.record_file)) {
+      std::cerr << "heed-web: --record: " << *error << "\n";
+      server.stop();
+      return 1;
+    }
+  }
+  const std::string host = options.bind_address;
+  if (app.print_ready_json) {
+    std::cout << nlohmann::json{{"http_port", server.http_port()}, {"foxglove_port", server.foxglove_port()},
+                                {"token", token}}
+                     .dump()
+              << std::endl;
+  } else {
+    std::cout << "heed-web: dashboard http://" << host << ":" << server.http_port() << "/#token=" << token
+              << "\n";
+    if (server.foxglove_port() >= 0)
+      std::cout << "heed-web: Foxglove ws://" << host << ":" << server.foxglove_port() << "\n";
+    std::cout << "heed-web: command token " << token << std::endl;
+  }
+
+  struct sigaction old_int {}, old_term {};
+  if (handle_signals) {
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int);
+    sigaction(SIGTERM, &sa, &old_term);
+  }
+  while (!stop && !(handle_signals && g_signalled)) {
+    transport.wait(std::chrono::milliseconds(2));
+    node.pump();
+    if (each_loop) each_loop();
+  }
+  node.on_shutdown();  // closes the recording cleanly
+  server.stop();
+  if (handle_signals) {
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+  }
+  return 0;
+}
+
+int web_main(int argc, char** argv) {
+  WebAppOptions app;
+  bool help = false;
+  if (auto error = parse_web_args(argc, argv, app, help)) {
+    std::cerr << "heed-web: " << *error << "\n" << web_usage();
+    return 2;
+  }
+  if (help) {
+    std::cout << web_usage();
+    return 0;
+  }
+  try {
+    const auto config = app.config_file ? config::Config::load(*app.config_file) : config::Config::load_default();
+    auto transport = transport::make_default_transport("web", config);
+    std::atomic<bool> stop{false};
+    return run_web(*transport, config, app, stop);
+  } catch (const std::exception& e) {
+    std::cerr << "heed-web: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace heed::web

@@ -1,0 +1,165 @@
+// MCAP replay onto the transport (see replay.hpp).
+#include "heed/web/replay.hpp"
+
+#include <array>
+#include <csignal>
+#include <functional>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "heed/core/config.hpp"
+#include "heed/core/dds_transport.hpp"
+#include "heed/core/message_json.hpp"
+#include "heed/web/mcap.hpp"
+
+namespace heed::web {
+namespace {
+
+using nlohmann::json;
+using transport::Topic;
+
+std::atomic<bool> g_replay_signalled{false};
+extern "C" void on_replay_signal(int) { g_replay_signalled = true; }
+
+// A writer for one topic that takes the JSON form of its message.
+struct JsonPublisher {
+  virtual ~JsonPublisher() = default;
+  virtual void publish(const json& j) = 0;
+};
+template <class T> struct TypedPublisher final : JsonPublisher {
+  explicit TypedPublisher(transport::Writer<T> w) : writer(std::move(w)) {}
+  void publish(const json& j) override { writer.publish(j.get<T>()); }
+  transport::Writer<T> writer;
+};
+
+}  // namespace
+
+ReplayResult replay(const std::filesystem::path& file, transport::Transport& transport,
+                    const ReplayOptions& options, const std::atomic<bool>* stop) {
+  ReplayResult result;
+  std::vector<Topic> wanted;
+  for (const auto& name : options.topics) {
+    const auto t = transport::find_topic(name);
+    if (!t) {
+      result.error = "--topic " + name + ": not a heed topic";
+      return result;
+    }
+    wanted.push_back(*t);
+  }
+  std::array<std::unique_ptr<JsonPublisher>, transport::kTopicCount> publishers;
+  auto stopped = [&] { return (stop && *stop) || g_replay_signalled; };
+  do {
+    McapReader reader;
+    if (auto e = reader.open(file)) {
+      result.error = *e;
+      return result;
+    }
+    std::int64_t first_log = -1;
+    auto wall_start = std::chrono::steady_clock::now();
+    while (auto message = reader.next()) {
+      if (stopped()) return result;
+      const auto channel = reader.channels().find(message->channel_id);
+      const auto topic = channel == reader.channels().end() ? std::nullopt
+                                                            : transport::find_topic(channel->second.topic);
+      if (!topic || channel->second.message_encoding != "json" ||
+          (!wanted.empty() && std::find(wanted.begin(), wanted.end(), *topic) == wanted.end())) {
+        ++result.skipped;
+        continue;
+      }
+      if (options.speed > 0) {
+        if (first_log < 0) first_log = message->log_time;
+        const auto due = wall_start + std::chrono::nanoseconds(static_cast<std::int64_t>(
+                                          static_cast<double>(message->log_time - first_log) / options.speed));
+        while (std::chrono::steady_clock::now() < due && !stopped()) {
+          transport.wait(std::min<std::chrono::nanoseconds>(due - std::chrono::steady_clock::now(),
+                                                            std::chrono::milliseconds(5)));
+        }
+      }
+      auto& publisher = publishers[static_cast<std::size_t>(*topic)];
+      if (!publisher) {
+        publisher = msg::visit_message_type(*topic, [&](auto type) -> std::unique_ptr<JsonPublisher> {
+          using T = typename decltype(type)::type;
+          return std::make_unique<TypedPublisher<T>>(transport.writer<T>());
+        });
+      }
+      try {
+        publisher->publish(json::parse(message->data));
+        ++result.published;
+      } catch (const std::exception&) {
+        ++result.skipped;
+      }
+      transport.poll();
+    }
+    result.complete = reader.complete();
+    result.stop_reason = reader.stop_reason();
+  } while (options.loop && !stopped());
+  return result;
+}
+
+int replay_main(int argc, char** argv) {
+  static const char* kUsage =
+      "usage: heed replay FILE.mcap [--speed X] [--loop] [--topic NAME]... [--config FILE]\n"
+      "Publishes the recorded heed topics on the transport, paced by their log times\n"
+      "divided by the speed (0 = as fast as possible).\n";
+  std::optional<std::filesystem::path> file, config_file;
+  ReplayOptions options;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "replay" && i == 1 && !file) continue;  // called as `heed replay ...`
+    if (arg == "--help" || arg == "-h") {
+      std::cout << kUsage;
+      return 0;
+    }
+    if (arg == "--loop") {
+      options.loop = true;
+    } else if ((arg == "--speed" || arg == "--topic" || arg == "--config") && i + 1 < argc) {
+      const std::string v = argv[++i];
+      if (arg == "--speed") {
+        char* end = nullptr;
+        options.speed = std::strtod(v.c_str(), &end);
+        if (end != v.c_str() + v.size() || options.speed < 0) {
+          std::cerr << "heed replay: --speed " << v << ": expected a number >= 0\n";
+          return 2;
+        }
+      } else if (arg == "--topic") {
+        options.topics.push_back(v);
+      } else {
+        config_file = v;
+      }
+    } else if (!arg.starts_with("--") && !file) {
+      file = arg;
+    } else {
+      std::cerr << "heed replay: unknown argument " << arg << "\n" << kUsage;
+      return 2;
+    }
+  }
+  if (!file) {
+    std::cerr << kUsage;
+    return 2;
+  }
+  try {
+    const auto config = config_file ? config::Config::load(*config_file) : config::Config::load_default();
+    auto transport = transport::make_default_transport("replay", config);
+    struct sigaction sa {};
+    sa.sa_handler = on_replay_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    const auto result = replay(*file, *transport, options);
+    if (!result.error.empty()) {
+      std::cerr << "heed replay: " << result.error << "\n";
+      return 1;
+    }
+    std::cout << "heed replay: published " << result.published << " messages (" << result.skipped
+              << " skipped)" << (result.complete ? "" : "; file incomplete: " + result.stop_reason) << "\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "heed replay: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace heed::web
