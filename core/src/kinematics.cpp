@@ -1,7 +1,6 @@
 // Arm forward kinematics, Jacobian and DLS IK (see kinematics.hpp).
 #include "heed/core/kinematics.hpp"
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -11,6 +10,46 @@ namespace heed::model {
 namespace {
 
 constexpr double kProjectorRegularisation = 1e-8;
+
+// Cholesky factorisation of a small fixed-size SPD matrix A + shift·I, unrolled by the
+// compiler; faster than Eigen's generic LLT at 3×3 and 6×6 and allocation-free.
+template <int N>
+struct Cholesky {
+  double l[N][N];
+  double inverse_diagonal[N];
+
+  bool compute(const Eigen::Matrix<double, N, N>& a, double shift) {
+    for (int j = 0; j < N; ++j) {
+      double d = a(j, j) + shift;
+      for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
+      if (!(d > 0.0)) return false;
+      const double root = std::sqrt(d);
+      l[j][j] = root;
+      inverse_diagonal[j] = 1.0 / root;
+      for (int i = j + 1; i < N; ++i) {
+        double v = a(i, j);
+        for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k];
+        l[i][j] = v * inverse_diagonal[j];
+      }
+    }
+    return true;
+  }
+
+  Eigen::Matrix<double, N, 1> solve(const Eigen::Matrix<double, N, 1>& b) const {
+    Eigen::Matrix<double, N, 1> y;
+    for (int i = 0; i < N; ++i) {
+      double v = b[i];
+      for (int k = 0; k < i; ++k) v -= l[i][k] * y[k];
+      y[i] = v * inverse_diagonal[i];
+    }
+    for (int i = N - 1; i >= 0; --i) {
+      double v = y[i];
+      for (int k = i + 1; k < N; ++k) v -= l[k][i] * y[k];
+      y[i] = v * inverse_diagonal[i];
+    }
+    return y;
+  }
+};
 // Restart postures are drawn from this fraction of each joint's range around its middle.
 constexpr double kRestartSpread = 0.8;
 // An attempt that has not cut its error to kProgress of its best within
@@ -125,7 +164,28 @@ void ArmKinematics::frames(const JointVector& q, ArmFrames& out) const {
     const auto idx = static_cast<std::size_t>(i);
     out.link[idx] = t;
     out.origin[idx] = t.translation();
-    out.axis[idx] = t.linear() * j.axis;
+    switch (j.kind) {  // the rotation leaves its own axis in place: a column of R for unit axes
+      case Axis::X:
+        out.axis[idx] = t.linear().col(0);
+        break;
+      case Axis::Y:
+        out.axis[idx] = t.linear().col(1);
+        break;
+      case Axis::Z:
+        out.axis[idx] = t.linear().col(2);
+        break;
+      case Axis::NegX:
+        out.axis[idx] = -t.linear().col(0);
+        break;
+      case Axis::NegY:
+        out.axis[idx] = -t.linear().col(1);
+        break;
+      case Axis::NegZ:
+        out.axis[idx] = -t.linear().col(2);
+        break;
+      default:
+        out.axis[idx] = t.linear() * j.axis;
+    }
   }
 }
 
@@ -174,7 +234,6 @@ IkResult ArmKinematics::solve(const Eigen::Isometry3d& target, const JointVector
   using Vec = Eigen::Matrix<double, Rows, 1>;
   using Jac = Eigen::Matrix<double, Rows, kArmDof>;
   using Square = Eigen::Matrix<double, Rows, Rows>;
-  using Pinv = Eigen::Matrix<double, kArmDof, Rows>;
   const int link = o.link < 0 ? tip_link_ : o.link;
   const JointVector& rest = o.rest ? *o.rest : rest_;
   const Eigen::Matrix3d target_rotation = target.linear();
@@ -240,21 +299,22 @@ IkResult ArmKinematics::solve(const Eigen::Isometry3d& target, const JointVector
       const double lambda2 = o.damping * o.damping + o.error_damping * e.squaredNorm();
 
       JointVector active = JointVector::Ones();
-      JointVector dq;
+      JointVector dq = JointVector::Zero();
       for (int pass = 0; pass < kArmDof; ++pass) {
-        const Jac jm = jac * active.asDiagonal();
-        Square a = jm * jm.transpose();
-        a.diagonal().array() += lambda2;
-        const Pinv pinv = jm.transpose() * a.llt().solve(Square::Identity());
-        dq = pinv * e;
-        if (o.nullspace_gain > 0.0) {
+        if (pass > 0) jac = jac * active.asDiagonal();  // drop the columns of joints held at a limit
+        const Square jjt = jac * jac.transpose();
+        Cholesky<Rows> damped, projector;
+        if (!damped.compute(jjt, lambda2)) {  // cannot happen for λ² > 0: keep q
+          dq.setZero();
+          break;
+        }
+        dq = jac.transpose() * damped.solve(e);
+        if (o.nullspace_gain > 0.0 && projector.compute(jjt, kProjectorRegularisation)) {
           // The secondary task goes through an (almost) undamped projector: the damped
           // one leaks into the task space and would stall the primary task short of
           // the tolerance.
-          Square a0 = jm * jm.transpose();
-          a0.diagonal().array() += kProjectorRegularisation;
           const JointVector secondary = o.nullspace_gain * active.cwiseProduct(rest - q);
-          dq += secondary - jm.transpose() * a0.llt().solve(jm * secondary);
+          dq += secondary - jac.transpose() * projector.solve(jac * secondary);
         }
         const double largest = dq.cwiseAbs().maxCoeff();
         if (largest > o.max_step) dq *= o.max_step / largest;

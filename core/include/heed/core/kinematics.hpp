@@ -58,9 +58,9 @@ struct IkOptions {
   double orientation_tolerance = 1e-3;  // rad (pose IK only)
   double damping = 0.01;                // λ₀ (m): the floor of the damping
   double error_damping = 0.1;           // adds error_damping·|e|² to λ² (far from target: shorter steps)
-  double max_step = 0.4;                // rad: largest change of any joint per iteration
+  double max_step = 0.8;                // rad: largest change of any joint per iteration
   double nullspace_gain = 0.1;          // 1/iteration: pull toward `rest` in J's null space; 0 = off
-  double orientation_weight = 0.5;      // m/rad: weight of the orientation error against position
+  double orientation_weight = 1.0;      // m/rad: weight of the orientation error against position
   const JointVector* rest = nullptr;    // null-space target; nullptr = the model's rest posture
   int link = -1;                        // frame to place; -1 = the tip (tcp)
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  // point in that link's frame
