@@ -5,3 +5,7 @@ file(GLOB_RECURSE HEED_CONTROLLER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOUR
 heed_library(NAME controller
   SOURCES ${HEED_CONTROLLER_SOURCES}
   PUBLIC_DEPS heed::core)
+
+if(EXISTS ${CMAKE_SOURCE_DIR}/core/include/heed/core/dds_transport.hpp)
+  heed_executable(NAME heed-controller SOURCES app/main.cpp DEPS heed::controller)
+endif()

@@ -1,0 +1,658 @@
+#include "heed/controller/controller_node.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+
+#include <Eigen/Geometry>
+
+#include "heed/controller/attention_system.hpp"
+#include "heed/controller/separation_monitor.hpp"
+#include "heed/controller/trajectory_executor.hpp"
+#include "heed/core/config.hpp"
+#include "heed/core/kinematics.hpp"
+#include "heed/core/robot_model.hpp"
+
+namespace heed::controller {
+namespace {
+
+using model::JointVector;
+
+constexpr double kPreGraspHeight = 0.12;   // m above the grasp for the straight approach
+constexpr double kLiftHeight = 0.15;       // m lifted after the grasp
+constexpr double kAbovePlace = 0.22;       // m above the place target before going down
+constexpr double kGraspDepth = 0.03;       // m the tcp goes below the object's top
+constexpr double kHandoverOffset = 0.08;   // m between the hand and the tcp, toward the robot
+constexpr double kFollowThreshold = 0.05;  // m a target hand may move before a replan
+constexpr double kGraspedDistance = 0.10;  // m: the hand is at the object (GIVE)
+constexpr double kGraspedTime = 0.25;      // s the hand must stay there before we let go
+constexpr double kGripperTimeout = 2.5;    // s for a grasp or release to show
+constexpr double kHandoverTimeout = 20.0;  // s a human may take to grasp or let go
+constexpr int kMaxFailures = 3;            // per task triple, then it is given up
+
+JointVector to_eigen(const msg::ArmVector& a) {
+  JointVector v;
+  for (int i = 0; i < msg::kArmJoints; ++i) v[i] = a[static_cast<std::size_t>(i)];
+  return v;
+}
+msg::ArmVector to_arm(const JointVector& v) {
+  msg::ArmVector a{};
+  for (int i = 0; i < msg::kArmJoints; ++i) a[static_cast<std::size_t>(i)] = v[i];
+  return a;
+}
+Eigen::Vector3d vec(const msg::Vec3& v) { return {v[0], v[1], v[2]}; }
+double yaw_of(const msg::Quat& q) {
+  // q = (x, y, z, w)
+  return std::atan2(2.0 * (q[3] * q[2] + q[0] * q[1]), 1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]));
+}
+
+// A tcp pose pointing down (tcp z = −world z), fingers across `yaw`.
+Eigen::Isometry3d top_down(const Eigen::Vector3d& position, double yaw) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                   Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))
+                      .toRotationMatrix();
+  pose.translation() = position;
+  return pose;
+}
+
+enum class StepKind { MovePose, MoveRest, Open, Close, WaitGrasped, WaitReleased, WaitTaken };
+
+struct Step {
+  StepKind kind;
+  bool tail = false;  // runs to its end even when the executive has moved on
+};
+
+enum class Phase { Ready, Planning, Moving, Gripper, Waiting };
+
+struct Task {
+  msg::ExecutiveState state = msg::ExecutiveState::Idle;
+  std::string human, object;
+  int hand = -1;
+  std::vector<Step> steps;
+  std::size_t index = 0;
+  Phase phase = Phase::Ready;
+  double phase_start_s = 0;
+  double grasped_since_s = -1;
+  std::int64_t request_id = 0;
+  Eigen::Vector3d planned_hand = Eigen::Vector3d::Zero();  // where the hand was when planned
+  int plan_failures = 0;
+  bool active() const { return state != msg::ExecutiveState::Idle && index < steps.size(); }
+  bool in_tail() const { return active() && steps[index].tail; }
+};
+
+const char* plan_task_name(msg::ExecutiveState s) {
+  switch (s) {
+    case msg::ExecutiveState::Pick: return "pick";
+    case msg::ExecutiveState::Place: return "place";
+    case msg::ExecutiveState::Give: return "give";
+    case msg::ExecutiveState::Receive: return "receive";
+    default: return "idle";
+  }
+}
+
+msg::PlanTask plan_task(msg::ExecutiveState s) {
+  switch (s) {
+    case msg::ExecutiveState::Pick: return msg::PlanTask::Pick;
+    case msg::ExecutiveState::Place: return msg::PlanTask::Place;
+    case msg::ExecutiveState::Give: return msg::PlanTask::Give;
+    case msg::ExecutiveState::Receive: return msg::PlanTask::Receive;
+    default: return msg::PlanTask::MoveTo;
+  }
+}
+
+}  // namespace
+
+struct ControllerNode::Impl : StopListener {
+  transport::Transport& transport;
+  transport::Writer<msg::JointCommand> joint_command;
+  transport::Writer<msg::GripperCommand> gripper_command;
+  transport::Writer<msg::PlanRequest> plan_request;
+  transport::Writer<msg::AttentionState> attention_state;
+  transport::Writer<msg::Event> event;
+  transport::Reader<msg::SpatialFacts> facts_reader;
+  transport::Reader<msg::JointState> joints_reader;
+  transport::Reader<msg::PlanResult> plan_reader;
+  transport::Reader<msg::ScenarioControl> control_reader;
+
+  model::RobotModel robot;
+  model::ArmKinematics kinematics;
+  AttentionSystem attention;
+  TrajectoryExecutor executor;
+  SeparationMonitor separation;
+  double physics_step_s;
+  double tick_s;
+  double interaction_max_m;
+  double planner_timeout_s;
+
+  msg::SpatialFacts facts;
+  msg::JointState joints;
+  bool have_joints = false;
+  std::optional<msg::PlanResult> plan_result;
+  bool reset_requested = false;
+
+  msg::ArmVector q_command{};
+  msg::ArmVector qd_full{};  // TR'(τ): the path velocity at α_s = 1
+  std::int64_t next_tick_ns = 0;
+  double now_s = 0;
+  bool avoid_stop = false;
+  double separation_cap = 1.0;
+  bool separation_stop = false;
+  bool aborting = false;  // decelerating before a new task or a hold
+  bool restart_step = false;  // after the deceleration, plan the current step again
+  std::int64_t next_request_id = 1;
+
+  Task task;
+  std::optional<ExecutiveOutput> pending;  // a start or replan waiting for the current motion
+  std::vector<std::pair<std::string, int>> failure_counts;
+  ControllerFigures figures;
+  msg::AttentionState published;
+
+  Impl(transport::Transport& t, const config::Config& c)
+      : transport(t),
+        robot(model::RobotModel::load_default()),
+        kinematics(robot),
+        attention(AttentionSystem::from_config(c)),
+        executor(AlphaLimits{c.number("motion.alpha_rate_max"), c.number("motion.alpha_accel_max")}),
+        separation(SeparationParameters::from_config(c)),
+        physics_step_s(c.number("clock.physics_step_s")),
+        tick_s(c.number("clock.attention_tick_s")),
+        interaction_max_m(c.number("spaces.interaction_max_m")),
+        planner_timeout_s(c.number("planner.timeout_s")) {
+    joint_command = t.writer<msg::JointCommand>();
+    gripper_command = t.writer<msg::GripperCommand>();
+    plan_request = t.writer<msg::PlanRequest>();
+    attention_state = t.writer<msg::AttentionState>();
+    event = t.writer<msg::Event>();
+    facts_reader = t.reader<msg::SpatialFacts>([this](const msg::SpatialFacts& f) { facts = f; });
+    joints_reader = t.reader<msg::JointState>([this](const msg::JointState& j) {
+      joints = j;
+      if (!have_joints) {
+        have_joints = true;
+        q_command = j.position;
+        executor.clear(q_command);
+      }
+    });
+    plan_reader = t.reader<msg::PlanResult>([this](const msg::PlanResult& r) {
+      if (r.request_id == task.request_id) plan_result = r;
+    });
+    control_reader = t.reader<msg::ScenarioControl>([this](const msg::ScenarioControl& s) {
+      if (s.command == msg::ScenarioCommand::Reset || s.command == msg::ScenarioCommand::Load)
+        reset_requested = true;
+    });
+    attention.set_stop_listener(this);
+    separation_stop = false;
+  }
+
+  void on_avoid(bool stop, double) override { avoid_stop = stop; }
+
+  void emit(msg::EventLevel level, const char* kind, std::string detail) {
+    msg::Event e;
+    e.stamp_ns = static_cast<std::int64_t>(now_s * 1e9);
+    e.source = "controller";
+    e.level = level;
+    e.kind = kind;
+    e.detail = std::move(detail);
+    event.publish(e);
+  }
+
+  void reset() {
+    attention.reset();
+    executor.clear(joints.position);
+    q_command = joints.position;
+    task = Task{};
+    pending.reset();
+    aborting = false;
+    plan_result.reset();
+    failure_counts.clear();
+    figures = ControllerFigures{};
+    reset_requested = false;
+  }
+
+  // --- facts about the task's targets -------------------------------------------
+
+  const msg::ObjectFacts* object(const std::string& id) const {
+    for (const auto& o : facts.objects)
+      if (o.id == id) return &o;
+    return nullptr;
+  }
+  const msg::TargetFacts* target(const std::string& id) const {
+    for (const auto& t : facts.targets)
+      if (t.id == id) return &t;
+    return facts.targets.empty() ? nullptr : &facts.targets.front();
+  }
+  const msg::HumanFacts* human(const std::string& id) const {
+    for (const auto& h : facts.humans)
+      if (h.id == id) return &h;
+    return nullptr;
+  }
+  std::optional<Eigen::Vector3d> target_hand() const {
+    const auto* h = human(task.human);
+    if (!h || task.hand < 0 || task.hand > 1) return std::nullopt;
+    return vec(h->hands[static_cast<std::size_t>(task.hand)].position);
+  }
+
+  // The tcp pose of the current task's MovePose step `index`, or the reason there is none.
+  std::optional<Eigen::Isometry3d> pose_for_step(std::size_t index, std::string& why) const {
+    // Count which MovePose of the task this is: 0, 1, 2 ...
+    int nth = 0;
+    for (std::size_t i = 0; i < index; ++i)
+      if (task.steps[i].kind == StepKind::MovePose) ++nth;
+    const auto tcp = kinematics.tcp_pose(to_eigen(q_command));
+    switch (task.state) {
+      case msg::ExecutiveState::Pick:
+      case msg::ExecutiveState::Receive: {
+        const auto* o = object(task.object);
+        if (nth <= 1 && !o) {
+          why = "object '" + task.object + "' is not seen";
+          return std::nullopt;
+        }
+        if (nth >= 2) {  // lift straight up from where the tcp is
+          return top_down(tcp.translation() + Eigen::Vector3d(0, 0, kLiftHeight),
+                          std::atan2(tcp.linear()(1, 0), tcp.linear()(0, 0)));
+        }
+        const Eigen::Vector3d center = vec(o->pose.position);
+        const double height = 0.1;  // the facts carry no size: assume a 10 cm object
+        const Eigen::Vector3d grasp = center + Eigen::Vector3d(0, 0, height / 2 - kGraspDepth);
+        const double yaw = yaw_of(o->pose.orientation);
+        return top_down(nth == 0 ? grasp + Eigen::Vector3d(0, 0, kPreGraspHeight) : grasp, yaw);
+      }
+      case msg::ExecutiveState::Place: {
+        const auto* t = target(task.object);
+        if (!t) {
+          why = "no place target";
+          return std::nullopt;
+        }
+        const Eigen::Vector3d p = vec(t->pose.position);
+        if (nth == 0) return top_down(p + Eigen::Vector3d(0, 0, kAbovePlace), 0.0);
+        if (nth == 1) return top_down(p + Eigen::Vector3d(0, 0, kAbovePlace * 0.5), 0.0);
+        return top_down(tcp.translation() + Eigen::Vector3d(0, 0, kAbovePlace * 0.5), 0.0);
+      }
+      case msg::ExecutiveState::Give: {
+        const auto hand = target_hand();
+        if (!hand) {
+          why = "human '" + task.human + "' or their hand is not seen";
+          return std::nullopt;
+        }
+        Eigen::Vector3d toward(-(*hand).x(), -(*hand).y(), 0.0);
+        if (toward.norm() > 1e-6) toward.normalize();
+        return top_down(*hand + toward * kHandoverOffset + Eigen::Vector3d(0, 0, 0.05), 0.0);
+      }
+      default: why = "no task"; return std::nullopt;
+    }
+  }
+
+  // --- starting, advancing and ending tasks ----------------------------------------
+
+  int& failures_of(const ExecutiveOutput& e) {
+    const std::string key = std::string(plan_task_name(e.state)) + " " + e.human + " " + e.object;
+    for (auto& [k, n] : failure_counts)
+      if (k == key) return n;
+    failure_counts.emplace_back(key, 0);
+    return failure_counts.back().second;
+  }
+
+  void start_task(const ExecutiveOutput& e) {
+    task = Task{};
+    task.state = e.state;
+    task.human = e.human;
+    task.object = e.object;
+    task.hand = e.hand;
+    if (failures_of(e) >= kMaxFailures) {
+      task.state = msg::ExecutiveState::Idle;  // given up: stay still
+      return;
+    }
+    using K = StepKind;
+    switch (e.state) {
+      case msg::ExecutiveState::Pick:
+        task.steps = {{K::Open}, {K::MovePose}, {K::MovePose}, {K::Close}, {K::MovePose, true}, {K::MoveRest, true}};
+        break;
+      case msg::ExecutiveState::Place:
+        task.steps = {{K::MovePose}, {K::MovePose}, {K::Open}, {K::MovePose, true}, {K::MoveRest, true}};
+        break;
+      case msg::ExecutiveState::Give:
+        task.steps = {{K::MovePose}, {K::WaitGrasped}, {K::Open}, {K::WaitTaken}, {K::MoveRest, true}};
+        break;
+      case msg::ExecutiveState::Receive:
+        task.steps = {{K::Open}, {K::MovePose}, {K::MovePose}, {K::Close}, {K::WaitReleased}, {K::MovePose, true}};
+        break;
+      default: task.state = msg::ExecutiveState::Idle; return;
+    }
+    emit(msg::EventLevel::Info, "task_start",
+         std::string(plan_task_name(e.state)) + " human=" + e.human + " object=" + e.object +
+             (e.reason_text().empty() ? "" : " (" + std::string(e.reason_text()) + ")"));
+    begin_step();
+  }
+
+  void fail_task(const std::string& why) {
+    const std::string what = std::string(plan_task_name(task.state)) + " " + task.object + ": " + why;
+    emit(msg::EventLevel::Error, "task_failed", what);
+    figures.failures.push_back(what);
+    ExecutiveOutput e;
+    e.state = task.state;
+    e.human = task.human;
+    e.object = task.object;
+    ++failures_of(e);
+    task = Task{};
+  }
+
+  void next_step() {
+    ++task.index;
+    if (task.index >= task.steps.size()) {
+      figures.completed.push_back(std::string(plan_task_name(task.state)) + " " +
+                                  (task.state == msg::ExecutiveState::Give || task.state == msg::ExecutiveState::Receive
+                                       ? task.human
+                                       : task.object));
+      emit(msg::EventLevel::Info, "task_done", figures.completed.back());
+      task = Task{};
+      return;
+    }
+    begin_step();
+  }
+
+  void request_plan(const JointVector& goal, const Eigen::Isometry3d* pose) {
+    msg::PlanRequest r;
+    r.stamp_ns = static_cast<std::int64_t>(now_s * 1e9);
+    r.request_id = task.request_id = next_request_id++;
+    r.task = task.steps[task.index].kind == StepKind::MoveRest ? msg::PlanTask::Retreat : plan_task(task.state);
+    r.start = q_command;
+    r.goals.push_back(to_arm(goal));
+    if (pose) {
+      r.target.position = {pose->translation().x(), pose->translation().y(), pose->translation().z()};
+      const Eigen::Quaterniond q(pose->linear());
+      r.target.orientation = {q.x(), q.y(), q.z(), q.w()};
+    }
+    r.object = joints.gripper_holding ? joints.held_object : task.object;
+    r.human = task.human;
+    r.humans = facts.humans;
+    r.use_cost = false;
+    for (const auto& h : facts.humans)
+      if (h.tracked && h.distance_robot_pelvis <= interaction_max_m) r.use_cost = true;
+    plan_result.reset();
+    plan_request.publish(r);
+    task.phase = Phase::Planning;
+    task.phase_start_s = now_s;
+    if (const auto hand = target_hand()) task.planned_hand = *hand;
+  }
+
+  void begin_step() {
+    const Step& step = task.steps[task.index];
+    task.phase_start_s = now_s;
+    switch (step.kind) {
+      case StepKind::MoveRest:
+        request_plan(kinematics.rest_posture(), nullptr);
+        return;
+      case StepKind::MovePose: {
+        std::string why;
+        const auto pose = pose_for_step(task.index, why);
+        if (!pose) return fail_task(why);
+        model::IkOptions options;
+        options.position_tolerance = 1e-3;
+        options.orientation_tolerance = 1e-2;
+        const auto ik = kinematics.solve_pose(*pose, to_eigen(q_command), options);
+        if (!ik.converged) {
+          char buffer[160];
+          std::snprintf(buffer, sizeof buffer, "no IK for the tcp at (%.2f, %.2f, %.2f): error %.3f m",
+                        pose->translation().x(), pose->translation().y(), pose->translation().z(),
+                        ik.position_error);
+          return fail_task(buffer);
+        }
+        request_plan(ik.q, &*pose);
+        return;
+      }
+      case StepKind::Open:
+      case StepKind::Close: {
+        msg::GripperCommand g;
+        g.stamp_ns = static_cast<std::int64_t>(now_s * 1e9);
+        g.action = step.kind == StepKind::Open ? msg::GripperAction::Open : msg::GripperAction::Close;
+        g.source = "controller";
+        gripper_command.publish(g);
+        task.phase = Phase::Gripper;
+        return;
+      }
+      case StepKind::WaitGrasped:
+      case StepKind::WaitReleased:
+      case StepKind::WaitTaken:
+        task.phase = Phase::Waiting;
+        task.grasped_since_s = -1;
+        return;
+    }
+  }
+
+  // Called every attention tick while a task runs.
+  void advance_task(const ExecutorOutput& motion) {
+    if (!task.active()) return;
+    const Step& step = task.steps[task.index];
+    const double elapsed = now_s - task.phase_start_s;
+    switch (task.phase) {
+      case Phase::Ready: begin_step(); return;
+      case Phase::Planning:
+        if (plan_result) {
+          const auto r = *plan_result;
+          plan_result.reset();
+          if (r.status != msg::PlanStatus::Ok) {
+            if (++task.plan_failures > 2) return fail_task("planning failed: " + r.reason);
+            begin_step();  // try again from where we are
+            return;
+          }
+          std::string why;
+          auto trajectory = SampledTrajectory::from_points(r.trajectory, &why);
+          if (!trajectory) return fail_task("planner returned a bad trajectory: " + why);
+          executor.load(std::move(*trajectory));
+          task.phase = Phase::Moving;
+          task.phase_start_s = now_s;
+        } else if (elapsed > planner_timeout_s + 1.0) {
+          fail_task("the planner did not answer within " + std::to_string(planner_timeout_s + 1.0) + " s");
+        }
+        return;
+      case Phase::Moving: {
+        // GIVE and RECEIVE follow the hand: a hand that moved replans the approach.
+        if (!step.tail && (task.state == msg::ExecutiveState::Give || task.state == msg::ExecutiveState::Receive)) {
+          const auto hand = target_hand();
+          if (hand && (*hand - task.planned_hand).norm() > kFollowThreshold) {
+            aborting = true;  // decelerate along the path, then plan again to the hand
+            restart_step = true;
+            return;
+          }
+        }
+        if (motion.finished) {
+          executor.clear(q_command);
+          next_step();
+        }
+        return;
+      }
+      case Phase::Gripper: {
+        const bool want_holding = step.kind == StepKind::Close;
+        if (step.kind == StepKind::Close && task.state == msg::ExecutiveState::Receive) {
+          next_step();  // RECEIVE: closed around the object; WaitReleased checks the hand
+          return;
+        }
+        if (joints.gripper_holding == want_holding ||
+            (step.kind == StepKind::Open && elapsed > 0.3 && !joints.gripper_holding)) {
+          emit(msg::EventLevel::Info, want_holding ? "grasp" : "release",
+               want_holding ? joints.held_object : task.object);
+          next_step();
+        } else if (elapsed > kGripperTimeout) {
+          fail_task(want_holding ? "the gripper closed on nothing" : "the object did not leave the gripper");
+        }
+        return;
+      }
+      case Phase::Waiting: {
+        if (step.kind == StepKind::WaitGrasped) {
+          const auto* h = human(task.human);
+          const bool at_object = h && task.hand >= 0 &&
+                                 h->hands[static_cast<std::size_t>(task.hand)].distance_to_ee < kGraspedDistance;
+          if (at_object) {
+            if (task.grasped_since_s < 0) task.grasped_since_s = now_s;
+            if (now_s - task.grasped_since_s >= kGraspedTime) next_step();
+          } else {
+            task.grasped_since_s = -1;
+          }
+        } else if (step.kind == StepKind::WaitTaken) {
+          if (!joints.gripper_holding) next_step();
+        } else if (step.kind == StepKind::WaitReleased) {
+          const auto* o = object(task.object);
+          const bool ours = joints.gripper_holding && (!o || o->holder == "robot" || o->holder.empty());
+          if (ours) {
+            emit(msg::EventLevel::Info, "grasp", task.object);
+            next_step();
+          }
+        }
+        if (task.active() && task.phase == Phase::Waiting && elapsed > kHandoverTimeout)
+          fail_task("the human did not complete the handover within " + std::to_string(kHandoverTimeout) + " s");
+        return;
+      }
+    }
+  }
+
+  void handle_command(const ExecutiveOutput& e) {
+    switch (e.command) {
+      case Command::None: return;
+      case Command::StartTask:
+      case Command::Replan:
+        if (e.command == Command::Replan) {
+          ++figures.task_switches;
+          emit(msg::EventLevel::Info, "task_switch", std::string(e.reason_text()));
+        }
+        pending = e;
+        // A tail (lift, retreat) finishes first; any other motion decelerates first.
+        if (!task.in_tail()) aborting = true;
+        return;
+      case Command::Abort:
+      case Command::Hold:
+        emit(msg::EventLevel::Info, e.command == Command::Abort ? "abort" : "hold", std::string(e.reason_text()));
+        pending.reset();
+        // Stop smoothly where we are; the executive selects again.
+        if (!task.in_tail()) {
+          aborting = true;
+          task = Task{};
+        }
+        return;
+    }
+  }
+
+  void update_separation() {
+    double min_separation = 1e9, approach = 0.0;
+    const Eigen::Vector3d ee = vec(facts.end_effector);
+    for (const auto& h : facts.humans) {
+      if (!h.tracked) continue;
+      min_separation = std::min(min_separation, h.distance_human_robot);
+      const auto speed_toward = [&](const msg::Vec3& p, const msg::Vec3& v) {
+        Eigen::Vector3d d = ee - vec(p);
+        if (d.norm() < 1e-6) return vec(v).norm();
+        return std::max(0.0, vec(v).dot(d.normalized()));
+      };
+      approach = std::max(approach, speed_toward(h.pelvis, h.pelvis_velocity));
+      for (const auto& hand : h.hands) approach = std::max(approach, speed_toward(hand.position, hand.velocity));
+    }
+    // The robot's speed at α_s = 1 on its current path: J(q)·TR'(τ).
+    const auto jac = kinematics.tcp_jacobian(to_eigen(q_command));
+    const double robot_full = (jac.topRows<3>() * to_eigen(qd_full)).norm();
+    SeparationInput in{min_separation, approach, robot_full, executor.alpha_s()};
+    const auto out = separation.update(in);
+    if (out.protective_stop && !separation_stop)
+      emit(msg::EventLevel::Warning, "protective_stop",
+           "separation " + std::to_string(min_separation) + " m < protective distance " +
+               std::to_string(out.protective_distance_m) + " m");
+    separation_stop = out.protective_stop;
+    separation_cap = out.alpha_cap;
+    if (separation_stop) ++figures.protective_stops;
+    if (min_separation < 1e8) figures.min_separation_m = std::min(figures.min_separation_m, min_separation);
+    for (const auto& h : facts.humans)
+      if (h.tracked && h.distance_human_robot < 1.0)
+        figures.max_ee_speed_near_human = std::max(figures.max_ee_speed_near_human, vec(facts.end_effector_velocity).norm());
+  }
+
+  void attention_tick(const ExecutorOutput& last_motion) {
+    // The gripper state the behaviours see comes from perception; between facts
+    // the joint state is fresher.
+    facts.gripper = joints.gripper_holding ? msg::GripperState::Holding : facts.gripper;
+    attention.tick(facts, static_cast<std::int64_t>(now_s * 1e9));
+    const ExecutiveOutput& e = attention.executive();
+    update_separation();
+    handle_command(e);
+    if (!aborting) advance_task(last_motion);
+    published = attention.state();
+    published.alpha_s = executor.alpha_s();
+    published.tau = executor.tau();
+    published.progress = last_motion.progress;
+    attention_state.publish(published);
+  }
+
+  void step(const msg::Clock& clock) {
+    now_s = static_cast<double>(clock.stamp_ns) * 1e-9;
+    if (reset_requested) reset();
+    if (!have_joints) return;  // nothing to command before the arm reports
+    ExecutorOutput last{};
+    last.at_rest = executor.alpha_s() == 0.0;
+    last.finished = executor.trajectory().empty() ? false : executor.tau() >= executor.trajectory().duration();
+    last.progress = executor.trajectory().empty() ? 0.0 : executor.tau() / executor.trajectory().duration();
+    if (clock.stamp_ns >= next_tick_ns) {
+      next_tick_ns = clock.stamp_ns + static_cast<std::int64_t>(std::llround(tick_s * 1e9));
+      attention_tick(last);
+    }
+    // α = min(α_executive, α_separation); a backward motion is capped the same way.
+    const ExecutiveOutput& e = attention.executive();
+    double alpha = e.alpha;
+    if (aborting) alpha = 0.0;
+    if (alpha >= 0) alpha = std::min(alpha, separation_cap);
+    else alpha = std::max(alpha, -separation_cap);
+    const bool stop = avoid_stop || separation_stop;
+    const auto motion = executor.step(alpha, stop, physics_step_s);
+    q_command = motion.position;
+    if (!executor.trajectory().empty()) {
+      msg::ArmVector q{}, qdd{};
+      executor.trajectory().evaluate(executor.tau(), q, qd_full, qdd);
+    } else {
+      qd_full = {};
+    }
+    if (aborting && motion.at_rest) {
+      aborting = false;
+      executor.clear(q_command);
+      if (restart_step && !pending && task.active()) {
+        restart_step = false;
+        begin_step();
+      } else if (pending) {
+        restart_step = false;
+        const auto next = *pending;
+        pending.reset();
+        start_task(next);
+      }
+    } else if (pending && !task.active() && !aborting) {
+      const auto next = *pending;  // the tail finished: start what the executive chose
+      pending.reset();
+      start_task(next);
+    } else if (pending && task.active() && !task.in_tail() && !aborting) {
+      aborting = true;
+    }
+    msg::JointCommand command;
+    command.stamp_ns = clock.stamp_ns;
+    command.mode = msg::JointCommandMode::Position;
+    command.position = motion.position;
+    command.velocity = motion.velocity;
+    command.source = "controller";
+    joint_command.publish(command);
+  }
+};
+
+ControllerNode::ControllerNode(transport::Transport& transport, const config::Config& config)
+    : impl_(std::make_unique<Impl>(transport, config)) {}
+
+ControllerNode::~ControllerNode() = default;
+
+void ControllerNode::on_clock(const msg::Clock& clock) { impl_->step(clock); }
+
+void ControllerNode::on_shutdown() {
+  // Leave the arm holding still where it is.
+  msg::JointCommand hold;
+  hold.mode = msg::JointCommandMode::Stop;
+  hold.position = impl_->q_command;
+  hold.source = "controller";
+  impl_->joint_command.publish(hold);
+}
+
+const AttentionSystem& ControllerNode::attention() const { return impl_->attention; }
+const ControllerFigures& ControllerNode::figures() const { return impl_->figures; }
+
+}  // namespace heed::controller
