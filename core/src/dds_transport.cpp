@@ -106,7 +106,7 @@ struct ReaderSlot {
   dds_entity_t reader = 0;
   detail::RawCallback on_sample;
   StatusCallback on_status;
-  std::shared_ptr<void> sample;  // reused C++ sample
+  std::vector<std::shared_ptr<void>> pool;  // reused C++ samples, one per sample of a batch
   bool closed = false;
   // Status changes read from Cyclone but not yet reported.
   int pending_lost = 0;
@@ -205,19 +205,30 @@ struct DdsTransport::Impl {
     callbacks += report(slot);
     const TopicCodec& c = dds_detail::codec(slot->topic);
     const auto t = static_cast<std::size_t>(slot->topic);
+    // Takes in batches: every sample of a batch is converted (into the slot's pool of
+    // C++ samples) and the loan returned before any callback runs, so a callback may
+    // destroy readers. A batch smaller than kBatch means the reader is empty.
+    constexpr int kBatch = 16;
     while (!slot->closed) {
-      void* loan[1] = {nullptr};
-      dds_sample_info_t info[1];
-      const dds_return_t n = dds_take(slot->reader, loan, info, 1, 1);
+      void* loan[kBatch] = {};
+      dds_sample_info_t info[kBatch];
+      const dds_return_t n = dds_take(slot->reader, loan, info, kBatch, kBatch);
       if (n <= 0) break;
-      const bool valid = info[0].valid_data;
-      if (valid) c.from_c(loan[0], slot->sample.get());
+      int valid = 0;
+      for (dds_return_t i = 0; i < n; ++i) {
+        if (!info[i].valid_data) continue;
+        if (static_cast<int>(slot->pool.size()) <= valid) slot->pool.push_back(c.make_cpp());
+        c.from_c(loan[i], slot->pool[static_cast<std::size_t>(valid)].get());
+        ++valid;
+      }
       dds_return_loan(slot->reader, loan, n);
-      if (!valid) continue;
-      ++delivered_total;
-      if (first_reader[t] == slot->id) ++delivered[t];
-      if (slot->on_sample) slot->on_sample(slot->sample.get());
-      ++callbacks;
+      for (int i = 0; i < valid && !slot->closed; ++i) {
+        ++delivered_total;
+        if (first_reader[t] == slot->id) ++delivered[t];
+        if (slot->on_sample) slot->on_sample(slot->pool[static_cast<std::size_t>(i)].get());
+        ++callbacks;
+      }
+      if (n < kBatch) break;
     }
     return callbacks;
   }
@@ -356,7 +367,6 @@ std::unique_ptr<detail::RawReader> DdsTransport::make_reader(Topic topic, detail
   slot->reader = r;
   slot->on_sample = std::move(on_sample);
   slot->on_status = std::move(on_status);
-  slot->sample = dds_detail::codec(topic).make_cpp();
   auto& first = impl_->first_reader[static_cast<std::size_t>(topic)];
   if (first == 0) first = slot->id;
   impl_->readers.emplace(slot->id, slot);
@@ -376,9 +386,12 @@ int DdsTransport::poll() {
 }
 
 int DdsTransport::wait(std::chrono::nanoseconds timeout) {
-  const int now = poll();
-  if (now > 0) return now;
-  (void)dds_waitset_wait(impl_->waitset, nullptr, 0, static_cast<dds_duration_t>(timeout.count()));
+  // No poll() first: a reader with anything undelivered (data, or a status change not
+  // yet read) is triggered, so the waitset returns at once. poll() leaves no reader
+  // triggered, so waiting never spins.
+  const dds_return_t triggered =
+      dds_waitset_wait(impl_->waitset, nullptr, 0, static_cast<dds_duration_t>(timeout.count()));
+  if (triggered <= 0) return 0;
   return poll();
 }
 

@@ -8,6 +8,7 @@
 //     lockstep-node     a lock-step node under NodeRunner (see dds_transport_test.cpp)
 //     publish SECONDS   JointState at 1 kHz plus a heartbeat, for the network test
 //     pong              answer every JointState with a JointCommand of the same stamp
+//     pong-reliable     the same with every endpoint reliable (lock-step QoS)
 // Prints "ready" on stdout once its endpoints exist; exits on SIGTERM or when done.
 #include <atomic>
 #include <chrono>
@@ -91,7 +92,8 @@ int main(int argc, char** argv) {
   DdsOptions options;
   options.node_name = "probe";
   options.domain_id = std::atoi(argv[2]);
-  options.lockstep = mode == "lockstep-node";
+  // Lock-step endpoints are all reliable KEEP_ALL (the reliable pong of the benchmark).
+  options.lockstep = mode == "lockstep-node" || mode == "pong-reliable";
   DdsTransport t(options);
 
   if (mode == "events") {
@@ -193,7 +195,7 @@ int main(int argc, char** argv) {
     std::printf("published %lld, received %d\n", static_cast<long long>(i), commands);
     return 0;
   }
-  if (mode == "pong") {
+  if (mode == "pong" || mode == "pong-reliable") {
     auto w = t.writer<msg::JointCommand>();
     msg::JointCommand reply;
     auto r = t.reader<msg::JointState>([&](const msg::JointState& s) {

@@ -1,0 +1,213 @@
+// One sample's round trip between two processes on loopback through heed's DDS
+// transport (this process pings with JointState, heed_dds_probe pongs with a
+// JointCommand of the same stamp), beside Cyclone's own `ddsperf ping` / `pong`
+// measured in the same run with the same loopback configuration (CYCLONEDDS_URI
+// pointing at deploy/dds/loopback.xml, set only for the ddsperf children).
+//
+//   bench_dds --benchmark_counters_tabular=true
+//
+// Counters: median_us and p99_us of the round trip. Two QoS: best effort (JointState's
+// own QoS; ddsperf -u) and reliable (lock-step QoS; ddsperf's default). Goal (issue 2):
+// heed's median within 1.5x of ddsperf's.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <poll.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "heed/core/config.hpp"
+#include "heed/core/dds_transport.hpp"
+
+extern char** environ;
+
+namespace {
+
+using namespace heed;
+using SteadyClock = std::chrono::steady_clock;
+
+struct Process {
+  pid_t pid = -1;
+  int out = -1;
+  Process(std::vector<std::string> args, const std::vector<std::string>& extra_env = {}) {
+    int fds[2];
+    if (::pipe(fds) != 0) std::abort();
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+    posix_spawn_file_actions_adddup2(&actions, fds[1], STDERR_FILENO);
+    posix_spawn_file_actions_addclose(&actions, fds[0]);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    std::vector<std::string> env_strings;
+    for (char** e = environ; *e; ++e)
+      if (std::string_view(*e).substr(0, 15) != "CYCLONEDDS_URI=") env_strings.emplace_back(*e);
+    env_strings.insert(env_strings.end(), extra_env.begin(), extra_env.end());
+    std::vector<char*> env;
+    for (auto& e : env_strings) env.push_back(e.data());
+    env.push_back(nullptr);
+    if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), env.data()) != 0) pid = -1;
+    posix_spawn_file_actions_destroy(&actions);
+    ::close(fds[1]);
+    out = fds[0];
+  }
+  ~Process() {
+    if (pid > 0) {
+      ::kill(pid, SIGTERM);
+      ::waitpid(pid, nullptr, 0);
+    }
+    ::close(out);
+  }
+  // Everything the process writes until it exits or `timeout`.
+  std::string read_all(std::chrono::milliseconds timeout) {
+    std::string text;
+    const auto end = SteadyClock::now() + timeout;
+    for (;;) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - SteadyClock::now());
+      if (left.count() <= 0) break;
+      pollfd p{out, POLLIN, 0};
+      if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
+      char chunk[4096];
+      const ssize_t n = ::read(out, chunk, sizeof chunk);
+      if (n <= 0) break;
+      text.append(chunk, static_cast<std::size_t>(n));
+    }
+    return text;
+  }
+  bool wait_for(const std::string& word, std::chrono::milliseconds timeout) {
+    std::string text;
+    const auto end = SteadyClock::now() + timeout;
+    while (text.find(word) == std::string::npos) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - SteadyClock::now());
+      if (left.count() <= 0) return false;
+      pollfd p{out, POLLIN, 0};
+      if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
+      char chunk[256];
+      const ssize_t n = ::read(out, chunk, sizeof chunk);
+      if (n <= 0) return false;
+      text.append(chunk, static_cast<std::size_t>(n));
+    }
+    return true;
+  }
+};
+
+int bench_domain(int offset) { return 1 + static_cast<int>((::getpid() * 3 + offset) % 230); }
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
+  return v[i];
+}
+
+void heed_round_trip(benchmark::State& state, bool reliable) {
+  const int domain = bench_domain(reliable ? 1 : 0);
+  Process pong({HEED_DDS_PROBE, reliable ? "pong-reliable" : "pong", std::to_string(domain)});
+  if (!pong.wait_for("ready", std::chrono::seconds(10))) {
+    state.SkipWithError("the pong process did not start");
+    return;
+  }
+  transport::DdsOptions o;
+  o.node_name = "ping";
+  o.domain_id = domain;
+  o.lockstep = reliable;
+  transport::DdsTransport t(o);
+  std::int64_t last_reply = -1;
+  auto reader = t.reader<msg::JointCommand>([&](const msg::JointCommand& c) { last_reply = c.stamp_ns; });
+  auto writer = t.writer<msg::JointState>();
+  const auto matched_by = SteadyClock::now() + std::chrono::seconds(10);
+  while ((t.matched_readers(transport::Topic::JointState) == 0 ||
+          t.matched_writers(transport::Topic::JointCommand) == 0) &&
+         SteadyClock::now() < matched_by)
+    t.wait(std::chrono::milliseconds(5));
+  // The pong's writer must also have matched our reader: ping until one reply comes.
+  msg::JointState ping;
+  ping.stamp_ns = 0;
+  while (last_reply != 0 && SteadyClock::now() < matched_by) {
+    writer.publish(ping);
+    t.wait(std::chrono::milliseconds(20));
+  }
+  if (last_reply != 0) {
+    state.SkipWithError("no pong");
+    return;
+  }
+  std::vector<double> rtt_us;
+  rtt_us.reserve(100000);
+  std::int64_t stamp = 0;
+  int lost = 0;
+  for (auto _ : state) {
+    ping.stamp_ns = ++stamp;
+    const auto sent = SteadyClock::now();
+    writer.publish(ping);
+    while (last_reply != stamp) {
+      t.wait(std::chrono::milliseconds(100));
+      if (last_reply != stamp && SteadyClock::now() - sent > std::chrono::milliseconds(100)) {
+        ++lost;  // best effort: a lost ping or pong; send the next one
+        break;
+      }
+    }
+    rtt_us.push_back(std::chrono::duration<double, std::micro>(SteadyClock::now() - sent).count());
+  }
+  state.counters["median_us"] = percentile(rtt_us, 0.5);
+  state.counters["p99_us"] = percentile(rtt_us, 0.99);
+  state.counters["lost"] = lost;
+}
+
+// Runs ddsperf ping/pong for `seconds` and returns the per-second ping reports'
+// median of "50%" and of "99%" (first second skipped: discovery, warm-up).
+void ddsperf_round_trip(benchmark::State& state, bool reliable) {
+  const std::string uri = "CYCLONEDDS_URI=file://" + (config::data_root() / "deploy/dds/loopback.xml").string();
+  const int domain = bench_domain(reliable ? 11 : 10);
+  const int seconds = 5;
+  std::vector<double> medians, p99s;
+  for (auto _ : state) {
+    auto args = [&](int duration, const char* mode) {
+      std::vector<std::string> a{"/usr/bin/ddsperf"};
+      if (!reliable) a.push_back("-u");
+      a.insert(a.end(), {"-D", std::to_string(duration), "-i", std::to_string(domain), mode, "waitset"});
+      return a;
+    };
+    const auto pong_args = args(seconds + 1, "pong");
+    const auto ping_args = args(seconds, "ping");
+    Process pong(pong_args, {uri});
+    Process ping(ping_args, {uri});
+    const std::string text = ping.read_all(std::chrono::seconds(seconds + 5));
+    const std::regex line(R"(size \d+ mean [\d.]+us min [\d.]+us 50% ([\d.]+)us 90% [\d.]+us 99% ([\d.]+)us)");
+    int n = 0;
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), line); it != std::sregex_iterator(); ++it, ++n) {
+      if (n == 0) continue;
+      medians.push_back(std::stod((*it)[1]));
+      p99s.push_back(std::stod((*it)[2]));
+    }
+    if (medians.empty()) {
+      state.SkipWithError(("ddsperf printed no round trips: " + text.substr(0, 300)).c_str());
+      return;
+    }
+  }
+  state.counters["median_us"] = percentile(medians, 0.5);
+  state.counters["p99_us"] = percentile(p99s, 0.5);
+}
+
+void BM_DdsperfRoundTripBestEffort(benchmark::State& state) { ddsperf_round_trip(state, false); }
+void BM_HeedRoundTripBestEffort(benchmark::State& state) { heed_round_trip(state, false); }
+void BM_DdsperfRoundTripReliable(benchmark::State& state) { ddsperf_round_trip(state, true); }
+void BM_HeedRoundTripReliable(benchmark::State& state) { heed_round_trip(state, true); }
+
+}  // namespace
+
+BENCHMARK(BM_DdsperfRoundTripBestEffort)->Iterations(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_HeedRoundTripBestEffort)->Iterations(50000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DdsperfRoundTripReliable)->Iterations(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_HeedRoundTripReliable)->Iterations(50000)->Unit(benchmark::kMicrosecond);
+BENCHMARK_MAIN();

@@ -1,0 +1,5 @@
+# bench_dds spawns heed_dds_probe (tests/core) as its pong process.
+if(TARGET bench_dds AND TARGET heed_dds_probe)
+  add_dependencies(bench_dds heed_dds_probe)
+  target_compile_definitions(bench_dds PRIVATE HEED_DDS_PROBE="$<TARGET_FILE:heed_dds_probe>")
+endif()
