@@ -1,0 +1,87 @@
+// The attentional system of one robot: the seven behaviours of SPEC §3 and the
+// executive of SPEC §4, one call per attention tick (the paper's
+// attentionalControlMain(), Algorithm 1).
+//
+//   auto system = AttentionSystem::from_config(config);
+//   system.set_stop_listener(&executor);            // AVOID's bypass (optional)
+//   every 10 ms:  const auto& state = system.tick(latest_facts, clock_ns);
+//                 const auto& decision = system.executive();
+//
+// Order inside tick(): every behaviour's clock (SEARCH, TRACK, AVOID, PICK, PLACE,
+// GIVE, RECEIVE); then AVOID's stop goes to the stop listener, before the executive
+// decides anything (the paper's "AVOID can directly bypass the executive"); then the
+// executive; then the msg::AttentionState and the activation log are filled.
+//
+// Fixed-rate baseline (attention.fixed_rate, or set_fixed_rate()): every behaviour's
+// perceptual schema runs every tick (sensing period 1); everything else is
+// unchanged. heed's reading of "everything else unchanged": the monitoring functions
+// still compute p_b, and p_b still sets α_b and the executive's comparisons, so the
+// baseline moves and decides exactly as the attentional system would with the
+// freshest data; only the number of activations differs. BehaviourState.period shows
+// that p_b, and AttentionState.fixed_rate says the sensing period is 1.
+//
+// Real-time safe: tick() allocates nothing after construction (ids up to kIdCapacity
+// characters). Not thread-safe: one thread ticks it.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+
+#include "heed/controller/activation_log.hpp"
+#include "heed/controller/attention_params.hpp"
+#include "heed/controller/behaviour.hpp"
+#include "heed/controller/executive.hpp"
+#include "heed/core/messages.hpp"
+
+namespace heed::config {
+class Config;
+}
+
+namespace heed::controller {
+
+// Receives AVOID's verdict every tick, ahead of the executive (the trajectory layer
+// implements it). Called from tick(): must be real-time safe.
+class StopListener {
+ public:
+  virtual ~StopListener() = default;
+  // stop: AVOID demands zero speed now. alpha_avoid: α_AVOID (1 when AVOID is not
+  // released).
+  virtual void on_avoid(bool stop, double alpha_avoid) = 0;
+};
+
+class AttentionSystem {
+ public:
+  // Throws config::ConfigError when the parameters are inconsistent (start-up only).
+  AttentionSystem(const AttentionParams& attention, const ExecutiveParams& executive);
+  static AttentionSystem from_config(const config::Config& config);
+
+  // One attention tick. `stamp_ns`: the time of this tick (Clock time). Real-time safe.
+  const msg::AttentionState& tick(const msg::SpatialFacts& facts, std::int64_t stamp_ns);
+
+  const msg::AttentionState& state() const { return state_; }
+  const ExecutiveOutput& executive() const { return executive_.output(); }
+  const ActivationLog& log() const { return log_; }
+  const AttentionalBehaviour& behaviour(msg::BehaviourId id) const {
+    return *behaviours_[static_cast<std::size_t>(id)];
+  }
+  const AttentionParams& params() const { return params_; }
+
+  void set_fixed_rate(bool fixed) { fixed_rate_ = fixed; }
+  bool fixed_rate() const { return fixed_rate_; }
+  void set_stop_listener(StopListener* listener) { stop_listener_ = listener; }
+  // Back to start-up: behaviours, executive, log and tick count.
+  void reset();
+
+ private:
+  AttentionParams params_;
+  std::array<std::unique_ptr<Behaviour>, msg::kBehaviourCount> behaviours_;
+  Executive executive_;
+  ActivationLog log_;
+  msg::AttentionState state_;
+  bool fixed_rate_ = false;
+  StopListener* stop_listener_ = nullptr;
+  std::int64_t tick_ = 0;
+};
+
+}  // namespace heed::controller

@@ -1,0 +1,102 @@
+// The executive (SPEC §4; the paper's §2.2.3 and Algorithm 2, selectActivity()).
+//
+// Each attention tick, after the behaviours, `step()` reads their states and the
+// gripper and decides the task triple (dominant behaviour, human, object/target),
+// the command for the trajectory layer, and the speed α:
+//
+//  - States IDLE, PICK, PLACE, GIVE, RECEIVE; a task's behaviour is its dominant one.
+//  - Candidates: released task behaviours consistent with the gripper (holding →
+//    PLACE, GIVE; empty → PICK, RECEIVE). From IDLE the shortest period wins; ties go
+//    to the human-directed task (GIVE/RECEIVE before PLACE/PICK).
+//  - Place first: holding while a human offers an object (RECEIVE enabled but the
+//    gripper full) removes GIVE from the candidates: place, then receive.
+//  - Commitment: the task stays while its dominant behaviour stays released. The
+//    conflicting behaviour (RECEIVE↔PICK, GIVE↔PLACE) takes over only when
+//    p_old − p_new > K_new_old holds on N_confirm consecutive evaluations. An
+//    evaluation is a tick by which both behaviours have been re-sensed since the
+//    previous one (heed's reading of "repeated indication": one outlying sensing of
+//    either behaviour counts at most once, however long its period).
+//  - Completion, read from the gripper: PICK and RECEIVE end when it holds, PLACE
+//    and GIVE when it no longer does. Then IDLE and select again in the same tick.
+//  - Dominant no longer released (the human left, the object vanished): abort and
+//    select again in the same tick (holding → PLACE).
+//  - Target: the dominant behaviour's target; when it changes, replan.
+//  - α = min(α_AVOID, α_task); when AVOID says 0 the result is 0 (a stop wins over a
+//    back-off, −1). AVOID's stop itself does not wait for the executive: the system
+//    hands it to the trajectory layer before calling step() (attention_system.hpp).
+//
+// Commands are events: Command::None on a tick where nothing changes. StartTask
+// (from IDLE), Replan (abort the current motion, plan the new or re-targeted task
+// from the current state: switches, re-targets, abort-and-reselect), Abort (stop and
+// retreat, nothing else to do, gripper empty), Hold (stop and keep the held object:
+// nothing else to do while holding).
+//
+// Real-time safe: step() allocates nothing (ids fit kIdCapacity; the reason is
+// formatted into a fixed buffer).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "heed/controller/attention_params.hpp"
+#include "heed/controller/behaviour.hpp"
+#include "heed/core/messages.hpp"
+
+namespace heed::controller {
+
+enum class Command : std::uint8_t { None = 0, StartTask = 1, Abort = 2, Replan = 3, Hold = 4 };
+std::string_view command_name(Command command);  // "none", "start", "abort", "replan", "hold"
+
+// How the last task ended, for the phase records.
+enum class TaskOutcome : std::uint8_t { Running = 0, Done = 1, Aborted = 2, Switched = 3 };
+std::string_view outcome_name(TaskOutcome outcome);
+
+using BehaviourStates = std::array<msg::BehaviourState, msg::kBehaviourCount>;
+
+struct ExecutiveOutput {
+  msg::ExecutiveState state = msg::ExecutiveState::Idle;
+  std::string human;         // the task triple's human ("" none)
+  std::string object;        // its object or place target ("" none)
+  int hand = -1;             // target hand for GIVE/RECEIVE
+  Command command = Command::None;
+  std::array<char, 160> reason{};  // why this tick's command (empty for None)
+  TaskOutcome ended = TaskOutcome::Running;  // how the previous task ended, this tick
+  double alpha = 1.0;        // min(α_AVOID, α_task), 0 when AVOID stops
+  double alpha_avoid = 1.0;  // α_AVOID
+  double alpha_task = 1.0;   // α of the dominant behaviour (1 in IDLE)
+  bool stop = false;         // AVOID's stop (also delivered ahead of the executive)
+  int pending_confirmations = 0;  // evaluations so far in favour of a switch
+  std::int64_t task_switches = 0;  // cumulative commitment-breaking switches
+
+  std::string_view reason_text() const { return reason.data(); }
+};
+
+// Task behaviour ↔ executive state.
+msg::ExecutiveState state_of(msg::BehaviourId task);
+msg::BehaviourId dominant_of(msg::ExecutiveState state);  // undefined for Idle
+std::string_view state_name(msg::ExecutiveState state);   // "idle", "pick", ...
+
+class Executive {
+ public:
+  explicit Executive(ExecutiveParams params);
+
+  // One evaluation (Algorithm 2). `holding`: the gripper holds an object. Real-time safe.
+  const ExecutiveOutput& step(const BehaviourStates& behaviours, bool holding);
+  const ExecutiveOutput& output() const { return out_; }
+  void reset();
+
+ private:
+  void select_from_idle(const BehaviourStates& b, bool holding, Command if_found, Command if_none);
+  void enter(msg::ExecutiveState state, const msg::BehaviourState& dominant);
+  void set_reason(const char* format, ...) __attribute__((format(printf, 2, 3)));
+
+  ExecutiveParams params_;
+  ExecutiveOutput out_;
+  int confirmations_ = 0;
+  bool old_fresh_ = false;
+  bool new_fresh_ = false;
+};
+
+}  // namespace heed::controller

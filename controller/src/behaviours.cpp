@@ -1,0 +1,19 @@
+// make_behaviour: the one place that maps a BehaviourId to its file's factory.
+#include "heed/controller/behaviours.hpp"
+
+namespace heed::controller {
+
+std::unique_ptr<Behaviour> make_behaviour(msg::BehaviourId id, const AttentionParams& params) {
+  switch (id) {
+    case msg::BehaviourId::Search: return make_search(params);
+    case msg::BehaviourId::Track: return make_track(params);
+    case msg::BehaviourId::Avoid: return make_avoid(params);
+    case msg::BehaviourId::Pick: return make_pick(params);
+    case msg::BehaviourId::Place: return make_place(params);
+    case msg::BehaviourId::Give: return make_give(params);
+    case msg::BehaviourId::Receive: return make_receive(params);
+  }
+  return nullptr;
+}
+
+}  // namespace heed::controller

@@ -1,0 +1,72 @@
+// AVOID (SPEC §3): human safety; modulates and, in danger, stops the arm.
+//   σ_av = ⟨c_dist(r, p), c_dist(h, r), c_visib(h, r)⟩ over the tracked humans within
+//   the interaction space (σ1 ≤ spaces.interaction_max_m, contact included):
+//     σ1 = the nearest pelvis distance (that human is the target),
+//     σ2 = the smallest body–robot distance of any of them,
+//     σ3 = the largest visibility cost of any of them (the one who sees it least).
+//   heed's choice for several humans: the most conservative reading, so that one
+//   human looking away or touching the robot stops it even if another is nearer.
+//   Enabled (and released) while such a human exists. The paper's band is
+//   0.1 < σ1 ≤ 3 m; below 0.1 m AVOID stays enabled (and at p_min) to keep the stop.
+//   f_av = β·σ1 + γ·σ2 + δ·v1 + λ (Eq. 12 read as a sum), v1 = dσ1/dt in m/s.
+//   α_av = p_av / p_max if σ1 > contact and σ3 < K_visibility, else 0 (Eq. 13).
+// Tuning: β + γ = (p_max − p_min)/3 m and λ = p_min, so a still human spans the range
+// over the 3 m band; δ = (p_max − p_min)/v_max as TRACK's γ.
+#include <algorithm>
+
+#include "behaviours/common.hpp"
+#include "heed/controller/behaviours.hpp"
+
+namespace heed::controller {
+namespace {
+
+class Avoid final : public Behaviour {
+ public:
+  explicit Avoid(const AttentionParams& params)
+      : Behaviour(msg::BehaviourId::Avoid, params.periods, params.tick_s),
+        p_(params.avoid),
+        p_max_(params.periods.max),
+        contact_m_(params.contact_m),
+        band_m_(params.interaction_max_m),
+        k_visibility_(params.visibility_threshold) {}
+
+ protected:
+  Sensing sense(const msg::SpatialFacts& facts, bool /*holding*/) const override {
+    Sensing s;
+    for (const auto& human : facts.humans) {
+      if (!human.tracked || human.distance_robot_pelvis > band_m_) continue;
+      if (!s.enabled || human.distance_robot_pelvis < s.sigma[0]) {
+        s.sigma[0] = human.distance_robot_pelvis;  // σ_av[1]
+        s.human = human.id;
+      }
+      s.sigma[1] = s.enabled ? std::min(s.sigma[1], human.distance_human_robot) : human.distance_human_robot;  // σ_av[2]
+      s.sigma[2] = s.enabled ? std::max(s.sigma[2], human.visibility_of_robot) : human.visibility_of_robot;    // σ_av[3]
+      s.enabled = true;
+    }
+    return s;
+  }
+  double monitor(const Sensing& now, const History& history) const override {
+    const double radial_speed = history.rate(now, 0);  // (σ[1] − σ'[1]) / (p'·tick), m/s
+    return p_.beta * now.sigma[0] + p_.gamma * std::max(0.0, now.sigma[1]) + p_.delta * radial_speed +
+           p_.lambda;  // Eq. 12 (as a sum)
+  }
+  bool release(const Sensing& /*now*/, bool /*was_released*/) const override { return true; }
+  double motor(const Sensing& now, int period) const override {
+    if (now.sigma[0] > contact_m_ && now.sigma[2] < k_visibility_)
+      return static_cast<double>(period) / p_max_;  // Eq. 13, first case
+    return 0.0;                                     // Eq. 13, second case: stop
+  }
+
+ private:
+  AttentionParams::Avoid p_;
+  int p_max_;
+  double contact_m_;
+  double band_m_;
+  double k_visibility_;
+};
+
+}  // namespace
+
+std::unique_ptr<Behaviour> make_avoid(const AttentionParams& params) { return std::make_unique<Avoid>(params); }
+
+}  // namespace heed::controller

@@ -1,0 +1,38 @@
+// GIVE (SPEC §3): hand the held object to a human. Shared model and its decisions:
+// behaviours/handover.hpp (Eq. 16–18).
+//   Enabled while the gripper holds an object and a reachable empty hand of a human
+//   within range exists; the target object is the held one, σ5 = its d_go.
+#include "behaviours/handover.hpp"
+#include "heed/controller/behaviours.hpp"
+
+namespace heed::controller {
+namespace {
+
+class Give final : public Behaviour {
+ public:
+  explicit Give(const AttentionParams& params)
+      : Behaviour(msg::BehaviourId::Give, params.periods, params.tick_s),
+        model_{params.give, params.periods, params.visibility_threshold, params.reach_threshold} {}
+
+ protected:
+  Sensing sense(const msg::SpatialFacts& facts, bool holding) const override {
+    if (!holding) return Sensing{};
+    Sensing s = model_.sense_hand(facts, detail::HandWanted::Empty);
+    s.object = facts.held_object;
+    const auto* held = detail::find_object(facts, facts.held_object);
+    s.sigma[4] = held != nullptr ? held->distance_to_gripper : 0.0;  // σ[5] = d_go
+    return s;
+  }
+  double monitor(const Sensing& now, const History& history) const override { return model_.monitor(now, history); }
+  bool release(const Sensing& now, bool was_released) const override { return model_.release(now, was_released); }
+  double motor(const Sensing& now, int period) const override { return model_.motor(now, period); }
+
+ private:
+  detail::HandoverModel model_;
+};
+
+}  // namespace
+
+std::unique_ptr<Behaviour> make_give(const AttentionParams& params) { return std::make_unique<Give>(params); }
+
+}  // namespace heed::controller

@@ -1,0 +1,87 @@
+// What GIVE and RECEIVE share: the hand they attend to, σ, Eq. 16–18 and the releaser.
+//
+//   σ = ⟨c_dist(r, p), c_visib(h, r), c_dist(hand, ee), c_reach(h, hand), d_go⟩ of the
+//   hand (of any tracked human whose pelvis is within attention.give.range_m) with the
+//   lowest reachability cost among the hands that qualify (GIVE: empty hands; RECEIVE:
+//   hands holding an object). SPEC §3: released within 3 m, not only in (1, 3] m.
+//
+//   Releaser: the hand is reachable (σ4 < K_reachability), the gripper allows it, and
+//   the human sees the robot (σ2 < K_visibility) — needed to *release* the motor
+//   schema; once released, the human looking away does not unrelease it (that would
+//   abort the handover and make Eq. 18's second case unreachable): α becomes −1 and
+//   the arm backs off along its trajectory until the human looks again. The hand
+//   leaving reach, the human leaving the range or the gripper changing unrelease it.
+//
+//   f = β·f¹(σ3) + (1 − β)·f²(σ3) (Eq. 16): f¹ linear in the hand distance (as Eq. 14,
+//   with its own dmax); f² = (p_max − p_min)(1 − v) + p_min for v ≤ 1, p_min above
+//   (Eq. 17), v = γ·|dσ3/dt| the normalised hand speed (γ in s/m, dσ3/dt in m/s).
+//   α = p / p_max if σ2 < K_visibility, else −1 (Eq. 18).
+#pragma once
+
+#include <cmath>
+
+#include "behaviours/common.hpp"
+#include "heed/controller/attention_params.hpp"
+#include "heed/controller/behaviour.hpp"
+
+namespace heed::controller::detail {
+
+enum class HandWanted { Empty, Holding };
+
+struct HandoverModel {
+  HandoverParams p;
+  PeriodRange range;
+  double k_visibility;
+  double k_reach;
+
+  // Fills σ and the target from the best hand; `enabled` when one exists and is
+  // reachable. The caller sets gripper_ready and the target object.
+  Sensing sense_hand(const msg::SpatialFacts& facts, HandWanted wanted,
+                     const msg::HandFacts** chosen = nullptr) const {
+    Sensing s;
+    const msg::HumanFacts* best_human = nullptr;
+    int best_hand = -1;
+    for (const auto& human : facts.humans) {
+      if (!human.tracked || human.distance_robot_pelvis > p.range_m) continue;
+      for (int h = 0; h < 2; ++h) {
+        const auto& hand = human.hands[static_cast<std::size_t>(h)];
+        if ((wanted == HandWanted::Holding) == hand.holding.empty()) continue;
+        if (best_human == nullptr ||
+            hand.reach_cost < best_human->hands[static_cast<std::size_t>(best_hand)].reach_cost) {
+          best_human = &human;
+          best_hand = h;
+        }
+      }
+    }
+    if (best_human == nullptr) return s;
+    const auto& hand = best_human->hands[static_cast<std::size_t>(best_hand)];
+    if (chosen != nullptr) *chosen = &hand;
+    s.sigma[0] = best_human->distance_robot_pelvis;  // σ[1] = c_dist(r, p)
+    s.sigma[1] = best_human->visibility_of_robot;    // σ[2] = c_visib(h, r)
+    s.sigma[2] = hand.distance_to_ee;                // σ[3] = c_dist(hand, ee)
+    s.sigma[3] = hand.reach_cost;                    // σ[4] = c_reach(h, hand)
+    s.human = best_human->id;
+    s.hand = best_hand;
+    s.enabled = s.sigma[3] < k_reach;
+    s.visible = s.sigma[1] < k_visibility;
+    return s;
+  }
+
+  double monitor(const Sensing& now, const History& history) const {
+    const double f1 = linear_period(now.sigma[2], p.dmax_m, range.min, range.max);  // f¹ (as Eq. 14)
+    const double v = p.gamma * std::abs(history.rate(now, 2));                      // normalised hand speed
+    const double f2 = v <= 1.0 ? (range.max - range.min) * (1.0 - v) + range.min   // Eq. 17
+                               : static_cast<double>(range.min);
+    return p.beta * f1 + (1.0 - p.beta) * f2;  // Eq. 16
+  }
+
+  static bool release(const Sensing& now, bool was_released) {
+    return now.gripper_ready && (now.visible || was_released);
+  }
+
+  double motor(const Sensing& now, int period) const {
+    return now.visible ? static_cast<double>(period) / range.max : -1.0;  // Eq. 18
+  }
+};
+
+}  // namespace heed::controller::detail

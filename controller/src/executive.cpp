@@ -1,0 +1,224 @@
+// The executive's decision of one tick (Algorithm 2, selectActivity()): keep or switch
+// the task, select its target (selectTarget()) and the speed (setCost()).
+#include "heed/controller/executive.hpp"
+
+#include <algorithm>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+
+namespace heed::controller {
+namespace {
+
+using msg::BehaviourId;
+using msg::ExecutiveState;
+
+const msg::BehaviourState& of(const BehaviourStates& b, BehaviourId id) { return b[static_cast<std::size_t>(id)]; }
+
+// SPEC §4 conflicts: RECEIVE↔PICK, GIVE↔PLACE (the other task consistent with the gripper).
+BehaviourId conflict_of(BehaviourId task) {
+  switch (task) {
+    case BehaviourId::Pick: return BehaviourId::Receive;
+    case BehaviourId::Receive: return BehaviourId::Pick;
+    case BehaviourId::Give: return BehaviourId::Place;
+    default: return BehaviourId::Give;  // Place
+  }
+}
+
+}  // namespace
+
+std::string_view command_name(Command command) {
+  switch (command) {
+    case Command::None: return "none";
+    case Command::StartTask: return "start";
+    case Command::Abort: return "abort";
+    case Command::Replan: return "replan";
+    case Command::Hold: return "hold";
+  }
+  return "?";
+}
+
+std::string_view outcome_name(TaskOutcome outcome) {
+  switch (outcome) {
+    case TaskOutcome::Running: return "running";
+    case TaskOutcome::Done: return "done";
+    case TaskOutcome::Aborted: return "aborted";
+    case TaskOutcome::Switched: return "switched";
+  }
+  return "?";
+}
+
+msg::ExecutiveState state_of(BehaviourId task) {
+  switch (task) {
+    case BehaviourId::Pick: return ExecutiveState::Pick;
+    case BehaviourId::Place: return ExecutiveState::Place;
+    case BehaviourId::Give: return ExecutiveState::Give;
+    case BehaviourId::Receive: return ExecutiveState::Receive;
+    default: return ExecutiveState::Idle;
+  }
+}
+
+BehaviourId dominant_of(ExecutiveState state) {
+  switch (state) {
+    case ExecutiveState::Pick: return BehaviourId::Pick;
+    case ExecutiveState::Place: return BehaviourId::Place;
+    case ExecutiveState::Give: return BehaviourId::Give;
+    case ExecutiveState::Receive: return BehaviourId::Receive;
+    case ExecutiveState::Idle: break;
+  }
+  return BehaviourId::Search;
+}
+
+std::string_view state_name(ExecutiveState state) {
+  switch (state) {
+    case ExecutiveState::Idle: return "idle";
+    case ExecutiveState::Pick: return "pick";
+    case ExecutiveState::Place: return "place";
+    case ExecutiveState::Give: return "give";
+    case ExecutiveState::Receive: return "receive";
+  }
+  return "?";
+}
+
+Executive::Executive(ExecutiveParams params) : params_(params) {
+  out_.human.reserve(kIdCapacity);
+  out_.object.reserve(kIdCapacity);
+  reset();
+}
+
+void Executive::reset() {
+  out_.state = ExecutiveState::Idle;
+  out_.human.clear();
+  out_.object.clear();
+  out_.hand = -1;
+  out_.command = Command::None;
+  out_.reason[0] = '\0';
+  out_.ended = TaskOutcome::Running;
+  out_.alpha = out_.alpha_avoid = out_.alpha_task = 1.0;
+  out_.stop = false;
+  out_.pending_confirmations = 0;
+  out_.task_switches = 0;
+  confirmations_ = 0;
+  old_fresh_ = new_fresh_ = false;
+}
+
+void Executive::set_reason(const char* format, ...) {
+  const std::size_t used = std::strlen(out_.reason.data());
+  if (used + 1 >= out_.reason.size()) return;
+  std::va_list args;
+  va_start(args, format);
+  std::vsnprintf(out_.reason.data() + used, out_.reason.size() - used, format, args);
+  va_end(args);
+}
+
+void Executive::enter(ExecutiveState state, const msg::BehaviourState& dominant) {
+  out_.state = state;
+  out_.human.assign(dominant.target_human);
+  out_.object.assign(dominant.target_object);
+  out_.hand = dominant.target_hand;
+  confirmations_ = 0;
+  old_fresh_ = new_fresh_ = false;
+}
+
+void Executive::select_from_idle(const BehaviourStates& b, bool holding, Command if_found, Command if_none) {
+  // Human-directed first, so that a tie (equal periods) goes to it.
+  const std::array<BehaviourId, 2> order =
+      holding ? std::array{BehaviourId::Give, BehaviourId::Place} : std::array{BehaviourId::Receive, BehaviourId::Pick};
+  const bool offer_pending = holding && of(b, BehaviourId::Receive).enabled;  // place first, then receive
+  const msg::BehaviourState* best = nullptr;
+  BehaviourId best_id = order[0];
+  for (const BehaviourId id : order) {
+    const auto& candidate = of(b, id);
+    if (!candidate.released) continue;
+    if (id == BehaviourId::Give && offer_pending) continue;
+    if (best == nullptr || candidate.period < best->period) {
+      best = &candidate;
+      best_id = id;
+    }
+  }
+  if (best == nullptr) {
+    out_.command = if_none;
+    return;
+  }
+  enter(state_of(best_id), *best);
+  out_.command = if_found;
+  set_reason("%sstart %.*s (period %d%s)", out_.reason[0] != '\0' ? "; " : "",
+             static_cast<int>(behaviour_label(best_id).size()), behaviour_label(best_id).data(), best->period,
+             offer_pending ? ", place first: a human offers an object" : "");
+}
+
+const ExecutiveOutput& Executive::step(const BehaviourStates& b, bool holding) {
+  out_.command = Command::None;
+  out_.reason[0] = '\0';
+  out_.ended = TaskOutcome::Running;
+
+  const auto& avoid = of(b, BehaviourId::Avoid);
+  out_.alpha_avoid = avoid.released ? avoid.alpha : 1.0;
+  out_.stop = avoid.released && avoid.alpha <= 0.0;
+
+  if (out_.state == ExecutiveState::Idle) {
+    select_from_idle(b, holding, Command::StartTask, Command::None);
+  } else {
+    const BehaviourId d = dominant_of(out_.state);
+    const auto label = behaviour_label(d);
+    const int label_size = static_cast<int>(label.size());
+    const auto& dominant = of(b, d);
+    const bool done = (d == BehaviourId::Pick || d == BehaviourId::Receive) ? holding : !holding;
+    if (done) {
+      out_.ended = TaskOutcome::Done;
+      set_reason("%.*s done", label_size, label.data());
+      out_.state = ExecutiveState::Idle;
+      select_from_idle(b, holding, Command::StartTask, Command::None);
+    } else if (!dominant.released) {
+      out_.ended = TaskOutcome::Aborted;
+      set_reason("%.*s aborted: %.*s no longer released", label_size, label.data(), label_size, label.data());
+      out_.state = ExecutiveState::Idle;
+      select_from_idle(b, holding, Command::Replan, holding ? Command::Hold : Command::Abort);
+    } else {
+      const BehaviourId c = conflict_of(d);
+      const auto& challenger = of(b, c);
+      const bool blocked = c == BehaviourId::Give && of(b, BehaviourId::Receive).enabled;  // place first
+      if (!challenger.released || blocked) {
+        confirmations_ = 0;
+        old_fresh_ = new_fresh_ = false;
+      } else {
+        old_fresh_ = old_fresh_ || dominant.activated;
+        new_fresh_ = new_fresh_ || challenger.activated;
+        if (old_fresh_ && new_fresh_) {  // one evaluation: both re-sensed since the last one
+          old_fresh_ = new_fresh_ = false;
+          if (dominant.period - challenger.period > params_.k_new_old)  // p_old − p_new > K_new_old
+            ++confirmations_;
+          else
+            confirmations_ = 0;
+        }
+      }
+      if (confirmations_ >= params_.n_confirm) {
+        const auto new_label = behaviour_label(c);
+        set_reason("switch %.*s -> %.*s: p_old - p_new = %d - %d > K_new_old = %d on %d evaluations", label_size,
+                   label.data(), static_cast<int>(new_label.size()), new_label.data(), dominant.period,
+                   challenger.period, params_.k_new_old, confirmations_);
+        out_.ended = TaskOutcome::Switched;
+        ++out_.task_switches;
+        enter(state_of(c), challenger);
+        out_.command = Command::Replan;
+      } else if (dominant.target_human != out_.human || dominant.target_object != out_.object ||
+                 dominant.target_hand != out_.hand) {
+        // selectTarget(): the executive follows the dominant behaviour's target.
+        out_.human.assign(dominant.target_human);
+        out_.object.assign(dominant.target_object);
+        out_.hand = dominant.target_hand;
+        out_.command = Command::Replan;
+        set_reason("%.*s target changed: human '%s' hand %d object '%s'", label_size, label.data(),
+                   out_.human.c_str(), out_.hand, out_.object.c_str());
+      }
+    }
+  }
+  out_.pending_confirmations = confirmations_;
+
+  // setCost(): α = min(α_AVOID, α_task); AVOID's stop wins over a back-off.
+  out_.alpha_task = out_.state == ExecutiveState::Idle ? 1.0 : of(b, dominant_of(out_.state)).alpha;
+  out_.alpha = out_.stop ? 0.0 : std::min(out_.alpha_avoid, out_.alpha_task);
+  return out_;
+}
+
+}  // namespace heed::controller
