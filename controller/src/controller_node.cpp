@@ -470,8 +470,10 @@ struct ControllerNode::Impl : StopListener {
         }
         if (joints.gripper_holding == want_holding ||
             (step.kind == StepKind::Open && elapsed > 0.3 && !joints.gripper_holding)) {
-          emit(msg::EventLevel::Info, want_holding ? "grasp" : "release",
-               want_holding ? joints.held_object : task.object);
+          const bool releasing = task.state == msg::ExecutiveState::Place || task.state == msg::ExecutiveState::Give;
+          if (want_holding || releasing)
+            emit(msg::EventLevel::Info, want_holding ? "grasp" : "release",
+                 want_holding ? joints.held_object : task.object);
           next_step();
         } else if (elapsed > kGripperTimeout) {
           fail_task(want_holding ? "the gripper closed on nothing" : "the object did not leave the gripper");
