@@ -6,9 +6,10 @@
 //
 //   bench_dds --benchmark_counters_tabular=true
 //
-// Counters: median_us and p99_us of the round trip. Two QoS: best effort (JointState's
-// own QoS; ddsperf -u) and reliable (lock-step QoS; ddsperf's default). Goal (issue 2):
-// heed's median within 1.5x of ddsperf's.
+// Counters: median_us and p99_us of the round trip (ddsperf: twice the median over
+// its per-second reports, which give half the round trip). Best effort (JointState's own QoS; ddsperf -u) in three
+// interleaved rounds, and reliable (lock-step QoS; ddsperf's default) once.
+// Goal (issue 2): heed's median within 1.5x of ddsperf's.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -112,7 +113,8 @@ double percentile(std::vector<double> v, double q) {
 }
 
 void heed_round_trip(benchmark::State& state, bool reliable) {
-  const int domain = bench_domain(reliable ? 1 : 0);
+  static int runs = 0;
+  const int domain = bench_domain(runs++);
   Process pong({HEED_DDS_PROBE, reliable ? "pong-reliable" : "pong", std::to_string(domain)});
   if (!pong.wait_for("ready", std::chrono::seconds(10))) {
     state.SkipWithError("the pong process did not start");
@@ -165,17 +167,21 @@ void heed_round_trip(benchmark::State& state, bool reliable) {
 }
 
 // Runs ddsperf ping/pong for `seconds` and returns the per-second ping reports'
-// median of "50%" and of "99%" (first second skipped: discovery, warm-up).
-void ddsperf_round_trip(benchmark::State& state, bool reliable) {
+// median of "50%" and of "99%" (first second skipped: discovery, warm-up). ddsperf
+// reports half the round trip ((now - ping's source timestamp) / 2, ddsperf.c
+// process_pong), so the counters double it: median_us and p99_us are round trips
+// like heed's; half_median_us is what ddsperf prints.
+void ddsperf_round_trip(benchmark::State& state, bool reliable, const char* trigger) {
   const std::string uri = "CYCLONEDDS_URI=file://" + (config::data_root() / "deploy/dds/loopback.xml").string();
-  const int domain = bench_domain(reliable ? 11 : 10);
-  const int seconds = 5;
+  static int runs = 0;
+  const int domain = bench_domain(20 + runs++);
+  const int seconds = 3;
   std::vector<double> medians, p99s;
   for (auto _ : state) {
     auto args = [&](int duration, const char* mode) {
       std::vector<std::string> a{"/usr/bin/ddsperf"};
       if (!reliable) a.push_back("-u");
-      a.insert(a.end(), {"-D", std::to_string(duration), "-i", std::to_string(domain), mode, "waitset"});
+      a.insert(a.end(), {"-D", std::to_string(duration), "-i", std::to_string(domain), mode, trigger});
       return a;
     };
     const auto pong_args = args(seconds + 1, "pong");
@@ -195,19 +201,37 @@ void ddsperf_round_trip(benchmark::State& state, bool reliable) {
       return;
     }
   }
-  state.counters["median_us"] = percentile(medians, 0.5);
-  state.counters["p99_us"] = percentile(p99s, 0.5);
+  state.counters["median_us"] = 2 * percentile(medians, 0.5);
+  state.counters["p99_us"] = 2 * percentile(p99s, 0.5);
+  state.counters["half_median_us"] = percentile(medians, 0.5);
 }
-
-void BM_DdsperfRoundTripBestEffort(benchmark::State& state) { ddsperf_round_trip(state, false); }
-void BM_HeedRoundTripBestEffort(benchmark::State& state) { heed_round_trip(state, false); }
-void BM_DdsperfRoundTripReliable(benchmark::State& state) { ddsperf_round_trip(state, true); }
-void BM_HeedRoundTripReliable(benchmark::State& state) { heed_round_trip(state, true); }
 
 }  // namespace
 
-BENCHMARK(BM_DdsperfRoundTripBestEffort)->Iterations(1)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_HeedRoundTripBestEffort)->Iterations(50000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_DdsperfRoundTripReliable)->Iterations(1)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_HeedRoundTripReliable)->Iterations(50000)->Unit(benchmark::kMicrosecond);
-BENCHMARK_MAIN();
+// Rounds of (ddsperf waitset, heed, ddsperf listener) so that the machine's load,
+// which varies, weighs on each the same. ddsperf's waitset mode is the like-for-like
+// baseline: heed delivers in the caller's thread (transport.hpp), so a sample wakes
+// that thread as ddsperf's waitset thread is woken; in listener mode ddsperf answers
+// from Cyclone's receive thread, which heed's threading contract rules out.
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  for (int round = 1; round <= 3; ++round) {
+    const std::string r = "/round:" + std::to_string(round);
+    benchmark::RegisterBenchmark(("DdsperfWaitsetBestEffort" + r).c_str(),
+                                 [](benchmark::State& s) { ddsperf_round_trip(s, false, "waitset"); })
+        ->Iterations(1)->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("HeedBestEffort" + r).c_str(),
+                                 [](benchmark::State& s) { heed_round_trip(s, false); })
+        ->Iterations(20000)->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("DdsperfListenerBestEffort" + r).c_str(),
+                                 [](benchmark::State& s) { ddsperf_round_trip(s, false, "listener"); })
+        ->Iterations(1)->Unit(benchmark::kMicrosecond);
+  }
+  benchmark::RegisterBenchmark("DdsperfWaitsetReliable", [](benchmark::State& s) { ddsperf_round_trip(s, true, "waitset"); })
+      ->Iterations(1)->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("HeedReliableLockstepQos", [](benchmark::State& s) { heed_round_trip(s, true); })
+      ->Iterations(20000)->Unit(benchmark::kMicrosecond);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
