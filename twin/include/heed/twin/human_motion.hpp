@@ -1,0 +1,126 @@
+// Scripted human motion: plays one human's scenario timeline as kinematics.
+//
+// HumanMotion turns the timed actions of a HumanSpec (walk_to, turn, look_at, reach,
+// offer, take, hold, release, lower, leave) into a continuous pose each physics step:
+// the pelvis walks toward its target at the given speed and faces where it goes; the
+// head's gaze follows its target; each hand moves toward the point its current mode
+// asks for at a bounded speed (a two-link arm places the elbow); and the skeleton's
+// joints and body capsules follow. It knows nothing of Bullet or the gripper: the
+// Simulation reads `hold_requests()` / `release_requests()` and decides who holds what.
+//
+// Body dimensions are those of an adult of 1.75 m (shoulders 1.40 m, pelvis 0.95 m
+// above the floor, arm 0.65 m from shoulder to hand); the joint names are those of
+// WorldTruth.humans[].joints. Real-time safe after construction: step() does not
+// allocate.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "heed/twin/scenario.hpp"
+
+namespace heed::twin {
+
+// What a hand is doing.
+enum class HandMode : std::uint8_t { Rest, Reach, Offer, Take, Carry };
+std::string_view to_string(HandMode mode);
+
+// A body segment for collision: a capsule between two points.
+struct Capsule {
+  Vec3 from{0, 0, 0};
+  Vec3 to{0, 0, 0};
+  double radius = 0.05;
+};
+
+// Skeleton joints (names in human_joint_names()) and body capsules (torso, head,
+// upper arms, forearms, hands, thighs, shins).
+inline constexpr int kHumanJointCount = 18;
+inline constexpr int kHumanCapsuleCount = 12;
+const std::array<const char*, kHumanJointCount>& human_joint_names();
+
+struct HumanPoseState {
+  bool present = true;   // false once the human has left the scene
+  Vec3 pelvis{0, 0, 0};
+  double yaw = 0.0;      // facing direction about z
+  Vec3 velocity{0, 0, 0};
+  Vec3 head{0, 0, 0};
+  Vec3 gaze{1, 0, 0};    // unit
+  std::array<Vec3, 2> hand{};
+  std::array<Vec3, 2> hand_velocity{};
+  std::array<HandMode, 2> hand_mode{HandMode::Rest, HandMode::Rest};
+  std::array<Vec3, kHumanJointCount> joints{};
+  std::array<Capsule, kHumanCapsuleCount> capsules{};
+};
+
+// The world as the human model needs to see it each step.
+struct HumanWorldView {
+  Vec3 robot_tcp{0, 0, 0};
+  std::optional<Vec3> robot_held_object;  // centre of the object the gripper holds
+  // Centre of an object by id (nullopt if unknown).
+  std::function<std::optional<Vec3>(std::string_view)> object_position;
+};
+
+// A request to the Simulation produced by the timeline.
+struct HandRequest {
+  Hand hand = Hand::Right;
+  std::string object;  // hold: the object to put into the hand
+};
+
+class HumanMotion {
+ public:
+  HumanMotion(HumanSpec spec, double floor_z);
+
+  const std::string& id() const { return spec_.id; }
+  const HumanSpec& spec() const { return spec_; }
+  const HumanPoseState& state() const { return state_; }
+
+  // Advances to time `t` (s from the scenario start) by `dt`: fires the actions whose
+  // time has come, then moves the body. Real-time safe.
+  void step(double t, double dt, const HumanWorldView& world);
+
+  // Requests raised by the last step(): put an object into a hand (hold, offer), or
+  // let it go (release, and the automatic let-go of an offer after the robot grasped).
+  // The Simulation consumes them and clears them with clear_requests().
+  const std::vector<HandRequest>& hold_requests() const { return hold_requests_; }
+  const std::vector<Hand>& release_requests() const { return release_requests_; }
+  void clear_requests();
+
+  // The Simulation tells the model what its hands hold (after handovers too).
+  void set_holding(Hand hand, std::string object);
+  const std::string& holding(Hand hand) const { return holding_[static_cast<int>(hand)]; }
+  // The gripper closed on the object this hand offers: the hand lets go of it
+  // `let_go_after_s` later (the offer action's setting).
+  void notify_robot_grasped(Hand hand, double t);
+
+  // The point a hand of this human offers at: in front of the body toward the robot.
+  Vec3 offer_point(Hand hand) const;
+
+ private:
+  void start_action(const HumanAction& action, double t);
+  Vec3 hand_target(int hand, const HumanWorldView& world) const;
+  void update_body();
+
+  HumanSpec spec_;
+  double floor_z_;
+  std::size_t next_action_ = 0;
+  HumanPoseState state_;
+  Vec2 walk_target_{0, 0};
+  double walk_speed_ = 0.0;
+  bool walking_ = false;
+  bool leaving_ = false;
+  double target_yaw_ = 0.0;
+  std::optional<LookTarget> gaze_target_;
+  std::optional<double> gaze_yaw_;  // look_away
+  std::array<LookTarget, 2> reach_target_{};
+  std::array<std::string, 2> holding_{};
+  std::array<double, 2> let_go_at_{-1, -1};
+  std::array<double, 2> let_go_delay_{0.5, 0.5};
+  std::array<Vec3, 2> shoulder_{};
+  std::vector<HandRequest> hold_requests_;
+  std::vector<Hand> release_requests_;
+};
+
+}  // namespace heed::twin

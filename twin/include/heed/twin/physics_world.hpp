@@ -1,0 +1,105 @@
+// The Bullet world of the twin: the arm plant, the fixtures, the objects and the
+// humans' bodies, stepped at the physics step (1 ms).
+//
+// The arm is a fixed-base btMultiBody built from heed's RobotModel (the URDF): one
+// Bullet link per movable joint (fixed links such as the flange, palm and tcp are
+// merged into their parent), revolute arm joints driven by btMultiBodyJointMotor
+// (position and velocity targets, gains and max force from twin.motor.*), the two
+// prismatic fingers by velocity motors, every joint within its URDF limits. Tables and
+// baskets are static boxes; objects are dynamic boxes and cylinders; human body
+// segments are kinematic capsules posed from outside each step. Human bodies collide
+// with the robot only (a contact is a safety event, counted by
+// robot_human_contacts()); they pass through objects, so a hand under an object it
+// is about to take does not push it out of the gripper.
+//
+// Grasping is physical: `finger_contact_object()` reports an object both fingers
+// touch; `attach_to_gripper()` then fixes it to the hand with a
+// btMultiBodyFixedConstraint at its current relative pose, and `detach_from_gripper()`
+// lets it go. An object in a human's hand is kinematic (`set_object_kinematic`) and
+// posed from outside. Which rule applies when (grasp, release, handover) is the
+// Simulation's business (simulation.hpp), not this class's.
+//
+// No Bullet type appears here (pimpl). Not thread-safe; step() does not allocate.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "heed/core/messages.hpp"
+#include "heed/twin/human_motion.hpp"
+#include "heed/twin/scenario.hpp"
+
+namespace heed::model {
+class RobotModel;
+}
+
+namespace heed::twin {
+
+struct PhysicsOptions {
+  double step_s = 0.001;
+  double gravity = -9.81;
+  double motor_max_force = 300.0;   // N m, also capped by each joint's URDF effort
+  double motor_position_gain = 0.3;
+  double motor_velocity_gain = 1.0;
+  double gripper_close_speed = 0.1;  // m/s of the opening
+  double gripper_max_opening = 0.1;  // m
+};
+
+class PhysicsWorld {
+ public:
+  PhysicsWorld(const model::RobotModel& robot, const SceneSpec& scene, int human_count,
+               const PhysicsOptions& options);
+  ~PhysicsWorld();
+  PhysicsWorld(const PhysicsWorld&) = delete;
+  PhysicsWorld& operator=(const PhysicsWorld&) = delete;
+
+  // --- arm ---
+  // Puts the arm at `q` at rest (start, reset); the motors then hold it there.
+  void reset_arm(const msg::ArmVector& q, bool gripper_open);
+  void set_arm_target(const msg::ArmVector& position, const msg::ArmVector& velocity);
+  void set_gripper(msg::GripperAction action);
+  msg::GripperAction gripper_action() const;
+  msg::ArmVector joint_positions() const;
+  msg::ArmVector joint_velocities() const;
+  msg::ArmVector joint_efforts() const;  // N m, from the motors' impulses of the last step
+  double gripper_opening() const;        // m between the fingers
+  msg::Pose tcp_pose() const;
+  // World pose of each robot link of the URDF that has a body (base first).
+  void link_poses(std::vector<msg::Pose>& out) const;
+
+  // --- objects ---
+  int object_count() const;
+  int object_index(std::string_view id) const;  // -1 if unknown
+  const ObjectSpec& object_spec(int index) const;
+  msg::Pose object_pose(int index) const;
+  msg::Vec3 object_velocity(int index) const;
+  // Kinematic: moved only by set_object_pose (held by a human); dynamic otherwise.
+  void set_object_kinematic(int index, bool kinematic, const msg::Vec3& release_velocity = {0, 0, 0});
+  bool object_kinematic(int index) const;
+  void set_object_pose(int index, const msg::Pose& pose);
+
+  // --- gripper grasp ---
+  // The object both fingers touch (contact points within 2 mm), if any.
+  std::optional<int> finger_contact_object() const;
+  void attach_to_gripper(int index);
+  void detach_from_gripper();
+  int gripper_attached() const;  // object index or -1
+
+  // --- humans ---
+  void set_human_body(int human, const std::array<Capsule, kHumanCapsuleCount>& capsules, bool present);
+
+  void step();
+  double time() const;  // simulated seconds since construction
+
+  // Number of contact points between the robot and any human body in the last step.
+  int robot_human_contacts() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace heed::twin
