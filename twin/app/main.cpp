@@ -1,1 +1,256 @@
-int main() { return 0; }
+// heed-twin: the twin process. Plays a scenario in the Bullet world and owns the
+// clock, over DDS (or, with --inproc, alone on an in-process bus for smoke tests).
+//
+//   heed-twin --scenario pick-and-place                 real time, DDS
+//   heed-twin --lockstep --nodes perception,controller  lock-step with those nodes
+//   heed-twin --help
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "heed/core/config.hpp"
+#include "heed/core/dds_transport.hpp"
+#include "heed/core/inproc_transport.hpp"
+#include "heed/core/lockstep.hpp"
+#include "heed/twin/simulation.hpp"
+#include "heed/twin/twin_node.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+constexpr const char* kUsage = R"(usage: heed-twin [options]
+
+Plays a scenario in the Bullet twin and publishes Clock, JointState, WorldTruth,
+ScenarioStatus and Event; follows JointCommand, GripperCommand, ScenarioControl.
+
+  --scenario NAME|FILE  scenario name in scenarios/ or a file (default pick-and-place)
+  --config FILE         parameter file (default config/heed.json)
+  --set KEY=VALUE       override one parameter (repeatable), e.g. clock.real_time_factor=2
+  --seed N              override the scenario's seed
+  --realtime            pace to the wall clock x clock.real_time_factor (default)
+  --lockstep            advance a step only when every node of --nodes answered the last
+  --nodes A,B,C         the lock-step nodes (required with --lockstep)
+  --until-done          exit when the scenario ends (its duration limit or a stop command)
+  --paused              load the scenario and wait for a start command
+  --inproc              no DDS: run alone on an in-process bus (smoke tests)
+  --help                this text
+
+Exit status: 0 done or stopped, 1 runtime failure (a lock-step node did not answer),
+2 bad arguments, scenario or configuration.
+)";
+
+struct Arguments {
+  std::string scenario = "pick-and-place";
+  std::optional<std::string> config_file;
+  std::vector<std::string> sets;
+  std::optional<std::int64_t> seed;
+  bool lockstep = false;
+  bool realtime_flag = false;
+  std::vector<std::string> nodes;
+  bool until_done = false;
+  bool paused = false;
+  bool inproc = false;
+  bool help = false;
+};
+
+std::vector<std::string> split(const std::string& list) {
+  std::vector<std::string> out;
+  std::stringstream s(list);
+  std::string item;
+  while (std::getline(s, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+// Returns the error message, or nullopt.
+std::optional<std::string> parse(int argc, char** argv, Arguments& a) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&](std::string& out) -> bool {
+      if (i + 1 >= argc) return false;
+      out = argv[++i];
+      return true;
+    };
+    std::string v;
+    if (arg == "--help" || arg == "-h") {
+      a.help = true;
+    } else if (arg == "--scenario") {
+      if (!value(a.scenario)) return "--scenario needs a name or a file";
+    } else if (arg == "--config") {
+      if (!value(v)) return "--config needs a file";
+      a.config_file = v;
+    } else if (arg == "--set") {
+      if (!value(v) || v.find('=') == std::string::npos) return "--set needs KEY=VALUE";
+      a.sets.push_back(v);
+    } else if (arg == "--seed") {
+      if (!value(v)) return "--seed needs an integer";
+      try {
+        std::size_t used = 0;
+        const long long seed = std::stoll(v, &used);
+        if (used != v.size() || seed < 0 || seed > 2147483647) throw std::out_of_range("seed");
+        a.seed = seed;
+      } catch (const std::exception&) {
+        return "--seed " + v + ": expected an integer in [0, 2147483647]";
+      }
+    } else if (arg == "--realtime") {
+      a.realtime_flag = true;
+    } else if (arg == "--lockstep") {
+      a.lockstep = true;
+    } else if (arg == "--nodes") {
+      if (!value(v)) return "--nodes needs a comma-separated list of node names";
+      a.nodes = split(v);
+      if (a.nodes.empty()) return "--nodes needs at least one node name";
+    } else if (arg == "--until-done") {
+      a.until_done = true;
+    } else if (arg == "--paused") {
+      a.paused = true;
+    } else if (arg == "--inproc") {
+      a.inproc = true;
+    } else {
+      return "unknown argument " + arg + " (see --help)";
+    }
+  }
+  if (a.lockstep && a.realtime_flag) return "--realtime and --lockstep exclude each other";
+  if (a.lockstep && a.nodes.empty()) return "--lockstep needs --nodes A,B,... (the nodes to wait for)";
+  if (!a.lockstep && !a.nodes.empty()) return "--nodes only makes sense with --lockstep";
+  if (a.lockstep && a.inproc) return "--lockstep needs the DDS transport (the nodes run in other processes)";
+  return std::nullopt;
+}
+
+// Waits until every lock-step node's heartbeat has been seen, so that none misses
+// the first Clock. False on timeout (missing names in `missing`).
+bool wait_for_nodes(heed::transport::Transport& transport, const std::vector<std::string>& nodes,
+                    std::chrono::nanoseconds timeout, std::vector<std::string>& missing) {
+  std::set<std::string> seen;
+  auto reader = transport.reader<heed::msg::Heartbeat>([&](const heed::msg::Heartbeat& h) { seen.insert(h.node); });
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!g_stop) {
+    missing.clear();
+    for (const auto& n : nodes)
+      if (!seen.contains(n)) missing.push_back(n);
+    if (missing.empty()) return true;
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    transport.wait(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Arguments args;
+  if (auto error = parse(argc, argv, args)) {
+    std::cerr << "heed-twin: " << *error << "\n";
+    return 2;
+  }
+  if (args.help) {
+    std::cout << kUsage;
+    return 0;
+  }
+
+  heed::config::Config config;
+  try {
+    config = args.config_file ? heed::config::Config::load(*args.config_file) : heed::config::Config::load_default();
+  } catch (const std::exception& e) {
+    std::cerr << "heed-twin: " << e.what() << "\n";
+    return 2;
+  }
+  for (const auto& s : args.sets) {
+    if (auto error = config.set(s)) {
+      std::cerr << "heed-twin: --set " << s << ": " << *error << "\n";
+      return 2;
+    }
+  }
+  auto loaded = heed::twin::load_scenario(args.scenario);
+  if (!loaded.ok()) {
+    std::cerr << "heed-twin: " << loaded.error << "\n";
+    return 2;
+  }
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  std::shared_ptr<heed::transport::Bus> bus;
+  std::unique_ptr<heed::transport::Transport> transport;
+  try {
+    if (args.inproc) {
+      bus = heed::transport::make_bus();
+      transport = std::make_unique<heed::transport::InprocTransport>(bus, "twin");
+    } else {
+      transport = heed::transport::make_default_transport("twin", config, args.lockstep);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "heed-twin: transport: " << e.what() << "\n";
+    return 1;
+  }
+
+  heed::twin::TwinNodeOptions options;
+  options.mode = args.lockstep ? heed::msg::ClockMode::LockStep : heed::msg::ClockMode::RealTime;
+  options.seed = args.seed;
+  options.autostart = !args.paused;
+  std::unique_ptr<heed::twin::TwinNode> twin;
+  try {
+    twin = std::make_unique<heed::twin::TwinNode>(*transport, config, *loaded.scenario, options);
+  } catch (const std::exception& e) {
+    std::cerr << "heed-twin: " << e.what() << "\n";
+    return 2;
+  }
+  const double step_s = config.number("clock.physics_step_s");
+  std::cerr << "heed-twin: scenario " << loaded.scenario->name << " (" << loaded.scenario->file.string()
+            << "), seed " << twin->seed() << ", " << (args.lockstep ? "lock-step" : "real time") << ", transport "
+            << transport->kind() << "\n";
+
+  if (args.lockstep) {
+    const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
+        std::chrono::duration<double>(config.number("clock.lockstep_timeout_s")));
+    heed::lockstep::LockstepBarrier barrier(*transport, args.nodes);
+    std::vector<std::string> missing;
+    if (!wait_for_nodes(*transport, args.nodes, timeout, missing)) {
+      if (g_stop) return 0;
+      std::string names;
+      for (const auto& n : missing) names += (names.empty() ? "" : ", ") + n;
+      std::cerr << "heed-twin: lock-step nodes never appeared: " << names << "\n";
+      return 1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let discovery match the readers
+    transport->poll();
+    heed::msg::Clock clock = twin->advance(barrier.totals());
+    while (!g_stop) {
+      if (!barrier.wait_for_step(clock.step, timeout)) {
+        if (g_stop) break;
+        std::string names;
+        for (const auto& n : barrier.missing()) names += (names.empty() ? "" : ", ") + n;
+        std::cerr << "heed-twin: step " << clock.step << ": no answer within " << timeout.count() * 1e-9
+                  << " s from " << names << "\n";
+        return 1;
+      }
+      if (args.until_done && twin->finished()) break;
+      clock = twin->advance(barrier.totals());
+    }
+  } else {
+    using steady = std::chrono::steady_clock;
+    auto next = steady::now();
+    while (!g_stop) {
+      transport->poll();
+      twin->advance({});
+      if (args.until_done && twin->finished()) break;
+      next += std::chrono::duration_cast<steady::duration>(
+          std::chrono::duration<double>(step_s / twin->real_time_factor()));
+      const auto now = steady::now();
+      if (now > next + std::chrono::milliseconds(100)) next = now;  // fell behind: do not race to catch up
+      std::this_thread::sleep_until(next);
+    }
+  }
+  std::cerr << "heed-twin: " << twin->state() << " at t = " << twin->simulation().time() << " s\n";
+  return 0;
+}
