@@ -3,7 +3,7 @@
 //   heed_dds_probe MODE DOMAIN [ARGS]
 //     events N          publish Event stamps 1..N once a reader is matched
 //     latch             publish two ScenarioStatus samples (TRANSIENT_LOCAL), stay up
-//     alive LEASE_S     a Heartbeat writer with that liveliness lease, stay up
+//     alive LEASE_S     a Heartbeat writer with that liveliness lease, 10 Hz, stay up
 //     deadline N PERIOD_MS DEADLINE_S   N JointState samples every PERIOD_MS, then silence
 //     lockstep-node     a lock-step node under NodeRunner (see dds_transport_test.cpp)
 //     publish SECONDS   JointState at 1 kHz plus a heartbeat, for the network test
@@ -136,7 +136,13 @@ int main(int argc, char** argv) {
     h.state = "running";
     w.publish(h);
     ready();
-    idle(t, 30000ms);
+    // Like NodeRunner: a heartbeat every 100 ms; the lease in between is Cyclone's
+    // automatic liveliness (and a write revives a writer whose lease lapsed).
+    const auto end = std::chrono::steady_clock::now() + 30s;
+    while (!g_stop && std::chrono::steady_clock::now() < end) {
+      t.wait(100ms);
+      w.publish(h);
+    }
     return 0;
   }
   if (mode == "deadline") {
