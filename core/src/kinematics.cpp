@@ -11,45 +11,55 @@ namespace {
 
 constexpr double kProjectorRegularisation = 1e-8;
 
-// Cholesky factorisation of a small fixed-size SPD matrix A + shift·I, unrolled by the
-// compiler; faster than Eigen's generic LLT at 3×3 and 6×6 and allocation-free.
+// LDLᵀ factorisations of A + shift₀·I and A + shift₁·I for one small fixed-size SPD
+// matrix A, computed in one interleaved loop: without square roots, and with the two
+// chains of divisions overlapping, this is several times faster than two Eigen LLTs
+// at 6×6. Allocation-free.
 template <int N>
-struct Cholesky {
-  double l[N][N];
-  double inverse_diagonal[N];
+struct PairedLdlt {
+  double l[2][N][N];
+  double inverse_d[2][N];
 
-  bool compute(const Eigen::Matrix<double, N, N>& a, double shift) {
+  bool compute(const Eigen::Matrix<double, N, N>& a, double shift0, double shift1) {
+    const double shift[2] = {shift0, shift1};
+    double d[2][N];
     for (int j = 0; j < N; ++j) {
-      double d = a(j, j) + shift;
-      for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
-      if (!(d > 0.0)) return false;
-      const double root = std::sqrt(d);
-      l[j][j] = root;
-      inverse_diagonal[j] = 1.0 / root;
+      for (int m = 0; m < 2; ++m) {
+        double v = a(j, j) + shift[m];
+        for (int k = 0; k < j; ++k) v -= l[m][j][k] * l[m][j][k] * d[m][k];
+        if (!(v > 0.0)) return false;
+        d[m][j] = v;
+        inverse_d[m][j] = 1.0 / v;
+      }
       for (int i = j + 1; i < N; ++i) {
-        double v = a(i, j);
-        for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k];
-        l[i][j] = v * inverse_diagonal[j];
+        for (int m = 0; m < 2; ++m) {
+          double v = a(i, j);
+          for (int k = 0; k < j; ++k) v -= l[m][i][k] * l[m][j][k] * d[m][k];
+          l[m][i][j] = v * inverse_d[m][j];
+        }
       }
     }
     return true;
   }
 
-  Eigen::Matrix<double, N, 1> solve(const Eigen::Matrix<double, N, 1>& b) const {
+  // (A + shift_m·I)⁻¹ b
+  Eigen::Matrix<double, N, 1> solve(int m, const Eigen::Matrix<double, N, 1>& b) const {
     Eigen::Matrix<double, N, 1> y;
     for (int i = 0; i < N; ++i) {
       double v = b[i];
-      for (int k = 0; k < i; ++k) v -= l[i][k] * y[k];
-      y[i] = v * inverse_diagonal[i];
+      for (int k = 0; k < i; ++k) v -= l[m][i][k] * y[k];
+      y[i] = v;
     }
+    for (int i = 0; i < N; ++i) y[i] *= inverse_d[m][i];
     for (int i = N - 1; i >= 0; --i) {
       double v = y[i];
-      for (int k = i + 1; k < N; ++k) v -= l[k][i] * y[k];
-      y[i] = v * inverse_diagonal[i];
+      for (int k = i + 1; k < N; ++k) v -= l[m][k][i] * y[k];
+      y[i] = v;
     }
     return y;
   }
 };
+
 // Restart postures are drawn from this fraction of each joint's range around its middle.
 constexpr double kRestartSpread = 0.8;
 // An attempt that has not cut its error to kProgress of its best within
@@ -112,6 +122,7 @@ ArmKinematics::ArmKinematics(const RobotModel& model)
     out.origin = origin;
     out.axis = j.axis;
     out.kind = Axis::General;
+    out.pure_translation = origin.linear().isIdentity(1e-15);
     const Axis unit[6] = {Axis::X, Axis::Y, Axis::Z, Axis::NegX, Axis::NegY, Axis::NegZ};
     for (int k = 0; k < 6; ++k) {
       Eigen::Vector3d e = Eigen::Vector3d::Unit(k % 3);
@@ -156,7 +167,10 @@ void ArmKinematics::frames(const JointVector& q, ArmFrames& out) const {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   for (int i = 0; i < kArmDof; ++i) {
     const ArmJoint& j = joints_[static_cast<std::size_t>(i)];
-    t = t * j.origin;
+    if (j.pure_translation)
+      t.translation() += t.linear() * j.origin.translation();
+    else
+      t = t * j.origin;
     const auto k = static_cast<int>(j.kind);
     const double angle = k >= 3 && k < 6 ? -q[i] : q[i];
     const int axis_kind = k < 6 ? k % 3 : 6;
@@ -235,6 +249,7 @@ IkResult ArmKinematics::solve(const Eigen::Isometry3d& target, const JointVector
   using Jac = Eigen::Matrix<double, Rows, kArmDof>;
   using Square = Eigen::Matrix<double, Rows, Rows>;
   const int link = o.link < 0 ? tip_link_ : o.link;
+  const int anchor = links_[static_cast<std::size_t>(link)].anchor;
   const JointVector& rest = o.rest ? *o.rest : rest_;
   const Eigen::Matrix3d target_rotation = target.linear();
 
@@ -262,7 +277,8 @@ IkResult ArmKinematics::solve(const Eigen::Isometry3d& target, const JointVector
     for (int it = 0;; ++it) {
       frames(q, f);
       const Eigen::Isometry3d t = link_pose(f, link);
-      const Eigen::Vector3d e_p = target.translation() - t * o.point;
+      const Eigen::Vector3d reached = t * o.point;
+      const Eigen::Vector3d e_p = target.translation() - reached;
       Vec e;
       e.template head<3>() = e_p;
       double orientation_error = 0.0;
@@ -293,7 +309,12 @@ IkResult ArmKinematics::solve(const Eigen::Isometry3d& target, const JointVector
       }
 
       Jac jac;
-      const ArmJacobian full = jacobian(f, link, o.point);
+      ArmJacobian full = ArmJacobian::Zero();
+      for (int i = 0; i <= anchor; ++i) {
+        const auto idx = static_cast<std::size_t>(i);
+        full.col(i).head<3>() = f.axis[idx].cross(reached - f.origin[idx]);
+        full.col(i).tail<3>() = f.axis[idx];
+      }
       jac.template topRows<3>() = full.template topRows<3>();
       if constexpr (Rows == 6) jac.template bottomRows<3>() = o.orientation_weight * full.template bottomRows<3>();
       const double lambda2 = o.damping * o.damping + o.error_damping * e.squaredNorm();
@@ -303,18 +324,18 @@ IkResult ArmKinematics::solve(const Eigen::Isometry3d& target, const JointVector
       for (int pass = 0; pass < kArmDof; ++pass) {
         if (pass > 0) jac = jac * active.asDiagonal();  // drop the columns of joints held at a limit
         const Square jjt = jac * jac.transpose();
-        Cholesky<Rows> damped, projector;
-        if (!damped.compute(jjt, lambda2)) {  // cannot happen for λ² > 0: keep q
+        PairedLdlt<Rows> ldlt;  // 0: damped (primary task), 1: almost undamped (projector)
+        if (!ldlt.compute(jjt, lambda2, kProjectorRegularisation)) {  // cannot happen: keep q
           dq.setZero();
           break;
         }
-        dq = jac.transpose() * damped.solve(e);
-        if (o.nullspace_gain > 0.0 && projector.compute(jjt, kProjectorRegularisation)) {
+        dq = jac.transpose() * ldlt.solve(0, e);
+        if (o.nullspace_gain > 0.0) {
           // The secondary task goes through an (almost) undamped projector: the damped
           // one leaks into the task space and would stall the primary task short of
           // the tolerance.
           const JointVector secondary = o.nullspace_gain * active.cwiseProduct(rest - q);
-          dq += secondary - jac.transpose() * projector.solve(jac * secondary);
+          dq += secondary - jac.transpose() * ldlt.solve(1, jac * secondary);
         }
         const double largest = dq.cwiseAbs().maxCoeff();
         if (largest > o.max_step) dq *= o.max_step / largest;

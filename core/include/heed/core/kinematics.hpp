@@ -112,6 +112,7 @@ class ArmKinematics {
     Eigen::Isometry3d origin;  // joint frame in the previous arm link (or root) frame at q = 0
     Eigen::Vector3d axis;      // in the joint frame
     Axis kind;
+    bool pure_translation;     // origin has no rotation (the common case): cheaper FK
   };
   struct LinkChain {
     int anchor = -1;  // last arm joint on the link's path (-1: the root, does not move)
