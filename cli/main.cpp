@@ -12,6 +12,12 @@
 #ifdef HEED_HAVE_PLANNER
 #include "heed/planner/commands.hpp"
 #endif
+#ifdef HEED_HAVE_PERCEPTION
+#include "heed/perception/commands.hpp"
+#endif
+#ifdef HEED_HAVE_WEB
+#include "heed/web/replay.hpp"
+#endif
 
 namespace {
 
