@@ -5,12 +5,15 @@
 //   build/bin/bench_kinematics
 //
 // Targets are FK images of postures drawn uniformly within the joint limits (a fixed
-// seed), cycled through; every IK starts from the rest posture.
+// seed), cycled through; every IK starts from the rest posture. The human model's
+// full-skeleton FK and hand GIK (perception's reachability grid calls it per cell)
+// are timed too.
 #include <random>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
+#include "heed/core/human_model.hpp"
 #include "heed/core/kinematics.hpp"
 
 namespace {
@@ -110,6 +113,56 @@ void BM_IkPoseRandomTarget(benchmark::State& state) {
   state.counters["failed"] = benchmark::Counter(failures, benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_IkPoseRandomTarget);
+
+struct HumanFixture {
+  heed::model::HumanModel model;
+  std::vector<heed::model::HumanPosture> postures;
+  std::vector<Eigen::Vector3d> targets;
+  HumanFixture() {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (int n = 0; n < 1024; ++n) {
+      heed::model::HumanArmVector q;
+      for (int i = 0; i < heed::model::kHumanArmDof; ++i)
+        q[i] = model.arm_lower()[i] + (0.05 + 0.9 * u(rng)) * (model.arm_upper()[i] - model.arm_lower()[i]);
+      heed::model::HumanPosture p = model.rest_posture(Eigen::Vector3d(u(rng), u(rng), 0), u(rng));
+      p.arms[1] = q;
+      postures.push_back(p);
+      targets.push_back(model.hand_from_pelvis(heed::model::Side::Right, Eigen::Vector3d(0.3 * u(rng), 0.1, 0.1), q));
+    }
+  }
+};
+
+const HumanFixture& human_fixture() {
+  static const HumanFixture f;
+  return f;
+}
+
+void BM_HumanSkeletonFk(benchmark::State& state) {
+  const auto& f = human_fixture();
+  std::size_t n = 0;
+  heed::model::HumanFrames frames;
+  for (auto _ : state) {
+    f.model.compute(f.postures[n++ & 1023], frames);
+    benchmark::DoNotOptimize(frames);
+  }
+}
+BENCHMARK(BM_HumanSkeletonFk);
+
+void BM_HumanHandGikRandomTarget(benchmark::State& state) {
+  const auto& f = human_fixture();
+  std::size_t n = 0;
+  double iterations = 0, failures = 0;
+  for (auto _ : state) {
+    const auto r = f.model.reach(heed::model::Side::Right, f.targets[n++ & 1023]);
+    iterations += r.iterations;
+    failures += r.converged ? 0 : 1;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+  state.counters["failed"] = benchmark::Counter(failures, benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_HumanHandGikRandomTarget);
 
 }  // namespace
 
