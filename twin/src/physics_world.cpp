@@ -361,7 +361,6 @@ void PhysicsWorld::Impl::build_scene(const SceneSpec& scene) {
     btRigidBody::btRigidBodyConstructionInfo info(btScalar(spec.mass), nullptr, shape, inertia);
     info.m_startWorldTransform = yaw_pose(spec.pose);
     info.m_friction = 0.9f;
-    info.m_rollingFriction = 0.001f;
     auto body = std::make_unique<btRigidBody>(info);
     body->setActivationState(DISABLE_DEACTIVATION);
     world.addRigidBody(body.get(), kGroupObject, kGroupStatic | kGroupObject | kGroupRobot);
