@@ -5,9 +5,11 @@
 // (c) hand–end-effector distance (0–5 m). Defaults: the fixture and docs paths.
 #include <cstdio>
 #include <string>
+#include <tuple>
 
 #include "fig6_script.hpp"
 #include "heed/core/config.hpp"
+#include "png_font.hpp"
 #include "png_plot.hpp"
 
 using namespace heed;
@@ -30,11 +32,11 @@ int main(int argc, char** argv) {
                  r.hand_distance_m, r.hand_speed_mps);
   std::fclose(csv);
 
-  test::Canvas canvas(1200, 760);
+  test::Canvas canvas(1200, 860);
   const double n = test::kFig6Ticks;
-  test::Panel a{&canvas, 60, 20, 1180, 300, 0, n, 0, 10.5};
-  test::Panel b{&canvas, 60, 340, 1180, 520, 0, n, 0, 2.0};
-  test::Panel c{&canvas, 60, 560, 1180, 740, 0, n, 0, 5.0};
+  test::Panel a{&canvas, 70, 50, 1180, 330, 0, n, 0, 10.5};
+  test::Panel b{&canvas, 70, 390, 1180, 570, 0, n, 0, 2.0};
+  test::Panel c{&canvas, 70, 630, 1180, 810, 0, n, 0, 5.0};
   for (const auto* p : {&a, &b, &c}) {
     p->grid_x(50);
   }
@@ -58,6 +60,27 @@ int main(int argc, char** argv) {
     canvas.line(c.px(p.tick), c.py(p.hand_distance_m), c.px(q.tick), c.py(q.hand_distance_m), green, 2);
   }
   for (const auto* p : {&a, &b, &c}) p->frame();
+  // Labels and tick numbers.
+  const test::Rgb grey{90, 90, 90};
+  test::draw_text(canvas, a.left, a.top - 24, "(a) GIVE: period (ticks, blue), activations (bars), released (red)", black);
+  test::draw_text(canvas, b.left, b.top - 24, "(b) hand speed (m/s)", black);
+  test::draw_text(canvas, c.left, c.top - 24, "(c) hand - end effector distance (m)", black);
+  for (int k = 0; k <= 10; k += 2) {
+    const auto label = std::to_string(k);
+    test::draw_text(canvas, a.left - 8 - test::text_width(label), a.py(k) - 7, label, grey);
+  }
+  for (const auto& [panel, step, top] : {std::tuple{&b, 0.5, 2.0}, std::tuple{&c, 1.0, 5.0}}) {
+    for (double v = 0; v <= top + 1e-9; v += step) {
+      char label[16];
+      std::snprintf(label, sizeof label, "%.1f", v);
+      test::draw_text(canvas, panel->left - 8 - test::text_width(label), panel->py(v) - 7, label, grey);
+    }
+  }
+  for (int t = 0; t <= test::kFig6Ticks; t += 100) {
+    const auto label = std::to_string(t);
+    test::draw_text(canvas, c.px(t) - test::text_width(label) / 2, c.bottom + 8, label, grey);
+  }
+  test::draw_text(canvas, c.right - test::text_width("cycle (10 ms)"), c.bottom + 30, "cycle (10 ms)", black);
   if (!canvas.write_png(png_path)) {
     std::fprintf(stderr, "cannot write %s\n", png_path.c_str());
     return 1;
