@@ -7,7 +7,8 @@ heed_library(NAME web
   SOURCES ${HEED_WEB_SOURCES}
   PUBLIC_DEPS heed::core
   PRIVATE_DEPS Boost::boost nlohmann_json::nlohmann_json Threads::Threads)
-target_compile_definitions(heed_web PRIVATE HEED_WEB_ROOT="${CMAKE_CURRENT_SOURCE_DIR}"
-  BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
+# No Beast/Asio configuration macros here: tests include Beast too, and differently
+# configured instantiations of its inline templates would break the ODR.
+target_compile_definitions(heed_web PRIVATE HEED_WEB_ROOT="${CMAKE_CURRENT_SOURCE_DIR}")
 
 heed_executable(NAME heed-web SOURCES app/main.cpp DEPS heed::web)

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -44,6 +45,12 @@ std::string join(const std::vector<std::string>& items) {
   return out;
 }
 
+std::string number_text(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
 bool safe_name(std::string_view name) {
   return !name.empty() && name.size() <= 128 && std::all_of(name.begin(), name.end(), [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
@@ -75,8 +82,8 @@ std::string check_argument(msg::ScenarioCommand command, const std::string& argu
       const double v = std::strtod(argument.c_str(), &end);
       if (argument.empty() || end != argument.c_str() + argument.size() || !std::isfinite(v) || v < min ||
           v > max)
-        return "SetSpeed: speed \"" + argument + "\": expected a number in [" + json(min).dump() + ", " +
-               json(max).dump() + "]";
+        return "SetSpeed: speed \"" + argument + "\": expected a number in [" + number_text(min) + ", " +
+               number_text(max) + "]";
       return "";
     }
     case C::InjectEvent: {
@@ -132,8 +139,12 @@ ValidationResult validate_request(std::string_view text, const CommandRules& rul
     result.reason = "commands are disabled (no token configured)";
     return result;
   }
-  if (token == j.end() || !token->is_string() || !same_token(token->get_ref<const std::string&>(), rules.token)) {
-    result.reason = token == j.end() ? "a token is required" : "wrong token";
+  if (token == j.end() || (token->is_string() && token->get_ref<const std::string&>().empty())) {
+    result.reason = "a token is required";
+    return result;
+  }
+  if (!token->is_string() || !same_token(token->get_ref<const std::string&>(), rules.token)) {
+    result.reason = "wrong token";
     return result;
   }
   ValidatedRequest request;

@@ -450,15 +450,15 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   void upgrade(http::request<http::string_body> request) {
-    const std::string origin(request[http::field::origin]);
+    const std::string origin(request[http::field::origin].data(), request[http::field::origin].size());
+    const auto protocols = request[http::field::sec_websocket_protocol];
+    const std::string_view offered(protocols.data(), protocols.size());
     std::string refusal;
     if (!impl_.origin_allowed(kind_, origin, port_)) {
       refusal = "origin \"" + origin + "\" is not allowed";
     } else if (kind_ == Kind::Dashboard && request.target() != "/ws") {
-      refusal = "no WebSocket at " + std::string(request.target()) + " (use /ws)";
-    } else if (kind_ == Kind::Foxglove &&
-               std::string_view(request[http::field::sec_websocket_protocol]).find(
-                   "foxglove.websocket.v1") == std::string_view::npos) {
+      refusal = "no WebSocket at " + std::string(request.target().data(), request.target().size()) + " (use /ws)";
+    } else if (kind_ == Kind::Foxglove && offered.find("foxglove.websocket.v1") == std::string_view::npos) {
       refusal = "subprotocol foxglove.websocket.v1 required";
     }
     if (!refusal.empty()) {
@@ -477,7 +477,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       std::string_view type = "text/plain; charset=utf-8") {
     http::response<http::string_body> res{status, req.version()};
     res.set(http::field::server, "heed-web");
-    res.set(http::field::content_type, type);
+    res.set(http::field::content_type, std::string(type));
     res.set(http::field::cache_control, "no-store");
     res.keep_alive(req.keep_alive());
     res.body() = std::move(body);

@@ -102,6 +102,7 @@ struct WebNode::Impl {
   std::int64_t last_stamp = 0;
   std::string target;
   std::string session_id;
+  msg::ExecutiveState last_state = msg::ExecutiveState::Idle;
   McapWriter recorder;
   std::array<std::uint16_t, transport::kTopicCount> record_channel{};
   std::atomic<std::int64_t> recorded{0};
@@ -131,7 +132,13 @@ struct WebNode::Impl {
     const auto stamp = stamp_of(sample);
     if (stamp > 0) last_stamp = stamp;
     const bool event_like = transport::topic_info(topic).nominal_rate_hz <= 0;
-    const bool is_due = event_like || due(topic);
+    bool urgent = event_like;
+    if constexpr (std::is_same_v<T, msg::AttentionState>) {
+      // A switch is shown even if it falls between two frames.
+      urgent = urgent || !sample.switch_reason.empty() || sample.state != last_state;
+      last_state = sample.state;
+    }
+    const bool is_due = due(topic) || urgent;
     std::string text;
     if (recorder.is_open() || is_due) text = json(sample).dump();
     if (recorder.is_open()) record(topic, text, stamp);

@@ -5,7 +5,7 @@
 import uPlot from 'uplot';
 
 const WINDOW_S = 10;
-const RELEASE_EVERY = 5;  // draw a circle every few ticks while released, and at onset
+const RELEASE_EVERY = 10;  // draw a circle every few ticks while released, and at onset
 
 export class AttentionPanel {
   constructor(root, debug) {
@@ -39,10 +39,10 @@ export class AttentionPanel {
       this.root.append(div);
       const data = { t: [], period: [], act: [], rel: [], prevReleased: false, count: 0 };
       const opts = {
-        width: width - 74, height: 62, legend: { show: false }, cursor: { show: false },
+        width: width - 74, height: 72, legend: { show: false }, cursor: { show: false },
         scales: { x: { time: false }, y: { range: [0, 12] } },
-        axes: [{ stroke: '#8a919c', size: 18, font: '10px sans-serif', grid: { stroke: '#2a3039' } },
-               { stroke: '#8a919c', size: 24, font: '10px sans-serif', grid: { stroke: '#2a3039' }, splits: () => [0, 5, 10] }],
+        axes: [{ stroke: '#8a919c', size: 22, font: '10px sans-serif', grid: { stroke: '#2a3039' } },
+               { stroke: '#8a919c', size: 30, font: '10px sans-serif', grid: { stroke: '#2a3039' }, splits: () => [0, 5, 10] }],
         series: [
           {},
           { label: 'period', stroke: '#f0a030', width: 1.5, points: { show: false } },

@@ -1,6 +1,6 @@
 // The executive panel: state, task triple, why it switched, α, α_s, τ and progress.
 const fmt = (x, n = 2) => (typeof x === 'number' ? x.toFixed(n) : '—');
-const bar = (v) => `<div class="bar"><div style="width:${Math.max(0, Math.min(1, v)) * 100}%"></div></div>`;
+const clamp01 = (v) => Math.max(0, Math.min(1, v));
 
 export class ExecutivePanel {
   constructor(root) {
@@ -10,9 +10,9 @@ export class ExecutivePanel {
       <tr><td>state</td><td data-testid="exec-state" id="exec-state">—</td></tr>
       <tr><td>task (state, human, object)</td><td data-testid="exec-task" id="exec-task">—</td></tr>
       <tr><td>why it switched</td><td data-testid="exec-reason" id="exec-reason">—</td></tr>
-      <tr><td>α (allowed)</td><td><span data-testid="exec-alpha" id="exec-alpha">—</span><span id="exec-alpha-bar"></span></td></tr>
-      <tr><td>α<sub>s</sub> (executor)</td><td><span data-testid="exec-alpha-s" id="exec-alpha-s">—</span><span id="exec-alpha-s-bar"></span></td></tr>
-      <tr><td>τ / progress</td><td><span data-testid="exec-tau" id="exec-tau">—</span><span id="exec-progress-bar"></span></td></tr>
+      <tr><td>α (allowed)</td><td><span data-testid="exec-alpha" id="exec-alpha">—</span><div class="bar"><div id="exec-alpha-bar"></div></div></td></tr>
+      <tr><td>α<sub>s</sub> (executor)</td><td><span data-testid="exec-alpha-s" id="exec-alpha-s">—</span><div class="bar"><div id="exec-alpha-s-bar"></div></div></td></tr>
+      <tr><td>τ / progress</td><td><span data-testid="exec-tau" id="exec-tau">—</span><div class="bar"><div id="exec-progress-bar"></div></div></td></tr>
       <tr><td>tick</td><td data-testid="exec-tick" id="exec-tick">—</td></tr>
     </table>`;
     this.el = (id) => root.querySelector('#' + id);
@@ -24,11 +24,11 @@ export class ExecutivePanel {
     if (a.switch_reason) this.lastReason = a.switch_reason;
     this.el('exec-reason').textContent = this.lastReason || '—';
     this.el('exec-alpha').textContent = fmt(a.alpha);
-    this.el('exec-alpha-bar').innerHTML = bar(a.alpha);
+    this.el('exec-alpha-bar').style.width = `${100 * clamp01(a.alpha)}%`;
     this.el('exec-alpha-s').textContent = fmt(a.alpha_s);
-    this.el('exec-alpha-s-bar').innerHTML = bar(a.alpha_s);
+    this.el('exec-alpha-s-bar').style.width = `${100 * clamp01(a.alpha_s)}%`;
     this.el('exec-tau').textContent = `${fmt(a.tau)} s · ${fmt(100 * a.progress, 0)} %`;
-    this.el('exec-progress-bar').innerHTML = bar(a.progress);
+    this.el('exec-progress-bar').style.width = `${100 * clamp01(a.progress)}%`;
     this.el('exec-tick').textContent = String(a.tick);
   }
 }

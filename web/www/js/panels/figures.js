@@ -17,7 +17,8 @@ export class FiguresPanel {
     }
     if (this.lastStamp) this.durations[a.state] = (this.durations[a.state] ?? 0) + Math.max(0, t - this.lastStamp);
     this.lastStamp = t;
-    this.render();
+    const now = performance.now();
+    if (now - (this.lastRender ?? 0) > 250) { this.lastRender = now; this.render(); }
   }
 
   facts(f) {

@@ -9,6 +9,7 @@ import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
 const COST_SIGMA = 0.35;  // m, width of the drawn distance cost around a body point
 const COST_CELLS = 48;
+const MIN_REBUILD_MS = 50;
 
 export class ScenePanel {
   constructor(root, costmapToggle, debug) {
@@ -81,8 +82,38 @@ export class ScenePanel {
     };
     new ResizeObserver(resize).observe(this.root);
     resize();
-    const loop = () => { this.renderer.render(this.scene, this.camera); requestAnimationFrame(loop); };
+    this.needsRender = true;
+    this.controls.addEventListener('change', () => { this.needsRender = true; });
+    // Render only when something changed, and rebuild the scene at most every
+    // MIN_REBUILD_MS: software WebGL on a busy machine must not starve the page.
+    const loop = (now) => {
+      if (this.pendingWorld && now - (this.lastBuild ?? 0) >= MIN_REBUILD_MS) {
+        this.lastBuild = now;
+        this.updateThree(this.pendingWorld);
+        this.pendingWorld = null;
+        this.needsRender = true;
+      }
+      if (this.needsRender) { this.renderer.render(this.scene, this.camera); this.needsRender = false; }
+      requestAnimationFrame(loop);
+    };
     requestAnimationFrame(loop);
+  }
+
+  // For tests: how many distinct colours (4 bits per channel) the view shows now.
+  distinctColours() {
+    if (this.renderer) {
+      if (this.pendingWorld) this.updateThree(this.pendingWorld);
+      this.renderer.render(this.scene, this.camera);
+    }
+    const source = this.renderer ? this.renderer.domElement : this.canvas;
+    const probe = document.createElement('canvas');
+    probe.width = 64; probe.height = 64;
+    const ctx = probe.getContext('2d');
+    ctx.drawImage(source, 0, 0, 64, 64);
+    const d = ctx.getImageData(0, 0, 64, 64).data;
+    const colours = new Set();
+    for (let i = 0; i < d.length; i += 4) colours.add((d[i] >> 4) * 256 + (d[i + 1] >> 4) * 16 + (d[i + 2] >> 4));
+    return colours.size;
   }
 
   setTarget(id) { this.target = id ?? ''; }
@@ -91,7 +122,7 @@ export class ScenePanel {
   update(world) {
     this.world = world;
     this.debug.sceneUpdates++;
-    if (this.renderer) this.updateThree(world); else this.draw2d(world);
+    if (this.renderer) this.pendingWorld = world; else this.draw2d(world);
   }
 
   updateThree(w) {
@@ -136,6 +167,7 @@ export class ScenePanel {
       g.robot.add(gripper);
     }
     this.debug.armLinks = segments;
+    this.debug.sceneBuilds = (this.debug.sceneBuilds ?? 0) + 1;
     for (const h of w.humans ?? []) {
       for (const j of h.joints ?? []) {
         const s = new THREE.Mesh(new THREE.SphereGeometry(0.04, 10, 8), this.mat.human);
@@ -160,6 +192,7 @@ export class ScenePanel {
   updateCostmap(table) {
     const on = this.costmapToggle.checked && table;
     this.costPlane.visible = !!on;
+    this.needsRender = true;
     if (!on) return;
     const [sx, sy, sz] = table.size;
     const [cx, cy, cz] = table.pose.position;

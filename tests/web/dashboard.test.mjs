@@ -1,0 +1,100 @@
+// The dashboard in a real headless Chromium (playwright-core + Debian's chromium)
+// against the scripted system: it loads with no console error, the 3-D view draws
+// the arm, the timelines move while the scenario runs, the executive panel shows the
+// streamed values, and a command with the token is accepted (the scenario starts)
+// while one without it is refused with the reason. Screenshots go to the artefacts.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { mkdtempSync, rmSync } from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { startSystem, requireWeb, artifacts, TOKEN, until } from './helpers.mjs';
+
+const { chromium } = requireWeb('playwright-core');
+
+let system, browser, context, page, userDir;
+const consoleErrors = [];
+
+before(async () => {
+  system = await startSystem();
+  userDir = mkdtempSync(path.join(os.tmpdir(), 'heed-chromium-'));
+  context = await chromium.launchPersistentContext(userDir, {
+    executablePath: '/usr/bin/chromium',
+    headless: true,
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync', '--no-first-run', '--enable-unsafe-swiftshader'],
+    viewport: { width: 1400, height: 1000 },
+  });
+  page = context.pages()[0] ?? await context.newPage();
+  page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
+  page.on('pageerror', (e) => consoleErrors.push(String(e)));
+  await page.goto(`${system.url}/`);
+});
+
+after(async () => {
+  await context?.close();
+  if (userDir) rmSync(userDir, { recursive: true, force: true });
+  await system?.stop();
+});
+
+test('the dashboard loads, connects and draws the arm', async () => {
+  await page.waitForSelector('[data-testid=connection].ok', { timeout: 10000 });
+  await until(() => page.evaluate(() => window.heed.armLinks > 0), 10000, 'arm drawn');
+  const links = await page.evaluate(() => window.heed.armLinks);
+  assert.equal(links, 7, 'seven link capsules between eight link poses');
+  const renderer = await page.evaluate(() => window.heed.renderer);
+  assert.ok(['webgl', '2d'].includes(renderer));
+  // The canvas is not blank: sample its pixels.
+  const distinct = await page.evaluate(() => window.heed.scene.distinctColours());
+  assert.ok(distinct > 5, `the 3-D view shows a scene (${distinct} colours)`);
+});
+
+test('a command without the token is refused with the reason', async () => {
+  await page.fill('[data-testid=token]', '');
+  await page.click('[data-testid=btn-start]');
+  await until(async () => (await page.textContent('[data-testid=reply]')).startsWith('refused'), 5000, 'refusal');
+  assert.match(await page.textContent('[data-testid=reply]'), /refused: a token is required/);
+  await page.fill('[data-testid=token]', 'wrong');
+  await page.click('[data-testid=btn-start]');
+  await until(async () => (await page.textContent('[data-testid=reply]')).includes('wrong token'), 5000, 'wrong token');
+  assert.equal((await page.evaluate(() => window.heed.status.state)), 'loaded', 'the scenario did not start');
+});
+
+test('a command with the token starts the scenario and the timelines move', async () => {
+  await page.fill('[data-testid=token]', TOKEN);
+  await page.click('[data-testid=btn-start]');
+  await until(async () => (await page.textContent('[data-testid=reply]')).startsWith('accepted'), 5000, 'accepted');
+  await until(() => page.evaluate(() => window.heed.status?.state === 'running'), 5000, 'running');
+  assert.match(await page.textContent('[data-testid=scenario-status]'), /running/);
+  const first = await page.evaluate(() => window.heed.attention.summary());
+  await until(() => page.evaluate(() => window.heed.ticks > 150), 10000, 'ticks');
+  const second = await page.evaluate(() => window.heed.attention.summary());
+  assert.equal(second.length, 7);
+  assert.ok(second[0].lastTime > (first[0].lastTime ?? -1), 'the timeline advanced');
+  assert.ok(second.some((r) => r.activations > 5), 'activations are drawn');
+  assert.ok(second.some((r) => r.releases > 0), 'releases are drawn');
+  // The executive panel shows the streamed attention state.
+  await until(async () => /Pick|Place|Give|Receive/.test(await page.textContent('[data-testid=exec-state]')), 5000, 'state');
+  assert.match(await page.textContent('[data-testid=exec-task]'), /alice/);
+  await until(async () => /K_new_old/.test(await page.textContent('[data-testid=exec-reason]')), 10000, 'switch reason');
+  const alpha = Number(await page.textContent('[data-testid=exec-alpha]'));
+  assert.ok(alpha >= 0 && alpha <= 1);
+  assert.ok(await page.evaluate(() => window.heed.events > 0), 'events are logged');
+  assert.ok((await page.textContent('[data-testid=events]')).includes('task_switch'));
+});
+
+test('bad parameter edits are refused with the validator message', async () => {
+  await page.selectOption('[data-testid=param]', 'clock.real_time_factor');
+  await page.fill('[data-testid=param-value]', '1000');
+  await page.click('[data-testid=btn-param]');
+  await until(async () => (await page.textContent('[data-testid=reply]')).startsWith('refused'), 5000, 'refusal');
+  assert.match(await page.textContent('[data-testid=reply]'), /clock\.real_time_factor/);
+});
+
+test('no console errors, screenshot saved', async () => {
+  await page.check('#costmap-toggle');
+  await page.waitForTimeout(600);
+  const file = path.join(artifacts, 'dashboard.png');
+  await page.screenshot({ path: file, fullPage: true });
+  assert.deepEqual(consoleErrors, []);
+});
