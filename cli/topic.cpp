@@ -18,6 +18,7 @@
 #include <deque>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -148,11 +149,20 @@ int list(const Options& o) {
   const auto endpoints =
       t->discovered_endpoints(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o.settle_s)));
   std::map<std::string, std::pair<int, int>> counts;  // topic -> (writers, readers)
+  std::map<std::string, std::pair<std::set<std::string>, std::set<std::string>>> nodes;
   for (const auto& e : endpoints) {
     if (e.local) continue;
     auto& c = counts[e.topic_name];
     (e.writer ? c.first : c.second) += 1;
+    if (!e.node.empty()) (e.writer ? nodes[e.topic_name].first : nodes[e.topic_name].second).insert(e.node);
   }
+  auto names = [&](const std::string& topic, bool writers) {
+    nlohmann::json list = nlohmann::json::array();
+    const auto it = nodes.find(topic);
+    if (it != nodes.end())
+      for (const auto& n : writers ? it->second.first : it->second.second) list.push_back(n);
+    return list;
+  };
   nlohmann::json out;
   out["domain"] = t->options().domain_id;
   out["dds_config"] = t->applied_config().string();
@@ -169,6 +179,8 @@ int list(const Options& o) {
                              {"qos", qos_text(info.qos)},
                              {"writers", writers},
                              {"readers", readers},
+                             {"writer_nodes", names(name, true)},
+                             {"reader_nodes", names(name, false)},
                              {"description", info.description}});
     if (it != counts.end()) counts.erase(it);
   }
@@ -181,15 +193,24 @@ int list(const Options& o) {
     return 0;
   }
   std::printf("domain %d, %s\n", out["domain"].get<int>(), out["dds_config"].get<std::string>().c_str());
-  std::printf("%-16s %-26s %8s  %-3s %-3s  %s\n", "TOPIC", "TYPE", "RATE", "W", "R", "QOS");
+  std::printf("%-16s %-27s %8s  %-3s %-3s  %-50s %s\n", "TOPIC", "TYPE", "RATE", "W", "R", "QOS",
+              "NODES (writers -> readers)");
+  auto joined = [](const nlohmann::json& list) {
+    std::string text;
+    for (const auto& n : list) text += (text.empty() ? "" : ",") + n.get<std::string>();
+    return text.empty() ? std::string("-") : text;
+  };
   for (const auto& row : out["topics"]) {
     const double rate = row["rate_hz"].get<double>();
     char rate_text[32];
     if (rate > 0) std::snprintf(rate_text, sizeof rate_text, "%g Hz", rate);
     else std::snprintf(rate_text, sizeof rate_text, "event");
-    std::printf("%-16s %-26s %8s  %-3d %-3d  %s\n", row["name"].get<std::string>().c_str(),
+    std::string who;
+    if (row["writers"].get<int>() + row["readers"].get<int>() > 0)
+      who = joined(row["writer_nodes"]) + " -> " + joined(row["reader_nodes"]);
+    std::printf("%-16s %-27s %8s  %-3d %-3d  %-50s %s\n", row["name"].get<std::string>().c_str(),
                 row["type"].get<std::string>().c_str(), rate_text, row["writers"].get<int>(),
-                row["readers"].get<int>(), row["qos"].get<std::string>().c_str());
+                row["readers"].get<int>(), row["qos"].get<std::string>().c_str(), who.c_str());
   }
   for (const auto& row : out["other_topics"])
     std::printf("%-43s %8s  %-3d %-3d  (not a heed topic)\n", row["dds_name"].get<std::string>().c_str(), "",

@@ -178,8 +178,14 @@ struct DdsTransport::Impl {
     if (transient && depth > 1)
       dds_qset_durability_service(q.get(), 0, DDS_HISTORY_KEEP_LAST, depth, DDS_LENGTH_UNLIMITED,
                                   DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
-    const double deadline = o.deadline_s.value_or(p.deadline_s);
-    if (deadline > 0) dds_qset_deadline(q.get(), to_duration(deadline));
+    // DEADLINE matches only if the writer offers no more than the reader requests, so
+    // a writer of a periodic topic offers one nominal period unless told otherwise:
+    // any reader asking for a deadline of at least one period then matches. In lock
+    // step, time is stepped, not wall-clock: no deadlines on either side.
+    const double rate = topic_info(t).nominal_rate_hz;
+    double deadline = o.deadline_s.value_or(p.deadline_s);
+    if (writer && deadline <= 0 && rate > 0) deadline = 1.0 / rate;
+    if (!lockstep && deadline > 0) dds_qset_deadline(q.get(), to_duration(deadline));
     // Writers offer their lease; readers request an infinite one unless told, so they
     // match every writer and still hear of each writer's liveliness.
     const double lease = writer ? o.liveliness_lease_s.value_or(p.liveliness_lease_s)
@@ -453,6 +459,13 @@ std::vector<DiscoveredEndpoint> DdsTransport::discovered_endpoints(std::chrono::
       d.type_name = e->type_name ? e->type_name : "";
       d.writer = is_writer;
       d.participant = guid_hex(e->participant_key);
+      void* user = nullptr;
+      size_t size = 0;
+      if (e->qos && dds_qget_userdata(e->qos, &user, &size) && user) {
+        const std::string text(static_cast<const char*>(user), size);
+        if (text.rfind("node=", 0) == 0) d.node = text.substr(5);
+        dds_free(user);
+      }
       d.local = d.participant == self;
       out.push_back(std::move(d));
     }

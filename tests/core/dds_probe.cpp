@@ -4,7 +4,7 @@
 //     events N          publish Event stamps 1..N once a reader is matched
 //     latch             publish two ScenarioStatus samples (TRANSIENT_LOCAL), stay up
 //     alive LEASE_S     a Heartbeat writer with that liveliness lease, 10 Hz, stay up
-//     deadline N PERIOD_MS DEADLINE_S   N JointState samples every PERIOD_MS, then silence
+//     deadline N PERIOD_MS [DEADLINE_S] N JointState samples every PERIOD_MS, then silence
 //     lockstep-node     a lock-step node under NodeRunner (see dds_transport_test.cpp)
 //     publish SECONDS   JointState at 1 kHz plus a heartbeat, for the network test
 //     pong              answer every JointState with a JointCommand of the same stamp
@@ -148,8 +148,10 @@ int main(int argc, char** argv) {
   if (mode == "deadline") {
     const int n = argc > 3 ? std::atoi(argv[3]) : 20;
     const int period_ms = argc > 4 ? std::atoi(argv[4]) : 10;
+    // A writer deadline only if asked: by default the writer offers one nominal period
+    // (1 ms for JointState), which a reader's longer deadline must match.
     transport::QosOverride q;
-    q.deadline_s = argc > 5 ? std::atof(argv[5]) : 0.05;
+    if (argc > 5 && std::atof(argv[5]) > 0) q.deadline_s = std::atof(argv[5]);
     auto w = t.writer<msg::JointState>(q);
     ready();
     if (!wait_until(t, [&] { return t.matched_readers(Topic::JointState) > 0; }, 10000ms)) return 3;

@@ -347,7 +347,9 @@ TEST(DdsTransport, DeadlineMissedIsReportedWhenTheWriterFallsSilent) {
                                             missed_total = s.total_count;
                                           },
                                           q);
-  auto child = probe("deadline", domain, {"20", "10", "0.05"});
+  // The writer names no deadline: it offers JointState's nominal period, which
+  // matches the reader's 50 ms (a writer offering none would not match at all).
+  auto child = probe("deadline", domain, {"20", "10"});
   ASSERT_TRUE(child.wait_for_line("ready", 10000ms));
   ASSERT_TRUE(spin_until(t, [&] { return samples >= 20; }, 10000ms)) << samples;
   flowing = false;

@@ -8,10 +8,14 @@
 // instance of their domain id; the first one's configuration wins.
 //
 // QoS per endpoint: the topic's profile (topics.hpp) plus QosOverride: reliability,
-// durability, KEEP_LAST depth (0 = KEEP_ALL), DEADLINE (offered by writers, requested
-// by readers: both sides must name it, a writer offering a longer one than a reader
-// requests does not match), automatic LIVELINESS lease (writers). In lock-step mode
-// every endpoint is reliable and KEEP_ALL so no sample is ever dropped.
+// durability, KEEP_LAST depth (0 = KEEP_ALL), DEADLINE, automatic LIVELINESS lease
+// (offered by writers; readers request an infinite lease unless told, so they match
+// every writer and still hear when one dies). DEADLINE: readers request the override
+// or the table's value; writers offer that, or else one nominal period of a periodic
+// topic, so a reader asking for a deadline of one period or more always matches (DDS
+// drops the match when the writer offers a longer deadline than the reader asks).
+// In lock-step mode every endpoint is reliable and KEEP_ALL so no sample is ever
+// dropped, and deadlines are off (simulated time is stepped, not wall-clock).
 //
 // Samples and status changes are delivered in poll()/wait() in the caller's thread
 // (dds_take; a waitset for wait). A transport never receives its own samples
@@ -49,6 +53,7 @@ struct DiscoveredEndpoint {
   std::string type_name;
   bool writer = false;
   std::string participant;  // participant GUID, hex
+  std::string node;         // the heed node name (endpoint user data), "" if not heed's
   bool local = false;       // belongs to this transport's participant
 };
 
