@@ -1,0 +1,101 @@
+// PerceptionNode: the perception process's logic (ARCHITECTURE.md), over any transport.
+//
+// Reads WorldTruth (the twin's ground truth) and JointState; runs the sensor models
+// (sensors.hpp) on every Clock; publishes what they report as HumanSkeleton and
+// ObjectPose; keeps a track per human and object whose positions and velocities are
+// estimated from those noisy reports (velocity_filter.hpp: never from the truth), and
+// every perception update (perception.rate_hz) publishes SpatialFacts (facts.hpp),
+// with the tracked positions predicted to the update's time. Place targets are the
+// fixtures that are not tables (a known map: no sensor noise). A human or object not
+// reported for perception.track_timeout_s is published as not tracked / not visible.
+//
+//   auto loaded = Costmaps::load(config, {});
+//   PerceptionNode node(transport, config, std::move(loaded.costmaps), seed);
+//   NodeRunner(transport, node, options).run();
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "heed/core/node.hpp"
+#include "heed/core/transport.hpp"
+#include "heed/perception/costmaps.hpp"
+#include "heed/perception/facts.hpp"
+#include "heed/perception/sensors.hpp"
+#include "heed/perception/velocity_filter.hpp"
+
+namespace heed::config { class Config; }
+
+namespace heed::perception {
+
+struct PerceptionNodeOptions {
+  SkeletonTrackerOptions skeleton;
+  ObjectLocaliserOptions objects;
+  TrackFilterOptions filter;
+  double rate_hz = 30.0;         // perception.rate_hz
+  double track_timeout_s = 0.5;  // perception.track_timeout_s
+  std::uint64_t seed = 1;        // sensors.seed
+  static PerceptionNodeOptions from_config(const config::Config& config);
+};
+
+class PerceptionNode final : public Node {
+ public:
+  PerceptionNode(transport::Transport& transport, const PerceptionNodeOptions& options,
+                 std::shared_ptr<const Costmaps> costmaps);
+
+  std::string_view name() const override { return "perception"; }
+  void on_clock(const msg::Clock& clock) override;
+
+  std::int64_t updates() const { return updates_; }
+  const SkeletonTracker& skeleton_tracker() const { return tracker_; }
+  const ObjectLocaliser& object_localiser() const { return localiser_; }
+
+ private:
+  struct HumanTrack {
+    HumanView view;                 // last report, joints as measured
+    std::int64_t last_seen_ns = 0;
+    bool tracked = false;
+    TrackFilter pelvis;
+    std::array<TrackFilter, 2> hands;
+  };
+  struct ObjectTrack {
+    ObjectView view;
+    std::int64_t last_seen_ns = 0;
+    TrackFilter position;
+  };
+
+  void on_skeleton(const msg::HumanSkeleton& skeleton);
+  void on_object(const ObjectMeasurement& measurement);
+  void update(std::int64_t now_ns);
+
+  PerceptionNodeOptions options_;
+  std::shared_ptr<const Costmaps> costmaps_;
+  SkeletonTracker tracker_;
+  ObjectLocaliser localiser_;
+  FactsBuilder facts_builder_;
+  transport::Writer<msg::HumanSkeleton> skeleton_writer_;
+  transport::Writer<msg::ObjectPose> object_writer_;
+  transport::Writer<msg::SpatialFacts> facts_writer_;
+  transport::Reader<msg::WorldTruth> truth_reader_;
+  transport::Reader<msg::JointState> joint_reader_;
+  std::optional<msg::WorldTruth> truth_;
+  std::optional<msg::JointState> joints_;
+  std::map<std::string, HumanTrack> humans_;
+  std::map<std::string, ObjectTrack> objects_;
+  std::vector<TargetView> targets_;
+  std::int64_t period_ns_;
+  std::int64_t next_update_ns_ = 0;
+  std::int64_t updates_ = 0;
+  // Scratch reused every update.
+  std::vector<msg::HumanSkeleton> skeletons_;
+  std::vector<ObjectMeasurement> measurements_;
+  std::vector<HumanView> human_views_;
+  std::vector<ObjectView> object_views_;
+  msg::SpatialFacts facts_;
+};
+
+}  // namespace heed::perception
