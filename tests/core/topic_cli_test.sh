@@ -14,10 +14,14 @@ sleep 0.5
 
 list=$("$heed" topic list --json --domain "$domain" --settle 1)
 echo "$list" | grep -q '"name":"JointState"' || fail "list has no JointState: $list"
-# The publisher has one JointState writer and one JointCommand reader.
-echo "$list" | grep -Eq '"name":"JointState","qos":"[^"]*","rate_hz":1000(\.0)?,"readers":0,"type":"heed::msg::JointState","writers":1' \
-  || fail "list does not show the JointState writer: $list"
-echo "$list" | grep -Eq '"name":"JointCommand",[^}]*"readers":1' || fail "list does not show the JointCommand reader: $list"
+# The publisher (node "probe") has one JointState writer and one JointCommand reader.
+row() { echo "$list" | grep -o "{\"dds_name\":\"heed/$1\"[^}]*}"; }
+state=$(row JointState)
+command=$(row JointCommand)
+echo "$state" | grep -q '"writers":1' || fail "list does not show the JointState writer: $state"
+echo "$state" | grep -q '"writer_nodes":\["probe"\]' || fail "list does not name the writer's node: $state"
+echo "$state" | grep -q '"type":"heed::msg::JointState"' || fail "list has the wrong type: $state"
+echo "$command" | grep -q '"readers":1' || fail "list does not show the JointCommand reader: $command"
 "$heed" topic list --domain "$domain" --settle 0.2 | grep -q '^JointState ' || fail "the table has no JointState row"
 
 echo_out=$("$heed" topic echo JointState --count 3 --timeout 5 --domain "$domain")
