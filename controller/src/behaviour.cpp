@@ -34,7 +34,9 @@ void Behaviour::reset() {
   state_.target_human.clear();
   state_.target_object.clear();
   state_.target_hand = -1;
-  last_ = Sensing{};
+  last_sigma_ = {};
+  last_rates_ = {};
+  last_stamp_ns_ = 0;
   has_last_ = false;
   last_human_.clear();
   last_object_.clear();
@@ -57,7 +59,22 @@ bool Behaviour::tick(const msg::SpatialFacts& facts, bool fixed_rate) {
   const Sensing now = sense(facts, holding);  // readData()
   const bool same_target = has_last_ && now.human == last_human_ && now.object == last_object_ &&
                            now.hand == last_hand_;
-  const History history{same_target ? &last_.sigma : nullptr, previous_period, state_.counter, tick_s_};
+  History history;
+  history.has_last = same_target;
+  history.previous_period = previous_period;
+  history.elapsed_ticks = state_.counter;
+  if (same_target) {
+    const bool stamped = facts.stamp_ns > 0 && last_stamp_ns_ > 0;
+    if (stamped && facts.stamp_ns == last_stamp_ns_) {
+      history.rates = last_rates_;  // the same facts sample again: nothing new to differentiate
+    } else {
+      const double elapsed_s = stamped && facts.stamp_ns > last_stamp_ns_
+                                   ? static_cast<double>(facts.stamp_ns - last_stamp_ns_) * 1e-9
+                                   : state_.counter * tick_s_;  // (σ − σ') / (p_b' · tick)
+      for (std::size_t i = 0; i < history.rates.size(); ++i)
+        history.rates[i] = (now.sigma[i] - last_sigma_[i]) / elapsed_s;
+    }
+  }
 
   state_.enabled = now.enabled;
   if (now.enabled) {
@@ -74,7 +91,9 @@ bool Behaviour::tick(const msg::SpatialFacts& facts, bool fixed_rate) {
   state_.target_object.assign(now.object);
   state_.target_hand = now.hand;
 
-  last_.sigma = now.sigma;  // storeLastSensing()
+  last_sigma_ = now.sigma;  // storeLastSensing()
+  last_rates_ = history.rates;
+  last_stamp_ns_ = facts.stamp_ns;
   has_last_ = true;
   last_human_.assign(now.human);
   last_object_.assign(now.object);

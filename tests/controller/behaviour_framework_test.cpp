@@ -35,12 +35,12 @@ class ScriptedBehaviour final : public controller::Behaviour {
     if (!facts.humans.empty()) s.human = facts.humans.front().id;
     return s;
   }
-  double monitor(const controller::Sensing& now, const controller::History& h) const override {
+  double monitor(const controller::Sensing&, const controller::History& h) const override {
     ++monitors;
-    last_rate = h.rate(now, 0);
+    last_rate = h.rate(0);
     last_elapsed = h.elapsed_ticks;
     last_previous_period = h.previous_period;
-    had_history = h.last_sigma != nullptr;
+    had_history = h.has_last;
     return next;
   }
   bool release(const controller::Sensing&, bool) const override {
@@ -175,6 +175,33 @@ TEST(BehaviourClock, RateIsDeltaSigmaOverElapsedTicksTimesTick) {
   EXPECT_EQ(b.last_elapsed, 5);
   EXPECT_EQ(b.last_previous_period, 5);
   EXPECT_NEAR(b.last_rate, -0.1 / (5 * 0.01), 1e-9);  // −2 m/s
+}
+
+TEST(BehaviourClock, RateUsesTheFactsStampsWhenTheyAdvance) {
+  ScriptedBehaviour b;
+  b.next = 5;
+  auto f = at(3.0);
+  f.stamp_ns = 1'000'000'000;
+  b.tick(f, false);
+  f = at(2.9);
+  f.stamp_ns = 1'100'000'000;  // perception's sample is 0.1 s newer (the tick count says 0.05 s)
+  for (int t = 2; t <= 6; ++t) b.tick(f, false);
+  EXPECT_EQ(b.last_elapsed, 5);
+  EXPECT_NEAR(b.last_rate, -1.0, 1e-9);
+}
+
+TEST(BehaviourClock, RateIsKeptWhenTheFactsSampleDidNotChange) {
+  ScriptedBehaviour b;
+  b.next = 1;
+  auto f = at(3.0);
+  f.stamp_ns = 1'000'000'000;
+  b.tick(f, false);
+  f = at(2.98);
+  f.stamp_ns = 1'010'000'000;
+  b.tick(f, false);
+  EXPECT_NEAR(b.last_rate, -2.0, 1e-9);
+  b.tick(f, false);  // the same sample again: no new information, keep −2 m/s
+  EXPECT_NEAR(b.last_rate, -2.0, 1e-9);
 }
 
 TEST(BehaviourClock, RateIsZeroWhenTheTargetChanges) {

@@ -46,7 +46,7 @@ class Avoid final : public Behaviour {
     return s;
   }
   double monitor(const Sensing& now, const History& history) const override {
-    const double radial_speed = history.rate(now, 0);  // (σ[1] − σ'[1]) / (p'·tick), m/s
+    const double radial_speed = history.rate(0);  // (σ[1] − σ'[1]) / (p'·tick), m/s
     return p_.beta * now.sigma[0] + p_.gamma * std::max(0.0, now.sigma[1]) + p_.delta * radial_speed +
            p_.lambda;  // Eq. 12 (as a sum)
   }

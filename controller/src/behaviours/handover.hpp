@@ -69,7 +69,7 @@ struct HandoverModel {
 
   double monitor(const Sensing& now, const History& history) const {
     const double f1 = linear_period(now.sigma[2], p.dmax_m, range.min, range.max);  // f¹ (as Eq. 14)
-    const double v = p.gamma * std::abs(history.rate(now, 2));                      // normalised hand speed
+    const double v = p.gamma * std::abs(history.rate(2));                      // normalised hand speed
     const double f2 = v <= 1.0 ? (range.max - range.min) * (1.0 - v) + range.min   // Eq. 17
                                : static_cast<double>(range.min);
     return p.beta * f1 + (1.0 - p.beta) * f2;  // Eq. 16

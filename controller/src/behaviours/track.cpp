@@ -30,7 +30,7 @@ class Track final : public Behaviour {
     return s;
   }
   double monitor(const Sensing& now, const History& history) const override {
-    const double radial_speed = history.rate(now, 0);                // (σ[1] − σ'[1]) / (p'·tick), m/s
+    const double radial_speed = history.rate(0);                // (σ[1] − σ'[1]) / (p'·tick), m/s
     return p_.beta * now.sigma[0] + p_.gamma * radial_speed + p_.delta;  // Eq. 11 (as a sum)
   }
   bool release(const Sensing& /*now*/, bool /*was_released*/) const override { return true; }

@@ -54,22 +54,22 @@ struct Sensing {
   int hand = -1;                          // target hand: 0 left, 1 right, -1 none
 };
 
-// What the monitoring function may know of the past: the previous sensing of the
-// same target (nullptr when there is none: first activation, or the target changed)
-// and the time since it.
+// What the monitoring function may know of the past: the rates of change of σ since
+// the previous sensing of the same target, the previous period and the ticks since.
+//
+// rate(i) = dσ[i]/dt in units of σ per second (SPEC §3: velocities in m/s):
+// Δσ / (elapsed_ticks · tick), or, when the facts carry stamps that advanced since the
+// last sensing, Δσ / Δstamp — the same quotient with the true time between the two
+// samples, which differs when perception updates slower than the attention tick. A
+// sensing of the very same facts sample again (equal stamps) keeps the last rates.
+// 0 without a previous sensing of the same target (first activation, target changed).
 struct History {
-  const std::array<double, kMaxSigma>* last_sigma = nullptr;
+  std::array<double, kMaxSigma> rates{};
+  bool has_last = false;     // a previous sensing of the same target exists
   int previous_period = 10;  // p_b'
   int elapsed_ticks = 0;     // t − t' (= p_b' in adaptive mode, 1 in fixed-rate mode)
-  double tick_s = 0.01;
 
-  // dσ[i]/dt in units of σ per second: Δσ / (elapsed_ticks · tick); 0 without a
-  // previous sensing of the same target. SPEC §3: velocities are in m/s.
-  double rate(const Sensing& now, int i) const {
-    if (last_sigma == nullptr || elapsed_ticks <= 0) return 0.0;
-    return (now.sigma[static_cast<std::size_t>(i)] - (*last_sigma)[static_cast<std::size_t>(i)]) /
-           (elapsed_ticks * tick_s);
-  }
+  double rate(int i) const { return rates[static_cast<std::size_t>(i)]; }
 };
 
 // Eq. 8: floor, then clamp to [p_min, p_max]. NaN maps to p_min (a monitoring function
@@ -118,7 +118,9 @@ class Behaviour : public AttentionalBehaviour {
   PeriodRange range_;
   double tick_s_;
   msg::BehaviourState state_;
-  Sensing last_;          // sigma only; its views are cleared after each activation
+  std::array<double, kMaxSigma> last_sigma_{};
+  std::array<double, kMaxSigma> last_rates_{};
+  std::int64_t last_stamp_ns_ = 0;
   bool has_last_ = false;
   std::string last_human_;
   std::string last_object_;
