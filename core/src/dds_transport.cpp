@@ -113,6 +113,7 @@ struct ReaderSlot {
   int pending_regained = 0;
   int pending_deadline = 0;
   int alive_writers = 0;
+  std::int64_t delivered = 0;  // samples handed to on_sample
   std::int64_t lost_total = 0;
   std::int64_t regained_total = 0;
   std::int64_t deadline_total = 0;
@@ -140,6 +141,12 @@ struct DdsTransport::Impl {
   std::map<int, std::shared_ptr<ReaderSlot>> readers;
   std::array<std::vector<dds_entity_t>, kTopicCount> writers;
   std::array<int, kTopicCount> first_reader{};  // reader id whose deliveries count; 0 none
+  // Lock step: per topic, how many samples each reader may have delivered; -1 = no limit.
+  std::array<std::int64_t, kTopicCount> limits = [] {
+    std::array<std::int64_t, kTopicCount> a{};
+    a.fill(-1);
+    return a;
+  }();
   std::array<std::atomic<std::int64_t>, kTopicCount> published{};
   std::array<std::int64_t, kTopicCount> delivered{};
   std::atomic<std::int64_t> published_total{0};
@@ -215,10 +222,22 @@ struct DdsTransport::Impl {
     // C++ samples) and the loan returned before any callback runs, so a callback may
     // destroy readers. A batch smaller than kBatch means the reader is empty.
     constexpr int kBatch = 16;
+    const std::int64_t limit = limits[t];
     while (!slot->closed) {
+      std::uint32_t max = kBatch;
+      if (limit >= 0) {  // lock step: hold back what the current Clock does not announce
+        if (slot->delivered >= limit) {
+          // Leave the held samples in the cache but reset DATA_AVAILABLE, or the
+          // waitset would wake at once, forever (a new sample sets it again).
+          uint32_t status = 0;
+          (void)dds_take_status(slot->reader, &status, DDS_DATA_AVAILABLE_STATUS);
+          break;
+        }
+        max = static_cast<std::uint32_t>(std::min<std::int64_t>(kBatch, limit - slot->delivered));
+      }
       void* loan[kBatch] = {};
       dds_sample_info_t info[kBatch];
-      const dds_return_t n = dds_take(slot->reader, loan, info, kBatch, kBatch);
+      const dds_return_t n = dds_take(slot->reader, loan, info, kBatch, max);
       if (n <= 0) break;
       int valid = 0;
       for (dds_return_t i = 0; i < n; ++i) {
@@ -229,12 +248,13 @@ struct DdsTransport::Impl {
       }
       dds_return_loan(slot->reader, loan, n);
       for (int i = 0; i < valid && !slot->closed; ++i) {
+        ++slot->delivered;
         ++delivered_total;
         if (first_reader[t] == slot->id) ++delivered[t];
         if (slot->on_sample) slot->on_sample(slot->pool[static_cast<std::size_t>(i)].get());
         ++callbacks;
       }
-      if (n < kBatch) break;
+      if (n < static_cast<dds_return_t>(max)) break;
     }
     return callbacks;
   }
@@ -412,6 +432,15 @@ std::int64_t DdsTransport::delivered_count(Topic topic) const {
 bool DdsTransport::has_reader(Topic topic) const {
   return impl_->first_reader[static_cast<std::size_t>(topic)] != 0;
 }
+
+void DdsTransport::set_delivery_limits(const std::vector<std::int64_t>& limits) {
+  for (int i = 0; i < kTopicCount; ++i) {
+    const auto t = static_cast<std::size_t>(i);
+    impl_->limits[t] = t < limits.size() && limits[t] >= 0 ? limits[t] : -1;
+  }
+}
+
+void DdsTransport::clear_delivery_limits() { impl_->limits.fill(-1); }
 
 int DdsTransport::matched_readers(Topic topic) const {
   int total = 0;

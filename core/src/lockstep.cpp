@@ -1,6 +1,8 @@
 // Lock-step barrier and per-node helpers (lockstep.hpp; the protocol is in node.hpp).
 #include "heed/core/lockstep.hpp"
 
+#include "heed/core/dds_transport.hpp"
+
 #include <algorithm>
 #include <map>
 #include <optional>
@@ -101,9 +103,44 @@ std::vector<std::string> LockstepBarrier::missing() const {
   return out;
 }
 
+namespace {
+// The topics a lock-step node's DDS readers hold back beyond the announced totals:
+// the data that flows between nodes within a step. Not the protocol's own topics
+// (Clock, StepAck), nor ones written asynchronously or from outside the barrier
+// (Heartbeat, ScenarioControl, ScenarioStatus, Event): a limit there could hold a
+// sample nobody ever announces.
+bool held_back(transport::Topic topic) {
+  using transport::Topic;
+  switch (topic) {
+    case Topic::Clock:
+    case Topic::StepAck:
+    case Topic::Heartbeat:
+    case Topic::ScenarioControl:
+    case Topic::ScenarioStatus:
+    case Topic::Event:
+    case Topic::Count: return false;
+    default: return true;
+  }
+}
+}  // namespace
+
 bool wait_for_totals(transport::Transport& transport, const msg::Clock& clock,
                      std::chrono::nanoseconds timeout) {
-  if (clock.topic_totals.empty()) return true;  // real time: nothing to wait for
+  auto* dds = dynamic_cast<transport::DdsTransport*>(&transport);
+  if (clock.topic_totals.empty()) {  // real time: nothing to wait for, nothing held
+    if (dds) dds->clear_delivery_limits();
+    return true;
+  }
+  if (dds) {
+    std::vector<std::int64_t> limits(transport::kTopicCount, -1);
+    for (int i = 0; i < transport::kTopicCount && static_cast<std::size_t>(i) < clock.topic_totals.size(); ++i) {
+      const auto topic = static_cast<transport::Topic>(i);
+      if (held_back(topic))
+        limits[static_cast<std::size_t>(i)] =
+            clock.topic_totals[static_cast<std::size_t>(i)] - transport.published_count(topic);
+    }
+    dds->set_delivery_limits(limits);
+  }
   const auto deadline = Clock::now() + timeout;
   return poll_until(transport, deadline, [&] { return has_received(transport, clock.topic_totals, nullptr); });
 }

@@ -421,6 +421,47 @@ TEST(DdsTransport, LockStepBarrierAcrossTwoProcessesLosesNothing) {
   EXPECT_EQ(child.wait(5000ms), 0) << "the node runner did not stop cleanly on SIGTERM";
 }
 
+TEST(DdsTransport, LockStepNodeSeesExactlyTheAnnouncedSamplesAndGetsTheRestLater) {
+  // Another node's output of step k must not reach a node reacting to Clock k even
+  // when it arrives early: the reader holds it until a Clock announces it.
+  const int domain = fresh_domain();
+  auto o = options_for(domain, "node");
+  o.lockstep = true;
+  DdsTransport node(o);
+  auto other_options = options_for(domain, "other");
+  other_options.lockstep = true;
+  DdsTransport other(other_options);
+  std::vector<std::int64_t> seen;
+  auto reader = node.reader<msg::JointCommand>([&](const msg::JointCommand& c) { seen.push_back(c.stamp_ns); });
+  auto writer = other.writer<msg::JointCommand>();
+  ASSERT_TRUE(spin_until(other, [&] { return other.matched_readers(Topic::JointCommand) > 0; }, 5000ms));
+  for (int i = 1; i <= 5; ++i) {
+    msg::JointCommand c;
+    c.stamp_ns = i;
+    writer.publish(c);
+  }
+  std::this_thread::sleep_for(100ms);  // all five have arrived in the node's reader cache
+  msg::Clock clock;
+  clock.step = 1;
+  clock.topic_totals.assign(transport::kTopicCount, 0);
+  clock.topic_totals[static_cast<std::size_t>(Topic::JointCommand)] = 3;
+  ASSERT_TRUE(lockstep::wait_for_totals(node, clock, 2s));
+  node.wait(50ms);
+  node.poll();
+  EXPECT_EQ(seen, (std::vector<std::int64_t>{1, 2, 3}));
+  EXPECT_EQ(node.delivered_count(Topic::JointCommand), 3);
+  clock.step = 2;
+  clock.topic_totals[static_cast<std::size_t>(Topic::JointCommand)] = 5;
+  ASSERT_TRUE(lockstep::wait_for_totals(node, clock, 2s));
+  EXPECT_EQ(seen, (std::vector<std::int64_t>{1, 2, 3, 4, 5}));
+  msg::Clock real_time;  // a real-time Clock lifts every limit
+  EXPECT_TRUE(lockstep::wait_for_totals(node, real_time, 0ms));
+  msg::JointCommand c;
+  c.stamp_ns = 6;
+  writer.publish(c);
+  ASSERT_TRUE(spin_until(node, [&] { return seen.size() == 6; }, 2000ms));
+}
+
 namespace {
 
 // Multicast groups joined on this host (both families), as "interface group".

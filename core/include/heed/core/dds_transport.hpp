@@ -85,6 +85,14 @@ class DdsTransport final : public Transport {
   // after letting discovery run for `settle`.
   std::vector<DiscoveredEndpoint> discovered_endpoints(std::chrono::nanoseconds settle);
 
+  // Lock step (lockstep::wait_for_totals sets these): each reader of topic t delivers
+  // at most limits[t] samples in total and holds the rest in Cyclone's reader cache
+  // (KEEP_ALL in lock step, so nothing is lost) until a later limit lets them through.
+  // So a node reacting to Clock k sees exactly the samples that Clock announces, not
+  // another node's step-k output that happened to arrive early. -1: no limit.
+  void set_delivery_limits(const std::vector<std::int64_t>& limits);
+  void clear_delivery_limits();
+
   // Number of remote readers matched by this transport's writers of `topic`, and of
   // remote writers matched by its readers (for start-up handshakes and tests).
   int matched_readers(Topic topic) const;
