@@ -1,0 +1,48 @@
+// Collision checking of the arm against a PlanningScene with FCL.
+//
+// The robot's collision geometry is the URDF's primitives (RobotModel), placed by
+// forward kinematics, plus the held object. A configuration is valid when it is
+// within the joint limits and every robot shape is farther than `margin` from every
+// fixture, object and human capsule (obstacles are inflated by the margin, so the
+// query is a boolean collide, not a distance). Bounding spheres cull pairs before
+// FCL is asked. The base link and the first link are not checked against fixtures:
+// they do not move relative to the table they stand on. Self-collision is not
+// checked (the LWR's joint limits keep its links apart in practice).
+//
+// FCL stays out of this header. One instance per thread: queries reuse scratch state.
+#pragma once
+
+#include <memory>
+
+#include "heed/core/kinematics.hpp"
+#include "heed/planner/scene.hpp"
+
+namespace heed::planner {
+
+class CollisionChecker {
+ public:
+  CollisionChecker(const model::RobotModel& model, const model::ArmKinematics& kinematics,
+                   double margin);
+  ~CollisionChecker();
+  CollisionChecker(CollisionChecker&&) noexcept;
+  CollisionChecker& operator=(CollisionChecker&&) noexcept;
+
+  void set_scene(const PlanningScene& scene);
+  double margin() const;
+
+  // Within the limits and collision-free (with the margin).
+  bool valid(const model::JointVector& q);
+  // The straight segment a→b checked every `step` rad (max-norm) and at both ends.
+  bool segment_valid(const model::JointVector& a, const model::JointVector& b, double step);
+  // Minimum distance from the robot (and held object) to any obstacle; to the humans
+  // only when humans_only. Negative values are not computed (0 when touching).
+  double clearance(const model::JointVector& q, bool humans_only = false);
+
+  long checks() const;  // valid() calls so far
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace heed::planner

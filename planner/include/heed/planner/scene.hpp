@@ -1,0 +1,63 @@
+// What the planner plans against: the fixtures (table, basket), the objects, the humans
+// (body capsules for collision; head and gaze for the cost of Eq. 19) and the object
+// the robot holds. Plain data in the world frame, built from messages by
+// scene_from_messages() or by hand in tests and benchmarks.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "heed/core/geometry.hpp"
+#include "heed/core/messages.hpp"
+
+namespace heed::planner {
+
+enum class SolidShape { Box, Cylinder, Sphere };
+
+// A rigid solid: box = full extents; cylinder = (radius, radius, height) along local z;
+// sphere = (radius, radius, radius). `pose` places its centre in the world.
+struct Solid {
+  std::string id;
+  SolidShape shape = SolidShape::Box;
+  Eigen::Vector3d size = Eigen::Vector3d::Constant(0.1);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+};
+
+struct HumanModel {
+  std::string id;
+  Eigen::Vector3d pelvis = Eigen::Vector3d::Zero();
+  Eigen::Vector3d head = Eigen::Vector3d(0, 0, 1.7);   // eyes
+  Eigen::Vector3d feet = Eigen::Vector3d::Zero();
+  Eigen::Vector3d gaze = Eigen::Vector3d::UnitX();
+  std::vector<geometry::Capsule> body;                 // collision geometry
+};
+
+// The held object: `in_tcp` places its centre in the tcp frame.
+struct HeldSolid {
+  Solid solid;
+  Eigen::Isometry3d in_tcp = Eigen::Isometry3d::Identity();
+};
+
+struct PlanningScene {
+  std::vector<Solid> fixtures;   // table, basket walls, walls
+  std::vector<Solid> objects;    // on the table
+  std::vector<HumanModel> humans;
+  std::optional<HeldSolid> held;
+  std::string ignored_object;    // the object being grasped (the fingers touch it)
+};
+
+// Body capsules of a human reduced to the facts a PlanRequest carries (pelvis, gaze,
+// hands): a torso-and-legs capsule from the floor to the shoulders, a head sphere and
+// a capsule from each shoulder to its hand. The eyes are 0.65 m above the pelvis.
+HumanModel human_from_facts(const msg::HumanFacts& facts);
+
+// Boxes and cylinders of the objects; a table fixture as a box; a basket as five
+// thin boxes (floor and walls) so that the inside stays free.
+Solid solid_from_object(const msg::ObjectTruth& object);
+std::vector<Solid> solids_from_fixture(const msg::FixtureTruth& fixture);
+
+}  // namespace heed::planner
