@@ -18,8 +18,12 @@
 #include <thread>
 #include <vector>
 
+#include <arpa/inet.h>
 #include <fcntl.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
 #include <poll.h>
+#include <sys/socket.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -495,6 +499,34 @@ std::set<std::string> multicast_groups() {
   return groups;
 }
 
+// A non-loopback IPv4 address of this host, or "" when it has none.
+std::string other_ipv4_address() {
+  ifaddrs* list = nullptr;
+  if (::getifaddrs(&list) != 0) return "";
+  std::string found;
+  for (ifaddrs* a = list; a && found.empty(); a = a->ifa_next) {
+    if (!a->ifa_addr || a->ifa_addr->sa_family != AF_INET) continue;
+    char text[INET_ADDRSTRLEN];
+    const auto* in = reinterpret_cast<const sockaddr_in*>(a->ifa_addr);
+    if (::inet_ntop(AF_INET, &in->sin_addr, text, sizeof text) && std::string(text).rfind("127.", 0) != 0)
+      found = text;
+  }
+  ::freeifaddrs(list);
+  return found;
+}
+
+// Sends one datagram that looks like RTPS to address:port (the capture's self-check).
+void send_fake_rtps(const std::string& address, int port) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(static_cast<std::uint16_t>(port));
+  ::inet_pton(AF_INET, address.c_str(), &to.sin_addr);
+  const char payload[] = "RTPS\x02\x01heed-capture-self-check";
+  (void)::sendto(fd, payload, sizeof payload, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+  ::close(fd);
+}
+
 std::string run(const std::string& command) {
   std::string out;
   FILE* p = ::popen(command.c_str(), "r");
@@ -518,9 +550,13 @@ TEST(DdsTransport, RunningProcessJoinsNoMulticastGroupAndSendsNothingOffLoopback
   const std::string off_lo = dir + "heed-off-lo-" + std::to_string(::getpid()) + ".txt";
   const std::string on_lo = dir + "heed-on-lo-" + std::to_string(::getpid()) + ".txt";
   const auto before = multicast_groups();
-  // Everything of this domain that is not loopback-to-loopback, on every interface.
+  // Every RTPS packet (payload starts "RTPS") of this domain's ports that is not
+  // loopback-to-loopback, on every interface; and any IPv6 UDP on those ports (heed's
+  // configuration has no IPv6 at all). The magic keeps unrelated UDP that happens to
+  // use an ephemeral port in the range (DNS, ...) out of the count.
   Child capture_off({"/usr/bin/tcpdump", "-i", "any", "-n", "-p", "-l", "-w", off_lo, "--immediate-mode",
-                     ports + " and not (src net 127.0.0.0/8 and dst net 127.0.0.0/8)"});
+                     "(ip and " + ports + " and udp[8:4] = 0x52545053 and not (src net 127.0.0.0/8 and dst net 127.0.0.0/8))"
+                     " or (ip6 and " + ports + " and not (src host ::1 and dst host ::1))"});
   // The positive control: the same ports on lo must carry the traffic.
   Child capture_on({"/usr/bin/tcpdump", "-i", "lo", "-n", "-p", "-l", "-w", on_lo, "--immediate-mode", ports});
   std::this_thread::sleep_for(1500ms);  // tcpdump opens its capture
@@ -529,6 +565,10 @@ TEST(DdsTransport, RunningProcessJoinsNoMulticastGroupAndSendsNothingOffLoopback
   ASSERT_TRUE(publisher.wait_for_line("ready", 10000ms));
   ASSERT_TRUE(pong.wait_for_line("ready", 10000ms));
   std::this_thread::sleep_for(1000ms);
+  // Self-check: one RTPS-looking datagram to this host's other address must be seen,
+  // so a capture that sees nothing proves something.
+  const std::string other = other_ipv4_address();
+  if (!other.empty()) send_fake_rtps(other, base + 249);
   const auto during = multicast_groups();
   const std::string sockets = run("ss -u -a -n -p 2>/dev/null | grep 'pid=" + std::to_string(publisher.pid()) + ",'");
   EXPECT_EQ(publisher.wait(10000ms), 0);
@@ -544,9 +584,11 @@ TEST(DdsTransport, RunningProcessJoinsNoMulticastGroupAndSendsNothingOffLoopback
     return std::atoi(out.c_str());
   };
   const int off = count(off_lo), on = count(on_lo);
-  std::printf("capture: %d packets of domain %d on lo, %d anywhere else\n", on, domain, off);
+  std::printf("capture: %d packets of domain %d on lo, %d anywhere else (self-check to %s: %d)\n", on, domain,
+              off, other.empty() ? "none" : other.c_str(), other.empty() ? 0 : 1);
   EXPECT_GT(on, 100) << "the positive control saw no loopback traffic: the capture is broken";
-  EXPECT_EQ(off, 0) << run("/usr/bin/tcpdump -n -r " + off_lo + " 2>/dev/null | head -5");
+  const int expected_off = other.empty() ? 0 : 1;  // the self-check datagram only
+  EXPECT_EQ(off, expected_off) << "packets off loopback:\n" << run("/usr/bin/tcpdump -n -r " + off_lo + " 2>/dev/null | head -5");
   std::set<std::string> joined;
   std::set_difference(during.begin(), during.end(), before.begin(), before.end(),
                       std::inserter(joined, joined.end()));
