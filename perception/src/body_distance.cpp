@@ -123,10 +123,10 @@ struct BodyDistance::Impl {
       g->radius = c.radius;
       g->lz = length;
       g->computeLocalAABB();
-      const Eigen::Vector3d centre = 0.5 * (c.a + c.b);
-      const double capsule_radius = 0.5 * length + c.radius;
       for (std::size_t r = 0; r < robot_objects.size(); ++r) {
-        const double lb = (robot_centres[r] - centre).norm() - robot_radii[r] - capsule_radius;
+        // The shape lies within its bounding sphere: the sphere's distance to the
+        // capsule is a lower bound of the shape's.
+        const double lb = geometry::point_segment_distance(robot_centres[r], c.a, c.b) - robot_radii[r] - c.radius;
         candidates.push_back({lb, static_cast<int>(r), static_cast<int>(h)});
       }
     }
