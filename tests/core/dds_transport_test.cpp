@@ -560,8 +560,12 @@ TEST(DdsTransport, RunningProcessJoinsNoMulticastGroupAndSendsNothingOffLoopback
   // The positive control: the same ports on lo must carry the traffic.
   Child capture_on({"/usr/bin/tcpdump", "-i", "lo", "-n", "-p", "-l", "-w", on_lo, "--immediate-mode", ports});
   std::this_thread::sleep_for(1500ms);  // tcpdump opens its capture
+  // A CYCLONEDDS_URI asking for multicast must change nothing: the transport applies
+  // deploy/dds/loopback.xml itself.
+  ::setenv("CYCLONEDDS_URI", "<General><AllowMulticast>true</AllowMulticast></General>", 1);
   auto publisher = probe("publish", domain, {"3"});
   auto pong = probe("pong", domain);
+  ::unsetenv("CYCLONEDDS_URI");
   ASSERT_TRUE(publisher.wait_for_line("ready", 10000ms));
   ASSERT_TRUE(pong.wait_for_line("ready", 10000ms));
   std::this_thread::sleep_for(1000ms);
