@@ -192,3 +192,52 @@ TEST(AttentionSystem, RejectsInconsistentParametersAtStartUp) {
   params.periods = {8, 2};
   EXPECT_THROW(AttentionSystem(params, controller::ExecutiveParams{}), config::ConfigError);
 }
+
+TEST(AttentionSystem, AbortsTheHandoverWhenTheHumanLeavesAndPlacesTheCup) {
+  auto system = make_system();
+  int t = 0;
+  for (; t < 450; ++t) system.tick(test::pick_and_give_facts(t), t);
+  ASSERT_EQ(system.state().state, ExecutiveState::Give);
+  // Alice walks off at 2 m/s while the robot still holds the cup.
+  bool aborted = false;
+  for (int k = 0; k < 200 && !aborted; ++k, ++t) {
+    auto facts = test::pick_and_give_facts(t);
+    auto& alice = facts.humans[0];
+    alice.distance_robot_pelvis = 1.5 + 0.02 * k;
+    alice.distance_human_robot = alice.distance_robot_pelvis - 0.6;
+    alice.hands[1].distance_to_ee = 0.6 + 0.02 * k;
+    system.tick(facts, t);
+    const auto& e = system.executive();
+    if (e.ended == controller::TaskOutcome::Aborted) {
+      aborted = true;
+      EXPECT_GT(alice.distance_robot_pelvis, 3.0) << "released within 3 m";
+      EXPECT_EQ(e.state, ExecutiveState::Place) << "holding: place it";
+      EXPECT_EQ(e.command, controller::Command::Replan);
+      EXPECT_EQ(e.object, "basket");
+      EXPECT_NE(system.state().switch_reason.find("GIVE aborted"), std::string::npos);
+    }
+  }
+  EXPECT_TRUE(aborted);
+}
+
+TEST(AttentionSystem, PlacesFirstWhenAHumanOffersWhileHoldingThenReceives) {
+  auto system = make_system();
+  const auto scene = [](bool holding) {
+    msg::SpatialFacts f;
+    auto bob = test::human("bob", 1.4);
+    bob.hands[0] = test::hand(0.2, 0.7, "book");
+    bob.hands[1] = test::hand(0.3, 0.8);  // an empty hand too: GIVE would be possible
+    f.humans.push_back(bob);
+    f.objects.push_back(test::object("book", 0.7, 0.3, "bob/left"));
+    f.objects.push_back(test::object("cup", holding ? 0.01 : 0.4, 0.2, holding ? "robot" : "basket"));
+    f.targets.push_back(test::target("basket", 0.6, 0.3));
+    return holding ? test::holding(f, "cup") : f;
+  };
+  for (int t = 0; t < 30; ++t) system.tick(scene(true), t);
+  EXPECT_EQ(system.state().state, ExecutiveState::Place);
+  EXPECT_NE(system.state().switch_reason.find("place first"), std::string::npos) << system.state().switch_reason;
+  for (int t = 30; t < 60; ++t) system.tick(scene(false), t);  // placed
+  EXPECT_EQ(system.state().state, ExecutiveState::Receive);
+  EXPECT_EQ(system.state().task_human, "bob");
+  EXPECT_EQ(system.state().task_object, "book");
+}
