@@ -7,8 +7,10 @@
 //   bench_dds --benchmark_counters_tabular=true
 //
 // Counters: median_us and p99_us of the round trip (ddsperf: twice the median over
-// its per-second reports, which give half the round trip). Best effort (JointState's own QoS; ddsperf -u) in three
-// interleaved rounds, and reliable (lock-step QoS; ddsperf's default) once.
+// its per-second reports, which give half the round trip). Best effort (JointState's
+// own QoS; ddsperf -u) in three interleaved rounds; reliable once: ddsperf's default
+// (reliable, keep-last 1) beside heed's reliable keep-last 1 (PlanRequest ->
+// PlanResult) and heed's lock-step QoS (reliable KEEP_ALL).
 // Goal (issue 2): heed's median within 1.5x of ddsperf's.
 #include <benchmark/benchmark.h>
 
@@ -166,6 +168,49 @@ void heed_round_trip(benchmark::State& state, bool reliable) {
   state.counters["lost"] = lost;
 }
 
+// Reliable KEEP_LAST 1 as ddsperf's ping/pong: PlanRequest -> PlanResult (reliable
+// topics) with a depth override of 1, in real-time mode.
+void heed_reliable_keep_last(benchmark::State& state) {
+  static int runs = 0;
+  const int domain = bench_domain(40 + runs++);
+  Process pong({HEED_DDS_PROBE, "pong-plan", std::to_string(domain)});
+  if (!pong.wait_for("ready", std::chrono::seconds(10))) {
+    state.SkipWithError("the pong process did not start");
+    return;
+  }
+  transport::DdsOptions o;
+  o.node_name = "ping";
+  o.domain_id = domain;
+  transport::DdsTransport t(o);
+  transport::QosOverride one;
+  one.depth = 1;
+  std::int64_t last_reply = -1;
+  auto reader = t.reader<msg::PlanResult>([&](const msg::PlanResult& r) { last_reply = r.request_id; }, {}, one);
+  auto writer = t.writer<msg::PlanRequest>(one);
+  msg::PlanRequest ping;
+  const auto matched_by = SteadyClock::now() + std::chrono::seconds(10);
+  while (last_reply != 0 && SteadyClock::now() < matched_by) {
+    writer.publish(ping);
+    t.wait(std::chrono::milliseconds(20));
+  }
+  if (last_reply != 0) {
+    state.SkipWithError("no pong");
+    return;
+  }
+  std::vector<double> rtt_us;
+  rtt_us.reserve(100000);
+  for (auto _ : state) {
+    ++ping.request_id;
+    const auto sent = SteadyClock::now();
+    writer.publish(ping);
+    while (last_reply != ping.request_id && SteadyClock::now() - sent < std::chrono::seconds(1))
+      t.wait(std::chrono::milliseconds(100));
+    rtt_us.push_back(std::chrono::duration<double, std::micro>(SteadyClock::now() - sent).count());
+  }
+  state.counters["median_us"] = percentile(rtt_us, 0.5);
+  state.counters["p99_us"] = percentile(rtt_us, 0.99);
+}
+
 // Runs ddsperf ping/pong for `seconds` and returns the per-second ping reports'
 // median of "50%" and of "99%" (first second skipped: discovery, warm-up). ddsperf
 // reports half the round trip ((now - ping's source timestamp) / 2, ddsperf.c
@@ -229,6 +274,8 @@ int main(int argc, char** argv) {
   }
   benchmark::RegisterBenchmark("DdsperfWaitsetReliable", [](benchmark::State& s) { ddsperf_round_trip(s, true, "waitset"); })
       ->Iterations(1)->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("HeedReliableKeepLast1", [](benchmark::State& s) { heed_reliable_keep_last(s); })
+      ->Iterations(20000)->Unit(benchmark::kMicrosecond);
   benchmark::RegisterBenchmark("HeedReliableLockstepQos", [](benchmark::State& s) { heed_round_trip(s, true); })
       ->Iterations(20000)->Unit(benchmark::kMicrosecond);
   benchmark::RunSpecifiedBenchmarks();

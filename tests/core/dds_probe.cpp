@@ -9,6 +9,8 @@
 //     publish SECONDS   JointState at 1 kHz plus a heartbeat, for the network test
 //     pong              answer every JointState with a JointCommand of the same stamp
 //     pong-reliable     the same with every endpoint reliable (lock-step QoS)
+//     pong-plan         answer every PlanRequest with a PlanResult of the same id
+//                       (reliable KEEP_LAST 1: ddsperf's reliable ping/pong QoS)
 // Prints "ready" on stdout once its endpoints exist; exits on SIGTERM or when done.
 #include <atomic>
 #include <chrono>
@@ -210,6 +212,21 @@ int main(int argc, char** argv) {
       reply.stamp_ns = s.stamp_ns;
       w.publish(reply);
     });
+    ready();
+    while (!g_stop) t.wait(100ms);
+    return 0;
+  }
+  if (mode == "pong-plan") {
+    transport::QosOverride one;
+    one.depth = 1;
+    auto w = t.writer<msg::PlanResult>(one);
+    msg::PlanResult reply;
+    auto r = t.reader<msg::PlanRequest>(
+        [&](const msg::PlanRequest& q) {
+          reply.request_id = q.request_id;
+          w.publish(reply);
+        },
+        {}, one);
     ready();
     while (!g_stop) t.wait(100ms);
     return 0;
