@@ -14,8 +14,8 @@
 // and hang off the arm chain. A bad or missing file, or one that does not fit this
 // shape, throws RobotModelError naming the file and what is wrong, e.g.
 //
-//   core/models/lwr4.urdf: joint lwr_a3 has no <limit>; arm joints need position,
-//   velocity and effort limits
+//   core/models/lwr4.urdf: the chain from base_link to tcp has 6 movable joints,
+//   heed's arm needs 7
 //
 // Frames follow URDF: a joint's origin places the child link frame in the parent link
 // frame at q = 0; the axis is expressed in the child (joint) frame. Poses are
