@@ -1,13 +1,45 @@
-// heed-planner: the planner process. `heed-planner trajectory ...` runs the
-// soft-motion generator on its own (as `heed trajectory`).
+// heed-planner: the planner process (PlannerNode over DDS). `heed-planner trajectory
+// ...` runs the soft-motion generator on its own, as `heed trajectory`.
+#include <cstdio>
 #include <cstring>
-#include <iostream>
+#include <exception>
 
+#include "heed/core/dds_transport.hpp"
+#include "heed/core/node_runner.hpp"
+#include "heed/core/process_options.hpp"
+#include "heed/core/robot_model.hpp"
 #include "heed/planner/commands.hpp"
+#include "heed/planner/planner_node.hpp"
 
 int main(int argc, char** argv) {
   if (argc >= 2 && std::strcmp(argv[1], "trajectory") == 0)
     return heed::planner::trajectory_main(argc - 1, argv + 1);
-  std::cerr << "usage: heed-planner trajectory ...   (the planner node: not yet)\n";
-  return 2;
+  std::string error;
+  auto options = heed::parse_process_options(argc, argv, "heed-planner", error);
+  if (!options) {
+    std::fprintf(stderr, "%s\n", error.c_str());
+    return 2;
+  }
+  if (options->help) {
+    std::printf("usage: heed-planner [options]\n       heed-planner trajectory --help\n%s",
+                heed::process_options_help());
+    return 0;
+  }
+  try {
+    const auto model = heed::model::RobotModel::load_default();
+    auto plan_options = heed::planner::PlanServiceOptions::from_config(options->config);
+    if (options->seed) plan_options.path.seed = static_cast<unsigned>(*options->seed);
+    heed::transport::DdsOptions dds;
+    dds.node_name = "planner";
+    dds.domain_id = options->domain.value_or(options->config.integer("transport.domain_id"));
+    if (!options->dds_config.empty()) dds.config_file = options->dds_config;
+    dds.lockstep = options->lockstep;
+    heed::transport::DdsTransport transport(dds);
+    heed::planner::PlannerNode node(transport, model, plan_options);
+    heed::NodeRunner runner(transport, node, heed::node_runner_options(options->config, options->lockstep));
+    return runner.run();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "heed-planner: %s\n", e.what());
+    return 1;
+  }
 }

@@ -1,0 +1,103 @@
+// PlannerNode over the in-process transport: a request gets a timed trajectory from
+// the start to the goal, a newer request cancels older pending ones, a stale one is
+// cancelled, an unsolvable one fails with its reason.
+#include <gtest/gtest.h>
+
+#include "heed/core/inproc_transport.hpp"
+#include "heed/planner/planner_node.hpp"
+
+namespace heed::planner {
+namespace {
+
+class PlannerNodeTest : public ::testing::Test {
+ protected:
+  model::RobotModel model = model::RobotModel::load_default();
+  std::shared_ptr<transport::Bus> bus = transport::make_bus();
+  transport::InprocTransport planner_side{bus, "planner"};
+  transport::InprocTransport client_side{bus, "controller"};
+  PlannerNode node{planner_side, model, PlanServiceOptions{}};
+  transport::Writer<msg::PlanRequest> requests = client_side.writer<msg::PlanRequest>();
+  transport::Writer<msg::WorldTruth> world = client_side.writer<msg::WorldTruth>();
+  std::vector<msg::PlanResult> results;
+  transport::Reader<msg::PlanResult> reader =
+      client_side.reader<msg::PlanResult>([this](const msg::PlanResult& r) { results.push_back(r); });
+
+  void SetUp() override {
+    msg::WorldTruth w;
+    msg::FixtureTruth table;
+    table.id = "table";
+    table.kind = "table";
+    table.pose.position = {0.4, 0.0, -0.4};
+    table.size = {1.2, 1.6, 0.8};
+    w.fixtures.push_back(table);
+    world.publish(w);
+  }
+
+  msg::PlanRequest request(std::int64_t id, double a1_goal) {
+    const model::JointVector rest = model.rest_posture();
+    msg::PlanRequest r;
+    r.request_id = id;
+    for (int j = 0; j < 7; ++j) r.start[static_cast<std::size_t>(j)] = rest[j];
+    r.start[0] = 0.8;
+    msg::ArmVector goal = r.start;
+    goal[0] = a1_goal;
+    r.goals = {goal};
+    return r;
+  }
+
+  void step() {
+    planner_side.poll();
+    msg::Clock clock;
+    clock.step = 1;
+    node.on_clock(clock);
+    client_side.poll();
+  }
+};
+
+TEST_F(PlannerNodeTest, AnswersARequestWithATimedTrajectoryFromStartToGoal) {
+  const auto r = request(1, -0.8);
+  requests.publish(r);
+  step();
+  ASSERT_EQ(results.size(), 1u);
+  const auto& result = results[0];
+  EXPECT_EQ(result.request_id, 1);
+  ASSERT_EQ(result.status, msg::PlanStatus::Ok) << result.reason;
+  EXPECT_GT(result.duration_s, 0.0);
+  ASSERT_GE(result.trajectory.size(), 2u);
+  EXPECT_EQ(result.trajectory.front().position, r.start);
+  for (std::size_t j = 0; j < 7; ++j) EXPECT_NEAR(result.trajectory.back().position[j], r.goals[0][j], 1e-9);
+  EXPECT_DOUBLE_EQ(result.trajectory.back().time, result.duration_s);
+}
+
+TEST_F(PlannerNodeTest, ANewerRequestCancelsTheOlderPendingOnes) {
+  requests.publish(request(1, -0.8));
+  requests.publish(request(2, -0.5));
+  requests.publish(request(3, -0.3));
+  step();
+  ASSERT_EQ(results.size(), 3u);
+  int ok = 0, cancelled = 0;
+  for (const auto& r : results) {
+    if (r.request_id == 3) { EXPECT_EQ(r.status, msg::PlanStatus::Ok) << r.reason; ++ok; }
+    else { EXPECT_EQ(r.status, msg::PlanStatus::Cancelled); ++cancelled; }
+  }
+  EXPECT_EQ(ok, 1);
+  EXPECT_EQ(cancelled, 2);
+  // A request older than one already answered is stale.
+  requests.publish(request(2, -0.5));
+  step();
+  ASSERT_EQ(results.size(), 4u);
+  EXPECT_EQ(results.back().status, msg::PlanStatus::Cancelled);
+}
+
+TEST_F(PlannerNodeTest, AnUnsolvableRequestFailsWithItsReason) {
+  auto r = request(1, -0.8);
+  r.goals[0][1] = 2.0;  // into the table
+  requests.publish(r);
+  step();
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_EQ(results[0].status, msg::PlanStatus::GoalInCollision);
+  EXPECT_FALSE(results[0].reason.empty());
+}
+
+}  // namespace
+}  // namespace heed::planner
