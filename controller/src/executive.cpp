@@ -83,6 +83,8 @@ std::string_view state_name(ExecutiveState state) {
 Executive::Executive(ExecutiveParams params) : params_(params) {
   out_.human.reserve(kIdCapacity);
   out_.object.reserve(kIdCapacity);
+  just_given_.reserve(kIdCapacity);
+  just_received_.reserve(kIdCapacity);
   reset();
 }
 
@@ -100,6 +102,15 @@ void Executive::reset() {
   out_.task_switches = 0;
   confirmations_ = 0;
   old_fresh_ = new_fresh_ = false;
+  just_given_.clear();
+  just_received_.clear();
+}
+
+bool Executive::excluded(BehaviourId id, const BehaviourStates& b) const {
+  const auto& s = of(b, id);
+  if (id == BehaviourId::Receive) return !just_given_.empty() && s.target_object == just_given_;
+  if (id == BehaviourId::Give) return !just_received_.empty() && s.target_object == just_received_;
+  return false;
 }
 
 void Executive::set_reason(const char* format, ...) {
@@ -129,7 +140,7 @@ void Executive::select_from_idle(const BehaviourStates& b, bool holding, Command
   BehaviourId best_id = order[0];
   for (const BehaviourId id : order) {
     const auto& candidate = of(b, id);
-    if (!candidate.released) continue;
+    if (!candidate.released || excluded(id, b)) continue;
     if (id == BehaviourId::Give && offer_pending) continue;
     if (best == nullptr || candidate.period < best->period) {
       best = &candidate;
@@ -156,6 +167,11 @@ const ExecutiveOutput& Executive::step(const BehaviourStates& b, bool holding) {
   out_.alpha_avoid = avoid.released ? avoid.alpha : 1.0;
   out_.stop = avoid.released && avoid.alpha <= 0.0;
 
+  // Handover memory: forget once the object is placed / no longer seen as offered.
+  if (!holding) just_received_.clear();
+  const auto& receive = of(b, BehaviourId::Receive);
+  if (!just_given_.empty() && receive.activated && receive.target_object != just_given_) just_given_.clear();
+
   if (out_.state == ExecutiveState::Idle) {
     select_from_idle(b, holding, Command::StartTask, Command::None);
   } else {
@@ -165,6 +181,8 @@ const ExecutiveOutput& Executive::step(const BehaviourStates& b, bool holding) {
     const auto& dominant = of(b, d);
     const bool done = (d == BehaviourId::Pick || d == BehaviourId::Receive) ? holding : !holding;
     if (done) {
+      if (d == BehaviourId::Give) just_given_.assign(out_.object);
+      if (d == BehaviourId::Receive) just_received_.assign(out_.object);
       out_.ended = TaskOutcome::Done;
       set_reason("%.*s done", label_size, label.data());
       out_.state = ExecutiveState::Idle;
@@ -177,7 +195,8 @@ const ExecutiveOutput& Executive::step(const BehaviourStates& b, bool holding) {
     } else {
       const BehaviourId c = conflict_of(d);
       const auto& challenger = of(b, c);
-      const bool blocked = c == BehaviourId::Give && of(b, BehaviourId::Receive).enabled;  // place first
+      const bool blocked = (c == BehaviourId::Give && of(b, BehaviourId::Receive).enabled) ||  // place first
+                           excluded(c, b);
       if (!challenger.released || blocked) {
         confirmations_ = 0;
         old_fresh_ = new_fresh_ = false;

@@ -241,3 +241,17 @@ TEST(AttentionSystem, PlacesFirstWhenAHumanOffersWhileHoldingThenReceives) {
   EXPECT_EQ(system.state().task_human, "bob");
   EXPECT_EQ(system.state().task_object, "book");
 }
+
+TEST(AttentionSystem, DoesNotTakeTheCupBackFromTheHumanWhoJustTookIt) {
+  auto system = make_system();
+  for (int t = 0; t < 900; ++t) {
+    auto facts = test::pick_and_give_facts(t);
+    if (t >= 700) facts.humans[0].hands[1].reach_cost = 0.2;  // keeps the hand up, cup in it
+    const auto& s = system.tick(facts, t);
+    if (t >= 700) {
+      EXPECT_NE(s.state, ExecutiveState::Receive) << "tick " << t;
+    }
+  }
+  EXPECT_TRUE(system.state().behaviours[static_cast<std::size_t>(BehaviourId::Receive)].released)
+      << "RECEIVE does see an offer; the executive knows better";
+}

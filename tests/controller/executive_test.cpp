@@ -303,3 +303,36 @@ TEST(Executive, AvoidStopOverridesABackOff) {
   EXPECT_DOUBLE_EQ(out.alpha, 0.0);
   EXPECT_EQ(out.state, ExecutiveState::Give) << "the stop does not change the task";
 }
+
+TEST(Executive, DoesNotTakeBackWhatItJustGave) {
+  Executive e({3, 3});
+  States s;
+  s.release(BehaviourId::Give, 3, -2, "alice", "cup", 1);
+  ASSERT_EQ(e.step(s.b, true).state, ExecutiveState::Give);
+  // Alice took the cup; RECEIVE (after its next sensing) sees her holding it, reachable.
+  s.unrelease(BehaviourId::Give).activated(false);
+  EXPECT_EQ(e.step(s.b, false).state, ExecutiveState::Idle);
+  s.activated(true).release(BehaviourId::Receive, 2, -2, "alice", "cup", 1);
+  for (int t = 0; t < 20; ++t) EXPECT_EQ(e.step(s.b, false).state, ExecutiveState::Idle) << "tick " << t;
+  // She lowers the hand (RECEIVE no longer sees an offer), then offers the cup again.
+  s.unrelease(BehaviourId::Receive);
+  s[BehaviourId::Receive].target_object.clear();
+  EXPECT_EQ(e.step(s.b, false).state, ExecutiveState::Idle);
+  s.release(BehaviourId::Receive, 2, -2, "alice", "cup", 1);
+  EXPECT_EQ(e.step(s.b, false).state, ExecutiveState::Receive) << "a new offer";
+}
+
+TEST(Executive, PlacesWhatItReceivedInsteadOfGivingItBack) {
+  Executive e({3, 3});
+  States s;
+  s.release(BehaviourId::Receive, 3, -2, "alice", "book", 0);
+  ASSERT_EQ(e.step(s.b, false).state, ExecutiveState::Receive);
+  // Holding the book; alice's hand is now empty and near: GIVE would win on period.
+  s.unrelease(BehaviourId::Receive)
+      .release(BehaviourId::Give, 1, -2, "alice", "book", 0)
+      .release(BehaviourId::Place, 8, -2, "", "basket");
+  const auto& out = e.step(s.b, true);
+  EXPECT_EQ(out.ended, controller::TaskOutcome::Done);
+  EXPECT_EQ(out.state, ExecutiveState::Place);
+  for (int t = 0; t < 20; ++t) EXPECT_EQ(e.step(s.b, true).state, ExecutiveState::Place) << "no switch to GIVE";
+}

@@ -21,6 +21,11 @@
 //  - Dominant no longer released (the human left, the object vanished): abort and
 //    select again in the same tick (holding → PLACE).
 //  - Target: the dominant behaviour's target; when it changes, replan.
+//  - Handover memory (heed's addition, from SPEC §4's task phases): an object just
+//    received goes to PLACE, not back to a human by GIVE, until it is placed; an
+//    object just given is not taken back by RECEIVE while the human still holds it
+//    within reach (a new offer starts when RECEIVE stops seeing it, e.g. the hand is
+//    lowered, and sees it again).
 //  - α = min(α_AVOID, α_task); when AVOID says 0 the result is 0 (a stop wins over a
 //    back-off, −1). AVOID's stop itself does not wait for the executive: the system
 //    hands it to the trajectory layer before calling step() (attention_system.hpp).
@@ -94,7 +99,11 @@ class Executive {
 
   ExecutiveParams params_;
   ExecutiveOutput out_;
+  bool excluded(msg::BehaviourId id, const BehaviourStates& b) const;
+
   int confirmations_ = 0;
+  std::string just_given_;     // object handed to a human by the last GIVE
+  std::string just_received_;  // object taken from a human by the last RECEIVE
   bool old_fresh_ = false;
   bool new_fresh_ = false;
 };
