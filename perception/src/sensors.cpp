@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "heed/core/config.hpp"
+#include "heed/perception/visibility.hpp"
 
 namespace heed::perception {
 namespace {
@@ -39,6 +40,8 @@ Eigen::Vector3d random_direction(std::mt19937_64& random) {
 }  // namespace
 
 Eigen::Vector3d SensorPose::direction() const { return {std::cos(yaw_rad), std::sin(yaw_rad), 0.0}; }
+
+double SensorPose::visibility(const Eigen::Vector3d& p) const { return visibility_cost(position, direction(), p); }
 
 SkeletonTrackerOptions SkeletonTrackerOptions::from_config(const config::Config& c) {
   SkeletonTrackerOptions o;

@@ -169,3 +169,12 @@ TEST(ObjectLocaliser, RateLatencyNoiseAndDropoutsMatchTheConfiguration) {
   std::printf("object z error std %.5f m over %zu reports\n", std_dev, received.size());
   EXPECT_NEAR(std_dev, 0.003, 0.0004);
 }
+
+TEST(SensorPose, RobotCameraVisibilityIsTheAngleOffItsAxis) {
+  hp::SensorPose camera;
+  camera.position = {0, 0, 1.5};
+  camera.yaw_rad = M_PI / 2;  // looking along +y
+  EXPECT_NEAR(camera.visibility({0, 2, 1.5}), 0.0, 1e-12);
+  EXPECT_NEAR(camera.visibility({2, 0, 1.5}), 0.5, 1e-12);
+  EXPECT_NEAR(camera.visibility({0, -2, 1.5}), 1.0, 1e-12);
+}

@@ -22,6 +22,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -55,8 +56,12 @@ struct CostmapOptions {
 
 // Where an arm's reach grid frame is: the shoulder and the torso heading.
 struct ShoulderFrame {
+  ShoulderFrame() = default;
+  ShoulderFrame(const Eigen::Vector3d& shoulder_position, double heading)
+      : shoulder(shoulder_position), yaw(heading), cos_yaw(std::cos(heading)), sin_yaw(std::sin(heading)) {}
   Eigen::Vector3d shoulder{0, 0, 1.4};
   double yaw = 0.0;  // heading of the torso's x axis (rad, about world z)
+  double cos_yaw = 1.0, sin_yaw = 0.0;  // of yaw, so a lookup needs no trigonometry
 };
 
 enum class LoadPolicy { Rebuild, Refuse };
@@ -102,7 +107,7 @@ class Costmaps {
   // The point in the right-arm grid's frame (mirrored for the left arm).
   static Eigen::Vector3d to_shoulder_frame(const ShoulderFrame& shoulder, int arm, const Eigen::Vector3d& p) {
     const Eigen::Vector3d d = p - shoulder.shoulder;
-    const double c = std::cos(shoulder.yaw), s = std::sin(shoulder.yaw);
+    const double c = shoulder.cos_yaw, s = shoulder.sin_yaw;
     Eigen::Vector3d local(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
     if (arm == 0) local.y() = -local.y();
     return local;

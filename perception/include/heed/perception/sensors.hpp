@@ -43,6 +43,8 @@ struct SensorPose {
   Eigen::Vector3d position{-0.5, 0.0, 1.6};
   double yaw_rad = 0.0;
   Eigen::Vector3d direction() const;  // unit view direction in the horizontal plane
+  // c_visib of SPEC §2.2 from this camera (the robot's view): θ/π off its axis.
+  double visibility(const Eigen::Vector3d& p) const;
 };
 
 struct SkeletonTrackerOptions {
