@@ -30,7 +30,10 @@ PerceptionNode::PerceptionNode(transport::Transport& transport, const Perception
       skeleton_writer_(transport.writer<msg::HumanSkeleton>()),
       object_writer_(transport.writer<msg::ObjectPose>()),
       facts_writer_(transport.writer<msg::SpatialFacts>()),
-      truth_reader_(transport.reader<msg::WorldTruth>([this](const msg::WorldTruth& w) { truth_ = w; })),
+      truth_reader_(transport.reader<msg::WorldTruth>([this](const msg::WorldTruth& w) {
+        truth_ = w;
+        truth_changed_ = true;
+      })),
       joint_reader_(transport.reader<msg::JointState>([this](const msg::JointState& j) { joints_ = j; })),
       period_ns_(static_cast<std::int64_t>(std::llround(1e9 / options.rate_hz))) {}
 
@@ -92,7 +95,8 @@ void PerceptionNode::on_clock(const msg::Clock& clock) {
     object_writer_.publish(m.pose);
     on_object(m);
   }
-  if (truth) {
+  if (truth && truth_changed_) {
+    truth_changed_ = false;
     targets_.clear();
     for (const msg::FixtureTruth& f : truth->fixtures)
       if (f.kind != "table") targets_.push_back(target_from_fixture(f));

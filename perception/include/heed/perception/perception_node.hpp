@@ -83,6 +83,7 @@ class PerceptionNode final : public Node {
   transport::Reader<msg::WorldTruth> truth_reader_;
   transport::Reader<msg::JointState> joint_reader_;
   std::optional<msg::WorldTruth> truth_;
+  bool truth_changed_ = false;
   std::optional<msg::JointState> joints_;
   std::map<std::string, HumanTrack> humans_;
   std::map<std::string, ObjectTrack> objects_;
