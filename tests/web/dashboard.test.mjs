@@ -16,7 +16,7 @@ let system, browser, context, page, userDir;
 const consoleErrors = [];
 
 before(async () => {
-  system = await startSystem();
+  system = await startSystem(['--record-dir', artifacts]);
   userDir = mkdtempSync(path.join(os.tmpdir(), 'heed-chromium-'));
   context = await chromium.launchPersistentContext(userDir, {
     executablePath: '/usr/bin/chromium',
@@ -89,6 +89,20 @@ test('bad parameter edits are refused with the validator message', async () => {
   await page.click('[data-testid=btn-param]');
   await until(async () => (await page.textContent('[data-testid=reply]')).startsWith('refused'), 5000, 'refusal');
   assert.match(await page.textContent('[data-testid=reply]'), /clock\.real_time_factor/);
+});
+
+test('speed, event injection and recording are accepted from the controls', async () => {
+  await page.fill('[data-testid=speed]', '0.5');
+  await page.click('[data-testid=btn-speed]');
+  await until(async () => (await page.textContent('[data-testid=reply]')).startsWith('accepted'), 5000, 'speed');
+  await page.fill('[data-testid=event-human]', 'alice');
+  await page.click('[data-testid=btn-inject]');
+  await until(async () => (await page.textContent('[data-testid=events]')).includes('InjectEvent'), 5000, 'inject');
+  await page.click('[data-testid=btn-record-start]');
+  await until(async () => (await page.textContent('[data-testid=events]')).includes('recording to'), 5000, 'recording');
+  await page.waitForTimeout(500);
+  await page.click('[data-testid=btn-record-stop]');
+  await until(async () => /saved \d+ messages/.test(await page.textContent('[data-testid=events]')), 5000, 'saved');
 });
 
 test('no console errors, screenshot saved', async () => {

@@ -71,9 +71,10 @@ struct ServerOptions {
   [[nodiscard]] std::optional<std::string> validate() const;
 };
 
+// Cumulative counts since start().
 struct ServerStats {
-  std::int64_t dashboard_clients = 0;
-  std::int64_t foxglove_clients = 0;
+  std::int64_t dashboard_clients = 0;  // dashboard WebSocket connections accepted
+  std::int64_t foxglove_clients = 0;   // Foxglove connections accepted
   std::int64_t frames_built = 0;
   std::int64_t messages_sent = 0;
   std::int64_t frames_dropped = 0;
