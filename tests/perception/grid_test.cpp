@@ -4,6 +4,8 @@
 #include <fstream>
 #include <random>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "heed/perception/distance.hpp"
