@@ -148,13 +148,22 @@ struct PathPlanner::Impl {
 
   double cost_of(const JointVector& q) { return cost ? cost(q) : default_cost(q); }
 
-  // ∫ (w + c) ds over one segment, c sampled every ~0.1 rad (trapezoid rule).
-  double segment_cost(const JointVector& a, const JointVector& b, bool cost_space) {
+  // ∫ (w + c) ds over one segment, c sampled every ~0.1 rad (trapezoid rule); `peak`
+  // receives the largest sampled c.
+  double segment_cost(const JointVector& a, const JointVector& b, bool cost_space, double* peak = nullptr) {
     const double length = (b - a).norm();
     if (!cost_space) return options.length_weight * length;
     const int n = std::max(1, static_cast<int>(std::ceil(length / 0.1)));
-    double sum = 0.5 * (cost_of(a) + cost_of(b));
-    for (int i = 1; i < n; ++i) sum += cost_of(a + (b - a) * (static_cast<double>(i) / n));
+    const double ca = cost_of(a);
+    const double cb = cost_of(b);
+    double sum = 0.5 * (ca + cb);
+    double top = std::max(ca, cb);
+    for (int i = 1; i < n; ++i) {
+      const double c = cost_of(a + (b - a) * (static_cast<double>(i) / n));
+      sum += c;
+      top = std::max(top, c);
+    }
+    if (peak) *peak = std::max(*peak, top);
     return length * (options.length_weight + sum / n);
   }
 
@@ -219,9 +228,12 @@ void PathPlanner::Impl::smooth(std::vector<JointVector>& path, bool cost_space,
     std::size_t j = pick(rng);
     if (i > j) std::swap(i, j);
     if (j < i + 2) continue;
-    const std::vector<JointVector> sub(path.begin() + static_cast<std::ptrdiff_t>(i),
-                                       path.begin() + static_cast<std::ptrdiff_t>(j) + 1);
-    if (segment_cost(path[i], path[j], cost_space) >= path_cost(sub, cost_space)) continue;
+    // In cost space a change must also not raise the peak cost (closeness to the
+    // human): a cheaper-on-average shortcut may still cut close past the human.
+    double old_peak = 0.0, new_peak = 0.0, old_cost = 0.0;
+    for (std::size_t k = i; k < j; ++k) old_cost += segment_cost(path[k], path[k + 1], cost_space, &old_peak);
+    if (segment_cost(path[i], path[j], cost_space, &new_peak) >= old_cost) continue;
+    if (cost_space && new_peak > old_peak + 1e-9) continue;
     if (!checker.segment_valid(path[i], path[j], step)) continue;
     path.erase(path.begin() + static_cast<std::ptrdiff_t>(i) + 1, path.begin() + static_cast<std::ptrdiff_t>(j));
   }
@@ -244,18 +256,20 @@ void PathPlanner::Impl::smooth(std::vector<JointVector>& path, bool cost_space,
       // Move the via point b between a and c.
       const JointVector& c = path[k + 2];
       const JointVector moved = kinematics->clamp(b + radius * direction);
-      const double before = segment_cost(a, b, cost_space) + segment_cost(b, c, cost_space);
-      const double after = segment_cost(a, moved, cost_space) + segment_cost(moved, c, cost_space);
-      if (after >= before) continue;
+      double old_peak = 0.0, new_peak = 0.0;
+      const double before = segment_cost(a, b, cost_space, &old_peak) + segment_cost(b, c, cost_space, &old_peak);
+      const double after = segment_cost(a, moved, cost_space, &new_peak) + segment_cost(moved, c, cost_space, &new_peak);
+      if (after >= before || (cost_space && new_peak > old_peak + 1e-9)) continue;
       if (!checker.segment_valid(a, moved, step) || !checker.segment_valid(moved, c, step)) continue;
       path[k + 1] = moved;
     } else {
       if (!cost_space) continue;  // a detour never shortens a straight segment
       const JointVector point = a + (b - a) * unit(rng);
       const JointVector moved = kinematics->clamp(point + radius * direction);
-      const double before = segment_cost(a, b, cost_space);
-      const double after = segment_cost(a, moved, cost_space) + segment_cost(moved, b, cost_space);
-      if (after >= before) continue;
+      double old_peak = 0.0, new_peak = 0.0;
+      const double before = segment_cost(a, b, cost_space, &old_peak);
+      const double after = segment_cost(a, moved, cost_space, &new_peak) + segment_cost(moved, b, cost_space, &new_peak);
+      if (after >= before || new_peak > old_peak + 1e-9) continue;
       if (!checker.segment_valid(a, moved, step) || !checker.segment_valid(moved, b, step)) continue;
       path.insert(path.begin() + static_cast<std::ptrdiff_t>(k) + 1, moved);
     }

@@ -22,10 +22,14 @@ struct PlanService::Impl {
   model::ArmKinematics kinematics;
   PlanServiceOptions options;
   PathPlanner planner;
+  // The trajectory is checked with the configured margin only: the path was planned
+  // with the discretisation pad on top, so its straight segments pass this check.
+  CollisionChecker trajectory_checker;
   msg::WorldTruth world;
 
   Impl(const model::RobotModel& m, PlanServiceOptions o)
-      : model(&m), kinematics(m), options(o), planner(m, kinematics, o.path) {}
+      : model(&m), kinematics(m), options(o), planner(m, kinematics, o.path),
+        trajectory_checker(m, kinematics, o.path.collision_margin) {}
 
   PlanningScene scene_for(const msg::PlanRequest& request) const {
     PlanningScene scene;
@@ -64,7 +68,9 @@ msg::PlanResult PlanService::plan(const msg::PlanRequest& request, const std::at
   result.stamp_ns = request.stamp_ns;
   result.request_id = request.request_id;
   result.sample_period_s = m.options.sample_period_s;
-  m.planner.set_scene(m.scene_for(request));
+  const PlanningScene scene = m.scene_for(request);
+  m.planner.set_scene(scene);
+  m.trajectory_checker.set_scene(scene);
 
   PathQuery query;
   query.start = geometry::to_eigen(request.start);
@@ -86,7 +92,7 @@ msg::PlanResult PlanService::plan(const msg::PlanRequest& request, const std::at
   const model::JointVector limits = m.model->velocity_limits();
   set_limits(input, std::span<const double>(limits.data(), static_cast<std::size_t>(limits.size())),
              m.options.velocity_scale, m.options.acceleration_max, m.options.jerk_max);
-  CollisionChecker& checker = m.planner.collision();
+  CollisionChecker& checker = m.trajectory_checker;
   input.is_valid = [&checker](std::span<const double> q) {
     return checker.valid(Eigen::Map<const model::JointVector>(q.data()));
   };

@@ -124,6 +124,33 @@ TEST_F(PathPlannerTest, CostSpacePlanningKeepsMoreClearanceAndLowerPeakCostThanT
   EXPECT_GT(cost_aware_clearance, cost_free_clearance);
 }
 
+TEST_F(PathPlannerTest, SmoothingKeepsMostOfTheRawPathsHumanClearanceAndShortensIt) {
+  double raw_clearance = 0, smooth_clearance = 0, raw_length = 0, smooth_length = 0;
+  const int n = seeds();
+  auto length = [](const std::vector<JointVector>& path) {
+    double total = 0;
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) total += (path[i + 1] - path[i]).norm();
+    return total;
+  };
+  for (int s = 0; s < n; ++s) {
+    auto planner = make(static_cast<unsigned>(s + 1));
+    planner.set_scene(default_scene(true, true));
+    PathQuery q;
+    q.start = side_posture(kin, 1.2);
+    q.goals = {side_posture(kin, -1.2)};
+    const auto r = planner.plan(q);
+    ASSERT_EQ(r.status, msg::PlanStatus::Ok) << r.reason;
+    raw_clearance += min_human_clearance(planner, r.raw_path) / n;
+    smooth_clearance += min_human_clearance(planner, r.path) / n;
+    raw_length += length(r.raw_path) / n;
+    smooth_length += length(r.path) / n;
+  }
+  std::printf("mean over %d seeds: human clearance raw %.3f m, smoothed %.3f m; length raw %.2f, smoothed %.2f rad\n",
+              n, raw_clearance, smooth_clearance, raw_length, smooth_length);
+  EXPECT_GE(smooth_clearance, 0.9 * raw_clearance);
+  EXPECT_LT(smooth_length, raw_length);
+}
+
 TEST_F(PathPlannerTest, APoseGoalIsSolvedByIk) {
   auto planner = make();
   planner.set_scene(default_scene(false, false));
@@ -185,7 +212,7 @@ TEST_F(PathPlannerTest, UnsolvableRequestsFailWithTheirReason) {
   EXPECT_EQ(r.status, msg::PlanStatus::InvalidRequest) << r.reason;
 }
 
-TEST_F(PathPlannerTest, AGoalInsideAClosedBoxTimesOutWithinItsBudget) {
+TEST_F(PathPlannerTest, AGoalInsideACageFailsWithinItsBudget) {
   auto planner = make();
   auto scene = default_scene(false, false);
   // A cage around the goal's tool: the goal itself is free but cannot be entered.
@@ -207,7 +234,8 @@ TEST_F(PathPlannerTest, AGoalInsideAClosedBoxTimesOutWithinItsBudget) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto r = planner.plan(q);
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_NE(r.status, msg::PlanStatus::Ok);
+  EXPECT_NE(r.status, msg::PlanStatus::Ok) << to_string(r.status) << ": " << r.reason;
+  std::printf("caged goal: %s (%s) after %.3f s\n", to_string(r.status), r.reason.c_str(), elapsed);
   EXPECT_LT(elapsed, 1.0);
 }
 

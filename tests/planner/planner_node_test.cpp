@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "heed/core/inproc_transport.hpp"
+#include "heed/planner/collision.hpp"
 #include "heed/planner/planner_node.hpp"
 
 namespace heed::planner {
@@ -67,6 +68,43 @@ TEST_F(PlannerNodeTest, AnswersARequestWithATimedTrajectoryFromStartToGoal) {
   EXPECT_EQ(result.trajectory.front().position, r.start);
   for (std::size_t j = 0; j < 7; ++j) EXPECT_NEAR(result.trajectory.back().position[j], r.goals[0][j], 1e-9);
   EXPECT_DOUBLE_EQ(result.trajectory.back().time, result.duration_s);
+}
+
+TEST_F(PlannerNodeTest, TheTrajectoryAroundAWallIsCollisionFreeAndWithinTheJointLimits) {
+  msg::WorldTruth w;
+  msg::FixtureTruth table;
+  table.id = "table";
+  table.kind = "table";
+  table.pose.position = {0.4, 0.0, -0.4};
+  table.size = {1.2, 1.6, 0.8};
+  msg::FixtureTruth wall = table;
+  wall.id = "wall";
+  wall.kind = "wall";
+  wall.pose.position = {0.5, 0.0, 0.35};
+  wall.size = {0.3, 0.04, 0.7};
+  w.fixtures = {table, wall};
+  world.publish(w);
+  auto r = request(1, -1.2);
+  r.start[0] = 1.2;
+  requests.publish(r);
+  step();
+  ASSERT_EQ(results.size(), 1u);
+  ASSERT_EQ(results[0].status, msg::PlanStatus::Ok) << results[0].reason;
+  PlanningScene scene;
+  for (const auto& f : w.fixtures)
+    for (auto& s : solids_from_fixture(f)) scene.fixtures.push_back(s);
+  const model::ArmKinematics kin(model);
+  CollisionChecker checker(model, kin, 0.0);
+  checker.set_scene(scene);
+  const auto& points = results[0].trajectory;
+  const model::JointVector vmax = model.velocity_limits();
+  for (const auto& p : points) {
+    EXPECT_TRUE(checker.valid(Eigen::Map<const model::JointVector>(p.position.data()))) << "t=" << p.time;
+    for (int j = 0; j < 7; ++j) {
+      EXPECT_LE(std::abs(p.velocity[static_cast<std::size_t>(j)]), 0.5 * vmax[j] * (1 + 1e-9));
+      EXPECT_LE(std::abs(p.acceleration[static_cast<std::size_t>(j)]), 2.0 * (1 + 1e-9));
+    }
+  }
 }
 
 TEST_F(PlannerNodeTest, ANewerRequestCancelsTheOlderPendingOnes) {
