@@ -43,8 +43,10 @@ template <class T> std::int64_t stamp_of(const T& sample) {
   }
 }
 
-std::string event_json(std::string kind, std::string detail, msg::EventLevel level = msg::EventLevel::Info) {
+std::string event_json(std::int64_t stamp, std::string kind, std::string detail,
+                       msg::EventLevel level = msg::EventLevel::Info) {
   msg::Event e;
+  e.stamp_ns = stamp;
   e.source = "web";
   e.kind = std::move(kind);
   e.detail = std::move(detail);
@@ -268,7 +270,7 @@ void WebNode::pump() {
         control.stamp_ns = impl_->last_stamp;
         control.command_id = id;
         impl_->control_writer.publish(control);
-        impl_->server.event(event_json("command", "sent " + std::string(msg::enum_name(control.command)) +
+        impl_->server.event(event_json(impl_->last_stamp, "command", "sent " + std::string(msg::enum_name(control.command)) +
                                                       (control.argument.empty() ? "" : " " + control.argument) +
                                                       " (command " + std::to_string(id) + ")"));
         break;
@@ -278,11 +280,11 @@ void WebNode::pump() {
         char name[64];
         std::strftime(name, sizeof name, "heed-%Y%m%d-%H%M%S.mcap", std::gmtime(&now));
         if (auto e = start_recording(impl_->options.record_dir / name))
-          impl_->server.event(event_json("recording", *e, msg::EventLevel::Error));
+          impl_->server.event(event_json(impl_->last_stamp, "recording", *e, msg::EventLevel::Error));
         break;
       }
       case RequestKind::RecordStop:
-        if (auto e = stop_recording()) impl_->server.event(event_json("recording", *e, msg::EventLevel::Warning));
+        if (auto e = stop_recording()) impl_->server.event(event_json(impl_->last_stamp, "recording", *e, msg::EventLevel::Warning));
         break;
     }
   }
@@ -293,7 +295,7 @@ std::optional<std::string> WebNode::start_recording(const std::filesystem::path&
   if (auto e = impl_->recorder.open(file)) return e;
   impl_->record_channel.fill(0);
   impl_->recorded = 0;
-  impl_->server.event(event_json("recording", "recording to " + file.string()));
+  impl_->server.event(event_json(impl_->last_stamp, "recording", "recording to " + file.string()));
   return std::nullopt;
 }
 
@@ -302,7 +304,7 @@ std::optional<std::string> WebNode::stop_recording() {
   const auto path = impl_->recorder.path();
   const auto n = impl_->recorder.message_count();
   if (auto e = impl_->recorder.close()) return e;
-  impl_->server.event(event_json("recording", "saved " + std::to_string(n) + " messages to " + path.string()));
+  impl_->server.event(event_json(impl_->last_stamp, "recording", "saved " + std::to_string(n) + " messages to " + path.string()));
   return std::nullopt;
 }
 
