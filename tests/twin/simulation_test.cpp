@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "heed/core/config.hpp"
+#include "heed/core/human_model.hpp"
 #include "heed/core/robot_model.hpp"
 #include "heed/twin/simulation.hpp"
 
@@ -182,7 +183,8 @@ TEST(Simulation, HumanWalksToTargetAtGivenSpeed) {
   ASSERT_EQ(truth.humans.size(), 1u);
   EXPECT_EQ(truth.humans[0].id, "bob");
   EXPECT_EQ(truth.humans[0].joints.size(), static_cast<std::size_t>(kHumanJointCount));
-  EXPECT_NEAR(truth.humans[0].pelvis.position[2], -0.72 + 0.95, 1e-9);
+  EXPECT_NEAR(truth.humans[0].pelvis.position[2], -0.72 + model::HumanModel().pelvis_height(), 1e-9);
+  EXPECT_EQ(truth.humans[0].joints[0].name, "pelvis");
 }
 
 TEST(Simulation, HumanLooksAwayAndLeaves) {

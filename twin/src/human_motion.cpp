@@ -4,24 +4,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "heed/core/human_model.hpp"
+
 namespace heed::twin {
 namespace {
 
-// Body dimensions (m above the floor, or lengths).
-constexpr double kPelvisHeight = 0.95;
-constexpr double kSpineHeight = 1.20;
-constexpr double kNeckHeight = 1.50;
-constexpr double kHeadHeight = 1.65;
-constexpr double kShoulderHeight = 1.42;
-constexpr double kShoulderHalfWidth = 0.19;
-constexpr double kHipHeight = 0.92;
-constexpr double kHipHalfWidth = 0.10;
-constexpr double kKneeHeight = 0.50;
-constexpr double kAnkleHeight = 0.08;
-constexpr double kUpperArm = 0.30;
-constexpr double kForearm = 0.27;  // elbow to wrist
-constexpr double kHandLength = 0.08;  // wrist to the hand point (palm centre)
-constexpr double kArmReach = kUpperArm + kForearm + kHandLength - 0.001;
+// Heights above the floor of the points the hands go to (m).
+constexpr double kOfferHeight = 1.10;
+constexpr double kCarryHeight = 1.10;
 
 constexpr double kTurnRate = 4.0;   // rad/s
 constexpr double kHandSpeed = 1.5;  // m/s
@@ -37,20 +27,43 @@ Vec3 normalized(const Vec3& a, const Vec3& fallback) {
 }
 double wrap(double angle) { return std::remainder(angle, 2 * M_PI); }
 
-enum JointIndex {
-  kPelvis, kSpine, kNeck, kHead, kLeftShoulder, kLeftElbow, kLeftWrist, kLeftHand, kRightShoulder,
-  kRightElbow, kRightWrist, kRightHand, kLeftHip, kLeftKnee, kLeftAnkle, kRightHip, kRightKnee, kRightAnkle
-};
+Eigen::Vector3d eigen(const Vec3& v) { return {v[0], v[1], v[2]}; }
+Vec3 array(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 }  // namespace
 
-const std::array<const char*, kHumanJointCount>& human_joint_names() {
-  static const std::array<const char*, kHumanJointCount> names{
-      "pelvis", "spine", "neck", "head", "left_shoulder", "left_elbow", "left_wrist", "left_hand",
-      "right_shoulder", "right_elbow", "right_wrist", "right_hand", "left_hip", "left_knee", "left_ankle",
-      "right_hip", "right_knee", "right_ankle"};
+static_assert(kHumanJointCount == model::kHumanJointCount);
+static_assert(kHumanCapsuleCount == model::kHumanSegmentCount);
+
+const std::array<std::string_view, kHumanJointCount>& human_joint_names() {
+  static const auto names = [] {
+    std::array<std::string_view, kHumanJointCount> n{};
+    for (int j = 0; j < kHumanJointCount; ++j) n[static_cast<std::size_t>(j)] = model::name(static_cast<model::HumanJoint>(j));
+    return n;
+  }();
   return names;
 }
+
+struct HumanMotion::Body {
+  model::HumanModel model;
+  model::HumanPosture posture;
+  model::HumanFrames frames;
+  std::array<Eigen::Vector3d, 2> shoulder_offset;  // from the pelvis, body frame (yaw 0)
+  std::array<Eigen::Vector3d, 2> rest_hand_offset;
+  model::HumanReachOptions reach;
+  double arm_reach = 0.0;  // shoulder to the hand point, fully stretched
+  Body() {
+    arm_reach = model.dimensions().upper_arm + model.dimensions().forearm + model.dimensions().grasp - 0.005;
+    posture = model.rest_posture();
+    const auto rest = model.compute(posture);
+    const Eigen::Vector3d pelvis = rest[model::HumanJoint::Pelvis];
+    shoulder_offset = {rest[model::HumanJoint::LeftShoulder] - pelvis, rest[model::HumanJoint::RightShoulder] - pelvis};
+    rest_hand_offset = {rest[model::HumanJoint::LeftHand] - pelvis, rest[model::HumanJoint::RightHand] - pelvis};
+    reach.use_torso = false;
+    reach.restarts = 1;
+    reach.max_iterations = 30;
+  }
+};
 
 std::string_view to_string(HandMode mode) {
   switch (mode) {
@@ -63,19 +76,24 @@ std::string_view to_string(HandMode mode) {
   return "?";
 }
 
-HumanMotion::HumanMotion(HumanSpec spec, double floor_z) : spec_(std::move(spec)), floor_z_(floor_z) {
-  state_.pelvis = {spec_.start_xy[0], spec_.start_xy[1], floor_z_ + kPelvisHeight};
+HumanMotion::HumanMotion(HumanSpec spec, double floor_z)
+    : spec_(std::move(spec)), floor_z_(floor_z), body_(std::make_unique<Body>()) {
+  state_.pelvis = {spec_.start_xy[0], spec_.start_xy[1], floor_z_ + body_->model.pelvis_height()};
   state_.yaw = spec_.start_yaw;
   target_yaw_ = spec_.start_yaw;
   walk_target_ = spec_.start_xy;
   gaze_target_ = spec_.gaze;
   hold_requests_.reserve(4);
   release_requests_.reserve(4);
-  update_body();  // places the shoulders
+  update_shoulders();
   const HumanWorldView none;
   for (int h = 0; h < 2; ++h) state_.hand[h] = hand_target(h, none);  // hands start at rest
   update_body();
 }
+
+HumanMotion::~HumanMotion() = default;
+HumanMotion::HumanMotion(HumanMotion&&) noexcept = default;
+HumanMotion& HumanMotion::operator=(HumanMotion&&) noexcept = default;
 
 void HumanMotion::clear_requests() {
   hold_requests_.clear();
@@ -103,7 +121,9 @@ Vec3 HumanMotion::offer_point(Hand hand) const {
   const double side = hand == Hand::Left ? 1.0 : -1.0;
   const Vec3 forward{std::cos(state_.yaw), std::sin(state_.yaw), 0};
   const Vec3 left{-std::sin(state_.yaw), std::cos(state_.yaw), 0};
-  return add(add(state_.pelvis, scale(forward, 0.45)), add(scale(left, 0.10 * side), Vec3{0, 0, 0.15}));
+  Vec3 p = add(add(state_.pelvis, scale(forward, 0.45)), scale(left, 0.10 * side));
+  p[2] = floor_z_ + kOfferHeight;
+  return p;
 }
 
 void HumanMotion::start_action(const HumanAction& a, double t) {
@@ -171,8 +191,11 @@ Vec3 HumanMotion::hand_target(int h, const HumanWorldView& world) const {
     return state_.hand[h];
   };
   switch (state_.hand_mode[h]) {
-    case HandMode::Rest:
-      return add(shoulder_[h], add(add(scale(forward, 0.05), scale(left, 0.06 * side)), Vec3{0, 0, -0.62}));
+    case HandMode::Rest: {
+      const Eigen::Vector3d& o = body_->rest_hand_offset[static_cast<std::size_t>(h)];
+      return add(state_.pelvis, Vec3{std::cos(state_.yaw) * o.x() - std::sin(state_.yaw) * o.y(),
+                                     std::sin(state_.yaw) * o.x() + std::cos(state_.yaw) * o.y(), o.z()});
+    }
     case HandMode::Reach: return resolve(reach_target_[h]);
     case HandMode::Offer: return offer_point(h == 0 ? Hand::Left : Hand::Right);
     case HandMode::Take: {
@@ -180,8 +203,11 @@ Vec3 HumanMotion::hand_target(int h, const HumanWorldView& world) const {
       if (world.robot_held_object) return add(*world.robot_held_object, Vec3{0, 0, -0.05});
       return offer_point(h == 0 ? Hand::Left : Hand::Right);
     }
-    case HandMode::Carry:
-      return add(add(state_.pelvis, scale(forward, 0.30)), add(scale(left, 0.15 * side), Vec3{0, 0, 0.15}));
+    case HandMode::Carry: {
+      Vec3 p = add(add(state_.pelvis, scale(forward, 0.30)), scale(left, 0.15 * side));
+      p[2] = floor_z_ + kCarryHeight;
+      return p;
+    }
   }
   return state_.hand[h];
 }
@@ -221,14 +247,14 @@ void HumanMotion::step(double t, double dt, const HumanWorldView& world) {
   const double max_turn = kTurnRate * dt;
   state_.yaw = wrap(state_.yaw + std::clamp(turn, -max_turn, max_turn));
 
-  update_body();  // shoulders follow the pelvis before the hands aim
+  update_shoulders();  // shoulders follow the pelvis before the hands aim
 
   // Hands: toward their mode's target at a bounded speed, within reach.
   for (int h = 0; h < 2; ++h) {
     Vec3 target = hand_target(h, world);
     const Vec3 from_shoulder = sub(target, shoulder_[h]);
     const double reach = norm(from_shoulder);
-    if (reach > kArmReach) target = add(shoulder_[h], scale(from_shoulder, kArmReach / reach));
+    if (reach > body_->arm_reach) target = add(shoulder_[h], scale(from_shoulder, body_->arm_reach / reach));
     const Vec3 move = sub(target, state_.hand[h]);
     const double distance = norm(move);
     const double max_move = kHandSpeed * dt;
@@ -256,62 +282,45 @@ void HumanMotion::step(double t, double dt, const HumanWorldView& world) {
   update_body();
 }
 
-void HumanMotion::update_body() {
-  const Vec3 forward{std::cos(state_.yaw), std::sin(state_.yaw), 0};
-  const Vec3 left{-std::sin(state_.yaw), std::cos(state_.yaw), 0};
-  const Vec3 base{state_.pelvis[0], state_.pelvis[1], floor_z_};
-  auto at = [&](double height, double lateral) { return add(add(base, Vec3{0, 0, height}), scale(left, lateral)); };
-  auto& j = state_.joints;
-  j[kPelvis] = state_.pelvis;
-  j[kSpine] = at(kSpineHeight, 0);
-  j[kNeck] = at(kNeckHeight, 0);
-  j[kHead] = at(kHeadHeight, 0);
-  state_.head = j[kHead];
-  j[kLeftHip] = at(kHipHeight, kHipHalfWidth);
-  j[kRightHip] = at(kHipHeight, -kHipHalfWidth);
-  j[kLeftKnee] = at(kKneeHeight, kHipHalfWidth);
-  j[kRightKnee] = at(kKneeHeight, -kHipHalfWidth);
-  j[kLeftAnkle] = at(kAnkleHeight, kHipHalfWidth);
-  j[kRightAnkle] = at(kAnkleHeight, -kHipHalfWidth);
-  shoulder_[0] = at(kShoulderHeight, kShoulderHalfWidth);
-  shoulder_[1] = at(kShoulderHeight, -kShoulderHalfWidth);
-
-  // Arms: a two-link chain from the shoulder to the hand point, the elbow bending
-  // down and outward; the wrist is straight.
+void HumanMotion::update_shoulders() {
+  const double c = std::cos(state_.yaw), s = std::sin(state_.yaw);
   for (int h = 0; h < 2; ++h) {
-    const double side = h == 0 ? 1.0 : -1.0;
-    const Vec3 shoulder = shoulder_[h];
-    const Vec3 hand = state_.hand[h];
-    const Vec3 d = sub(hand, shoulder);
-    const double length = std::clamp(norm(d), 0.05, kArmReach);
-    const Vec3 axis = normalized(d, Vec3{0, 0, -1});
-    const double a = kUpperArm, b = kForearm + kHandLength;
-    const double along = (a * a - b * b + length * length) / (2 * length);
-    const double offset = std::sqrt(std::max(0.0, a * a - along * along));
-    Vec3 pole = add(Vec3{0, 0, -1}, scale(left, 0.5 * side));
-    pole = sub(pole, scale(axis, dot(pole, axis)));
-    pole = normalized(pole, forward);
-    const Vec3 elbow = add(add(shoulder, scale(axis, along)), scale(pole, offset));
-    const Vec3 wrist = sub(hand, scale(normalized(sub(hand, elbow), axis), kHandLength));
-    j[h == 0 ? kLeftShoulder : kRightShoulder] = shoulder;
-    j[h == 0 ? kLeftElbow : kRightElbow] = elbow;
-    j[h == 0 ? kLeftWrist : kRightWrist] = wrist;
-    j[h == 0 ? kLeftHand : kRightHand] = hand;
+    const Eigen::Vector3d& o = body_->shoulder_offset[static_cast<std::size_t>(h)];
+    shoulder_[h] = add(state_.pelvis, Vec3{c * o.x() - s * o.y(), s * o.x() + c * o.y(), o.z()});
   }
+}
 
-  auto& c = state_.capsules;
-  c[0] = {j[kPelvis], j[kNeck], 0.16};
-  c[1] = {sub(j[kHead], Vec3{0, 0, 0.04}), add(j[kHead], Vec3{0, 0, 0.04}), 0.11};
-  c[2] = {j[kLeftShoulder], j[kLeftElbow], 0.05};
-  c[3] = {j[kRightShoulder], j[kRightElbow], 0.05};
-  c[4] = {j[kLeftElbow], j[kLeftWrist], 0.04};
-  c[5] = {j[kRightElbow], j[kRightWrist], 0.04};
-  c[6] = {j[kLeftWrist], j[kLeftHand], 0.035};
-  c[7] = {j[kRightWrist], j[kRightHand], 0.035};
-  c[8] = {j[kLeftHip], j[kLeftKnee], 0.07};
-  c[9] = {j[kRightHip], j[kRightKnee], 0.07};
-  c[10] = {j[kLeftKnee], j[kLeftAnkle], 0.05};
-  c[11] = {j[kRightKnee], j[kRightAnkle], 0.05};
+void HumanMotion::update_body() {
+  Body& b = *body_;
+  auto& posture = b.posture;
+  posture.pelvis = eigen(state_.pelvis);
+  posture.yaw = state_.yaw;
+  // The head turns toward the gaze (yaw within +-80 deg of the body, pitch +-60 deg).
+  const double gaze_yaw = std::atan2(state_.gaze[1], state_.gaze[0]);
+  const double horizontal = std::hypot(state_.gaze[0], state_.gaze[1]);
+  posture.head_yaw = std::clamp(wrap(gaze_yaw - state_.yaw), -1.4, 1.4);
+  posture.head_pitch = std::clamp(-std::atan2(state_.gaze[2], horizontal), -1.0, 1.0);
+  // Arms: the model's GIK puts each hand on its hand point (torso at rest); a hand at
+  // rest keeps the rest posture.
+  const double c = std::cos(state_.yaw), s = std::sin(state_.yaw);
+  for (int h = 0; h < 2; ++h) {
+    const auto side = h == 0 ? model::Side::Left : model::Side::Right;
+    if (state_.hand_mode[h] == HandMode::Rest && norm(sub(state_.hand[h], hand_target(h, HumanWorldView{}))) < 1e-6) {
+      posture.arms[static_cast<std::size_t>(h)] = b.model.arm_rest();
+      continue;
+    }
+    const Vec3 d = sub(state_.hand[h], shoulder_[h]);
+    const Eigen::Vector3d in_chest(c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2]);
+    const auto result = b.model.reach(side, in_chest, b.reach);
+    posture.arms[static_cast<std::size_t>(h)] = result.arm;
+  }
+  b.model.compute(posture, b.frames);
+  for (int j = 0; j < kHumanJointCount; ++j) state_.joints[static_cast<std::size_t>(j)] = array(b.frames.joints[static_cast<std::size_t>(j)]);
+  state_.head = array(b.frames[model::HumanJoint::Head]);
+  for (int k = 0; k < kHumanCapsuleCount; ++k) {
+    const auto& capsule = b.frames.capsules[static_cast<std::size_t>(k)];
+    state_.capsules[static_cast<std::size_t>(k)] = {array(capsule.a), array(capsule.b), capsule.radius};
+  }
 }
 
 }  // namespace heed::twin

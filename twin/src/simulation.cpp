@@ -344,7 +344,7 @@ void Simulation::fill_world_truth(msg::WorldTruth& out) const {
     h.hand_velocity = s.hand_velocity;
     h.hand_holding = {motion.holding(Hand::Left), motion.holding(Hand::Right)};
     h.joints.reserve(names.size());
-    for (std::size_t j = 0; j < names.size(); ++j) h.joints.push_back({names[j], s.joints[j]});
+    for (std::size_t j = 0; j < names.size(); ++j) h.joints.push_back({std::string(names[j]), s.joints[j]});
     out.humans.push_back(std::move(h));
   }
   out.objects.clear();

@@ -3,19 +3,20 @@
 // HumanMotion turns the timed actions of a HumanSpec (walk_to, turn, look_at, reach,
 // offer, take, hold, release, lower, leave) into a continuous pose each physics step:
 // the pelvis walks toward its target at the given speed and faces where it goes; the
-// head's gaze follows its target; each hand moves toward the point its current mode
-// asks for at a bounded speed (a two-link arm places the elbow); and the skeleton's
-// joints and body capsules follow. It knows nothing of Bullet or the gripper: the
+// gaze follows its target; each hand point moves toward the point its current mode
+// asks for at a bounded speed, within reach of its shoulder. The body is heed's human
+// model (core/human_model.hpp): the arms are placed by its GIK so that the hand
+// reaches the hand point, the head turns toward the gaze, and its FK gives the
+// skeleton joints (WorldTruth.humans[].joints, the model's joint names) and the body
+// capsules the twin poses in Bullet. It knows nothing of Bullet or the gripper: the
 // Simulation reads `hold_requests()` / `release_requests()` and decides who holds what.
 //
-// Body dimensions are those of an adult of 1.75 m (shoulders 1.40 m, pelvis 0.95 m
-// above the floor, arm 0.65 m from shoulder to hand); the joint names are those of
-// WorldTruth.humans[].joints. Real-time safe after construction: step() does not
-// allocate.
+// Real-time safe after construction: step() does not allocate.
 #pragma once
 
 #include <array>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,11 +36,11 @@ struct Capsule {
   double radius = 0.05;
 };
 
-// Skeleton joints (names in human_joint_names()) and body capsules (torso, head,
-// upper arms, forearms, hands, thighs, shins).
-inline constexpr int kHumanJointCount = 18;
-inline constexpr int kHumanCapsuleCount = 12;
-const std::array<const char*, kHumanJointCount>& human_joint_names();
+// Skeleton joints and body capsules of heed::model::HumanModel (checked there).
+inline constexpr int kHumanJointCount = 24;
+inline constexpr int kHumanCapsuleCount = 18;
+// The joint names, in the order of HumanPoseState::joints.
+const std::array<std::string_view, kHumanJointCount>& human_joint_names();
 
 struct HumanPoseState {
   bool present = true;   // false once the human has left the scene
@@ -72,6 +73,9 @@ struct HandRequest {
 class HumanMotion {
  public:
   HumanMotion(HumanSpec spec, double floor_z);
+  ~HumanMotion();
+  HumanMotion(HumanMotion&&) noexcept;
+  HumanMotion& operator=(HumanMotion&&) noexcept;
 
   const std::string& id() const { return spec_.id; }
   const HumanSpec& spec() const { return spec_; }
@@ -101,6 +105,7 @@ class HumanMotion {
  private:
   void start_action(const HumanAction& action, double t);
   Vec3 hand_target(int hand, const HumanWorldView& world) const;
+  void update_shoulders();
   void update_body();
 
   HumanSpec spec_;
@@ -119,6 +124,8 @@ class HumanMotion {
   std::array<double, 2> let_go_at_{-1, -1};
   std::array<double, 2> let_go_delay_{0.5, 0.5};
   std::array<Vec3, 2> shoulder_{};
+  struct Body;  // the human model, its posture and frames
+  std::unique_ptr<Body> body_;
   std::vector<HandRequest> hold_requests_;
   std::vector<Hand> release_requests_;
 };
