@@ -129,10 +129,11 @@ std::optional<std::string> parse(int argc, char** argv, Arguments& a) {
 
 // Waits until every lock-step node's heartbeat has been seen, so that none misses
 // the first Clock. False on timeout (missing names in `missing`).
+// `seen` is filled by a Heartbeat reader that lives as long as the run: the lock-step
+// barrier counts the nodes' heartbeats too, so a reader must keep receiving them.
 bool wait_for_nodes(heed::transport::Transport& transport, const std::vector<std::string>& nodes,
-                    std::chrono::nanoseconds timeout, std::vector<std::string>& missing) {
-  std::set<std::string> seen;
-  auto reader = transport.reader<heed::msg::Heartbeat>([&](const heed::msg::Heartbeat& h) { seen.insert(h.node); });
+                    const std::set<std::string>& seen, std::chrono::nanoseconds timeout,
+                    std::vector<std::string>& missing) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (!g_stop) {
     missing.clear();
@@ -214,8 +215,11 @@ int main(int argc, char** argv) {
     const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
         std::chrono::duration<double>(config.number("clock.lockstep_timeout_s")));
     heed::lockstep::LockstepBarrier barrier(*transport, args.nodes);
+    std::set<std::string> seen;
+    auto heartbeats =
+        transport->reader<heed::msg::Heartbeat>([&](const heed::msg::Heartbeat& h) { seen.insert(h.node); });
     std::vector<std::string> missing;
-    if (!wait_for_nodes(*transport, args.nodes, timeout, missing)) {
+    if (!wait_for_nodes(*transport, args.nodes, seen, timeout, missing)) {
       if (g_stop) return 0;
       std::string names;
       for (const auto& n : missing) names += (names.empty() ? "" : ", ") + n;
