@@ -23,17 +23,23 @@ struct PairedLdlt {
   bool compute(const Eigen::Matrix<double, N, N>& a, double shift0, double shift1) {
     const double shift[2] = {shift0, shift1};
     double d[2][N];
+    #pragma GCC unroll 8
     for (int j = 0; j < N; ++j) {
+      #pragma GCC unroll 8
       for (int m = 0; m < 2; ++m) {
         double v = a(j, j) + shift[m];
+        #pragma GCC unroll 8
         for (int k = 0; k < j; ++k) v -= l[m][j][k] * l[m][j][k] * d[m][k];
         if (!(v > 0.0)) return false;
         d[m][j] = v;
         inverse_d[m][j] = 1.0 / v;
       }
+      #pragma GCC unroll 8
       for (int i = j + 1; i < N; ++i) {
+        #pragma GCC unroll 8
         for (int m = 0; m < 2; ++m) {
           double v = a(i, j);
+          #pragma GCC unroll 8
           for (int k = 0; k < j; ++k) v -= l[m][i][k] * l[m][j][k] * d[m][k];
           l[m][i][j] = v * inverse_d[m][j];
         }
@@ -45,14 +51,19 @@ struct PairedLdlt {
   // (A + shift_m·I)⁻¹ b
   Eigen::Matrix<double, N, 1> solve(int m, const Eigen::Matrix<double, N, 1>& b) const {
     Eigen::Matrix<double, N, 1> y;
+    #pragma GCC unroll 8
     for (int i = 0; i < N; ++i) {
       double v = b[i];
+      #pragma GCC unroll 8
       for (int k = 0; k < i; ++k) v -= l[m][i][k] * y[k];
       y[i] = v;
     }
+    #pragma GCC unroll 8
     for (int i = 0; i < N; ++i) y[i] *= inverse_d[m][i];
+    #pragma GCC unroll 8
     for (int i = N - 1; i >= 0; --i) {
       double v = y[i];
+      #pragma GCC unroll 8
       for (int k = i + 1; k < N; ++k) v -= l[m][k][i] * y[k];
       y[i] = v;
     }
