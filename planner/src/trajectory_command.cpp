@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "heed/core/config.hpp"
+#include "heed/core/robot_model.hpp"
 #include "heed/planner/commands.hpp"
 #include "heed/planner/soft_motion.hpp"
 
@@ -25,7 +26,8 @@ constexpr const char* kUsage =
     "Generates a soft-motion trajectory (bounded velocity, acceleration and jerk on every\n"
     "joint, joints synchronised, via points blended) from Q to Q through the via points.\n"
     "  Q            comma-separated joint positions, rad (e.g. 0,0.5,0,-1,0,0.5,0)\n"
-    "  --vmax V     velocity bound, rad/s: one value or one per joint (default 1)\n"
+    "  --vmax V     velocity bound, rad/s: one value or one per joint (default: the\n"
+    "               robot's limits x motion.velocity_scale for 7 joints, else 1)\n"
     "  --amax A     acceleration bound, rad/s^2 (default: motion.acceleration_max)\n"
     "  --jmax J     jerk bound, rad/s^3 (default: motion.jerk_max)\n"
     "  --period S   sampling period of --json/--csv output, s (default 0.01)\n"
@@ -135,13 +137,26 @@ int trajectory_main(int argc, char** argv) {
 
   double default_a = 2.0;
   double default_j = 10.0;
+  double velocity_scale = 0.5;
   try {
     const auto config = config::Config::load_default();
     default_a = config.number("motion.acceleration_max");
     default_j = config.number("motion.jerk_max");
+    velocity_scale = config.number("motion.velocity_scale");
   } catch (const std::exception&) {
     // No parameter file: the documented fallbacks above.
   }
+  std::optional<std::vector<double>> robot_vmax;
+  if (!vmax && dofs == static_cast<std::size_t>(model::kArmDof)) {
+    try {
+      const auto limits = model::RobotModel::load_default().velocity_limits();
+      robot_vmax = std::vector<double>(limits.data(), limits.data() + limits.size());
+      for (double& v : *robot_vmax) v *= velocity_scale;
+    } catch (const std::exception&) {
+      // No robot model: 1 rad/s.
+    }
+  }
+  if (!vmax && robot_vmax) vmax = robot_vmax;
   auto expand = [&](const std::optional<std::vector<double>>& given, double fallback,
                     const char* name, std::vector<double>& out) -> std::optional<std::string> {
     if (!given) { out.assign(dofs, fallback); return std::nullopt; }
