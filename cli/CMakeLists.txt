@@ -1,6 +1,6 @@
 # `heed`: the one command-line entry point. Each subcommand lives in the module that
 # owns it; a module that is not built yet leaves its subcommand out.
-set(cli_sources main.cpp config_command.cpp launcher.cpp)
+set(cli_sources main.cpp config_command.cpp launcher.cpp inproc_run.cpp run_observer.cpp)
 set(cli_deps heed::core nlohmann_json::nlohmann_json)
 set(cli_defs)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/topic.cpp AND TARGET heed_core)

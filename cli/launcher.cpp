@@ -25,6 +25,14 @@
 
 #include "cli.hpp"
 #include "heed/core/config.hpp"
+#include "inproc_run.hpp"
+#include "run_observer.hpp"
+#ifdef HEED_HAVE_DDS
+#include "heed/core/dds_transport.hpp"
+#endif
+#ifdef HEED_HAVE_TWIN
+#include "heed/twin/scenario.hpp"
+#endif
 
 extern char** environ;
 
@@ -282,7 +290,7 @@ void stop_all(std::vector<Child>& children) {
   for (auto& c : children) close(c.out_fd);
 }
 
-int run_processes(const RunOptions& o) {
+int run_processes(const RunOptions& o, const config::Config& config) {
   const std::string bin = o.bin_dir.empty() ? self_dir() : o.bin_dir;
   std::vector<std::string> common;
   if (!o.config_file.empty()) common.insert(common.end(), {"--config", o.config_file});
@@ -303,7 +311,9 @@ int run_processes(const RunOptions& o) {
     return access((bin + "/heed-" + name).c_str(), X_OK) == 0;
   };
   if (!o.headless && exists("web")) {
-    auto args = common;
+    // heed-web takes the parameter file but none of the simulation's options.
+    std::vector<std::string> args;
+    if (!o.config_file.empty()) args.insert(args.end(), {"--config", o.config_file});
     if (o.http_port >= 0) args.insert(args.end(), {"--http-port", std::to_string(o.http_port)});
     if (o.foxglove_port >= 0) args.insert(args.end(), {"--foxglove-port", std::to_string(o.foxglove_port)});
     if (!o.record.empty()) args.insert(args.end(), {"--record", o.record});
@@ -349,21 +359,43 @@ int run_processes(const RunOptions& o) {
     children.push_back(std::move(*c));
   }
   if (!o.headless && exists("web")) {
-    int port = o.http_port;
-    if (port < 0) {
-      try {
-        port = (o.config_file.empty() ? config::Config::load_default() : config::Config::load(o.config_file))
-                   .integer("web.http_port");
-      } catch (const config::ConfigError&) {
-        port = 8080;
-      }
-    }
+    const int port = o.http_port >= 0 ? o.http_port : config.integer("web.http_port");
     std::fprintf(stderr, "heed run: dashboard at http://127.0.0.1:%d  (Ctrl-C stops everything)\n", port);
   }
 
+  // The observer measures the run over DDS, as any other reader would.
+  std::unique_ptr<transport::Transport> observer_transport;
+  std::unique_ptr<RunObserver> observer;
+  transport::Reader<msg::Clock> observer_clock;
+#if defined(HEED_HAVE_DDS) && defined(HEED_HAVE_TWIN)
+  if (o.json || o.until_done) {
+    const auto loaded = twin::load_scenario(o.scenario);
+    if (loaded.ok()) {
+      try {
+        transport::DdsOptions dds;
+        dds.node_name = "launcher";
+        dds.domain_id = config.integer("transport.domain_id");
+        observer_transport = std::make_unique<transport::DdsTransport>(dds);
+        observer = std::make_unique<RunObserver>(*observer_transport, loaded.scenario->name,
+                                                 o.seed.value_or(loaded.scenario->seed),
+                                                 expectations_of(*loaded.scenario), loaded.scenario->duration_limit_s);
+        observer_clock = observer_transport->reader<msg::Clock>(
+            [&observer](const msg::Clock& c) { observer->on_clock(c); });
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "heed run: cannot observe the run: %s\n", e.what());
+      }
+    }
+  }
+#endif
+
   int exit_code = 0;
   for (;;) {
-    pump_output(children, 50);
+    pump_output(children, observer ? 5 : 50);
+    if (observer_transport) observer_transport->poll();
+    if (observer && o.until_done && observer->done()) {
+      exit_code = observer->success() ? 0 : 1;
+      break;
+    }
     if (g_stop_signal) {
       std::fprintf(stderr, "\nheed run: stopping (signal %d)\n", g_stop_signal.load());
       exit_code = 130;
@@ -384,7 +416,8 @@ int run_processes(const RunOptions& o) {
       break;
     }
     if (twin) {
-      const bool ok = WIFEXITED(twin->status) && WEXITSTATUS(twin->status) == 0;
+      bool ok = WIFEXITED(twin->status) && WEXITSTATUS(twin->status) == 0;
+      if (observer) ok = ok && observer->success();
       if (!ok || !o.until_done)
         std::fprintf(stderr, "heed run: twin (pid %d) %s\n", twin->pid, describe_status(twin->status).c_str());
       exit_code = ok ? 0 : 1;
@@ -392,6 +425,7 @@ int run_processes(const RunOptions& o) {
     }
   }
   stop_all(children);
+  if (observer && o.json) std::printf("%s\n", observer->json().c_str());
   return exit_code;
 }
 
@@ -411,23 +445,31 @@ int run_main(int argc, char** argv) {
   }
   // Validate the configuration once, here, so a bad file is reported before any
   // process starts.
+  config::Config config;
   try {
-    auto c = options->config_file.empty() ? config::Config::load_default()
+    config = options->config_file.empty() ? config::Config::load_default()
                                           : config::Config::load(options->config_file);
     for (const auto& s : options->sets)
-      if (auto err = c.set(s)) {
+      if (auto err = config.set(s)) {
         std::fprintf(stderr, "heed run: --set %s: %s\n", s.c_str(), err->c_str());
         return 2;
       }
+    if (options->attention == "fixed") (void)config.set("attention.fixed_rate=true");
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "heed run: %s\n", e.what());
     return 2;
   }
   if (options->inproc) {
-    std::fprintf(stderr, "heed run --inproc: not available in this build yet (needs the in-process system runner)\n");
-    return 2;
+    InprocRunOptions in;
+    in.scenario = options->scenario;
+    in.config = config;
+    in.seed = options->seed;
+    in.realtime = !options->lockstep;
+    in.until_done = options->until_done;
+    in.json = options->json;
+    return run_inproc(in);
   }
-  return run_processes(*options);
+  return run_processes(*options, config);
 }
 
 }  // namespace heed::cli

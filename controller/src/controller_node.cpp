@@ -432,6 +432,8 @@ struct ControllerNode::Impl : StopListener {
           const auto r = *plan_result;
           plan_result.reset();
           if (r.status != msg::PlanStatus::Ok) {
+            emit(msg::EventLevel::Warning, "plan_failed",
+                 std::string(plan_task_name(task.state)) + " step " + std::to_string(task.index) + ": " + r.reason);
             if (++task.plan_failures > 2) return fail_task("planning failed: " + r.reason);
             begin_step();  // try again from where we are
             return;
@@ -439,6 +441,12 @@ struct ControllerNode::Impl : StopListener {
           std::string why;
           auto trajectory = SampledTrajectory::from_points(r.trajectory, &why);
           if (!trajectory) return fail_task("planner returned a bad trajectory: " + why);
+          {
+            char detail[160];
+            std::snprintf(detail, sizeof detail, "%s step %zu: %.2f s trajectory, planned in %.3f s",
+                          plan_task_name(task.state), task.index, r.duration_s, r.planning_time_s);
+            emit(msg::EventLevel::Info, "plan", detail);
+          }
           executor.load(std::move(*trajectory));
           task.phase = Phase::Moving;
           task.phase_start_s = now_s;

@@ -1,0 +1,126 @@
+// heed run --inproc: every node of the cell in this process over the in-process
+// transport, stepped in lock-step (InprocSystem): the fast, deterministic path for
+// tests, evaluations and debugging. With --realtime it paces the steps to the wall
+// clock; with --lockstep it runs as fast as the machine allows.
+#include "inproc_run.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <thread>
+
+#include "heed/core/inproc_system.hpp"
+#include "run_observer.hpp"
+
+#ifdef HEED_HAVE_TWIN
+#include "heed/twin/scenario.hpp"
+#include "heed/twin/twin_node.hpp"
+#endif
+#ifdef HEED_HAVE_PERCEPTION
+#include "heed/perception/costmaps.hpp"
+#include "heed/perception/perception_node.hpp"
+#endif
+#ifdef HEED_HAVE_CONTROLLER
+#include "heed/controller/controller_node.hpp"
+#endif
+#if defined(HEED_HAVE_PLANNER) && __has_include("heed/planner/planner_node.hpp")
+#include "heed/core/robot_model.hpp"
+#include "heed/planner/planner_node.hpp"
+#define HEED_HAVE_PLANNER_NODE 1
+#endif
+
+namespace heed::cli {
+
+#ifdef HEED_HAVE_TWIN
+namespace {
+std::atomic<int> g_inproc_signal{0};
+void on_inproc_signal(int sig) { g_inproc_signal = sig; }
+}  // namespace
+
+Expectations expectations_of(const twin::Scenario& scenario) {
+  Expectations e;
+  if (!scenario.expect) return e;
+  e.tasks = scenario.expect->tasks;
+  e.success = scenario.expect->success;
+  const auto& s = scenario.expect->safety;
+  if (auto it = s.find("min_separation_m"); it != s.end()) e.min_separation_m = it->second;
+  if (auto it = s.find("max_contacts"); it != s.end()) e.max_contacts = it->second;
+  if (auto it = s.find("max_task_switches"); it != s.end()) e.max_task_switches = it->second;
+  return e;
+}
+#endif
+
+int run_inproc(const InprocRunOptions& o) {
+#if defined(HEED_HAVE_TWIN) && defined(HEED_HAVE_PERCEPTION) && defined(HEED_HAVE_CONTROLLER) && \
+    defined(HEED_HAVE_PLANNER_NODE)
+  const auto loaded = twin::load_scenario(o.scenario);
+  if (!loaded.ok()) {
+    std::fprintf(stderr, "heed run: %s\n", loaded.error.c_str());
+    return 2;
+  }
+  const twin::Scenario& scenario = *loaded.scenario;
+  const long seed = o.seed.value_or(scenario.seed);
+  config::Config config = o.config;
+  if (auto err = config.set("sensors.seed=" + std::to_string(seed))) {
+    std::fprintf(stderr, "heed run: %s\n", err->c_str());
+    return 2;
+  }
+  auto costmaps = perception::Costmaps::load(config, {});
+  if (!costmaps.costmaps) {
+    std::fprintf(stderr, "heed run: costmaps: %s\n", costmaps.message.c_str());
+    return 1;
+  }
+  std::shared_ptr<const perception::Costmaps> shared_costmaps(std::move(costmaps.costmaps));
+
+  InprocSystem system;
+  twin::TwinNodeOptions twin_options;
+  twin_options.mode = msg::ClockMode::LockStep;
+  twin_options.seed = seed;
+  twin::TwinNode twin(system.make_transport("twin"), config, scenario, twin_options);
+  auto perception_options = perception::PerceptionNodeOptions::from_config(config);
+  perception_options.seed = static_cast<std::uint64_t>(seed);
+  perception::PerceptionNode perception(system.make_transport("perception"), perception_options, shared_costmaps);
+  const auto robot = model::RobotModel::load_default();
+  planner::PlannerNode planner(system.make_transport("planner"), robot, planner::PlanServiceOptions::from_config(config));
+  controller::ControllerNode controller(system.make_transport("controller"), config);
+  RunObserver observer(system.make_transport("observer"), scenario.name, seed, expectations_of(scenario),
+                       scenario.duration_limit_s);
+  observer.set_print_events(true);
+  system.set_clock(twin, system.transport("twin"));
+  system.add_node(perception, system.transport("perception"));
+  system.add_node(planner, system.transport("planner"));
+  system.add_node(controller, system.transport("controller"));
+  system.add_node(observer, system.transport("observer"));
+
+  std::signal(SIGINT, on_inproc_signal);
+  std::signal(SIGTERM, on_inproc_signal);
+  const double step_s = config.number("clock.physics_step_s");
+  const double speed = config.number("clock.real_time_factor");
+  const auto wall_start = std::chrono::steady_clock::now();
+  std::int64_t steps = 0;
+  while (!g_inproc_signal) {
+    system.step();
+    ++steps;
+    if ((o.until_done && observer.done()) || twin.finished()) break;
+    if (o.realtime && steps % 10 == 0) {
+      const auto due = wall_start + std::chrono::duration<double>(static_cast<double>(steps) * step_s / speed);
+      std::this_thread::sleep_until(std::chrono::time_point_cast<std::chrono::steady_clock::duration>(due));
+    }
+  }
+  system.shutdown();
+  if (o.json) std::printf("%s\n", observer.json().c_str());
+  else
+    std::fprintf(stderr, "heed run: %s after %.1f s simulated%s%s\n", observer.success() ? "success" : "failure",
+                 observer.now_s(), observer.failure().empty() ? "" : ": ", observer.failure().c_str());
+  if (g_inproc_signal) return 130;
+  return observer.success() ? 0 : 1;
+#else
+  (void)o;
+  std::fprintf(stderr, "heed run --inproc: this build lacks a node (twin, perception, planner, controller)\n");
+  return 2;
+#endif
+}
+
+}  // namespace heed::cli
