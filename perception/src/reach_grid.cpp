@@ -72,11 +72,14 @@ ReachGrid build_reach_grid(const ReachSampler& sampler, const GridSpec& spec, in
 
   // Coarse to fine. An IK that fails costs ten times one that succeeds (it runs to
   // its iteration limit and restarts), and most of the grid is out of reach. So the
-  // nodes of a lattice `stride` times coarser are solved first, and a fine node is
-  // solved only if a coarse node within one coarse cell of it is reachable; the rest
-  // is unreachable without an IK. (A reachable pocket thinner than two coarse cells
-  // with no reachable coarse node around it would be missed; the reachable volume of
-  // an arm is one thick blob.)
+  // nodes of a lattice `stride` times coarser (10 cm) are solved first, and a fine
+  // node is solved only if a corner of its coarse cell is reachable; the others are
+  // unreachable without an IK. A reachable pocket that enters a coarse cell without
+  // reaching any of its corners (thinner than 10 cm) would be missed: the reachable
+  // volume of an arm is one thick blob. Checked with the default parameters: the
+  // human grid at 5 cm has 30 847 reachable nodes this way and when every node in
+  // reach_bound() is solved; at 2.5 cm 246 006 both this way and when every node
+  // within two coarse cells of a reachable coarse node is solved.
   const int stride = std::max(1, static_cast<int>(std::floor(0.1 / spec.resolution + 1e-9)));
   if (stride == 1) {
     parallel(sample_node);
@@ -91,11 +94,11 @@ ReachGrid build_reach_grid(const ReachSampler& sampler, const GridSpec& spec, in
       return !std::isnan(raw[out.grid.index(ci * stride, cj * stride, ck * stride)]);
     };
     parallel([&](int i, int j, int k) {
-      // The coarse cell holding the node, widened by one coarse node on every side.
+      // The corners of the coarse cell holding the node.
       const int ci = i / stride, cj = j / stride, ck = k / stride;
-      for (int dk = -1; dk <= 2; ++dk)
-        for (int dj = -1; dj <= 2; ++dj)
-          for (int di = -1; di <= 2; ++di)
+      for (int dk = 0; dk <= 1; ++dk)
+        for (int dj = 0; dj <= 1; ++dj)
+          for (int di = 0; di <= 1; ++di)
             if (coarse_reachable(ci + di, cj + dj, ck + dk)) {
               sample_node(i, j, k);
               return;
