@@ -16,9 +16,13 @@ mkdir -p "$WORK/bin"
 # 1. --until-done: the twin ends with 0, a long-running node is stopped, exit 0.
 mk perception 'echo "perception up $*"; echo $$ > '"$WORK"'/perception.pid; trap "echo bye; exit 0" TERM; while true; do sleep 0.05; done'
 mk twin 'echo "twin args: $*"; sleep 0.5; exit 0'
-out="$("$HEED" run pick-and-place --headless --until-done --seed 7 --bin-dir "$WORK/bin" 2>&1)"; rc=$?
+# A scenario without an expect block: success is the twin's exit code alone (the
+# stand-in twin plays nothing the observer could judge).
+node -e 'const fs=require("fs");const s=JSON.parse(fs.readFileSync(process.argv[1]));delete s.expect;fs.writeFileSync(process.argv[2],JSON.stringify(s))' \
+  "$HEED_ROOT/scenarios/pick-and-place.json" "$WORK/pick-and-place.json"
+out="$("$HEED" run "$WORK/pick-and-place.json" --headless --until-done --seed 7 --bin-dir "$WORK/bin" 2>&1)"; rc=$?
 [ $rc -eq 0 ] || fail "until-done run exited $rc: $out"
-grep -q '^\[twin\] twin args: .*--seed 7.*--scenario pick-and-place.*--until-done' <<<"$out" || fail "twin did not get its arguments: $out"
+grep -q '^\[twin\] twin args: .*--seed 7.*--scenario .*pick-and-place.json.*--until-done' <<<"$out" || fail "twin did not get its arguments: $out"
 grep -q '^\[perception\] perception up' <<<"$out" || fail "perception output not prefixed: $out"
 grep -q '^\[perception\] bye' <<<"$out" || fail "perception was not stopped with SIGTERM: $out"
 pid=$(cat "$WORK/perception.pid"); kill -0 "$pid" 2>/dev/null && fail "perception ($pid) still running"
