@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <mutex>
 #include <random>
 
 #include <ompl/base/ProblemDefinition.h>
@@ -19,6 +20,7 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/geometric/planners/rrt/TRRT.h>
 #include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
 
 #include "heed/core/config.hpp"
 
@@ -186,6 +188,11 @@ struct PathPlanner::Impl {
 PathPlanner::PathPlanner(const model::RobotModel& model, const model::ArmKinematics& kinematics,
                          PathPlannerOptions options)
     : impl_(std::make_unique<Impl>(model, kinematics, options)) {
+  // OMPL's generators all derive from one process-wide seed, which can be set only
+  // before the first is made: the first planner's seed fixes it, so a process that
+  // makes the same requests in the same order plans the same paths.
+  static std::once_flag seeded;
+  std::call_once(seeded, [&] { ompl::RNG::setSeed(options.seed == 0 ? 1 : options.seed); });
   ompl::msg::setLogLevel(std::getenv("HEED_OMPL_LOG") ? ompl::msg::LOG_DEBUG : ompl::msg::LOG_ERROR);
 }
 PathPlanner::~PathPlanner() = default;
