@@ -141,6 +141,7 @@ struct ControllerNode::Impl : StopListener {
   bool separation_stop = false;
   bool aborting = false;  // decelerating before a new task or a hold
   bool restart_step = false;  // after the deceleration, plan the current step again
+  std::string last_released;  // the object the gripper let go of last
   std::int64_t next_request_id = 1;
 
   Task task;
@@ -355,7 +356,10 @@ struct ControllerNode::Impl : StopListener {
     msg::PlanRequest r;
     r.stamp_ns = static_cast<std::int64_t>(now_s * 1e9);
     r.request_id = task.request_id = next_request_id++;
-    r.task = task.steps[task.index].kind == StepKind::MoveRest ? msg::PlanTask::Retreat : plan_task(task.state);
+    const bool after_release = task.steps[task.index].tail &&
+                               (task.state == msg::ExecutiveState::Place || task.state == msg::ExecutiveState::Give);
+    r.task = after_release || task.steps[task.index].kind == StepKind::MoveRest ? msg::PlanTask::Retreat
+                                                                                : plan_task(task.state);
     r.start = q_command;
     r.goals.push_back(to_arm(goal));
     if (pose) {
@@ -363,7 +367,7 @@ struct ControllerNode::Impl : StopListener {
       const Eigen::Quaterniond q(pose->linear());
       r.target.orientation = {q.x(), q.y(), q.z(), q.w()};
     }
-    r.object = joints.gripper_holding ? joints.held_object : task.object;
+    r.object = joints.gripper_holding ? joints.held_object : after_release ? last_released : task.object;
     r.human = task.human;
     r.humans = facts.humans;
     r.use_cost = false;
@@ -403,6 +407,7 @@ struct ControllerNode::Impl : StopListener {
       }
       case StepKind::Open:
       case StepKind::Close: {
+        if (step.kind == StepKind::Open && joints.gripper_holding) last_released = joints.held_object;
         msg::GripperCommand g;
         g.stamp_ns = static_cast<std::int64_t>(now_s * 1e9);
         g.action = step.kind == StepKind::Open ? msg::GripperAction::Open : msg::GripperAction::Close;

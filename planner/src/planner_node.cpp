@@ -38,6 +38,10 @@ struct PlanService::Impl {
     const bool holding = request.task == msg::PlanTask::Place || request.task == msg::PlanTask::Give;
     for (const auto& o : world.objects) {
       if (!o.holder.empty() && o.holder != "robot") continue;  // in a human's hand: the body covers it
+      // PICK's lift starts with the just-grasped object still resting on its support:
+      // that contact is the grasp, not a collision. The lift is a short straight move
+      // up; the object is attached again for the carry that follows.
+      if (o.holder == "robot" && request.task == msg::PlanTask::Pick) continue;
       if (o.holder == "robot" || (holding && o.id == request.object)) {
         // The held object moves with the tcp: its offset from the tcp at the start.
         HeldSolid held;
@@ -48,7 +52,10 @@ struct PlanService::Impl {
       }
       scene.objects.push_back(solid_from_object(o));
     }
-    if (request.task == msg::PlanTask::Pick || request.task == msg::PlanTask::Receive)
+    // PICK/RECEIVE move onto their object; a Retreat leaves the object just
+    // released (the fingers start around it).
+    if (request.task == msg::PlanTask::Pick || request.task == msg::PlanTask::Receive ||
+        request.task == msg::PlanTask::Retreat)
       scene.ignored_object = request.object;
     for (const auto& h : request.humans)
       if (h.tracked || !h.id.empty()) scene.humans.push_back(human_from_facts(h));
