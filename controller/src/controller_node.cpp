@@ -395,6 +395,15 @@ struct ControllerNode::Impl : StopListener {
         options.position_tolerance = 1e-3;
         options.orientation_tolerance = 1e-2;
         const auto ik = kinematics.solve_pose(*pose, to_eigen(q_command), options);
+        const bool human_target = task.state == msg::ExecutiveState::Give || task.state == msg::ExecutiveState::Receive;
+        if (!ik.converged && human_target && !step.tail) {
+          // The hand is still out of the arm's reach (the human is walking up): wait
+          // for it, trying again every half second; the executive aborts if the
+          // human leaves.
+          task.phase = Phase::Ready;
+          task.phase_start_s = now_s;
+          return;
+        }
         if (!ik.converged) {
           char buffer[160];
           std::snprintf(buffer, sizeof buffer, "no IK for the tcp at (%.2f, %.2f, %.2f): error %.3f m",
@@ -431,7 +440,9 @@ struct ControllerNode::Impl : StopListener {
     const Step& step = task.steps[task.index];
     const double elapsed = now_s - task.phase_start_s;
     switch (task.phase) {
-      case Phase::Ready: begin_step(); return;
+      case Phase::Ready:
+        if (elapsed >= 0.5) begin_step();
+        return;
       case Phase::Planning:
         if (plan_result) {
           const auto r = *plan_result;
