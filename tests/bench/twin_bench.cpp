@@ -235,7 +235,7 @@ struct BareWorld {
       info.m_startWorldTransform.setOrigin(btVector3(0.45f + 0.12f * float(i / 5), -0.45f + 0.12f * float(i % 5), 0.05f));
       info.m_friction = 0.9f;
       auto* body = new btRigidBody(info);
-      body->setActivationState(DISABLE_DEACTIVATION);
+      body->setActivationState(ACTIVE_TAG);  // as the twin's: resting boxes may sleep
       world.addRigidBody(body);
       objects.emplace_back(body);
     }

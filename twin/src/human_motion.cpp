@@ -52,6 +52,9 @@ struct HumanMotion::Body {
   std::array<Eigen::Vector3d, 2> rest_hand_offset;
   model::HumanReachOptions reach;
   double arm_reach = 0.0;  // shoulder to the hand point, fully stretched
+  // The last GIK per arm: a hand that has not moved relative to the chest (holding,
+  // offering, walking with the arm still) keeps its posture without a new solve.
+  std::array<Eigen::Vector3d, 2> solved_target{Eigen::Vector3d::Constant(1e9), Eigen::Vector3d::Constant(1e9)};
   Body() {
     arm_reach = model.dimensions().upper_arm + model.dimensions().forearm + model.dimensions().grasp - 0.005;
     posture = model.rest_posture();
@@ -307,12 +310,16 @@ void HumanMotion::update_body() {
     const auto side = h == 0 ? model::Side::Left : model::Side::Right;
     if (state_.hand_mode[h] == HandMode::Rest && norm(sub(state_.hand[h], hand_target(h, HumanWorldView{}))) < 1e-6) {
       posture.arms[static_cast<std::size_t>(h)] = b.model.arm_rest();
+      b.solved_target[static_cast<std::size_t>(h)] = Eigen::Vector3d::Constant(1e9);
       continue;
     }
     const Vec3 d = sub(state_.hand[h], shoulder_[h]);
     const Eigen::Vector3d in_chest(c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2]);
+    auto& solved = b.solved_target[static_cast<std::size_t>(h)];
+    if ((in_chest - solved).norm() < 1e-4) continue;  // posture.arms[h] still holds its solution
     const auto result = b.model.reach(side, in_chest, b.reach);
     posture.arms[static_cast<std::size_t>(h)] = result.arm;
+    solved = in_chest;
   }
   b.model.compute(posture, b.frames);
   for (int j = 0; j < kHumanJointCount; ++j) state_.joints[static_cast<std::size_t>(j)] = array(b.frames.joints[static_cast<std::size_t>(j)]);

@@ -362,7 +362,9 @@ void PhysicsWorld::Impl::build_scene(const SceneSpec& scene) {
     info.m_startWorldTransform = yaw_pose(spec.pose);
     info.m_friction = 0.9f;
     auto body = std::make_unique<btRigidBody>(info);
-    body->setActivationState(DISABLE_DEACTIVATION);
+    // Resting objects may sleep (Bullet wakes them when the arm touches them): ten
+    // boxes at rest on the table then cost the solver nothing.
+    body->setActivationState(ACTIVE_TAG);
     world.addRigidBody(body.get(), kGroupObject, kGroupStatic | kGroupObject | kGroupRobot);
     objects.push_back({spec, std::move(body), false});
   }
@@ -534,7 +536,10 @@ void PhysicsWorld::set_object_kinematic(int index, bool kinematic, const msg::Ve
     body->setAngularVelocity(btVector3(0, 0, 0));
     w.addRigidBody(body, kGroupObject, kGroupStatic | kGroupObject | kGroupRobot);
   }
-  body->setActivationState(DISABLE_DEACTIVATION);
+  // Held (kinematic) objects stay awake; a released one is woken and may sleep
+  // again once it rests.
+  body->forceActivationState(kinematic ? DISABLE_DEACTIVATION : ACTIVE_TAG);
+  body->activate(true);
   o.kinematic = kinematic;
 }
 
