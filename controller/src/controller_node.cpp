@@ -11,6 +11,7 @@
 #include "heed/controller/separation_monitor.hpp"
 #include "heed/controller/trajectory_executor.hpp"
 #include "heed/core/config.hpp"
+#include "heed/core/geometry.hpp"
 #include "heed/core/kinematics.hpp"
 #include "heed/core/robot_model.hpp"
 
@@ -31,21 +32,9 @@ constexpr double kGripperTimeout = 2.5;    // s for a grasp or release to show
 constexpr double kHandoverTimeout = 20.0;  // s a human may take to grasp or let go
 constexpr int kMaxFailures = 3;            // per task triple, then it is given up
 
-JointVector to_eigen(const msg::ArmVector& a) {
-  JointVector v;
-  for (int i = 0; i < msg::kArmJoints; ++i) v[i] = a[static_cast<std::size_t>(i)];
-  return v;
-}
-msg::ArmVector to_arm(const JointVector& v) {
-  msg::ArmVector a{};
-  for (int i = 0; i < msg::kArmJoints; ++i) a[static_cast<std::size_t>(i)] = v[i];
-  return a;
-}
-Eigen::Vector3d vec(const msg::Vec3& v) { return {v[0], v[1], v[2]}; }
-double yaw_of(const msg::Quat& q) {
-  // q = (x, y, z, w)
-  return std::atan2(2.0 * (q[3] * q[2] + q[0] * q[1]), 1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]));
-}
+using geometry::to_eigen;
+using geometry::to_msg;
+double yaw_of(const msg::Quat& q) { return geometry::yaw_of(geometry::to_eigen(q)); }
 
 // A tcp pose pointing down (tcp z = −world z), fingers across `yaw`.
 Eigen::Isometry3d top_down(const Eigen::Vector3d& position, double yaw) {
@@ -231,7 +220,7 @@ struct ControllerNode::Impl : StopListener {
   std::optional<Eigen::Vector3d> target_hand() const {
     const auto* h = human(task.human);
     if (!h || task.hand < 0 || task.hand > 1) return std::nullopt;
-    return vec(h->hands[static_cast<std::size_t>(task.hand)].position);
+    return to_eigen(h->hands[static_cast<std::size_t>(task.hand)].position);
   }
 
   // The tcp pose of the current task's MovePose step `index`, or the reason there is none.
@@ -253,7 +242,7 @@ struct ControllerNode::Impl : StopListener {
           return top_down(tcp.translation() + Eigen::Vector3d(0, 0, kLiftHeight),
                           std::atan2(tcp.linear()(1, 0), tcp.linear()(0, 0)));
         }
-        const Eigen::Vector3d center = vec(o->pose.position);
+        const Eigen::Vector3d center = to_eigen(o->pose.position);
         const double height = 0.1;  // the facts carry no size: assume a 10 cm object
         const Eigen::Vector3d grasp = center + Eigen::Vector3d(0, 0, height / 2 - kGraspDepth);
         const double yaw = yaw_of(o->pose.orientation);
@@ -265,7 +254,7 @@ struct ControllerNode::Impl : StopListener {
           why = "no place target";
           return std::nullopt;
         }
-        const Eigen::Vector3d p = vec(t->pose.position);
+        const Eigen::Vector3d p = to_eigen(t->pose.position);
         if (nth == 0) return top_down(p + Eigen::Vector3d(0, 0, kAbovePlace), 0.0);
         if (nth == 1) return top_down(p + Eigen::Vector3d(0, 0, kAbovePlace * 0.5), 0.0);
         return top_down(tcp.translation() + Eigen::Vector3d(0, 0, kAbovePlace * 0.5), 0.0);
@@ -361,7 +350,7 @@ struct ControllerNode::Impl : StopListener {
     r.task = after_release || task.steps[task.index].kind == StepKind::MoveRest ? msg::PlanTask::Retreat
                                                                                 : plan_task(task.state);
     r.start = q_command;
-    r.goals.push_back(to_arm(goal));
+    r.goals.push_back(to_msg(goal));
     if (pose) {
       r.target.position = {pose->translation().x(), pose->translation().y(), pose->translation().z()};
       const Eigen::Quaterniond q(pose->linear());
@@ -560,14 +549,14 @@ struct ControllerNode::Impl : StopListener {
 
   void update_separation() {
     double min_separation = 1e9, approach = 0.0;
-    const Eigen::Vector3d ee = vec(facts.end_effector);
+    const Eigen::Vector3d ee = to_eigen(facts.end_effector);
     for (const auto& h : facts.humans) {
       if (!h.tracked) continue;
       min_separation = std::min(min_separation, h.distance_human_robot);
       const auto speed_toward = [&](const msg::Vec3& p, const msg::Vec3& v) {
-        Eigen::Vector3d d = ee - vec(p);
-        if (d.norm() < 1e-6) return vec(v).norm();
-        return std::max(0.0, vec(v).dot(d.normalized()));
+        Eigen::Vector3d d = ee - to_eigen(p);
+        if (d.norm() < 1e-6) return to_eigen(v).norm();
+        return std::max(0.0, to_eigen(v).dot(d.normalized()));
       };
       approach = std::max(approach, speed_toward(h.pelvis, h.pelvis_velocity));
       for (const auto& hand : h.hands) approach = std::max(approach, speed_toward(hand.position, hand.velocity));
@@ -587,7 +576,7 @@ struct ControllerNode::Impl : StopListener {
     if (min_separation < 1e8) figures.min_separation_m = std::min(figures.min_separation_m, min_separation);
     for (const auto& h : facts.humans)
       if (h.tracked && h.distance_human_robot < 1.0)
-        figures.max_ee_speed_near_human = std::max(figures.max_ee_speed_near_human, vec(facts.end_effector_velocity).norm());
+        figures.max_ee_speed_near_human = std::max(figures.max_ee_speed_near_human, to_eigen(facts.end_effector_velocity).norm());
   }
 
   void attention_tick(const ExecutorOutput& last_motion) {
