@@ -20,12 +20,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   try {
-    heed::transport::DdsOptions dds;
-    dds.node_name = "controller";
-    dds.domain_id = options->domain.value_or(options->config.integer("transport.domain_id"));
-    if (!options->dds_config.empty()) dds.config_file = options->dds_config;
-    dds.lockstep = options->lockstep;
-    heed::transport::DdsTransport transport(dds);
+    heed::transport::DdsTransport transport(heed::dds_options(*options, "controller"));
     heed::controller::ControllerNode node(transport, options->config);
     heed::NodeRunner runner(transport, node, heed::node_runner_options(options->config, options->lockstep));
     return runner.run();

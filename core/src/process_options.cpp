@@ -94,4 +94,13 @@ std::optional<ProcessOptions> parse_process_options(int argc, char** argv, const
   return o;
 }
 
+transport::DdsOptions dds_options(const ProcessOptions& options, std::string node_name) {
+  transport::DdsOptions dds;
+  dds.node_name = std::move(node_name);
+  dds.domain_id = options.domain.value_or(options.config.integer("transport.domain_id"));
+  if (!options.dds_config.empty()) dds.config_file = options.dds_config;
+  dds.lockstep = options.lockstep;
+  return dds;
+}
+
 }  // namespace heed

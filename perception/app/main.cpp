@@ -44,12 +44,7 @@ int main(int argc, char** argv) {
     std::printf("heed-perception: sensor seed %llu\n", static_cast<unsigned long long>(node_options.seed));
     std::fflush(stdout);
 
-    heed::transport::DdsOptions dds;
-    dds.node_name = "perception";
-    dds.domain_id = options->domain.value_or(options->config.integer("transport.domain_id"));
-    if (!options->dds_config.empty()) dds.config_file = options->dds_config;
-    dds.lockstep = options->lockstep;
-    heed::transport::DdsTransport transport(dds);
+    heed::transport::DdsTransport transport(heed::dds_options(*options, "perception"));
     heed::perception::PerceptionNode node(transport, node_options, std::move(loaded.costmaps));
     heed::NodeRunner runner(transport, node, heed::node_runner_options(options->config, options->lockstep));
     return runner.run();

@@ -29,12 +29,7 @@ int main(int argc, char** argv) {
     const auto model = heed::model::RobotModel::load_default();
     auto plan_options = heed::planner::PlanServiceOptions::from_config(options->config);
     if (options->seed) plan_options.path.seed = static_cast<unsigned>(*options->seed);
-    heed::transport::DdsOptions dds;
-    dds.node_name = "planner";
-    dds.domain_id = options->domain.value_or(options->config.integer("transport.domain_id"));
-    if (!options->dds_config.empty()) dds.config_file = options->dds_config;
-    dds.lockstep = options->lockstep;
-    heed::transport::DdsTransport transport(dds);
+    heed::transport::DdsTransport transport(heed::dds_options(*options, "planner"));
     heed::planner::PlannerNode node(transport, model, plan_options);
     heed::NodeRunner runner(transport, node, heed::node_runner_options(options->config, options->lockstep));
     return runner.run();

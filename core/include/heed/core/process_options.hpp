@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "heed/core/config.hpp"
+#include "heed/core/dds_transport.hpp"
 
 namespace heed {
 
@@ -46,5 +47,9 @@ std::optional<ProcessOptions> parse_process_options(int argc, char** argv, const
 
 // The common part of every process's --help.
 const char* process_options_help();
+
+// The DDS transport options the common flags ask for: `node_name`, --domain (or
+// transport.domain_id), --dds-config (or the loopback default), --lockstep.
+transport::DdsOptions dds_options(const ProcessOptions& options, std::string node_name);
 
 }  // namespace heed
