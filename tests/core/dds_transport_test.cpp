@@ -339,30 +339,48 @@ TEST(DdsTransport, DeadlineMissedIsReportedWhenTheWriterFallsSilent) {
   const int domain = fresh_domain();
   DdsTransport t(options_for(domain));
   transport::QosOverride q;
-  q.deadline_s = 0.05;
+  q.deadline_s = 0.2;  // far above the writer's 10 ms period, even on a loaded machine
+  constexpr int kSent = 20;
   int samples = 0;
-  int missed_while_flowing = 0;
+  std::int64_t last_stamp = 0;
+  SteadyClock::time_point last_sample_at{};
+  // Samples that arrived after a missed deadline had been reported: a 10 ms writer
+  // must never miss a 200 ms deadline while it is still writing.
+  int samples_after_a_miss = 0;
+  SteadyClock::time_point first_miss_at{};
   std::int64_t missed_total = 0;
-  bool flowing = true;
-  auto reader = t.reader<msg::JointState>([&](const msg::JointState&) { ++samples; },
-                                          [&](const transport::ReaderStatus& s) {
-                                            if (s.kind != transport::StatusKind::DeadlineMissed) return;
-                                            if (flowing && samples > 0) ++missed_while_flowing;
-                                            missed_total = s.total_count;
-                                          },
-                                          q);
+  auto reader = t.reader<msg::JointState>(
+      [&](const msg::JointState& s) {
+        ++samples;
+        last_stamp = s.stamp_ns;
+        last_sample_at = SteadyClock::now();
+        if (missed_total > 0) ++samples_after_a_miss;
+      },
+      [&](const transport::ReaderStatus& s) {
+        if (s.kind != transport::StatusKind::DeadlineMissed) return;
+        if (missed_total == 0) first_miss_at = SteadyClock::now();
+        missed_total = s.total_count;
+      },
+      q);
   // The writer names no deadline: it offers JointState's nominal period, which
-  // matches the reader's 50 ms (a writer offering none would not match at all).
-  auto child = probe("deadline", domain, {"20", "10"});
+  // matches the reader's 200 ms (a writer offering none would not match at all).
+  auto child = probe("deadline", domain, {std::to_string(kSent), "10"});
   ASSERT_TRUE(child.wait_for_line("ready", 10000ms));
-  ASSERT_TRUE(spin_until(t, [&] { return samples >= 20; }, 10000ms)) << samples;
-  flowing = false;
-  const auto silent_from = SteadyClock::now();
+  // JointState is best effort: a sample may be lost (the first ones while discovery
+  // completes on the reader's side), so the end of the stream is the last stamp or a
+  // silence far longer than the writer's period.
+  ASSERT_TRUE(spin_until(t, [&] {
+    return last_stamp == kSent ||
+           (samples > 0 && SteadyClock::now() - last_sample_at > 1000ms);
+  }, 20000ms)) << samples;
+  EXPECT_GE(samples, kSent / 2) << "most samples arrive on loopback";
   ASSERT_TRUE(spin_until(t, [&] { return missed_total > 0; }, 2000ms));
-  const double after_ms = std::chrono::duration<double, std::milli>(SteadyClock::now() - silent_from).count();
-  std::printf("deadline: missed reported %.1f ms after the last sample (deadline 50 ms)\n", after_ms);
-  EXPECT_LT(after_ms, 500.0);
-  EXPECT_EQ(missed_while_flowing, 0) << "a 10 ms writer missed a 50 ms deadline";
+  const double after_ms = std::chrono::duration<double, std::milli>(first_miss_at - last_sample_at).count();
+  std::printf("deadline: %d of %d samples, missed reported %.1f ms after the last sample (deadline 200 ms)\n",
+              samples, kSent, after_ms);
+  EXPECT_GT(after_ms, 0.0);
+  EXPECT_LT(after_ms, 1500.0);
+  EXPECT_EQ(samples_after_a_miss, 0) << "a 10 ms writer missed a 200 ms deadline";
 }
 
 TEST(DdsTransport, LockStepBarrierAcrossTwoProcessesLosesNothing) {

@@ -105,6 +105,10 @@ struct WebNode::Impl {
   std::string target;
   std::string session_id;
   msg::ExecutiveState last_state = msg::ExecutiveState::Idle;
+  // The last switch or abort, kept until the next one: AttentionState names it only on
+  // the tick where it happens, and that sample can be overwritten by a newer one
+  // before a frame is built, so every attention frame carries it as `last_switch`.
+  json last_switch;
   McapWriter recorder;
   std::array<std::uint16_t, transport::kTopicCount> record_channel{};
   std::atomic<std::int64_t> recorded{0};
@@ -157,7 +161,18 @@ struct WebNode::Impl {
       server.append_tick(json::array({sample.tick, sample.stamp_ns, activated, released, periods,
                                       sample.alpha, sample.alpha_s, static_cast<int>(sample.state)})
                              .dump());
-      if (is_due) server.update(Stream::Attention, text);
+      if (!sample.switch_reason.empty())
+        last_switch = json{{"reason", sample.switch_reason}, {"tick", sample.tick}, {"stamp_ns", sample.stamp_ns}};
+      if (is_due) {
+        if (last_switch.is_null()) {
+          server.update(Stream::Attention, text);
+        } else {
+          // text is a JSON object: append the field before its closing brace.
+          std::string framed = text.substr(0, text.size() - 1);
+          framed += ",\"last_switch\":" + last_switch.dump() + "}";
+          server.update(Stream::Attention, std::move(framed));
+        }
+      }
     } else if constexpr (std::is_same_v<T, msg::JointState>) {
       if (is_due) server.update(Stream::Joints, text);
     } else if constexpr (std::is_same_v<T, msg::WorldTruth>) {

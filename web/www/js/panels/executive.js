@@ -21,7 +21,9 @@ export class ExecutivePanel {
   update(a) {
     this.el('exec-state').textContent = a.state + (a.fixed_rate ? ' (fixed rate)' : '');
     this.el('exec-task').textContent = `(${a.state}, ${a.task_human || '—'}, ${a.task_object || '—'})`;
+    // last_switch (added by the web process) survives frames dropped between ticks.
     if (a.switch_reason) this.lastReason = a.switch_reason;
+    else if (a.last_switch?.reason) this.lastReason = a.last_switch.reason;
     this.el('exec-reason').textContent = this.lastReason || '—';
     this.el('exec-alpha').textContent = fmt(a.alpha);
     this.el('exec-alpha-bar').style.width = `${100 * clamp01(a.alpha)}%`;
