@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "heed/controller/attention_system.hpp"
+#include "heed/controller/failsafe_monitor.hpp"
 #include "heed/controller/separation_monitor.hpp"
 #include "heed/controller/trajectory_executor.hpp"
 #include "heed/core/config.hpp"
@@ -138,6 +139,7 @@ struct ControllerNode::Impl : StopListener {
   std::vector<std::pair<std::string, int>> failure_counts;
   ControllerFigures figures;
   msg::AttentionState published;
+  std::unique_ptr<FailsafeMonitor> failsafe;  // issue 9: stop when a watched stream goes silent
 
   Impl(transport::Transport& t, const config::Config& c)
       : transport(t),
@@ -172,6 +174,7 @@ struct ControllerNode::Impl : StopListener {
         reset_requested = true;
     });
     attention.set_stop_listener(this);
+    failsafe = std::make_unique<FailsafeMonitor>(t, FailsafeParameters::from_config(c));
     separation_stop = false;
   }
 
@@ -587,7 +590,7 @@ struct ControllerNode::Impl : StopListener {
     const ExecutiveOutput& e = attention.executive();
     update_separation();
     handle_command(e);
-    if (!aborting) advance_task(last_motion);
+    if (!aborting && !failsafe->stopped()) advance_task(last_motion);  // the fail-safe holds the task
     published = attention.state();
     published.alpha_s = executor.alpha_s();
     published.tau = executor.tau();
@@ -599,6 +602,11 @@ struct ControllerNode::Impl : StopListener {
     now_s = static_cast<double>(clock.stamp_ns) * 1e-9;
     if (reset_requested) reset();
     if (!have_joints) return;  // nothing to command before the arm reports
+    // Fail-safe (failsafe_monitor.hpp): while a stream is silent the arm stops and the
+    // task waits; its timers skip the stop, and a restarted planner is asked again.
+    const FailsafeStep fs = failsafe->step(clock);
+    if (fs.resumed && task.active()) task.phase_start_s += fs.stopped_for_s;
+    if (fs.planner_restarted && task.active() && task.phase == Phase::Planning) begin_step();
     ExecutorOutput last{};
     last.at_rest = executor.alpha_s() == 0.0;
     last.finished = executor.trajectory().empty() ? false : executor.tau() >= executor.trajectory().duration();
@@ -613,7 +621,7 @@ struct ControllerNode::Impl : StopListener {
     if (aborting) alpha = 0.0;
     if (alpha >= 0) alpha = std::min(alpha, separation_cap);
     else alpha = std::max(alpha, -separation_cap);
-    const bool stop = avoid_stop || separation_stop;
+    const bool stop = avoid_stop || separation_stop || fs.stop;
     const auto motion = executor.step(alpha, stop, physics_step_s);
     q_command = motion.position;
     if (!executor.trajectory().empty()) {

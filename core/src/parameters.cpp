@@ -140,6 +140,15 @@ constexpr ParamSpec kRegistry[] = {
   {"transport.liveliness_lease_s", Number, 0.005, 60, "s", "lease of safety-relevant writers"},
   {"transport.deadline_factor", Number, 1, 100, "1", "a reader's deadline is this many nominal periods"},
 
+  // --- fail-safe and supervision (issue 9) ---------------------------------------------
+  {"failsafe.enabled", Boolean, 0, 1, "", "the controller stops the arm when perception, the twin or the planner goes silent (real time only)"},
+  {"failsafe.perception_timeout_s", Number, 0.01, 10, "s", "perception is silent when no SpatialFacts arrive for this long (DDS deadline)"},
+  {"failsafe.twin_timeout_s", Number, 0.005, 10, "s", "the twin is silent when no JointState arrives for this long (DDS deadline)"},
+  {"failsafe.liveliness_grace_s", Number, 0.01, 10, "s", "after a lost liveliness, a watched node that has not beaten for this long is dead"},
+  {"failsafe.heartbeat_timeout_s", Number, 0.1, 600, "s", "a watched node whose heartbeat is older than this is silent (longer than the longest plan)"},
+  {"supervisor.max_restarts", Integer, 0, 100, "", "heed run restarts a crashed process at most this many times, then gives up and stops the cell"},
+  {"supervisor.backoff_s", Number, 0, 60, "s", "delay before the first restart of a process; doubles after each crash, up to 8x"},
+
   // --- web ---------------------------------------------------------------------------
   {"web.bind_address", String, 0, 0, "", "address of the dashboard and Foxglove servers (127.0.0.1 by default)"},
   {"web.http_port", Integer, 0, 65535, "", "dashboard port"},

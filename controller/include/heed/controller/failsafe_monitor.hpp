@@ -1,0 +1,131 @@
+// The controller's fail-safe: notices when perception, the twin or the planner goes
+// silent and tells the controller to stop the arm (issue 9).
+//
+// It watches, through its own readers of the transport:
+//   perception  SpatialFacts with a DDS DEADLINE of failsafe.perception_timeout_s,
+//               and the perception process's Heartbeat liveliness;
+//   twin        JointState with a DEADLINE of failsafe.twin_timeout_s (the twin, or a
+//               robot driver, publishes no Heartbeat: its data stream is its pulse);
+//   planner     the planner process's Heartbeat liveliness.
+// A silent stream is one whose deadline was missed (or whose writers all lost
+// liveliness) since its last sample. A node is dead when the Heartbeat topic lost
+// liveliness (a lease of transport.liveliness_lease_s: a killed process is noticed
+// within about one lease) and that node has not beaten for failsafe.liveliness_grace_s
+// since; or when it said "stopping"; or when its last beat is older than
+// failsafe.heartbeat_timeout_s (a hung process: longer than the longest plan, since
+// the planner does not beat while it plans). Liveliness alone cannot say which
+// writer died, hence the heartbeat names; a node that beats again clears at once.
+//
+// The controller calls step() every Clock: while anything is silent, `stop` is true
+// and the controller brings α_s to 0 through the trajectory executor's stop path
+// (a controlled stop within motion.alpha_rate_max / alpha_accel_max) and holds its
+// task; when everything is back it resumes. Each change is an Event (source
+// "controller", kind "failsafe" at Warning when something goes silent,
+// "failsafe_cleared" at Info when it is back), so the dashboard and `heed run` show
+// it. A silent twin means no Clock, so that Event is published from the status
+// callback itself.
+//
+// Only in real time: in lock-step mode (and before the first Clock) the monitor is
+// passive, since stepped time has no deadlines and a node that waits at the barrier
+// does not beat; the in-process transport has no deadlines either.
+//
+// Not thread-safe: runs in the controller's thread (the transport's callbacks do too).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <string_view>
+
+#include "heed/core/messages.hpp"
+#include "heed/core/transport.hpp"
+
+namespace heed::config {
+class Config;
+}
+
+namespace heed::controller {
+
+enum class Watched : std::uint8_t { Perception = 0, Twin = 1, Planner = 2 };
+inline constexpr int kWatchedCount = 3;
+std::string_view to_string(Watched w);
+
+struct FailsafeParameters {
+  bool enabled = true;                  // failsafe.enabled
+  double perception_timeout_s = 0.3;    // failsafe.perception_timeout_s
+  double twin_timeout_s = 0.1;          // failsafe.twin_timeout_s
+  double liveliness_grace_s = 0.25;     // failsafe.liveliness_grace_s
+  double heartbeat_timeout_s = 4.0;     // failsafe.heartbeat_timeout_s
+  static FailsafeParameters from_config(const config::Config& config);
+};
+
+// What the controller does this step.
+struct FailsafeStep {
+  bool stop = false;               // bring the arm to rest and hold the task
+  bool resumed = false;            // everything came back this step
+  double stopped_for_s = 0.0;      // simulated seconds the stop lasted (when resumed)
+  bool planner_restarted = false;  // the planner came back as a new process (when resumed)
+};
+
+class FailsafeMonitor {
+ public:
+  // Seconds on a monotonic clock; the default is std::chrono::steady_clock.
+  using MonotonicClock = std::function<double()>;
+
+  FailsafeMonitor(transport::Transport& transport, FailsafeParameters parameters, MonotonicClock now = {});
+  ~FailsafeMonitor();
+  FailsafeMonitor(const FailsafeMonitor&) = delete;
+  FailsafeMonitor& operator=(const FailsafeMonitor&) = delete;
+
+  // Once per Clock, before the controller steps its executor.
+  [[nodiscard]] FailsafeStep step(const msg::Clock& clock);
+
+  bool stopped() const { return stopped_; }
+  bool silent(Watched w) const { return silent_[static_cast<std::size_t>(w)]; }
+  // Why the arm is stopped ("" when it is not), e.g. "planner silent (process gone)".
+  const std::string& reason() const { return reason_; }
+  std::int64_t stops() const { return stops_; }  // cumulative number of fail-safe stops
+
+  // What the readers deliver; public so that tests can script statuses.
+  void on_status(Watched stream, const transport::ReaderStatus& status);  // SpatialFacts, JointState
+  void on_sample(Watched stream);
+  void on_heartbeat(const msg::Heartbeat& heartbeat);
+  void on_heartbeat_status(const transport::ReaderStatus& status);
+
+ private:
+  struct NodeBeat {
+    std::int32_t pid = 0;
+    double last_beat_s = 0.0;
+    bool stopping = false;
+  };
+  void evaluate();  // recompute silences; publish the events of changes
+  void set_silent(Watched w, bool silent, const std::string& why);
+  void publish(msg::EventLevel level, const char* kind, const std::string& detail);
+
+  transport::Transport& transport_;
+  FailsafeParameters parameters_;
+  MonotonicClock now_;
+  transport::Writer<msg::Event> events_;
+  transport::Reader<msg::SpatialFacts> facts_;
+  transport::Reader<msg::JointState> joints_;
+  transport::Reader<msg::Heartbeat> heartbeats_;
+
+  bool realtime_ = false;  // the last Clock was a real-time one
+  bool paused_ = false;    // ... and said the scenario is paused (no facts then)
+  std::int64_t stamp_ns_ = 0;
+  std::array<bool, kWatchedCount> stream_missed_{};  // deadline missed since the last sample
+  std::array<bool, kWatchedCount> silent_{};
+  std::array<std::string, kWatchedCount> why_{};
+  std::map<std::string, NodeBeat, std::less<>> nodes_;
+  double liveliness_lost_at_s_ = -1.0;  // last Heartbeat liveliness loss, monotonic s
+  bool stopped_ = false;
+  double stopped_at_sim_s_ = 0.0;
+  bool resumed_ = false;  // not yet reported by step()
+  bool planner_restarted_ = false;
+  std::string reason_;
+  std::int64_t stops_ = 0;
+};
+
+}  // namespace heed::controller
