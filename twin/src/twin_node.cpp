@@ -4,6 +4,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "heed/core/robot_model.hpp"
@@ -31,6 +32,7 @@ TwinNode::TwinNode(transport::Transport& transport, config::Config config, Scena
   event_writer_ = transport_.writer<msg::Event>();
   joint_command_reader_ = transport_.reader<msg::JointCommand>([this](const msg::JointCommand& c) {
     if (state_ == "running" || state_ == "paused") simulation_->command_arm(c);
+    last_command_stop_ = c.mode == msg::JointCommandMode::Stop;
   });
   gripper_command_reader_ = transport_.reader<msg::GripperCommand>([this](const msg::GripperCommand& c) {
     if (state_ == "running" || state_ == "paused") simulation_->command_gripper(c.action);
@@ -48,6 +50,8 @@ void TwinNode::rebuild(Scenario scenario) {
   auto fresh = std::make_unique<Simulation>(*robot_, std::move(scenario), SimulationOptions::from_config(config_));
   simulation_ = std::move(fresh);
   ++session_counter_;
+  last_arm_source_ = 0xff;
+  held_by_timeout_ = false;
   session_id_ = simulation_->scenario().name + "-" + std::to_string(seed_) + "-" + std::to_string(session_counter_);
   status_dirty_ = true;
 }
@@ -167,6 +171,7 @@ msg::Clock TwinNode::advance(const std::vector<std::int64_t>& topic_totals) {
       case TwinRole::Sim: simulation_->step(); break;
       case TwinRole::Mirror: break;  // refused at construction
     }
+    report_command_timeout();
     for (const auto& e : simulation_->events()) {
       msg::Event event;
       event.stamp_ns = e.stamp_ns;
@@ -202,5 +207,31 @@ msg::Clock TwinNode::advance(const std::vector<std::int64_t>& topic_totals) {
 }
 
 bool TwinNode::finished() const { return state_ == "done"; }
+
+void TwinNode::report_command_timeout() {
+  const auto source = static_cast<std::uint8_t>(simulation_->arm_source());
+  if (source == last_arm_source_) return;
+  const bool was_controller = last_arm_source_ == static_cast<std::uint8_t>(ArmSource::Controller);
+  last_arm_source_ = source;
+  msg::Event e;
+  e.stamp_ns = simulation_->stamp_ns();
+  e.source = "twin";
+  if (was_controller && source == static_cast<std::uint8_t>(ArmSource::Hold) && !last_command_stop_) {
+    held_by_timeout_ = true;
+    e.level = msg::EventLevel::Warning;
+    e.kind = "failsafe";
+    char detail[128];
+    std::snprintf(detail, sizeof detail, "no JointCommand for %.3f s: holding the arm where it is",
+                  simulation_->options().command_timeout_s);
+    e.detail = detail;
+  } else if (held_by_timeout_ && source == static_cast<std::uint8_t>(ArmSource::Controller)) {
+    held_by_timeout_ = false;
+    e.kind = "failsafe_cleared";
+    e.detail = "JointCommands are back: following the controller";
+  } else {
+    return;
+  }
+  event_writer_.publish(e);
+}
 
 }  // namespace heed::twin

@@ -39,6 +39,7 @@ class RobotModel;
 namespace heed::twin {
 
 class Simulation;
+enum class ArmSource : std::uint8_t;
 
 enum class TwinRole : std::uint8_t {
   Sim,     // the twin is the world: simulated arm plant, scripted humans, objects
@@ -80,6 +81,7 @@ class TwinNode final : public ClockSource {
   void handle(const msg::ScenarioControl& control);
   void set_state(std::string state);
   void publish_status();
+  void report_command_timeout();
 
   transport::Transport& transport_;
   config::Config config_;
@@ -98,6 +100,11 @@ class TwinNode final : public ClockSource {
   std::int64_t last_status_ns_ = -1;
   int world_truth_every_ = 10;
   std::vector<msg::ScenarioControl> pending_controls_;
+  // Fail-safe (issue 9): the simulation holds the arm when JointCommands stop; the
+  // node says so (Event "failsafe") and when they return ("failsafe_cleared").
+  std::uint8_t last_arm_source_ = 0xff;  // ArmSource, 0xff before the first step
+  bool held_by_timeout_ = false;
+  bool last_command_stop_ = false;  // the last JointCommand was a clean Stop
 
   transport::Writer<msg::Clock> clock_writer_;
   transport::Writer<msg::JointState> joint_state_writer_;
