@@ -1,7 +1,18 @@
 // heed run: the launcher. Starts every heed process that this build has, with one
-// configuration, prefixes their output with their name, reports a crash loudly
-// (and stops the others: a half-running cell is not safe), and stops them all in a
-// safe order on Ctrl-C or when the scenario ends (--until-done).
+// configuration, prefixes their output with their name, supervises them, and stops
+// them all in a safe order on Ctrl-C or when the scenario ends (--until-done).
+//
+// Supervision (issue 9): a process that dies (a signal, or exit code 1: a runtime
+// failure) is reported and started again after a back-off of supervisor.backoff_s,
+// doubled after each crash of that process (at most 8x); the others keep running
+// (their fail-safes hold the arm meanwhile) and the restarted one rejoins. After
+// supervisor.max_restarts restarts of one process, its next crash gives up loudly:
+// the cell is stopped and the run fails with the reason. A process that exits with
+// another code (2: bad arguments or configuration) is not restarted: that would not
+// help. The twin is the world and the clock: when it dies the whole cell restarts
+// (every node starts afresh with the new world), and so does any crash in lock-step
+// mode (the barrier's counts start again). max_restarts = 0 restores the old
+// behaviour: the first crash stops everything.
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -18,10 +29,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "cli.hpp"
 #include "heed/core/config.hpp"
@@ -176,6 +190,13 @@ struct Child {
   std::string partial;
   bool exited = false;
   int status = 0;
+  // Supervision.
+  std::string exe;
+  std::vector<std::string> args;
+  bool handled = true;   // its exit has been acted on (true while running)
+  int restarts = 0;      // times restarted after a crash of its own
+  bool restart_pending = false;
+  std::chrono::steady_clock::time_point restart_at{};
 };
 
 void forward_output(Child& c) {
@@ -266,28 +287,58 @@ void pump_output(std::vector<Child>& children, int timeout_ms) {
     if (!c.exited) forward_output(c);
 }
 
-// Stops the children in the given order (the clock owner last), each with SIGTERM
-// then, after a grace period, SIGKILL.
-void stop_all(std::vector<Child>& children) {
-  for (auto it = children.rbegin(); it != children.rend(); ++it) {
-    if (it->exited) continue;
-    kill(it->pid, SIGTERM);
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(3);
-    while (!it->exited && std::chrono::steady_clock::now() < deadline) {
-      pump_output(children, 20);
-      reap(children);
-    }
-    if (!it->exited) {
-      std::fprintf(stderr, "heed run: %s (pid %d) did not stop in 3 s; killing it\n",
-                   it->name.c_str(), it->pid);
-      kill(it->pid, SIGKILL);
-      int status = 0;
-      waitpid(it->pid, &status, 0);
-      it->exited = true;
-      it->status = status;
-    }
+// Stops one child with SIGTERM then, after a grace period, SIGKILL.
+void stop_one(std::vector<Child>& children, Child& child) {
+  if (child.exited) return;
+  kill(child.pid, SIGTERM);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  while (!child.exited && std::chrono::steady_clock::now() < deadline) {
+    pump_output(children, 20);
+    reap(children);
   }
-  for (auto& c : children) close(c.out_fd);
+  if (!child.exited) {
+    std::fprintf(stderr, "heed run: %s (pid %d) did not stop in 3 s; killing it\n", child.name.c_str(), child.pid);
+    kill(child.pid, SIGKILL);
+    int status = 0;
+    waitpid(child.pid, &status, 0);
+    child.exited = true;
+    child.status = status;
+  }
+}
+
+// Stops the children in the given order (the clock owner last).
+void stop_all(std::vector<Child>& children) {
+  for (auto it = children.rbegin(); it != children.rend(); ++it) stop_one(children, *it);
+  for (auto& c : children)
+    if (c.out_fd >= 0) {
+      close(c.out_fd);
+      c.out_fd = -1;
+    }
+}
+
+// Starts a child again with its executable and arguments (after a crash).
+bool respawn(Child& c) {
+  if (c.out_fd >= 0) close(c.out_fd);
+  c.out_fd = -1;
+  auto fresh = spawn(c.name, c.exe, c.args);
+  if (!fresh) return false;
+  c.pid = fresh->pid;
+  c.out_fd = fresh->out_fd;
+  c.partial.clear();
+  c.exited = false;
+  c.status = 0;
+  c.handled = false;
+  c.restart_pending = false;
+  return true;
+}
+
+// A death worth a restart: a signal, or exit code 1 (a runtime failure). A node
+// other than the twin that exits 0 is gone too (someone stopped it).
+bool restartable(const Child& c) {
+  if (WIFSIGNALED(c.status)) return true;
+  if (!WIFEXITED(c.status)) return false;
+  const int code = WEXITSTATUS(c.status);
+  return code == 1 || (code == 0 && c.name != "twin");
 }
 
 int run_processes(const RunOptions& o, const config::Config& config) {
@@ -356,8 +407,13 @@ int run_processes(const RunOptions& o, const config::Config& config) {
       return 1;
     }
     std::fprintf(stderr, "heed run: started %s (pid %d)\n", p.name.c_str(), c->pid);
+    c->exe = bin + "/heed-" + p.name;
+    c->args = p.args;
+    c->handled = false;
     children.push_back(std::move(*c));
   }
+  const int max_restarts = config.integer("supervisor.max_restarts");
+  const double backoff_s = config.number("supervisor.backoff_s");
   if (!o.headless && exists("web")) {
     const int port = o.http_port >= 0 ? o.http_port : config.integer("web.http_port");
     std::fprintf(stderr, "heed run: dashboard at http://127.0.0.1:%d  (Ctrl-C stops everything)\n", port);
@@ -367,6 +423,10 @@ int run_processes(const RunOptions& o, const config::Config& config) {
   std::unique_ptr<transport::Transport> observer_transport;
   std::unique_ptr<RunObserver> observer;
   transport::Reader<msg::Clock> observer_clock;
+  const auto make_observer = [&] {
+    observer_clock = transport::Reader<msg::Clock>();
+    observer.reset();
+    observer_transport.reset();
 #if defined(HEED_HAVE_DDS) && defined(HEED_HAVE_TWIN)
   if (o.json || o.until_done) {
     const auto loaded = twin::load_scenario(o.scenario);
@@ -387,8 +447,13 @@ int run_processes(const RunOptions& o, const config::Config& config) {
     }
   }
 #endif
+  };
+  make_observer();
+  std::map<std::string, int> restarts_of;  // for the JSON report
+  std::string gave_up;                     // why supervision gave up, "" if it did not
 
   int exit_code = 0;
+  using steady = std::chrono::steady_clock;
   for (;;) {
     pump_output(children, observer ? 5 : 50);
     if (observer_transport) observer_transport->poll();
@@ -401,31 +466,101 @@ int run_processes(const RunOptions& o, const config::Config& config) {
       exit_code = 130;
       break;
     }
-    if (!reap(children)) continue;
-    const Child* twin = nullptr;
-    const Child* crashed = nullptr;
-    for (const auto& c : children) {
-      if (!c.exited) continue;
-      if (c.name == "twin") twin = &c;
-      else crashed = &c;
+    // Restarts that are due: first stop what still runs of a cell restart (the last
+    // started first), then start them in start order (the twin last).
+    const auto now = steady::now();
+    bool restarted_cell = false, failed_restart = false;
+    for (auto it = children.rbegin(); it != children.rend(); ++it)
+      if (it->restart_pending && now >= it->restart_at && !it->exited) stop_one(children, *it);
+    for (auto& c : children) {
+      if (!c.restart_pending || now < c.restart_at) continue;
+      if (!respawn(c)) {
+        gave_up = "cannot start " + c.exe + " again";
+        failed_restart = true;
+        break;
+      }
+      std::fprintf(stderr, "heed run: restarted %s (pid %d)\n", c.name.c_str(), c.pid);
+      if (c.name == "twin") restarted_cell = true;
     }
-    if (crashed) {
-      std::fprintf(stderr, "heed run: %s (pid %d) %s; stopping the others\n", crashed->name.c_str(),
-                   crashed->pid, describe_status(crashed->status).c_str());
+    if (failed_restart) {
       exit_code = 1;
       break;
     }
-    if (twin) {
-      bool ok = WIFEXITED(twin->status) && WEXITSTATUS(twin->status) == 0;
-      if (observer) ok = ok && observer->success();
-      if (!ok || !o.until_done)
-        std::fprintf(stderr, "heed run: twin (pid %d) %s\n", twin->pid, describe_status(twin->status).c_str());
-      exit_code = ok ? 0 : 1;
-      break;
+    if (restarted_cell) make_observer();  // a new world: judge the new run
+    reap(children);
+    bool stop = false;
+    for (auto& c : children) {
+      if (!c.exited || c.handled) continue;
+      c.handled = true;
+      const std::string how = describe_status(c.status);
+      if (c.name == "twin" && WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0) {
+        // The scenario ended.
+        bool ok = true;
+        if (observer) ok = observer->success();
+        if (!ok || !o.until_done) std::fprintf(stderr, "heed run: twin (pid %d) %s\n", c.pid, how.c_str());
+        exit_code = ok ? 0 : 1;
+        stop = true;
+        break;
+      }
+      if (!restartable(c)) {
+        std::fprintf(stderr, "heed run: %s (pid %d) %s; not restarting it (it would fail again); stopping the others\n",
+                     c.name.c_str(), c.pid, how.c_str());
+        gave_up = c.name + " " + how;
+        exit_code = 1;
+        stop = true;
+        break;
+      }
+      if (c.restarts >= max_restarts) {
+        std::fprintf(stderr,
+                     "heed run: %s (pid %d) %s; GIVING UP: it crashed %d time(s), restarted %d time(s) "
+                     "(supervisor.max_restarts = %d); stopping the cell\n",
+                     c.name.c_str(), c.pid, how.c_str(), c.restarts + 1, c.restarts, max_restarts);
+        gave_up = c.name + " crashed " + std::to_string(c.restarts + 1) + " time(s), the last " + how +
+                  "; gave up after " + std::to_string(c.restarts) + " restart(s)";
+        exit_code = 1;
+        stop = true;
+        break;
+      }
+      const double delay = backoff_s * static_cast<double>(1 << std::min(c.restarts, 3));
+      ++c.restarts;
+      ++restarts_of[c.name];
+      const auto at = steady::now() + std::chrono::duration_cast<steady::duration>(std::chrono::duration<double>(delay));
+      const bool whole_cell = c.name == "twin" || o.lockstep;
+      std::fprintf(stderr, "heed run: %s (pid %d) %s; restarting %s in %.2f s (restart %d of %d)\n", c.name.c_str(),
+                   c.pid, how.c_str(), whole_cell ? "the whole cell" : "it", delay, c.restarts, max_restarts);
+      c.restart_pending = true;
+      c.restart_at = at;
+      if (whole_cell) {
+        // The others start afresh with the new world (or the new barrier). They are
+        // stopped when the restart is due, so that their fail-safes can act and say
+        // so meanwhile; whatever they do until then is part of this restart.
+        for (auto& other : children) {
+          if (&other == &c) continue;
+          other.handled = true;
+          other.restart_pending = true;
+          other.restart_at = at;
+        }
+      }
     }
+    if (stop) break;
   }
   stop_all(children);
-  if (observer && o.json) std::printf("%s\n", observer->json().c_str());
+  if (observer && o.json) {
+    // The observer's figures plus the supervisor's: restarts per process and, when it
+    // gave up, the reason (the run then failed).
+    auto report = nlohmann::json::parse(observer->json(), nullptr, false);
+    if (report.is_object()) {
+      report["restarts"] = restarts_of;
+      if (!gave_up.empty()) {
+        report["success"] = false;
+        const auto f = report["failure"];
+        report["failure"] = "supervisor: " + gave_up + (f.is_string() ? "; " + f.get<std::string>() : "");
+      }
+      std::printf("%s\n", report.dump().c_str());
+    } else {
+      std::printf("%s\n", observer->json().c_str());
+    }
+  }
   return exit_code;
 }
 

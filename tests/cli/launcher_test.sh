@@ -28,10 +28,11 @@ grep -q '^\[perception\] bye' <<<"$out" || fail "perception was not stopped with
 pid=$(cat "$WORK/perception.pid"); kill -0 "$pid" 2>/dev/null && fail "perception ($pid) still running"
 pass=$((pass+1))
 
-# 2. A node that crashes is reported with its signal, the rest stopped, exit 1.
+# 2. Without restarts (supervisor.max_restarts = 0) a node that crashes is reported
+#    with its signal, the rest stopped, exit 1.
 mk perception 'sleep 0.3; kill -SEGV $$'
 mk twin 'trap "exit 0" TERM; while true; do sleep 0.05; done'
-out="$("$HEED" run --headless --bin-dir "$WORK/bin" 2>&1)"; rc=$?
+out="$("$HEED" run --headless --set supervisor.max_restarts=0 --bin-dir "$WORK/bin" 2>&1)"; rc=$?
 [ $rc -eq 1 ] || fail "crash run exited $rc: $out"
 grep -q 'perception (pid [0-9]*) killed by signal 11' <<<"$out" || fail "crash not reported: $out"
 pass=$((pass+1))
@@ -62,6 +63,60 @@ for _ in $(seq 50); do [ -s "$WORK/t2.pid" ] && [ -s "$WORK/p2.pid" ] && break; 
 kill -INT $launcher; wait $launcher; rc=$?
 [ $rc -eq 130 ] || fail "interrupted launcher exited $rc"
 for f in p2 t2; do pid=$(cat "$WORK/$f.pid"); kill -0 "$pid" 2>/dev/null && fail "$f ($pid) survived Ctrl-C"; done
+pass=$((pass+1))
+
+# 6. Supervision: a node that crashes is restarted with a doubling back-off and
+#    reported; the others keep running; the run ends normally.
+rm -f "$WORK"/starts "$WORK"/twin-starts
+mk perception 'echo x >> '"$WORK"'/starts; n=$(wc -l < '"$WORK"'/starts); echo "perception start $n"
+[ "$n" -le 2 ] && { sleep 0.2; kill -KILL $$; }
+trap "exit 0" TERM; while true; do sleep 0.05; done'
+# The twin ends the run once perception has started a third time (at most 20 s).
+mk twin 'echo x >> '"$WORK"'/twin-starts; trap "exit 0" TERM
+for i in $(seq 400); do [ "$(wc -l < '"$WORK"'/starts)" -ge 3 ] && break; sleep 0.05; done; sleep 0.2; exit 0'
+out="$("$HEED" run --headless --set supervisor.backoff_s=0.2 --bin-dir "$WORK/bin" 2>&1)"; rc=$?
+[ $rc -eq 0 ] || fail "supervised run exited $rc: $out"
+grep -q 'perception (pid [0-9]*) killed by signal 9 (Killed); restarting it in 0.20 s (restart 1 of 3)' <<<"$out" || fail "first restart not reported: $out"
+grep -q 'perception (pid [0-9]*) killed by signal 9 (Killed); restarting it in 0.40 s (restart 2 of 3)' <<<"$out" || fail "back-off did not double: $out"
+[ "$(grep -c 'heed run: restarted perception (pid [0-9]*)' <<<"$out")" -eq 2 ] || fail "not restarted twice: $out"
+grep -q '^\[perception\] perception start 3' <<<"$out" || fail "third start missing: $out"
+[ "$(wc -l < "$WORK/twin-starts")" -eq 1 ] || fail "the twin was restarted for a node crash"
+pass=$((pass+1))
+
+# 7. ... and gives up loudly after supervisor.max_restarts restarts: the cell is
+#    stopped and the run fails; with --json the reason is the report's failure.
+rm -f "$WORK"/starts
+mk perception 'echo x >> '"$WORK"'/starts; sleep 0.1; exit 1'
+mk twin 'echo $$ > '"$WORK"'/t7.pid; trap "exit 0" TERM; while true; do sleep 0.05; done'
+out="$("$HEED" run --headless --set supervisor.max_restarts=2 --set supervisor.backoff_s=0.05 --bin-dir "$WORK/bin" 2>&1)"; rc=$?
+[ $rc -eq 1 ] || fail "give-up run exited $rc: $out"
+grep -q 'perception (pid [0-9]*) exited with code 1; GIVING UP: it crashed 3 time(s), restarted 2 time(s) (supervisor.max_restarts = 2); stopping the cell' <<<"$out" || fail "give-up not loud: $out"
+[ "$(wc -l < "$WORK/starts")" -eq 3 ] || fail "perception started $(wc -l < "$WORK/starts") times, expected 3"
+pid=$(cat "$WORK/t7.pid"); kill -0 "$pid" 2>/dev/null && fail "twin ($pid) still running after give-up"
+pass=$((pass+1))
+
+# 8. The twin is the world: when it crashes every process starts afresh.
+rm -f "$WORK"/starts "$WORK"/twin-starts
+mk perception 'echo x >> '"$WORK"'/starts; trap "exit 0" TERM; while true; do sleep 0.05; done'
+mk twin 'echo x >> '"$WORK"'/twin-starts; n=$(wc -l < '"$WORK"'/twin-starts)
+[ "$n" -le 1 ] && { sleep 0.3; kill -SEGV $$; }
+trap "exit 0" TERM
+for i in $(seq 400); do [ "$(wc -l < '"$WORK"'/starts)" -ge 2 ] && break; sleep 0.05; done; sleep 0.2; exit 0'
+out="$("$HEED" run --headless --set supervisor.backoff_s=0.1 --bin-dir "$WORK/bin" 2>&1)"; rc=$?
+[ $rc -eq 0 ] || fail "twin-crash run exited $rc: $out"
+grep -q 'twin (pid [0-9]*) killed by signal 11 (Segmentation fault); restarting the whole cell in 0.10 s (restart 1 of 3)' <<<"$out" || fail "cell restart not reported: $out"
+[ "$(wc -l < "$WORK/starts")" -eq 2 ] || fail "perception not restarted with the twin"
+[ "$(wc -l < "$WORK/twin-starts")" -eq 2 ] || fail "twin not restarted"
+pass=$((pass+1))
+
+# 9. A process that refuses its arguments (exit 2) is not restarted: it would fail again.
+rm -f "$WORK"/starts
+mk perception 'echo x >> '"$WORK"'/starts; exit 2'
+mk twin 'trap "exit 0" TERM; while true; do sleep 0.05; done'
+out="$("$HEED" run --headless --set supervisor.backoff_s=0.05 --bin-dir "$WORK/bin" 2>&1)"; rc=$?
+[ $rc -eq 1 ] || fail "exit-2 run exited $rc: $out"
+grep -q 'perception (pid [0-9]*) exited with code 2; not restarting it' <<<"$out" || fail "exit 2 message: $out"
+[ "$(wc -l < "$WORK/starts")" -eq 1 ] || fail "a process that exits 2 was restarted"
 pass=$((pass+1))
 
 echo "$pass passed, 0 failed"
