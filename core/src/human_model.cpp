@@ -16,6 +16,7 @@ constexpr double kProjectorRegularisation = 1e-8;
 // kStallIterations iterations is abandoned for the next start posture.
 constexpr double kProgress = 0.98;
 constexpr int kStallIterations = 12;
+constexpr int kWarmStallIterations = 3;
 
 // Capsule radii (m): this project's choices, sized to enclose an average adult.
 constexpr double kHeadRadius = 0.10;
@@ -299,8 +300,9 @@ HumanReachResult HumanModel::reach(Side side, const Eigen::Vector3d& target, con
   best.error = std::numeric_limits<double>::infinity();
   int total = 0;
   std::uint64_t random_state = 0x9E3779B97F4A7C15ull;
-  for (int attempt = 0; attempt <= o.restarts && !best.converged; ++attempt) {
+  for (int attempt = o.start_arm ? -1 : 0; attempt <= o.restarts && !best.converged; ++attempt) {
     ReachVector q = rest;
+    if (attempt == -1) q.tail<kHumanArmDof>() = o.start_arm->cwiseMax(arm_lower_).cwiseMin(arm_upper_);
     if (attempt == 1) q[kHumanTorsoDof + 0] = 90 * kDeg;   // arm forward
     if (attempt == 2) q[kHumanTorsoDof + 1] = 90 * kDeg;   // arm to the side
     if (attempt == 3) q[kHumanTorsoDof + 0] = 150 * kDeg;  // arm up
@@ -333,9 +335,12 @@ HumanReachResult HumanModel::reach(Side side, const Eigen::Vector3d& target, con
         attempt_best = error;
         last_progress = it;
       }
-      const bool stalled = o.restarts > attempt && it - last_progress > kStallIterations;
+      const bool warm = attempt == -1;
+      const bool stalled = (warm || o.restarts > attempt) &&
+                           it - last_progress > (warm ? kWarmStallIterations : kStallIterations);
       if (converged || stalled || it >= o.max_iterations) {
         total += it;
+        if (warm && stalled && best.error <= o.warm_give_up) return best;
         break;
       }
       ReachVector active = scale;

@@ -255,4 +255,45 @@ TEST_F(Human, UnreachableHandTargetFailsAsAValue) {
   EXPECT_GT(r.error, 1.0);
 }
 
+
+// A hand tracked at 1 kHz: each solve warm-started from the last one converges in a
+// few iterations where a cold solve takes many, lands within tolerance, and a target
+// out of reach ends quickly with the same error as a cold solve.
+TEST_F(Human, WarmStartedGikTracksAMovingHandInFewIterations) {
+  HumanReachOptions cold;
+  cold.use_torso = false;
+  HumanReachOptions warm = cold;
+  const HumanArmVector q0 = random_arm(0.6);
+  const HumanArmVector q1 = random_arm(0.6);
+  auto first = model_.reach(Side::Right, model_.hand_from_shoulder(Side::Right, q0), cold);
+  ASSERT_TRUE(first.converged) << "seed " << seed_;
+  HumanArmVector last = first.arm;
+  int warm_iterations = 0, cold_iterations = 0, steps = 0;
+  for (double s = 0.0; s <= 1.0; s += 0.002, ++steps) {  // 500 steps, about 1 mm each
+    const V target = model_.hand_from_shoulder(Side::Right, (1 - s) * q0 + s * q1);
+    warm.start_arm = last;
+    const auto w = model_.reach(Side::Right, target, warm);
+    const auto c = model_.reach(Side::Right, target, cold);
+    ASSERT_TRUE(w.converged) << "step " << steps << " seed " << seed_;
+    EXPECT_LT((model_.hand_from_shoulder(Side::Right, w.arm) - target).norm(), 1e-3);
+    warm_iterations += w.iterations;
+    cold_iterations += c.iterations;
+    last = w.arm;
+  }
+  std::cout << "iterations per solve: warm " << double(warm_iterations) / steps << ", cold "
+            << double(cold_iterations) / steps << "\n";
+  EXPECT_LT(warm_iterations, cold_iterations / 2) << "seed " << seed_;
+  EXPECT_LE(warm_iterations, 3 * steps) << "seed " << seed_;
+
+  // Out of reach, straight ahead: the warm solve gives up after a few iterations with
+  // the arm stretched toward it, as close as the cold solve gets.
+  const V far(1.5, 0.0, 0.0);
+  const auto c = model_.reach(Side::Right, far, cold);
+  warm.start_arm = c.arm;
+  const auto w = model_.reach(Side::Right, far, warm);
+  EXPECT_FALSE(w.converged);
+  EXPECT_LE(w.iterations, 6);
+  EXPECT_NEAR(w.error, c.error, 0.01);
+}
+
 }  // namespace

@@ -317,6 +317,9 @@ void HumanMotion::update_body() {
     const Eigen::Vector3d in_chest(c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2]);
     auto& solved = b.solved_target[static_cast<std::size_t>(h)];
     if ((in_chest - solved).norm() < 1e-4) continue;  // posture.arms[h] still holds its solution
+    // Warm-started from this arm's last solution (a fresh solve from rest after a rest).
+    if (solved.x() < 1e8) b.reach.start_arm = posture.arms[static_cast<std::size_t>(h)];
+    else b.reach.start_arm.reset();
     const auto result = b.model.reach(side, in_chest, b.reach);
     posture.arms[static_cast<std::size_t>(h)] = result.arm;
     solved = in_chest;

@@ -36,6 +36,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -152,6 +153,14 @@ struct HumanReachOptions {
   double error_damping = 0.1;
   double max_step = 0.5;          // rad per iteration
   double nullspace_gain = 0.1;    // pull toward the rest posture in the null space
+  // A warm start tried before the rest posture (e.g. the last solution of a moving
+  // hand): at 1 kHz the hand moves about a millimetre a step, so a solve from the last
+  // posture converges in one or two iterations instead of a dozen from rest. A warm
+  // attempt that stalls within a few iterations ends the solve with its best (a
+  // target out of reach stays out of reach) unless it is still further than
+  // warm_give_up from the target, when the cold starts follow.
+  std::optional<HumanArmVector> start_arm;
+  double warm_give_up = 0.05;  // m
 };
 
 struct [[nodiscard]] HumanReachResult {
