@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <mutex>
 #include <random>
 
@@ -16,6 +17,7 @@
 #include <ompl/base/objectives/MechanicalWorkOptimizationObjective.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/planners/rrt/BiTRRT.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/geometric/planners/rrt/TRRT.h>
@@ -131,6 +133,7 @@ PathPlannerOptions PathPlannerOptions::from_config(const config::Config& config)
   o.collision_margin = config.number("planner.collision_margin_m");
   o.shortcut_iterations = config.integer("planner.smoothing.shortcut_iterations");
   o.perturbation_iterations = config.integer("planner.smoothing.perturbation_iterations");
+  o.cost_weights = HumanCostWeights::from_config(config);
   return o;
 }
 
@@ -146,9 +149,16 @@ struct PathPlanner::Impl {
 
   Impl(const model::RobotModel& m, const model::ArmKinematics& k, PathPlannerOptions o)
       : model(&m), kinematics(&k), options(o), checker(m, k, o.collision_margin + o.discretisation_pad),
-        default_cost(m, k, HumanCostWeights{}), rng(o.seed) {}
+        default_cost(m, k, o.cost_weights), rng(o.seed) {}
 
-  double cost_of(const JointVector& q) { return cost ? cost(q) : default_cost(q); }
+  std::optional<CostmapCost> costmap_cost;  // Eq. 19 with the costmaps, when set
+
+  // The custom cost, or Eq. 19 from the frames the checker computed (or computes) for q.
+  double cost_of(const JointVector& q) {
+    if (cost) return cost(q);
+    if (costmap_cost) return (*costmap_cost)(checker.frames(q));
+    return default_cost(checker.frames(q));
+  }
 
   // ∫ (w + c) ds over one segment, c sampled every ~0.1 rad (trapezoid rule); `peak`
   // receives the largest sampled c.
@@ -203,7 +213,17 @@ void PathPlanner::set_scene(const PlanningScene& scene) {
   impl_->scene = scene;
   impl_->checker.set_scene(scene);
   impl_->default_cost.set_humans(scene.humans);
+  if (impl_->costmap_cost) impl_->costmap_cost->set_humans(scene.humans);
 }
+void PathPlanner::set_costmaps(std::shared_ptr<const perception::Costmaps> costmaps) {
+  if (!costmaps) {
+    impl_->costmap_cost.reset();
+    return;
+  }
+  impl_->costmap_cost.emplace(std::move(costmaps), *impl_->kinematics, impl_->options.cost_weights);
+  impl_->costmap_cost->set_humans(impl_->scene.humans);
+}
+bool PathPlanner::uses_costmaps() const { return impl_->costmap_cost.has_value() && !impl_->cost; }
 void PathPlanner::set_cost(ConfigurationCostFn cost) { impl_->cost = std::move(cost); }
 CollisionChecker& PathPlanner::collision() { return impl_->checker; }
 const PathPlannerOptions& PathPlanner::options() const { return impl_->options; }
@@ -227,6 +247,39 @@ void PathPlanner::Impl::smooth(std::vector<JointVector>& path, bool cost_space,
   auto out_of_time = [&] {
     return Clock::now() >= deadline || (cancel && cancel->load(std::memory_order_relaxed));
   };
+  // Cost and peak cost of every segment i → i + 1, kept in step with the path, so a
+  // candidate change costs only its new segments.
+  struct Segment {
+    double cost = 0.0;
+    double peak = 0.0;
+  };
+  std::vector<Segment> segments(path.size() > 0 ? path.size() - 1 : 0);
+  auto measure = [&](const JointVector& a, const JointVector& b) {
+    Segment seg;
+    seg.cost = segment_cost(a, b, cost_space, &seg.peak);
+    return seg;
+  };
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) segments[i] = measure(path[i], path[i + 1]);
+  auto offset = [](std::size_t i) { return static_cast<std::ptrdiff_t>(i); };
+
+  // In cost space a change must also keep the human clearance: every sampled point of
+  // a new segment at least clearance_floor from the humans, a share
+  // (smoothing_clearance_kept) of the raw path's least clearance at its via points.
+  // Eq. 19's peak alone does not guarantee it (a point seen better may be nearer).
+  double clearance_floor = 0.0;
+  if (cost_space && options.smoothing_clearance_kept > 0.0 && !scene.humans.empty()) {
+    double least = std::numeric_limits<double>::infinity();
+    for (const auto& q : path) least = std::min(least, checker.clearance(q, true));
+    if (std::isfinite(least)) clearance_floor = options.smoothing_clearance_kept * least;
+  }
+  auto keeps_clearance = [&](const JointVector& a, const JointVector& b) {
+    if (clearance_floor <= 0.0) return true;
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.1)));
+    for (int i = 1; i < n; ++i)
+      if (!checker.clear_of_humans(a + (b - a) * (static_cast<double>(i) / n), clearance_floor)) return false;
+    return checker.clear_of_humans(b, clearance_floor);
+  };
+
   // Shortcuts: join two random via points directly when that is valid and cheaper.
   for (int it = 0; it < options.shortcut_iterations && path.size() > 2; ++it) {
     if ((it & 7) == 0 && out_of_time()) return;
@@ -237,12 +290,19 @@ void PathPlanner::Impl::smooth(std::vector<JointVector>& path, bool cost_space,
     if (j < i + 2) continue;
     // In cost space a change must also not raise the peak cost (closeness to the
     // human): a cheaper-on-average shortcut may still cut close past the human.
-    double old_peak = 0.0, new_peak = 0.0, old_cost = 0.0;
-    for (std::size_t k = i; k < j; ++k) old_cost += segment_cost(path[k], path[k + 1], cost_space, &old_peak);
-    if (segment_cost(path[i], path[j], cost_space, &new_peak) >= old_cost) continue;
-    if (cost_space && new_peak > old_peak + 1e-9) continue;
+    double old_peak = 0.0, old_cost = 0.0;
+    for (std::size_t k = i; k < j; ++k) {
+      old_cost += segments[k].cost;
+      old_peak = std::max(old_peak, segments[k].peak);
+    }
+    const Segment joined = measure(path[i], path[j]);
+    if (joined.cost >= old_cost) continue;
+    if (cost_space && joined.peak > old_peak + 1e-9) continue;
+    if (!keeps_clearance(path[i], path[j])) continue;
     if (!checker.segment_valid(path[i], path[j], step)) continue;
-    path.erase(path.begin() + static_cast<std::ptrdiff_t>(i) + 1, path.begin() + static_cast<std::ptrdiff_t>(j));
+    path.erase(path.begin() + offset(i) + 1, path.begin() + offset(j));
+    segments.erase(segments.begin() + offset(i) + 1, segments.begin() + offset(j));
+    segments[i] = joined;
   }
   // Perturbations: move a random point of the path toward a random direction; keep the
   // detour a → q' → b when it is valid and cheaper than a → b.
@@ -263,22 +323,32 @@ void PathPlanner::Impl::smooth(std::vector<JointVector>& path, bool cost_space,
       // Move the via point b between a and c.
       const JointVector& c = path[k + 2];
       const JointVector moved = kinematics->clamp(b + radius * direction);
-      double old_peak = 0.0, new_peak = 0.0;
-      const double before = segment_cost(a, b, cost_space, &old_peak) + segment_cost(b, c, cost_space, &old_peak);
-      const double after = segment_cost(a, moved, cost_space, &new_peak) + segment_cost(moved, c, cost_space, &new_peak);
-      if (after >= before || (cost_space && new_peak > old_peak + 1e-9)) continue;
+      const double before = segments[k].cost + segments[k + 1].cost;
+      const double old_peak = std::max(segments[k].peak, segments[k + 1].peak);
+      const Segment first = measure(a, moved);
+      if (first.cost >= before || (cost_space && first.peak > old_peak + 1e-9)) continue;
+      const Segment second = measure(moved, c);
+      if (first.cost + second.cost >= before || (cost_space && second.peak > old_peak + 1e-9)) continue;
+      if (!keeps_clearance(a, moved) || !keeps_clearance(moved, c)) continue;
       if (!checker.segment_valid(a, moved, step) || !checker.segment_valid(moved, c, step)) continue;
       path[k + 1] = moved;
+      segments[k] = first;
+      segments[k + 1] = second;
     } else {
       if (!cost_space) continue;  // a detour never shortens a straight segment
       const JointVector point = a + (b - a) * unit(rng);
       const JointVector moved = kinematics->clamp(point + radius * direction);
-      double old_peak = 0.0, new_peak = 0.0;
-      const double before = segment_cost(a, b, cost_space, &old_peak);
-      const double after = segment_cost(a, moved, cost_space, &new_peak) + segment_cost(moved, b, cost_space, &new_peak);
-      if (after >= before || new_peak > old_peak + 1e-9) continue;
+      const double before = segments[k].cost;
+      const double old_peak = segments[k].peak;
+      const Segment first = measure(a, moved);
+      if (first.cost >= before || first.peak > old_peak + 1e-9) continue;
+      const Segment second = measure(moved, b);
+      if (first.cost + second.cost >= before || second.peak > old_peak + 1e-9) continue;
+      if (!keeps_clearance(a, moved) || !keeps_clearance(moved, b)) continue;
       if (!checker.segment_valid(a, moved, step) || !checker.segment_valid(moved, b, step)) continue;
-      path.insert(path.begin() + static_cast<std::ptrdiff_t>(k) + 1, moved);
+      path.insert(path.begin() + offset(k) + 1, moved);
+      segments[k] = first;
+      segments.insert(segments.begin() + offset(k) + 1, second);
     }
   }
 }
@@ -368,9 +438,12 @@ PathResult PathPlanner::plan(const PathQuery& query, const std::atomic<bool>* ca
   space->setBounds(bounds);
   auto si = std::make_shared<ob::SpaceInformation>(space);
   si->setStateValidityChecker([&m](const ob::State* s) { return m.checker.valid(to_joints(s)); });
-  // Coarse on purpose (see SegmentValidator): BiTRRT joins trees within 10 × this.
-  si->setStateValidityCheckingResolution(std::min(0.5, 0.5 / space->getMaximumExtent()));
-  si->setMotionValidator(std::make_shared<SegmentValidator>(si, m.checker, step));
+  const bool defaults = m.options.ompl_defaults;
+  if (!defaults) {
+    // Coarse on purpose (see SegmentValidator): BiTRRT joins trees within 10 × this.
+    si->setStateValidityCheckingResolution(std::min(0.5, 0.5 / space->getMaximumExtent()));
+    si->setMotionValidator(std::make_shared<SegmentValidator>(si, m.checker, step));
+  }
   si->setup();
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   {
@@ -391,28 +464,33 @@ PathResult PathPlanner::plan(const PathQuery& query, const std::atomic<bool>* ca
         si, [&m](const ob::State* s) { return m.cost_of(to_joints(s)); }));
     if (m.options.cost_planner == CostPlanner::BiTRRT) {
       auto p = std::make_shared<og::BiTRRT>(si);
-      p->setRange(m.options.range);
-      p->setInitTemperature(m.options.temperature);
-      p->setFrontierThreshold(m.options.frontier_threshold);
-      p->setFrontierNodeRatio(m.options.frontier_node_ratio);
+      if (!defaults) {
+        p->setRange(m.options.range);
+        p->setInitTemperature(m.options.temperature);
+        p->setFrontierThreshold(m.options.frontier_threshold);
+        p->setFrontierNodeRatio(m.options.frontier_node_ratio);
+      }
       planner = p;
       result.planner = "BiTRRT";
     } else {
       auto p = std::make_shared<og::TRRT>(si);
-      p->setRange(m.options.range);
-      p->setInitTemperature(m.options.temperature);
-      p->setFrontierThreshold(m.options.frontier_threshold);
-      p->setFrontierNodeRatio(m.options.frontier_node_ratio);
-      p->setGoalBias(m.options.goal_bias);
+      if (!defaults) {
+        p->setRange(m.options.range);
+        p->setInitTemperature(m.options.temperature);
+        p->setFrontierThreshold(m.options.frontier_threshold);
+        p->setFrontierNodeRatio(m.options.frontier_node_ratio);
+        p->setGoalBias(m.options.goal_bias);
+      }
       planner = p;
       result.planner = "TRRT";
     }
   } else {
     auto p = std::make_shared<og::RRTConnect>(si);
-    p->setRange(m.options.range);
+    if (!defaults) p->setRange(m.options.range);
     planner = p;
     result.planner = "RRTConnect";
   }
+  if (defaults) result.planner += " (OMPL defaults)";
   planner->setProblemDefinition(pdef);
   planner->setup();
   const ob::PlannerTerminationCondition ptc([&] {
@@ -422,9 +500,10 @@ PathResult PathPlanner::plan(const PathQuery& query, const std::atomic<bool>* ca
   if (cancel && cancel->load()) return fail(msg::PlanStatus::Cancelled, "cancelled by a newer request");
   if (status != ob::PlannerStatus::EXACT_SOLUTION || !pdef->getSolutionPath())
     return fail(msg::PlanStatus::Timeout, "no path within " + std::to_string(budget) + " s (" + result.planner + ": " + status.asString() + ")");
-  const auto* solution = pdef->getSolutionPath()->as<og::PathGeometric>();
+  auto* solution = pdef->getSolutionPath()->as<og::PathGeometric>();
   for (std::size_t i = 0; i < solution->getStateCount(); ++i)
     result.raw_path.push_back(to_joints(solution->getState(i)));
+  const auto smoothing_start = Clock::now();
   // Which goal was reached.
   double nearest = 1e300;
   for (std::size_t i = 0; i < goals.size(); ++i) {
@@ -433,7 +512,18 @@ PathResult PathPlanner::plan(const PathQuery& query, const std::atomic<bool>* ca
   }
   result.raw_cost = m.path_cost(result.raw_path, result.cost_space);
   result.path = result.raw_path;
-  m.smooth(result.path, result.cost_space, deadline, cancel);
+  switch (m.options.smoother) {
+    case Smoother::Heed: m.smooth(result.path, result.cost_space, deadline, cancel); break;
+    case Smoother::Ompl: {
+      og::PathSimplifier simplifier(si);
+      simplifier.simplifyMax(*solution);
+      result.path.clear();
+      for (std::size_t i = 0; i < solution->getStateCount(); ++i) result.path.push_back(to_joints(solution->getState(i)));
+      break;
+    }
+    case Smoother::None: break;
+  }
+  result.smoothing_time_s = seconds_since(smoothing_start);
   result.cost = m.path_cost(result.path, result.cost_space);
   result.planning_time_s = seconds_since(start_time);
   return result;

@@ -6,6 +6,7 @@ namespace heed::planner {
 HumanModel human_from_facts(const msg::HumanFacts& facts) {
   HumanModel h;
   h.id = facts.id;
+  h.facts = facts;
   h.pelvis = geometry::to_eigen(facts.pelvis);
   h.feet = Eigen::Vector3d(h.pelvis.x(), h.pelvis.y(), 0.0);
   h.head = h.pelvis + Eigen::Vector3d(0, 0, 0.65);

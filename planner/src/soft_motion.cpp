@@ -338,10 +338,16 @@ SoftMotionStatus generate(const SoftMotionInput& in, SoftMotionOutput& out) {
     }
     if (colliding_via == -2) return SoftMotionStatus::Ok;
     if (colliding_via == -1) {
-      std::string where;
-      for (std::size_t j = 0; j < dofs; ++j) where += (j ? "," : "") + fmt(state[j]);
-      out.message = "the path itself collides at t = " + fmt(colliding_time) + " s, q = (" +
-                    where + ")";
+      // Built by append: GCC 12's -Wrestrict misfires on `"literal" + std::string&&`
+      // once inlined at -O3 (a false positive, GCC bug 105329).
+      std::string message = "the path itself collides at t = ";
+      message.append(fmt(colliding_time)).append(" s, q = (");
+      for (std::size_t j = 0; j < dofs; ++j) {
+        if (j) message.push_back(',');
+        message.append(fmt(state[j]));
+      }
+      message.push_back(')');
+      out.message = std::move(message);
       return SoftMotionStatus::PathInCollision;
     }
     stops[static_cast<std::size_t>(colliding_via)] = true;

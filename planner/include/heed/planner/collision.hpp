@@ -4,8 +4,9 @@
 // forward kinematics, plus the held object. A configuration is valid when it is
 // within the joint limits and every robot shape is farther than `margin` from every
 // fixture, object and human capsule (obstacles are inflated by the margin, so the
-// query is a boolean collide, not a distance). Bounding spheres cull pairs before
-// FCL is asked. The base link and the first link are not checked against fixtures:
+// query is a boolean collide, not a distance). A bounding sphere per robot shape is
+// tested against the exact distance to each box and capsule first: most pairs never
+// reach FCL, and a robot sphere against a box or a capsule never does. The base link and the first link are not checked against fixtures:
 // they do not move relative to the table they stand on. Self-collision is not
 // checked (the LWR's joint limits keep its links apart in practice).
 //
@@ -37,8 +38,15 @@ class CollisionChecker {
   // Minimum distance from the robot (and held object) to any obstacle; to the humans
   // only when humans_only. Negative values are not computed (0 when touching).
   double clearance(const model::JointVector& q, bool humans_only = false);
+  // Whether every robot shape (and the held object) is at least `distance` from every
+  // human capsule: clearance(q, true) >= distance, with most pairs decided without FCL.
+  bool clear_of_humans(const model::JointVector& q, double distance);
 
   long checks() const;  // valid() calls so far
+
+  // The forward kinematics of q, computed once while q stays the same (valid() and
+  // clearance() of q fill it): a configuration cost can reuse the validity check's.
+  const model::ArmFrames& frames(const model::JointVector& q);
 
  private:
   struct Impl;

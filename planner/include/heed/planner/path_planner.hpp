@@ -33,6 +33,9 @@ namespace heed::config { class Config; }
 namespace heed::planner {
 
 enum class CostPlanner { TRRT, BiTRRT };
+// What shortens the raw path: heed's cost-aware smoother (shortcuts, then
+// perturbations), OMPL's PathSimplifier::simplifyMax (cost-blind), or nothing.
+enum class Smoother { Heed, Ompl, None };
 
 struct PathPlannerOptions {
   double timeout_s = 2.0;                // planner.timeout_s
@@ -57,8 +60,17 @@ struct PathPlannerOptions {
   int shortcut_iterations = 200;         // planner.smoothing.shortcut_iterations
   int perturbation_iterations = 200;     // planner.smoothing.perturbation_iterations
   double perturbation_radius = 0.3;      // rad: largest move of a perturbed point
+  // In cost space the smoother keeps every new segment at least this share of the raw
+  // path's least human clearance (at its via points) from the humans; 0: no such test.
+  double smoothing_clearance_kept = 0.95;
   int ik_attempts = 12;                  // seeds tried for a pose goal
   unsigned seed = 1;                     // smoothing and IK seeds
+  HumanCostWeights cost_weights;         // planner.cost.*, costmap.distance.*
+  Smoother smoother = Smoother::Heed;
+  // Reference configuration for benchmarks: the OMPL planner with its own default
+  // parameters (range, temperature, frontier control, goal bias) and its own discrete
+  // motion validator, instead of the settings above.
+  bool ompl_defaults = false;
 
   static PathPlannerOptions from_config(const config::Config& config);
 };
@@ -77,6 +89,7 @@ struct PathResult {
   std::vector<model::JointVector> path;       // smoothed via points, start first
   std::vector<model::JointVector> raw_path;   // as the planner returned it
   double planning_time_s = 0.0;               // whole call, smoothing included
+  double smoothing_time_s = 0.0;              // of which smoothing
   double raw_cost = 0.0;                      // path cost before and after smoothing
   double cost = 0.0;
   bool cost_space = false;                    // T-RRT family used
@@ -96,6 +109,10 @@ class PathPlanner {
   void set_scene(const PlanningScene& scene);
   // Replaces the default cost (HumanAwareCost over the scene's humans).
   void set_cost(ConfigurationCostFn cost);
+  // Eq. 19 from perception's costmaps (CostmapCost, the human reach grids included)
+  // instead of HumanAwareCost; null goes back to it. set_cost() still takes precedence.
+  void set_costmaps(std::shared_ptr<const perception::Costmaps> costmaps);
+  bool uses_costmaps() const;
 
   [[nodiscard]] PathResult plan(const PathQuery& query, const std::atomic<bool>* cancel = nullptr);
 

@@ -34,6 +34,7 @@ struct HumanModel {
   Eigen::Vector3d feet = Eigen::Vector3d::Zero();
   Eigen::Vector3d gaze = Eigen::Vector3d::UnitX();
   std::vector<geometry::Capsule> body;                 // collision geometry
+  msg::HumanFacts facts;                               // what it was built from (costmaps)
 };
 
 // The held object: `in_tcp` places its centre in the tcp frame.
