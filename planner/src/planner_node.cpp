@@ -27,9 +27,11 @@ struct PlanService::Impl {
   CollisionChecker trajectory_checker;
   msg::WorldTruth world;
 
-  Impl(const model::RobotModel& m, PlanServiceOptions o)
+  Impl(const model::RobotModel& m, PlanServiceOptions o, std::shared_ptr<const perception::Costmaps> costmaps)
       : model(&m), kinematics(m), options(o), planner(m, kinematics, o.path),
-        trajectory_checker(m, kinematics, o.path.collision_margin) {}
+        trajectory_checker(m, kinematics, o.path.collision_margin) {
+    if (costmaps) planner.set_costmaps(std::move(costmaps));
+  }
 
   PlanningScene scene_for(const msg::PlanRequest& request) const {
     PlanningScene scene;
@@ -63,8 +65,9 @@ struct PlanService::Impl {
   }
 };
 
-PlanService::PlanService(const model::RobotModel& model, PlanServiceOptions options)
-    : impl_(std::make_unique<Impl>(model, options)) {}
+PlanService::PlanService(const model::RobotModel& model, PlanServiceOptions options,
+                         std::shared_ptr<const perception::Costmaps> costmaps)
+    : impl_(std::make_unique<Impl>(model, options, std::move(costmaps))) {}
 PlanService::~PlanService() = default;
 void PlanService::set_world(const msg::WorldTruth& world) { impl_->world = world; }
 PathPlanner& PlanService::path_planner() { return impl_->planner; }
@@ -86,6 +89,11 @@ msg::PlanResult PlanService::plan(const msg::PlanRequest& request, const std::at
   query.use_cost = request.use_cost;
   const PathResult path = m.planner.plan(query, cancel);
   result.planning_time_s = path.planning_time_s;
+  if (cancel && cancel->load()) {
+    result.status = msg::PlanStatus::Cancelled;
+    result.reason = "cancelled by a newer request";
+    return result;
+  }
   if (path.status != msg::PlanStatus::Ok) {
     result.status = path.status;
     result.reason = path.reason;
@@ -119,11 +127,31 @@ msg::PlanResult PlanService::plan(const msg::PlanRequest& request, const std::at
 }
 
 PlannerNode::PlannerNode(transport::Transport& transport, const model::RobotModel& model,
-                         PlanServiceOptions options)
-    : service_(model, options) {
+                         PlanServiceOptions options, PlannerNodeOptions node_options)
+    : service_(model, options, node_options.costmaps), worker_mode_(node_options.worker_thread) {
   results_ = transport.writer<msg::PlanResult>();
   requests_reader_ = transport.reader<msg::PlanRequest>([this](const msg::PlanRequest& r) { pending_.push_back(r); });
-  world_reader_ = transport.reader<msg::WorldTruth>([this](const msg::WorldTruth& w) { service_.set_world(w); });
+  world_reader_ = transport.reader<msg::WorldTruth>([this](const msg::WorldTruth& w) {
+    if (worker_mode_) world_ = w;
+    else service_.set_world(w);
+  });
+  if (worker_mode_) worker_ = std::thread([this] { work(); });
+}
+
+PlannerNode::~PlannerNode() {
+  if (!worker_.joinable()) return;
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+    if (running_) running_->cancel->store(true);
+  }
+  wake_.notify_all();
+  worker_.join();
+}
+
+bool PlannerNode::busy() const {
+  std::lock_guard lock(mutex_);
+  return queued_.has_value() || running_.has_value();
 }
 
 void PlannerNode::answer_cancelled(const msg::PlanRequest& request, std::int64_t stamp_ns) {
@@ -136,7 +164,62 @@ void PlannerNode::answer_cancelled(const msg::PlanRequest& request, std::int64_t
   ++answered_;
 }
 
+void PlannerNode::work() {
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [&] { return stop_ || queued_.has_value(); });
+    if (stop_) return;
+    running_ = std::move(queued_);
+    queued_.reset();
+    Job& job = *running_;
+    lock.unlock();
+    service_.set_world(job.world);
+    msg::PlanResult result = service_.plan(job.request, job.cancel.get());
+    lock.lock();
+    finished_.push_back(std::move(result));
+    running_.reset();
+  }
+}
+
+void PlannerNode::on_clock_worker(const msg::Clock& clock, std::vector<msg::PlanRequest> requests) {
+  std::vector<msg::PlanResult> done;
+  std::vector<msg::PlanRequest> superseded;
+  {
+    std::lock_guard lock(mutex_);
+    done.swap(finished_);
+    if (!requests.empty()) {
+      const auto newest = std::max_element(requests.begin(), requests.end(), [](const auto& a, const auto& b) {
+        return a.request_id < b.request_id;
+      });
+      for (auto it = requests.begin(); it != requests.end(); ++it)
+        if (it != newest) superseded.push_back(*it);
+      if (newest->request_id <= last_answered_id_) {
+        superseded.push_back(*newest);
+      } else {
+        // The newest replaces a queued request and cancels the running one.
+        if (queued_) superseded.push_back(queued_->request);
+        if (running_) running_->cancel->store(true);
+        queued_ = Job{*newest, world_, std::make_shared<std::atomic<bool>>(false)};
+        last_answered_id_ = newest->request_id;
+      }
+    }
+  }
+  wake_.notify_all();
+  for (auto& result : done) {
+    result.stamp_ns = clock.stamp_ns;
+    results_.publish(result);
+    ++answered_;
+  }
+  for (const auto& r : superseded) answer_cancelled(r, clock.stamp_ns);
+}
+
 void PlannerNode::on_clock(const msg::Clock& clock) {
+  if (worker_mode_) {
+    std::vector<msg::PlanRequest> requests;
+    requests.swap(pending_);
+    on_clock_worker(clock, std::move(requests));
+    return;
+  }
   if (pending_.empty()) return;
   std::vector<msg::PlanRequest> requests;
   requests.swap(pending_);

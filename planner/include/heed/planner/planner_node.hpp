@@ -11,11 +11,28 @@
 // is a status with its reason; planning never outlasts planner.timeout_s.
 //
 // Goals: request.goals (any of them) or, when empty, request.target as the tcp pose.
+// GIVE/RECEIVE follow a moving hand by re-planning: each new request with the hand's
+// new pose supersedes (and, on the worker thread, cancels) the one before.
+//
+// Worker mode (PlannerNodeOptions::worker_thread, the heed-planner process outside
+// lock-step): planning runs on a worker thread; a newer request raises the running
+// plan's cancel flag, which OMPL's termination condition and the smoother check, so
+// the running plan ends at once with Cancelled and the newest is planned next. Results
+// are published from on_clock. Without it (lock-step, tests) planning runs inside
+// on_clock, so a run is reproducible.
+//
+// Costmaps: with perception's costmaps given, the cost is SPEC §2.4's Eq. 19 with the
+// human reach grids (PathPlanner::set_costmaps); without, the planner's own cost with
+// closeness and visibility only.
 #pragma once
 
+#include <atomic>
+#include <condition_variable>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include "heed/core/config.hpp"
@@ -39,7 +56,8 @@ struct PlanServiceOptions {
 // The planning pipeline without the transport (tests call it directly).
 class PlanService {
  public:
-  PlanService(const model::RobotModel& model, PlanServiceOptions options);
+  PlanService(const model::RobotModel& model, PlanServiceOptions options,
+              std::shared_ptr<const perception::Costmaps> costmaps = nullptr);
   ~PlanService();
 
   void set_world(const msg::WorldTruth& world);
@@ -52,18 +70,36 @@ class PlanService {
   std::unique_ptr<Impl> impl_;
 };
 
+struct PlannerNodeOptions {
+  bool worker_thread = false;  // plan on a worker thread (see the top of this file)
+  std::shared_ptr<const perception::Costmaps> costmaps;  // null: no reach grids
+};
+
 class PlannerNode final : public Node {
  public:
   PlannerNode(transport::Transport& transport, const model::RobotModel& model,
-              PlanServiceOptions options);
+              PlanServiceOptions options, PlannerNodeOptions node_options = {});
+  ~PlannerNode() override;
+  PlannerNode(const PlannerNode&) = delete;
+  PlannerNode& operator=(const PlannerNode&) = delete;
   std::string_view name() const override { return "planner"; }
   void on_clock(const msg::Clock& clock) override;
 
+  // Not to be used while the worker plans.
   PlanService& service() { return service_; }
   int answered() const { return answered_; }
+  // Worker mode: whether a plan is running or queued.
+  bool busy() const;
 
  private:
+  struct Job {
+    msg::PlanRequest request;
+    msg::WorldTruth world;
+    std::shared_ptr<std::atomic<bool>> cancel;
+  };
   void answer_cancelled(const msg::PlanRequest& request, std::int64_t stamp_ns);
+  void on_clock_worker(const msg::Clock& clock, std::vector<msg::PlanRequest> requests);
+  void work();
 
   PlanService service_;
   transport::Writer<msg::PlanResult> results_;
@@ -72,6 +108,17 @@ class PlannerNode final : public Node {
   std::vector<msg::PlanRequest> pending_;
   std::int64_t last_answered_id_ = -1;
   int answered_ = 0;
+
+  // Worker mode.
+  bool worker_mode_ = false;
+  msg::WorldTruth world_;              // the latest, for the next job
+  mutable std::mutex mutex_;           // guards the fields below
+  std::condition_variable wake_;
+  std::optional<Job> queued_;
+  std::optional<Job> running_;         // request and cancel flag of the running plan
+  std::vector<msg::PlanResult> finished_;
+  bool stop_ = false;
+  std::thread worker_;
 };
 
 }  // namespace heed::planner
