@@ -85,13 +85,14 @@ std::vector<Grasp> grasp_candidates(const Solid& object, const GraspPlannerOptio
 }
 
 struct GraspPlanner::Impl {
+  const model::RobotModel* model;
   const model::ArmKinematics* kinematics;
   GraspPlannerOptions options;
   CollisionChecker without_object;
   CollisionChecker with_object;
 
   Impl(const model::RobotModel& m, const model::ArmKinematics& k, GraspPlannerOptions o)
-      : kinematics(&k), options(o), without_object(m, k, o.collision_margin),
+      : model(&m), kinematics(&k), options(o), without_object(m, k, o.collision_margin),
         with_object(m, k, o.collision_margin) {}
 };
 
@@ -152,6 +153,76 @@ std::vector<Grasp> GraspPlanner::plan(const Solid& object, const PlanningScene& 
   grasps.reserve(ranked.size());
   for (auto& [key, g] : ranked) grasps.push_back(std::move(g));
   return grasps;
+}
+
+std::vector<PlacePose> GraspPlanner::place(const Solid& container, const HeldSolid& held,
+                                           const PlanningScene& scene, const model::JointVector& seed,
+                                           const PlaceOptions& options) {
+  Impl& m = *impl_;
+  PlanningScene with_held = scene;
+  with_held.held = held;
+  CollisionChecker checker(*m.model, *m.kinematics, options.collision_margin);
+  checker.set_scene(with_held);
+
+  // The object's present orientation, and its vertical half extent and bounding radius.
+  const Eigen::Matrix3d tilt = (m.kinematics->tcp_pose(seed) * held.in_tcp).linear();
+  const Solid& o = held.solid;
+  double half_up = 0.0;
+  double radius = 0.0;
+  if (o.shape == SolidShape::Box) {
+    for (int k = 0; k < 3; ++k) half_up += 0.5 * std::abs(tilt(2, k)) * o.size[k];
+    radius = 0.5 * o.size.norm();
+  } else if (o.shape == SolidShape::Cylinder) {
+    const double az = std::abs(tilt(2, 2));
+    half_up = az * 0.5 * o.size.z() + std::sqrt(std::max(0.0, 1.0 - az * az)) * o.size.x();
+    radius = std::hypot(o.size.x(), 0.5 * o.size.z());
+  } else {
+    half_up = radius = o.size.x();
+  }
+  const Eigen::Vector3d size = container.size;
+  const double free_x = 0.5 * size.x() - options.wall_thickness - options.wall_margin - radius;
+  const double free_y = 0.5 * size.y() - options.wall_thickness - options.wall_margin - radius;
+  std::vector<PlacePose> places;
+  if (free_x < 0.0 || free_y < 0.0) return places;  // the object does not fit
+  const double floor_top = -0.5 * size.z() + options.wall_thickness;
+  const int nx = static_cast<int>(std::floor(free_x / options.grid_step));
+  const int ny = static_cast<int>(std::floor(free_y / options.grid_step));
+  const double heading = std::atan2(container.pose.translation().y(), container.pose.translation().x());
+  std::vector<std::pair<double, PlacePose>> ranked;
+  for (int ix = -nx; ix <= nx; ++ix)
+    for (int iy = -ny; iy <= ny; ++iy)
+      for (int k = 0; k < std::max(1, options.yaws); ++k) {
+        const Eigen::Vector3d local(ix * options.grid_step, iy * options.grid_step, floor_top + half_up + options.drop_height);
+        PlacePose p;
+        p.object = Eigen::Isometry3d::Identity();
+        p.object.translation() = container.pose * local;
+        const double yaw = 2.0 * std::numbers::pi * k / std::max(1, options.yaws);
+        p.object.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * tilt;
+        p.tcp = p.object * held.in_tcp.inverse();
+        p.pre_place = p.tcp;
+        p.pre_place.translation().z() += options.approach_height;
+        model::IkResult pre = m.kinematics->solve_pose(p.pre_place, seed);
+        for (int attempt = 0; attempt < 2 && !pre.converged; ++attempt) {
+          model::JointVector s0 = m.kinematics->rest_posture();
+          s0[0] = heading;
+          if (attempt == 1) { s0[3] = 1.2; s0[5] = 0.0; }
+          pre = m.kinematics->solve_pose(p.pre_place, m.kinematics->clamp(s0));
+        }
+        if (!pre.converged) continue;
+        const auto at = m.kinematics->solve_pose(p.tcp, pre.q);
+        if (!at.converged) continue;
+        if (!checker.valid(at.q) || !checker.valid(pre.q)) continue;
+        p.q = at.q;
+        p.q_pre_place = pre.q;
+        p.clearance = checker.clearance(at.q);
+        // Clearance first (in 5 mm bands, so that the centre wins ties).
+        const double key = std::floor(p.clearance / 0.005) - 1e-3 * local.head<2>().norm();
+        ranked.emplace_back(key, p);
+      }
+  std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  places.reserve(ranked.size());
+  for (auto& [key, p] : ranked) places.push_back(p);
+  return places;
 }
 
 }  // namespace heed::planner

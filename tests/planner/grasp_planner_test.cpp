@@ -97,5 +97,63 @@ TEST_F(GraspPlannerTest, HandoverGraspsLeaveTheFaceTowardTheHumanFree) {
   for (const auto& g : grasps) EXPECT_GT(g.approach.dot(to_human), 0.1);
 }
 
+TEST_F(GraspPlannerTest, PlacePosesPutTheHeldObjectInsideTheBasketCollisionFree) {
+  // A 30 × 30 × 12 cm basket on the table to the robot's right, built as the planner
+  // builds it from a fixture (floor and four walls).
+  msg::FixtureTruth basket;
+  basket.id = "basket";
+  basket.kind = "basket";
+  basket.pose.position = {0.45, -0.35, 0.06};
+  basket.size = {0.3, 0.3, 0.12};
+  PlanningScene scene;
+  scene.fixtures.push_back(box("table", {0.4, 0.0, -0.4}, {1.2, 1.6, 0.8}));
+  for (auto& part : solids_from_fixture(basket)) scene.fixtures.push_back(part);
+  Solid container;
+  container.id = "basket";
+  container.size = {0.3, 0.3, 0.12};
+  container.pose = Eigen::Isometry3d::Identity();
+  container.pose.translation() = Eigen::Vector3d(0.45, -0.35, 0.06);
+  // The cup held from the top: its centre 8 cm below the tcp along the tool axis.
+  HeldSolid held;
+  held.solid = box("cup", {0, 0, 0}, {0.05, 0.05, 0.12});
+  held.in_tcp = Eigen::Isometry3d::Identity();
+  held.in_tcp.translation() = Eigen::Vector3d(0, 0, 0.05);
+  GraspPlanner planner(model, kin);
+  const auto places = planner.place(container, held, scene, kin.rest_posture());
+  ASSERT_FALSE(places.empty());
+  CollisionChecker checker(model, kin, 0.01);
+  PlanningScene with_held = scene;
+  with_held.held = held;
+  checker.set_scene(with_held);
+  for (const auto& p : places) {
+    // Inside the walls, above the floor, and what IK and collision say.
+    const Eigen::Vector3d local = container.pose.inverse() * p.object.translation();
+    EXPECT_LT(std::abs(local.x()), 0.15 - 0.01);
+    EXPECT_LT(std::abs(local.y()), 0.15 - 0.01);
+    EXPECT_GT(local.z() - 0.06, -0.06 + 0.01);
+    EXPECT_LT((kin.tcp_pose(p.q).translation() - p.tcp.translation()).norm(), 2e-3);
+    EXPECT_LT(((kin.tcp_pose(p.q) * held.in_tcp).translation() - p.object.translation()).norm(), 3e-3);
+    EXPECT_TRUE(checker.valid(p.q));
+    EXPECT_TRUE(checker.valid(p.q_pre_place));
+    EXPECT_NEAR(p.pre_place.translation().z() - p.tcp.translation().z(), 0.10, 1e-12);
+  }
+  for (std::size_t i = 1; i < places.size(); ++i)
+    EXPECT_GE(std::floor(places[i - 1].clearance / 0.005), std::floor(places[i].clearance / 0.005));
+  std::printf("%zu place poses; best at (%.3f, %.3f, %.3f), clearance %.3f m\n", places.size(),
+              places[0].object.translation().x(), places[0].object.translation().y(),
+              places[0].object.translation().z(), places[0].clearance);
+}
+
+TEST_F(GraspPlannerTest, AnObjectWiderThanTheBasketHasNoPlacePose) {
+  Solid container;
+  container.size = {0.1, 0.1, 0.1};
+  container.pose = Eigen::Isometry3d::Identity();
+  container.pose.translation() = Eigen::Vector3d(0.45, -0.35, 0.05);
+  HeldSolid held;
+  held.solid = box("big", {0, 0, 0}, {0.2, 0.2, 0.1});
+  GraspPlanner planner(model, kin);
+  EXPECT_TRUE(planner.place(container, held, PlanningScene{}, kin.rest_posture()).empty());
+}
+
 }  // namespace
 }  // namespace heed::planner

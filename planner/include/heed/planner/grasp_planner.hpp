@@ -55,6 +55,33 @@ struct Grasp {
   std::string kind;                                            // "box face", "cylinder side", "cylinder top"
 };
 
+// Place poses in a container (the basket: `container` is its outer box, walls and
+// floor wall_thickness thick). The held object keeps its present tilt (its pose in the
+// world at `seed`) and is turned about the vertical by one of `yaws` angles; its
+// centre goes on a grid (grid_step) over the floor, its bounding sphere clear of the
+// walls by wall_margin, its lowest point drop_height above the floor. Filtered by IK
+// of the release tcp pose and of the pre-place pose (approach_height above it), and by
+// collision with the object held; ranked by clearance (the object included), largest
+// first (ties: nearer the centre of the floor).
+struct PlaceOptions {
+  double wall_thickness = 0.01;  // m, as solids_from_fixture builds the basket
+  double wall_margin = 0.01;     // m
+  double drop_height = 0.02;     // m
+  double grid_step = 0.04;       // m
+  int yaws = 4;
+  double approach_height = 0.10; // m
+  double collision_margin = 0.01;
+};
+
+struct PlacePose {
+  Eigen::Isometry3d object = Eigen::Isometry3d::Identity();    // the object's centre at release
+  Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d pre_place = Eigen::Isometry3d::Identity();
+  model::JointVector q = model::JointVector::Zero();
+  model::JointVector q_pre_place = model::JointVector::Zero();
+  double clearance = 0.0;
+};
+
 // The unfiltered list, in the world frame (for tests: it must not bias the result).
 std::vector<Grasp> grasp_candidates(const Solid& object, const GraspPlannerOptions& options);
 
@@ -68,6 +95,11 @@ class GraspPlanner {
   // best first. `seed` starts the IK. With `receiver`, handover grasps for that human.
   std::vector<Grasp> plan(const Solid& object, const PlanningScene& scene,
                           const model::JointVector& seed, const HumanModel* receiver = nullptr);
+
+  // Place poses of `held` in `container` (see PlaceOptions); `scene` holds the
+  // container's walls (solids_from_fixture) and whatever else is around.
+  std::vector<PlacePose> place(const Solid& container, const HeldSolid& held, const PlanningScene& scene,
+                               const model::JointVector& seed, const PlaceOptions& options = {});
 
  private:
   struct Impl;
