@@ -3,7 +3,9 @@
 // goals by IK, and each unsolvable request fails with its reason.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 
 #include "heed/planner/path_planner.hpp"
@@ -124,31 +126,79 @@ TEST_F(PathPlannerTest, CostSpacePlanningKeepsMoreClearanceAndLowerPeakCostThanT
   EXPECT_GT(cost_aware_clearance, cost_free_clearance);
 }
 
-TEST_F(PathPlannerTest, SmoothingKeepsMostOfTheRawPathsHumanClearanceAndShortensIt) {
-  double raw_clearance = 0, smooth_clearance = 0, raw_length = 0, smooth_length = 0;
+// The smoothing goal of issue 5: the smoothed path keeps at least 90 % of the raw
+// path's minimum human clearance and of its visibility (1 − the mean visibility cost
+// θ/π of the tcp along the path), and is at most 1.5 × as long as RRTConnect's path
+// shortened by OMPL (simplifyMax) on the same query. Means over the seeds.
+TEST_F(PathPlannerTest, SmoothingKeepsTheRawPathsClearanceAndVisibilityAndIsNotMuchLongerThanRrtConnects) {
+  double raw_clearance = 0, smooth_clearance = 0, raw_length = 0, smooth_length = 0, rrt_length = 0;
+  double raw_visible = 0, smooth_visible = 0;
   const int n = seeds();
   auto length = [](const std::vector<JointVector>& path) {
     double total = 0;
     for (std::size_t i = 0; i + 1 < path.size(); ++i) total += (path[i + 1] - path[i]).norm();
     return total;
   };
+  const auto scene = default_scene(true, true);
+  const HumanModel& human = scene.humans.front();
+  auto visible = [&](const std::vector<JointVector>& path) {
+    double sum = 0;
+    int count = 0;
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+      const int k_max = std::max(1, static_cast<int>(std::ceil((path[i + 1] - path[i]).cwiseAbs().maxCoeff() / 0.02)));
+      for (int k = 0; k < k_max; ++k) {
+        const Eigen::Vector3d tcp = kin.tcp_pose(JointVector(path[i] + (path[i + 1] - path[i]) * (double(k) / k_max))).translation();
+        const Eigen::Vector3d d = (tcp - human.head).normalized();
+        sum += std::acos(std::clamp(d.dot(human.gaze.normalized()), -1.0, 1.0)) / M_PI;
+        ++count;
+      }
+    }
+    return 1.0 - sum / std::max(1, count);
+  };
   for (int s = 0; s < n; ++s) {
     auto planner = make(static_cast<unsigned>(s + 1));
-    planner.set_scene(default_scene(true, true));
+    planner.set_scene(scene);
     PathQuery q;
     q.start = side_posture(kin, 1.2);
     q.goals = {side_posture(kin, -1.2)};
     const auto r = planner.plan(q);
-    ASSERT_EQ(r.status, msg::PlanStatus::Ok) << r.reason;
+    ASSERT_EQ(r.status, msg::PlanStatus::Ok) << "seed " << s + 1 << ": " << r.reason;
     raw_clearance += min_human_clearance(planner, r.raw_path) / n;
     smooth_clearance += min_human_clearance(planner, r.path) / n;
+    raw_visible += visible(r.raw_path) / n;
+    smooth_visible += visible(r.path) / n;
     raw_length += length(r.raw_path) / n;
     smooth_length += length(r.path) / n;
+    PathPlannerOptions reference;
+    reference.seed = static_cast<unsigned>(s + 1);
+    reference.ompl_defaults = true;
+    reference.smoother = Smoother::Ompl;
+    PathPlanner rrt(model, kin, reference);
+    rrt.set_scene(scene);
+    q.use_cost = false;
+    const auto shortened = rrt.plan(q);
+    ASSERT_EQ(shortened.status, msg::PlanStatus::Ok) << shortened.reason;
+    rrt_length += length(shortened.path) / n;
   }
-  std::printf("mean over %d seeds: human clearance raw %.3f m, smoothed %.3f m; length raw %.2f, smoothed %.2f rad\n",
-              n, raw_clearance, smooth_clearance, raw_length, smooth_length);
+  std::printf("mean over %d seeds: human clearance raw %.3f m, smoothed %.3f m; visibility raw %.3f, smoothed %.3f; "
+              "length raw %.2f, smoothed %.2f, RRTConnect + simplifyMax %.2f rad\n",
+              n, raw_clearance, smooth_clearance, raw_visible, smooth_visible, raw_length, smooth_length, rrt_length);
   EXPECT_GE(smooth_clearance, 0.9 * raw_clearance);
+  EXPECT_GE(smooth_visible, 0.9 * raw_visible);
+  EXPECT_LE(smooth_length, 1.5 * rrt_length);
   EXPECT_LT(smooth_length, raw_length);
+}
+
+TEST_F(PathPlannerTest, ATinyBudgetTimesOutWithItsReason) {
+  auto planner = make();
+  planner.set_scene(default_scene(true, true));
+  PathQuery q;
+  q.start = side_posture(kin, 1.2);
+  q.goals = {side_posture(kin, -1.2)};
+  q.timeout_s = 1e-4;
+  const auto r = planner.plan(q);
+  EXPECT_EQ(r.status, msg::PlanStatus::Timeout) << r.reason;
+  EXPECT_FALSE(r.reason.empty());
 }
 
 TEST_F(PathPlannerTest, APoseGoalIsSolvedByIk) {
@@ -215,7 +265,10 @@ TEST_F(PathPlannerTest, UnsolvableRequestsFailWithTheirReason) {
 TEST_F(PathPlannerTest, AGoalInsideACageFailsWithinItsBudget) {
   auto planner = make();
   auto scene = default_scene(false, false);
-  // A cage around the goal's tool: the goal itself is free but cannot be entered.
+  // A cage around the goal's tool. (Its wall toward the base passes within 6 mm of
+  // link 4, inside the margin: the goal is refused as colliding; before the checker
+  // measured exact distances it was taken as free and planning ran into the budget.
+  // ATinyBudgetTimesOutWithItsReason covers the Timeout.)
   const JointVector goal = side_posture(kin, -1.2);
   const Eigen::Vector3d tool = kin.tcp_pose(goal).translation();
   for (int axis = 0; axis < 3; ++axis)
