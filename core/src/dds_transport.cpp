@@ -107,7 +107,11 @@ struct ReaderSlot {
   detail::RawCallback on_sample;
   StatusCallback on_status;
   std::vector<std::shared_ptr<void>> pool;  // reused C++ samples, one per sample of a batch
-  bool closed = false;
+  std::atomic<bool> closed{false};
+  // QosOverride::immediate: samples are taken and delivered by the listener below on
+  // Cyclone's receive thread; poll() reports only statuses for this reader.
+  bool immediate = false;
+  std::atomic<std::int64_t> immediate_delivered{0};
   // Status changes read from Cyclone but not yet reported.
   int pending_lost = 0;
   int pending_regained = 0;
@@ -128,6 +132,36 @@ struct ReaderSlot {
     if (st.alive_count_change > 0) pending_regained += st.alive_count_change;
   }
 };
+
+namespace {
+// DATA_AVAILABLE listener of an immediate reader, on Cyclone's receive thread: takes
+// every sample and hands it to the callback at once. dds_delete of the reader waits for
+// a running listener, so the slot outlives every call.
+void deliver_immediately(dds_entity_t reader, void* arg) {
+  auto* slot = static_cast<ReaderSlot*>(arg);
+  const TopicCodec& c = dds_detail::codec(slot->topic);
+  constexpr int kBatch = 16;
+  while (!slot->closed) {
+    void* loan[kBatch] = {};
+    dds_sample_info_t info[kBatch];
+    const dds_return_t n = dds_take(reader, loan, info, kBatch, kBatch);
+    if (n <= 0) break;
+    int valid = 0;
+    for (dds_return_t i = 0; i < n; ++i) {
+      if (!info[i].valid_data) continue;
+      if (static_cast<int>(slot->pool.size()) <= valid) slot->pool.push_back(c.make_cpp());
+      c.from_c(loan[i], slot->pool[static_cast<std::size_t>(valid)].get());
+      ++valid;
+    }
+    dds_return_loan(reader, loan, n);
+    for (int i = 0; i < valid && !slot->closed; ++i) {
+      slot->immediate_delivered.fetch_add(1, std::memory_order_relaxed);
+      if (slot->on_sample) slot->on_sample(slot->pool[static_cast<std::size_t>(i)].get());
+    }
+    if (n < kBatch) break;
+  }
+}
+}  // namespace
 
 struct DdsTransport::Impl {
   int domain_id = 0;
@@ -216,6 +250,7 @@ struct DdsTransport::Impl {
         slot->pending_deadline += st.total_count_change;
     }
     callbacks += report(slot);
+    if (slot->immediate) return callbacks;  // its samples go through the listener
     const TopicCodec& c = dds_detail::codec(slot->topic);
     const auto t = static_cast<std::size_t>(slot->topic);
     // Takes in batches: every sample of a batch is converted (into the slot's pool of
@@ -380,19 +415,31 @@ std::unique_ptr<detail::RawWriter> DdsTransport::make_writer(Topic topic, const 
 std::unique_ptr<detail::RawReader> DdsTransport::make_reader(Topic topic, detail::RawCallback on_sample,
                                                              StatusCallback on_status,
                                                              const QosOverride& qos) {
+  if (qos.immediate && impl_->lockstep)
+    throw std::invalid_argument("DDS transport: an immediate reader of " + std::string(topic_info(topic).name) +
+                                " cannot be used in lock step");
   const auto q = impl_->qos_for(topic, qos, false);
-  const dds_entity_t r = dds_create_reader(impl_->participant, impl_->topic(topic), q.get(), nullptr);
-  if (r < 0)
-    throw std::runtime_error("DDS transport: cannot create a reader of " +
-                             std::string(topic_info(topic).name) + ": " + dds_strretcode(r));
-  (void)dds_set_status_mask(r, DDS_DATA_AVAILABLE_STATUS | DDS_LIVELINESS_CHANGED_STATUS |
-                                   DDS_REQUESTED_DEADLINE_MISSED_STATUS);
   auto slot = std::make_shared<ReaderSlot>();
   slot->id = impl_->next_reader_id++;
   slot->topic = topic;
-  slot->reader = r;
   slot->on_sample = std::move(on_sample);
   slot->on_status = std::move(on_status);
+  slot->immediate = qos.immediate;
+  dds_listener_t* listener = nullptr;
+  if (qos.immediate) {
+    listener = dds_create_listener(slot.get());
+    dds_lset_data_available(listener, deliver_immediately);
+  }
+  const dds_entity_t r = dds_create_reader(impl_->participant, impl_->topic(topic), q.get(), listener);
+  if (listener) dds_delete_listener(listener);  // the reader keeps its own copy
+  if (r < 0)
+    throw std::runtime_error("DDS transport: cannot create a reader of " +
+                             std::string(topic_info(topic).name) + ": " + dds_strretcode(r));
+  // An immediate reader's DATA_AVAILABLE is the listener's, so its waitset entry only
+  // wakes for statuses.
+  (void)dds_set_status_mask(r, (qos.immediate ? 0u : DDS_DATA_AVAILABLE_STATUS) | DDS_LIVELINESS_CHANGED_STATUS |
+                                   DDS_REQUESTED_DEADLINE_MISSED_STATUS);
+  slot->reader = r;
   auto& first = impl_->first_reader[static_cast<std::size_t>(topic)];
   if (first == 0) first = slot->id;
   impl_->readers.emplace(slot->id, slot);
@@ -422,7 +469,11 @@ int DdsTransport::wait(std::chrono::nanoseconds timeout) {
 }
 
 std::int64_t DdsTransport::published_count() const { return impl_->published_total; }
-std::int64_t DdsTransport::delivered_count() const { return impl_->delivered_total; }
+std::int64_t DdsTransport::delivered_count() const {
+  std::int64_t immediate = 0;
+  for (const auto& [id, slot] : impl_->readers) immediate += slot->immediate_delivered.load(std::memory_order_relaxed);
+  return impl_->delivered_total + immediate;
+}
 std::int64_t DdsTransport::published_count(Topic topic) const {
   return impl_->published[static_cast<std::size_t>(topic)];
 }

@@ -16,6 +16,7 @@ struct ReaderEntry {
   Topic topic;
   detail::RawCallback on_sample;
   StatusCallback on_status;
+  bool immediate = false;  // called in the publisher's thread, not queued
   std::int64_t lost_count = 0;
   std::int64_t regained_count = 0;
 };
@@ -90,28 +91,37 @@ class InprocWriter final : public detail::RawWriter {
   }
   void write(const void* sample) override {
     auto copy = ops_.clone(sample);
-    std::lock_guard lock(bus_->mutex);
     {
       std::lock_guard own(owner_->mutex);
       ++owner_->published;
       ++owner_->published_per_topic[static_cast<int>(topic_)];
     }
-    const auto& info = topic_info(topic_);
-    if (info.qos.durability == Durability::TransientLocal) {
-      auto& kept = bus_->retained[static_cast<int>(topic_)];
-      kept.push_back(copy);
-      while (depth_ > 0 && static_cast<int>(kept.size()) > depth_) kept.pop_front();
-    }
-    bus_->each([&](InprocTransport::State& s) {
-      std::lock_guard l(s.mutex);
-      bool any = false;
-      for (auto& [id, r] : s.readers)
-        if (r.topic == topic_) {
+    std::vector<detail::RawCallback> immediate;
+    {
+      std::lock_guard lock(bus_->mutex);
+      const auto& info = topic_info(topic_);
+      if (info.qos.durability == Durability::TransientLocal) {
+        auto& kept = bus_->retained[static_cast<int>(topic_)];
+        kept.push_back(copy);
+        while (depth_ > 0 && static_cast<int>(kept.size()) > depth_) kept.pop_front();
+      }
+      bus_->each([&](InprocTransport::State& s) {
+        std::lock_guard l(s.mutex);
+        bool any = false;
+        for (auto& [id, r] : s.readers) {
+          if (r.topic != topic_) continue;
+          if (r.immediate) {
+            if (r.on_sample) immediate.push_back(r.on_sample);
+            continue;
+          }
           s.pending.push_back({id, copy, {}, owner_.get()});
           any = true;
         }
-      if (any) s.arrived.notify_all();
-    });
+        if (any) s.arrived.notify_all();
+      });
+    }
+    // After the locks: an immediate callback may publish in turn.
+    for (const auto& f : immediate) f(copy.get());
   }
 
  private:
@@ -164,11 +174,11 @@ std::unique_ptr<detail::RawWriter> InprocTransport::make_writer(Topic topic,
 std::unique_ptr<detail::RawReader> InprocTransport::make_reader(Topic topic,
                                                                 detail::RawCallback on_sample,
                                                                 StatusCallback on_status,
-                                                                const QosOverride&) {
+                                                                const QosOverride& qos) {
   std::lock_guard lock(bus_->mutex);
   const int id = bus_->next_reader_id++;
   std::lock_guard own(state_->mutex);
-  state_->readers.emplace(id, ReaderEntry{id, topic, std::move(on_sample), std::move(on_status)});
+  state_->readers.emplace(id, ReaderEntry{id, topic, std::move(on_sample), std::move(on_status), qos.immediate});
   state_->first_reader.try_emplace(topic, id);
   for (const auto& kept : bus_->retained[static_cast<int>(topic)])
     state_->pending.push_back({id, kept, {}});

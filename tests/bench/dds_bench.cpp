@@ -10,12 +10,15 @@
 // its per-second reports, which give half the round trip). Best effort (JointState's
 // own QoS; ddsperf -u) in three interleaved rounds; reliable once: ddsperf's default
 // (reliable, keep-last 1) beside heed's reliable keep-last 1 (PlanRequest ->
-// PlanResult) and heed's lock-step QoS (reliable KEEP_ALL).
+// PlanResult) and heed's lock-step QoS (reliable KEEP_ALL). HeedImmediateBestEffort:
+// both readers immediate, answered from the listener thread (ddsperf's listener mode).
 // Goal (issue 2): heed's median within 1.5x of ddsperf's.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -211,6 +214,97 @@ void heed_reliable_keep_last(benchmark::State& state) {
   state.counters["p99_us"] = percentile(rtt_us, 0.99);
 }
 
+// The same best-effort round trip with both readers immediate (QosOverride::immediate:
+// delivered from Cyclone's receive thread, as ddsperf's listener mode does): the pong
+// answers from its listener and this side sends the next ping from its own, in chains
+// of kChain round trips; the benchmark thread only starts a chain and waits for it.
+void heed_round_trip_immediate(benchmark::State& state) {
+  static int runs = 0;
+  const int domain = bench_domain(40 + runs++);
+  Process pong({HEED_DDS_PROBE, "pong-immediate", std::to_string(domain)});
+  if (!pong.wait_for("ready", std::chrono::seconds(10))) {
+    state.SkipWithError("the pong process did not start");
+    return;
+  }
+  transport::DdsOptions o;
+  o.node_name = "ping";
+  o.domain_id = domain;
+  transport::DdsTransport t(o);
+  constexpr int kChain = 1000;
+  std::mutex m;
+  std::condition_variable done;
+  std::vector<double> rtt_us;
+  rtt_us.reserve(static_cast<std::size_t>(kChain) * 64);
+  std::int64_t expected = -1, chain_end = -1, answered = -1;
+  SteadyClock::time_point sent{};
+  auto kick = t.writer<msg::JointState>();   // used by the benchmark thread
+  auto chain = t.writer<msg::JointState>();  // used by the listener only
+  msg::JointState next;
+  transport::QosOverride immediate;
+  immediate.immediate = true;
+  auto reader = t.reader<msg::JointCommand>(
+      [&](const msg::JointCommand& c) {
+        const auto now = SteadyClock::now();
+        std::unique_lock lock(m);
+        answered = c.stamp_ns;
+        if (c.stamp_ns != expected) return;  // a late answer to a ping given up on
+        if (expected > 0) rtt_us.push_back(std::chrono::duration<double, std::micro>(now - sent).count());
+        if (expected > 0 && expected < chain_end) {
+          next.stamp_ns = ++expected;
+          sent = SteadyClock::now();
+          lock.unlock();
+          chain.publish(next);
+          return;
+        }
+        lock.unlock();
+        done.notify_one();
+      },
+      {}, immediate);
+  // Discovery both ways: ping stamp 0 until the pong's answer comes.
+  msg::JointState ping;
+  const auto matched_by = SteadyClock::now() + std::chrono::seconds(10);
+  {
+    std::unique_lock lock(m);
+    expected = 0;
+    while (answered != 0 && SteadyClock::now() < matched_by) {
+      lock.unlock();
+      ping.stamp_ns = 0;
+      kick.publish(ping);
+      lock.lock();
+      done.wait_for(lock, std::chrono::milliseconds(20), [&] { return answered == 0; });
+    }
+    if (answered != 0) {
+      state.SkipWithError("no pong");
+      return;
+    }
+  }
+  std::int64_t stamp = 0;
+  int lost = 0;
+  for (auto _ : state) {
+    std::unique_lock lock(m);
+    chain_end = stamp + kChain;
+    while (expected < chain_end || answered != chain_end) {
+      expected = ++stamp;  // (re)start the chain: best effort may lose a ping or pong
+      ping.stamp_ns = stamp;
+      sent = SteadyClock::now();
+      lock.unlock();
+      kick.publish(ping);
+      lock.lock();
+      if (!done.wait_for(lock, std::chrono::milliseconds(200), [&] { return answered == chain_end; })) {
+        ++lost;
+        chain_end = stamp + kChain;  // a fresh chain from here
+      }
+    }
+    stamp = chain_end;
+  }
+  std::lock_guard lock(m);
+  expected = -1;
+  state.counters["median_us"] = percentile(rtt_us, 0.5);
+  state.counters["p99_us"] = percentile(rtt_us, 0.99);
+  state.counters["round_trips"] = static_cast<double>(rtt_us.size());
+  state.counters["lost"] = lost;
+}
+
 // Runs ddsperf ping/pong for `seconds` and returns the per-second ping reports'
 // median of "50%" and of "99%" (first second skipped: discovery, warm-up). ddsperf
 // reports half the round trip ((now - ping's source timestamp) / 2, ddsperf.c
@@ -256,8 +350,9 @@ void ddsperf_round_trip(benchmark::State& state, bool reliable, const char* trig
 // Rounds of (ddsperf waitset, heed, ddsperf listener) so that the machine's load,
 // which varies, weighs on each the same. ddsperf's waitset mode is the like-for-like
 // baseline: heed delivers in the caller's thread (transport.hpp), so a sample wakes
-// that thread as ddsperf's waitset thread is woken; in listener mode ddsperf answers
-// from Cyclone's receive thread, which heed's threading contract rules out.
+// that thread as ddsperf's waitset thread is woken. In listener mode ddsperf answers
+// from Cyclone's receive thread: heed's immediate readers (QosOverride::immediate) do
+// the same and are measured beside it.
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   for (int round = 1; round <= 3; ++round) {
@@ -271,6 +366,9 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("DdsperfListenerBestEffort" + r).c_str(),
                                  [](benchmark::State& s) { ddsperf_round_trip(s, false, "listener"); })
         ->Iterations(1)->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("HeedImmediateBestEffort" + r).c_str(),
+                                 [](benchmark::State& s) { heed_round_trip_immediate(s); })
+        ->Iterations(20)->Unit(benchmark::kMicrosecond);
   }
   benchmark::RegisterBenchmark("DdsperfWaitsetReliable", [](benchmark::State& s) { ddsperf_round_trip(s, true, "waitset"); })
       ->Iterations(1)->Unit(benchmark::kMicrosecond);

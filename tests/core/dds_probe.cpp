@@ -9,6 +9,7 @@
 //     publish SECONDS   JointState at 1 kHz plus a heartbeat, for the network test
 //     pong              answer every JointState with a JointCommand of the same stamp
 //     pong-reliable     the same with every endpoint reliable (lock-step QoS)
+//     pong-immediate    pong, answered from the receive thread (an immediate reader)
 //     pong-plan         answer every PlanRequest with a PlanResult of the same id
 //                       (reliable KEEP_LAST 1: ddsperf's reliable ping/pong QoS)
 // Prints "ready" on stdout once its endpoints exist; exits on SIGTERM or when done.
@@ -212,6 +213,23 @@ int main(int argc, char** argv) {
       reply.stamp_ns = s.stamp_ns;
       w.publish(reply);
     });
+    ready();
+    while (!g_stop) t.wait(100ms);
+    return 0;
+  }
+  if (mode == "pong-immediate") {
+    // The pong answered from Cyclone's receive thread (an immediate reader): the writer
+    // is used only there.
+    auto w = t.writer<msg::JointCommand>();
+    msg::JointCommand reply;
+    transport::QosOverride immediate;
+    immediate.immediate = true;
+    auto r = t.reader<msg::JointState>(
+        [&](const msg::JointState& s) {
+          reply.stamp_ns = s.stamp_ns;
+          w.publish(reply);
+        },
+        {}, immediate);
     ready();
     while (!g_stop) t.wait(100ms);
     return 0;

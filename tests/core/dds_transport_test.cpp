@@ -622,3 +622,49 @@ TEST(DdsTransport, RunningProcessJoinsNoMulticastGroupAndSendsNothingOffLoopback
   std::remove(off_lo.c_str());
   std::remove(on_lo.c_str());
 }
+
+// An immediate reader is called from Cyclone's receive thread: the samples arrive
+// while this thread never polls, and a pong answered from the callback round-trips.
+TEST(DdsTransport, ImmediateReaderDeliversWithoutPolling) {
+  const int domain = fresh_domain();
+  DdsTransport t(options_for(domain));
+  std::atomic<int> samples{0};
+  std::atomic<std::int64_t> last{0};
+  std::atomic<bool> other_thread{false};
+  const auto self = std::this_thread::get_id();
+  transport::QosOverride immediate;
+  immediate.immediate = true;
+  auto reader = t.reader<msg::Event>(
+      [&](const msg::Event& e) {
+        if (std::this_thread::get_id() != self) other_thread = true;
+        last = e.stamp_ns;
+        ++samples;
+      },
+      {}, immediate);
+  auto child = probe("events", domain, {"50"});
+  ASSERT_TRUE(child.wait_for_line("ready", 10000ms));
+  const auto end = SteadyClock::now() + 10000ms;
+  while (samples < 50 && SteadyClock::now() < end) std::this_thread::sleep_for(5ms);  // no poll, no wait
+  EXPECT_EQ(samples.load(), 50);
+  EXPECT_EQ(last.load(), 50);
+  EXPECT_TRUE(other_thread.load());
+  EXPECT_EQ(t.delivered_count(), 50);
+  EXPECT_EQ(t.poll(), 0) << "poll() delivers no sample of an immediate reader";
+  reader = {};
+  EXPECT_EQ(child.wait(10000ms), 0);
+}
+
+TEST(DdsTransport, ImmediateReaderIsRefusedInLockStep) {
+  auto o = options_for(fresh_domain());
+  o.lockstep = true;
+  DdsTransport t(o);
+  transport::QosOverride immediate;
+  immediate.immediate = true;
+  try {
+    auto r = t.reader<msg::Event>([](const msg::Event&) {}, {}, immediate);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("lock step"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("Event"), std::string::npos) << e.what();
+  }
+}

@@ -75,3 +75,30 @@ TEST(InprocTransport, TopicTableNamesAreStableAndFindable) {
   for (int i = 0; i < transport::kTopicCount; ++i)
     EXPECT_EQ(static_cast<int>(transport::all_topics()[i].id), i) << "table order must match the enum";
 }
+
+TEST(InprocTransport, ImmediateReaderIsCalledInPublishAndMayPublishInTurn) {
+  auto bus = transport::make_bus();
+  InprocTransport a(bus, "a"), b(bus, "b");
+  auto replies = b.writer<msg::JointCommand>();
+  std::vector<std::int64_t> seen;
+  transport::QosOverride immediate;
+  immediate.immediate = true;
+  auto reader = b.reader<msg::JointState>(
+      [&](const msg::JointState& s) {
+        seen.push_back(s.stamp_ns);
+        msg::JointCommand c;
+        c.stamp_ns = s.stamp_ns;
+        replies.publish(c);  // no deadlock: called after the bus is unlocked
+      },
+      {}, immediate);
+  std::vector<std::int64_t> answered;
+  auto answers = a.reader<msg::JointCommand>([&](const msg::JointCommand& c) { answered.push_back(c.stamp_ns); });
+  auto writer = a.writer<msg::JointState>();
+  msg::JointState s;
+  s.stamp_ns = 7;
+  writer.publish(s);
+  EXPECT_EQ(seen, (std::vector<std::int64_t>{7})) << "delivered in publish(), before any poll";
+  EXPECT_EQ(b.poll(), 0) << "nothing queued for the immediate reader";
+  EXPECT_EQ(a.poll(), 1);
+  EXPECT_EQ(answered, (std::vector<std::int64_t>{7}));
+}

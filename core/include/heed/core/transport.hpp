@@ -5,8 +5,9 @@
 // A node never knows which one it has.
 //
 // Threading: samples and status changes are delivered by `poll()` / `wait()` in the
-// calling thread, never from a background thread, so a node needs no locks. A
-// transport object is used by one thread.
+// calling thread, never from a background thread, so a node needs no locks (the one
+// exception is a reader that asks for it: QosOverride::immediate). A transport object
+// is used by one thread.
 //
 //   auto transport = heed::transport::make_default("controller");
 //   auto commands = transport->writer<msg::JointCommand>();
@@ -76,6 +77,15 @@ struct QosOverride {
   std::optional<double> deadline_s;
   std::optional<double> liveliness_lease_s;
   std::optional<int> depth;
+  // Readers only: deliver samples as they arrive (DdsTransport: from Cyclone's receive
+  // thread, as a DDS listener; InprocTransport: in the publisher's thread) instead of
+  // in poll()/wait(). For a latency-critical consumer (a pong, a command input that
+  // must act within microseconds): the callback runs concurrently with the thread
+  // that owns the transport, so it must synchronise whatever it touches. Statuses
+  // (and a late joiner's retained sample in process) still come through poll()/wait().
+  // DdsTransport refuses it in lock step (the barrier counts deliveries in the
+  // caller's thread).
+  bool immediate = false;
 };
 
 template <class T> class Writer {
