@@ -304,6 +304,36 @@ void PathPlanner::Impl::smooth(std::vector<JointVector>& path, bool cost_space,
     segments.erase(segments.begin() + offset(i) + 1, segments.begin() + offset(j));
     segments[i] = joined;
   }
+  // Corner cuts: join a random point of segment i to a random point of segment j ≥ i
+  // (OMPL's partial shortcuts), replacing what lies between; same acceptance tests.
+  std::uniform_real_distribution<double> fraction(0.05, 0.95);
+  for (int it = 0; it < options.corner_cut_iterations && path.size() > 2; ++it) {
+    if ((it & 7) == 0 && out_of_time()) return;
+    std::uniform_int_distribution<std::size_t> pick(0, path.size() - 2);
+    std::size_t i = pick(rng);
+    std::size_t j = pick(rng);
+    if (i > j) std::swap(i, j);
+    if (j == i) continue;
+    const JointVector a = path[i] + (path[i + 1] - path[i]) * fraction(rng);
+    const JointVector b = path[j] + (path[j + 1] - path[j]) * fraction(rng);
+    double old_peak = 0.0, old_cost = 0.0;
+    for (std::size_t k = i; k <= j; ++k) {
+      old_cost += segments[k].cost;
+      old_peak = std::max(old_peak, segments[k].peak);
+    }
+    const Segment cut = measure(a, b);
+    if (cut.cost >= old_cost || (cost_space && cut.peak > old_peak + 1e-9)) continue;
+    const Segment head = measure(path[i], a);
+    const Segment tail = measure(b, path[j + 1]);
+    if (head.cost + cut.cost + tail.cost >= old_cost) continue;
+    if (!keeps_clearance(a, b)) continue;
+    if (!checker.segment_valid(a, b, step)) continue;
+    // path[i], a, b, path[j + 1]: the points i + 1 … j go.
+    path.erase(path.begin() + offset(i) + 1, path.begin() + offset(j) + 1);
+    path.insert(path.begin() + offset(i) + 1, {a, b});
+    segments.erase(segments.begin() + offset(i), segments.begin() + offset(j) + 1);
+    segments.insert(segments.begin() + offset(i), {head, cut, tail});
+  }
   // Perturbations: move a random point of the path toward a random direction; keep the
   // detour a → q' → b when it is valid and cheaper than a → b.
   std::uniform_real_distribution<double> unit(0.0, 1.0);

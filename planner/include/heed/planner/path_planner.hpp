@@ -59,6 +59,9 @@ struct PathPlannerOptions {
   double length_weight = 1.0;            // path cost = ∫ (length_weight + cost(q)) ds
   int shortcut_iterations = 200;         // planner.smoothing.shortcut_iterations
   int perturbation_iterations = 200;     // planner.smoothing.perturbation_iterations
+  // Shortcuts between points inside segments (after the via-point shortcuts): they cut
+  // the corners that via-point shortcuts cannot.
+  int corner_cut_iterations = 100;
   double perturbation_radius = 0.3;      // rad: largest move of a perturbed point
   // In cost space the smoother keeps every new segment at least this share of the raw
   // path's least human clearance (at its via points) from the humans; 0: no such test.
