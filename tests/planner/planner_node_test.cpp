@@ -137,5 +137,48 @@ TEST_F(PlannerNodeTest, AnUnsolvableRequestFailsWithItsReason) {
   EXPECT_FALSE(results[0].reason.empty());
 }
 
+// GIVE follows a moving hand: each request carries the hand's pose as the target (no
+// goal configurations: the planner solves IK for it); a request for the moved hand
+// supersedes the older one and its trajectory ends at the new pose.
+TEST_F(PlannerNodeTest, AGiveRequestFollowsTheMovingHandPose) {
+  const model::ArmKinematics kin(model);
+  auto give = [&](std::int64_t id, const Eigen::Vector3d& hand) {
+    auto r = request(id, 0.0);
+    r.task = msg::PlanTask::Give;
+    r.goals.clear();
+    r.target.position = {hand.x(), hand.y(), hand.z()};
+    r.target.orientation = {1, 0, 0, 0};  // tool pointing down (x, y, z, w)
+    msg::HumanFacts h;
+    h.id = "h1";
+    h.tracked = true;
+    h.pelvis = {1.1, 0.2, 1.0};
+    h.gaze = {-1, 0, 0};
+    h.hands[1].position = {hand.x() + 0.1, hand.y(), hand.z()};
+    r.humans = {h};
+    r.human = "h1";
+    return r;
+  };
+  const Eigen::Vector3d first(0.55, 0.15, 0.35), moved(0.55, -0.05, 0.40);
+  requests.publish(give(1, first));
+  step();
+  ASSERT_EQ(results.size(), 1u);
+  ASSERT_EQ(results[0].status, msg::PlanStatus::Ok) << results[0].reason;
+  const auto end = [&](const msg::PlanResult& r) -> Eigen::Vector3d {
+    return kin.tcp_pose(Eigen::Map<const model::JointVector>(r.trajectory.back().position.data())).translation();
+  };
+  EXPECT_LT((end(results[0]) - first).norm(), 2e-3);
+  // The hand moved twice before the planner's next step: the newest pose wins.
+  requests.publish(give(2, 0.5 * (first + moved)));
+  requests.publish(give(3, moved));
+  step();
+  ASSERT_EQ(results.size(), 3u);
+  const auto& last = results[1].request_id == 3 ? results[1] : results[2];
+  const auto& superseded = results[1].request_id == 3 ? results[2] : results[1];
+  EXPECT_EQ(superseded.request_id, 2);
+  EXPECT_EQ(superseded.status, msg::PlanStatus::Cancelled);
+  ASSERT_EQ(last.status, msg::PlanStatus::Ok) << last.reason;
+  EXPECT_LT((end(last) - moved).norm(), 2e-3);
+}
+
 }  // namespace
 }  // namespace heed::planner
