@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # DDS Security through heed's transport (deploy/dds/secure.xml and
 # deploy/security/make-test-ca.sh), in a network namespace of its own so that no
-# other test's participants can be seen. Four participants at once on domain 9:
+# other test's participants can be seen. Five participants at once on domain 9:
 #   alice, bob   identities signed by the cell's CA, permissions signed by it;
 #   mallory      a complete PKI of its own (another CA): secured, but not by ours;
-#   plain        no security at all (deploy/dds/loopback.xml).
+#   plain, plain2  no security at all (deploy/dds/loopback.xml): they talk to each
+#                other, in clear, which shows the capture below works.
 # Each writes Event, Heartbeat and ScenarioControl stamped with its name and records
 # whose samples it reads. Passes when alice and bob hear each other on all three
-# topics and nobody else, mallory and plain hear nobody; and a participant whose
+# topics and nobody else, mallory hears nobody, plain and plain2 only each other; a capture of the wire shows
+# plain's samples in clear text and never alice's or bob's; and a participant whose
 # permissions are signed by another CA is refused at start.
 #   dds_security_test.sh SECURE_PROBE
 set -u
@@ -17,6 +19,7 @@ NS="heedsec$$"
 WORK="$(mktemp -d /tmp/heed-security.XXXXXX)"
 PIDS=()
 cleanup() {
+  [ -n "${TCPDUMP:-}" ] && kill -KILL "$TCPDUMP" 2>/dev/null
   for pid in "${PIDS[@]}"; do kill -KILL "$pid" 2>/dev/null; done
   wait 2>/dev/null
   ip netns del "$NS" 2>/dev/null
@@ -49,20 +52,38 @@ probe() {  # probe NAME PKI_DIR|- CONFIG ARGS...
     ip netns exec "$NS" "$PROBE" "$name" --dds-config "$cfg" --domain 9 "$@" > "$WORK/$name.out" 2>&1 &
   PIDS+=($!)
 }
+# A capture of everything on the namespace's loopback while the probes run.
+if command -v tcpdump > /dev/null; then
+  ip netns exec "$NS" tcpdump -i lo -U -w "$WORK/wire.pcap" udp > "$WORK/tcpdump.log" 2>&1 &
+  TCPDUMP=$!
+  sleep 1
+fi
 probe mallory "$WORK/rogue" "$SECURE" --min-s 20 --max-s 20
 probe plain - "$ROOT/deploy/dds/loopback.xml" --min-s 20 --max-s 20
+probe plain2 - "$ROOT/deploy/dds/loopback.xml" --min-s 20 --max-s 20
 probe alice "$WORK/pki" "$SECURE" --min-s 15 --max-s 60 --until bob
 probe bob "$WORK/pki" "$SECURE" --min-s 15 --max-s 60 --until alice
 for pid in "${PIDS[@]}"; do wait "$pid" || fail "a probe exited with $?"; done
+if [ -n "${TCPDUMP:-}" ]; then
+  sleep 0.5
+  kill -INT "$TCPDUMP"; wait "$TCPDUMP" 2>/dev/null; TCPDUMP=""
+  # plain's samples (to plain2) are in clear, so the capture works; alice's and bob's never are.
+  grep -qa "payload-of-plain" "$WORK/wire.pcap" || fail "the capture does not show plain's clear-text samples"
+  for n in alice bob; do
+    if grep -qa "payload-of-$n" "$WORK/wire.pcap"; then fail "$n's Event went over the wire in clear"; fi
+  done
+  echo "wire: plain's samples in clear text, alice's and bob's encrypted ($(stat -c %s "$WORK/wire.pcap") bytes captured)"
+fi
 
 heard() { sed -n "s/^heard $2: //p" "$WORK/$1.out"; }
 for topic in Event Heartbeat ScenarioControl; do
   [ "$(heard alice $topic)" = bob ] || fail "alice heard [$(heard alice $topic)] on $topic, expected [bob]"
   [ "$(heard bob $topic)" = alice ] || fail "bob heard [$(heard bob $topic)] on $topic, expected [alice]"
   [ -z "$(heard mallory $topic)" ] || fail "mallory (another CA) read $topic from [$(heard mallory $topic)]"
-  [ -z "$(heard plain $topic)" ] || fail "plain (no security) read $topic from [$(heard plain $topic)]"
+  [ "$(heard plain $topic)" = plain2 ] || fail "plain (no security) heard [$(heard plain $topic)] on $topic, expected [plain2]"
+  [ "$(heard plain2 $topic)" = plain ] || fail "plain2 (no security) heard [$(heard plain2 $topic)] on $topic, expected [plain]"
 done
-echo "alice <-> bob on Event, Heartbeat, ScenarioControl; mallory and plain read nothing, and wrote nothing anyone read"
+echo "alice <-> bob on Event, Heartbeat, ScenarioControl; mallory read nothing, plain and plain2 only each other; nothing they wrote reached alice or bob"
 
 # Permissions signed by another CA: refused before the participant exists.
 HEED_DDS_SECURITY_DIR="$WORK/forged" HEED_DDS_IDENTITY=alice \

@@ -102,8 +102,8 @@ elapsed=$(( $(date +%s) - start ))
 if grep -q '"kind": *"contact"' "$WORK/tools.log"; then fail "contact with a human"; fi
 # Every host's only interface carried DDS traffic (nothing went over a shared loopback).
 for h in twin perception controller planner; do
-  rx=$(ip -n "$PREFIX-$h" -s -j link show eth0 | python3 -c 'import json,sys; print(json.load(sys.stdin)[0]["stats64"]["rx"]["bytes"])')
-  tx=$(ip -n "$PREFIX-$h" -s -j link show eth0 | python3 -c 'import json,sys; print(json.load(sys.stdin)[0]["stats64"]["tx"]["bytes"])')
+  rx=$(ip netns exec "$PREFIX-$h" cat /sys/class/net/eth0/statistics/rx_bytes)
+  tx=$(ip netns exec "$PREFIX-$h" cat /sys/class/net/eth0/statistics/tx_bytes)
   echo "$h (${ADDR[$h]}): eth0 rx $rx B, tx $tx B"
   [ "$rx" -gt 10000 ] && [ "$tx" -gt 10000 ] || fail "$h exchanged almost nothing on eth0 (rx $rx, tx $tx)"
 done

@@ -1,7 +1,8 @@
 // secure_probe: one DDS participant through heed's transport, for the DDS Security
 // test (dds_security_test.sh). It writes Event (source = NAME), Heartbeat (node =
 // NAME) and ScenarioControl (argument = NAME) every 100 ms and records whose samples
-// it receives on each of the three topics.
+// it receives on each of the three topics. The Event's kind is "payload-of-NAME", so
+// a packet capture shows whether the data went over the wire in clear.
 //
 //   secure_probe NAME --dds-config FILE --domain N [--min-s S] [--max-s S] [--until A,B]
 // Runs at least --min-s and at most --max-s seconds (defaults 0 and 30); with
@@ -80,7 +81,7 @@ int main(int argc, char** argv) {
     while (elapsed() < max_s && !(elapsed() >= min_s && all_heard())) {
       heed::msg::Event e;
       e.source = name;
-      e.kind = "probe";
+      e.kind = "payload-of-" + name;  // the wire capture looks for this text
       e.detail = std::to_string(n);
       event_writer.publish(e);
       heed::msg::Heartbeat h;
