@@ -87,12 +87,13 @@ int run_inproc(const InprocRunOptions& o) {
   controller::ControllerNode controller(system.make_transport("controller"), config);
   RunObserver observer(system.make_transport("observer"), scenario.name, seed, expectations_of(scenario),
                        scenario.duration_limit_s);
-  observer.set_print_events(true);
+  observer.set_print_events(o.print_events);
   system.set_clock(twin, system.transport("twin"));
   system.add_node(perception, system.transport("perception"));
   system.add_node(planner, system.transport("planner"));
   system.add_node(controller, system.transport("controller"));
   system.add_node(observer, system.transport("observer"));
+  if (o.attach) o.attach(system, observer, config);
 
   std::signal(SIGINT, on_inproc_signal);
   std::signal(SIGTERM, on_inproc_signal);
@@ -110,6 +111,7 @@ int run_inproc(const InprocRunOptions& o) {
     }
   }
   system.shutdown();
+  if (o.result_json != nullptr) *o.result_json = observer.json();
   if (o.json) std::printf("%s\n", observer.json().c_str());
   else
     std::fprintf(stderr, "heed run: %s after %.1f s simulated%s%s\n", observer.success() ? "success" : "failure",

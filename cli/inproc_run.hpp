@@ -1,12 +1,19 @@
 // heed run --inproc (inproc_run.cpp).
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 
 #include "heed/core/config.hpp"
 
+namespace heed {
+class InprocSystem;
+}
+
 namespace heed::cli {
+
+class RunObserver;
 
 struct InprocRunOptions {
   std::string scenario;
@@ -15,6 +22,13 @@ struct InprocRunOptions {
   bool realtime = false;
   bool until_done = false;
   bool json = false;
+  // For callers that drive many runs (heed eval, cli/eval.cpp): called once the
+  // cell's nodes and the observer are on the system, before the first step (to add
+  // nodes of their own, or switch the observer's safety checks on); the observer's
+  // JSON written here instead of printed; the event log on stderr off.
+  std::function<void(InprocSystem&, RunObserver&, const config::Config&)> attach;
+  std::string* result_json = nullptr;
+  bool print_events = true;
 };
 
 int run_inproc(const InprocRunOptions& options);

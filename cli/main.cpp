@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "cli.hpp"
+#include "eval.hpp"
 #ifdef HEED_HAVE_TOPIC
 #include "commands.hpp"
 #endif
@@ -27,7 +28,7 @@ struct Subcommand {
   int (*run)(int argc, char** argv);  // argv[0] is the subcommand's name
 };
 
-int not_built(const char* what, const char* issue) {
+[[maybe_unused]] int not_built(const char* what, const char* issue) {
   std::fprintf(stderr, "heed %s: not available in this build yet (%s)\n", what, issue);
   return 2;
 }
@@ -52,7 +53,7 @@ int replay(int argc, char** argv) { return heed::web::replay_main(argc, argv); }
 #else
 int replay(int, char**) { return not_built("replay", "web, issue 7"); }
 #endif
-int eval(int, char**) { return not_built("eval", "evaluation, issue 8"); }
+int eval(int argc, char** argv) { return heed::cli::eval_main(argc, argv); }
 
 const Subcommand kSubcommands[] = {
     {"run", "run a scenario: starts every process, the dashboard, supervises them", heed::cli::run_main},

@@ -23,3 +23,9 @@ if(TARGET heed_core AND EXISTS ${CMAKE_SOURCE_DIR}/core/include/heed/core/dds_tr
   set_tests_properties(cli_failsafe_kill PROPERTIES TIMEOUT 240 LABELS "integration;failsafe"
     ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 endif()
+
+# heed eval paper, short form (one participant, one trial per phase, both attention
+# modes): the report is complete and the attentional mode beats the fixed-rate one.
+heed_test(NAME cli_eval SOURCES eval_test.cpp DEPS nlohmann_json::nlohmann_json LABELS integration TIMEOUT 900)
+target_compile_definitions(cli_eval PRIVATE HEED_BIN="$<TARGET_FILE:heed>")
+add_dependencies(cli_eval heed)

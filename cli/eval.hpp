@@ -1,0 +1,125 @@
+// heed eval: evaluation campaigns (issue 8, ARCHITECTURE.md's command line).
+//
+//   heed eval paper  [--trials N] [--participants N] [--out DIR] ...
+//       the paper's second experiment (§3.2.2) with simulated participants
+//       (twin/participants.hpp): for each participant, phase and trial a scenario,
+//       run in process in lock-step, in the attentional mode and again in the
+//       fixed-rate baseline; writes the report directory (eval_report.cpp).
+//   heed eval safety --seeds N [--out DIR]
+//       randomised seeds over every scenario: contacts, separation, stops, success,
+//       the seeds that failed.
+//
+// Runs execute in child processes (fork), `--jobs` at a time (default 2, the
+// machine's cores): each child is one InprocSystem running cli/inproc_run.cpp's
+// run_inproc, so a run is exactly `heed run FILE --inproc --lockstep --until-done`
+// (replayable with that command and its seed), a crash or hang of one trial is a
+// failed trial and not a failed campaign, and process-wide state (OMPL's seed) does
+// not leak from one run into the next.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "heed/core/config.hpp"
+#include "heed/core/messages.hpp"
+
+namespace heed::cli {
+
+int eval_main(int argc, char** argv);  // argv[0] is "eval"
+
+// One run of a campaign.
+struct TrialJob {
+  std::string name;         // unique in the campaign, e.g. "p1-pick-t1" (file stem)
+  std::string participant;  // "p1".. (paper) or the scenario family (safety)
+  std::string phase;        // the phase measured ("pick", ...); "" = the whole run
+  int trial = 0;
+  long seed = 0;            // the run's seed (--seed of heed run)
+  std::filesystem::path scenario_path;
+  bool fixed_rate = false;  // attention.fixed_rate (the baseline)
+  std::vector<std::string> sets;  // more --set KEY=VALUE for this run
+};
+
+// The figures of the measured phase of one run (all its segments together).
+struct PhaseMeasure {
+  bool entered = false;       // the executive selected the task at least once
+  bool completed = false;     // task_done for it
+  std::int64_t ticks = 0;
+  double dominant_rate = 0;   // activations of the dominant behaviour / ticks
+  double avoid_rate = 0;
+  double attenuation = 0;     // mean(1 − α)
+  double time_s = 0;          // first selection → end of its last segment
+  double dominant_activations = 0, avoid_activations = 0;
+};
+
+struct TrialOutcome {
+  TrialJob job;
+  bool ran = false;           // the child finished and wrote its result
+  std::string crash;          // why not (signal, timeout, exit code)
+  bool success = false;       // the run met its expect block and the phase completed
+  std::string failure;        // "" on success
+  double sim_s = 0, wall_s = 0;
+  std::int64_t ticks = 0;
+  std::array<std::int64_t, msg::kBehaviourCount> activations{};
+  std::optional<double> min_separation_m;
+  std::int64_t contacts = 0, task_switches = 0;
+  std::int64_t stop_demands = 0, protective_stop_events = 0;
+  bool safety_checked = false, safety_ok = true;
+  std::vector<std::string> tasks_completed;
+  PhaseMeasure phase;
+  std::filesystem::path run_json, trace_csv, log;
+};
+
+struct RunnerOptions {
+  std::filesystem::path out;       // runs/, traces/, logs/ go below
+  config::Config config;           // --config/--set applied
+  int jobs = 2;
+  bool progress = true;            // the progress bar on stderr
+  double trial_timeout_s = 900;    // wall-clock guard per child
+  std::string label;               // shown beside the progress bar
+  std::size_t done_before = 0, total = 0;  // for a bar across several batches
+};
+
+// Runs every job (in child processes, options.jobs at a time) and returns their
+// outcomes in the order of `jobs`.
+std::vector<TrialOutcome> run_trials(const std::vector<TrialJob>& jobs, const RunnerOptions& options);
+
+// The jobs of the paper campaign: for each of the first `participants` participants,
+// each phase and trial 1..trials, its scenario written to out/scenarios/; with
+// `baseline`, each followed by the same run in the fixed-rate mode. `error` is set
+// (and nothing returned) if a generated scenario does not validate.
+std::vector<TrialJob> paper_jobs(int participants, int trials, const std::vector<std::string>& phases,
+                                 std::uint64_t seed, bool baseline, const std::filesystem::path& out,
+                                 std::string& error);
+
+// Reads a child's result file (runs/<name>.<mode>.json) into `outcome`.
+void read_outcome(TrialOutcome& outcome);
+
+// The report of `heed eval paper` (eval_report.cpp).
+struct PaperCampaign {
+  int participants = 5, trials = 4;
+  std::uint64_t seed = 0;
+  std::vector<std::string> phases;          // in order
+  std::vector<TrialOutcome> adaptive, fixed;  // fixed empty without the baseline
+  double wall_s = 0;
+  int jobs = 2;
+  std::string command;                      // how it was started
+};
+// Writes report.md, report.html, trials.csv, summary.json and the PNG plots into
+// `out`; returns "" or what could not be written.
+std::string write_paper_report(const std::filesystem::path& out, const PaperCampaign& campaign);
+
+struct SafetyCampaign {
+  int seeds = 0;
+  std::uint64_t seed = 0;
+  std::vector<TrialOutcome> runs;
+  double wall_s = 0;
+  int jobs = 2;
+  std::string command;
+};
+std::string write_safety_report(const std::filesystem::path& out, const SafetyCampaign& campaign);
+
+}  // namespace heed::cli

@@ -1,0 +1,792 @@
+// The reports of heed eval: Markdown and HTML from one list of sections, the raw
+// per-run CSV, a summary JSON (what tests and scripts read) and PNG plots.
+//
+// Table 3 and Table 4 follow the paper (§3.2.2): per phase the activation rate of the
+// dominant behaviour and of AVOID (activations / attention ticks of the phase), the
+// velocity attenuation mean(1 − α), mean ± standard deviation (sample) over the
+// trials that entered the phase; the time from the first selection of the task to
+// the end of its last segment, and the failures as a share of the trials. The
+// paper's Table 4 values are not legible in the stored text of the paper: the
+// report says so instead of inventing them.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <numeric>
+#include <optional>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "eval.hpp"
+#include "eval_trace.hpp"
+#include "heed/core/png_canvas.hpp"
+
+namespace heed::cli {
+namespace {
+
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+
+// --- the paper's published figures (Table 3) ----------------------------------------
+
+struct PaperPhase {
+  const char* phase;
+  double dominant, dominant_sd, avoid, avoid_sd, attenuation, attenuation_sd;
+};
+constexpr PaperPhase kPaper[] = {
+    {"pick", 0.28, 0.15, 0.26, 0.12, 0.49, 0.20},
+    {"give", 0.18, 0.04, 0.61, 0.25, 0.62, 0.24},
+    {"place", 0.27, 0.09, 0.31, 0.15, 0.45, 0.17},
+    {"receive", 0.11, 0.05, 0.72, 0.25, 0.59, 0.20},
+};
+const PaperPhase* paper_of(const std::string& phase) {
+  for (const auto& p : kPaper)
+    if (phase == p.phase) return &p;
+  return nullptr;
+}
+
+// --- statistics ------------------------------------------------------------------------
+
+struct Stat {
+  std::size_t n = 0;
+  double mean = std::nan(""), sd = std::nan(""), min = std::nan(""), max = std::nan("");
+};
+Stat stat(const std::vector<double>& v) {
+  Stat s;
+  s.n = v.size();
+  if (v.empty()) return s;
+  s.mean = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+  double ss = 0;
+  for (double x : v) ss += (x - s.mean) * (x - s.mean);
+  s.sd = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
+  s.min = *std::min_element(v.begin(), v.end());
+  s.max = *std::max_element(v.begin(), v.end());
+  return s;
+}
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const auto hi = std::min(v.size() - 1, lo + 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+std::string fmt(double v, int digits = 2) {
+  if (!std::isfinite(v)) return "–";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+std::string pm(const Stat& s, int digits = 2) {
+  if (s.n == 0) return "–";
+  return fmt(s.mean, digits) + " ± " + fmt(s.sd, digits);
+}
+json stat_json(const Stat& s) {
+  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  return {{"n", s.n}, {"mean", num(s.mean)}, {"std", num(s.sd)}, {"min", num(s.min)}, {"max", num(s.max)}};
+}
+
+// The figures of one phase in one mode.
+struct PhaseSummary {
+  std::string phase;
+  std::size_t trials = 0, entered = 0, succeeded = 0, contacts = 0;
+  Stat dominant, avoid, attenuation, time, separation, activations_per_s, dominant_plus_avoid;
+  double min_separation = std::nan("");
+  std::vector<const TrialOutcome*> failures;
+  bool runs() const { return entered > 0 && succeeded > 0; }
+  double failure_rate() const { return trials ? static_cast<double>(trials - succeeded) / static_cast<double>(trials) : std::nan(""); }
+};
+
+PhaseSummary summarise(const std::vector<TrialOutcome>& runs, const std::string& phase) {
+  PhaseSummary s;
+  s.phase = phase;
+  std::vector<double> dom, av, att, time, sep, per_s, da;
+  for (const auto& o : runs) {
+    if (o.job.phase != phase) continue;
+    ++s.trials;
+    if (o.success) ++s.succeeded;
+    else s.failures.push_back(&o);
+    s.contacts += static_cast<std::size_t>(o.contacts);
+    if (o.min_separation_m) {
+      sep.push_back(*o.min_separation_m);
+      s.min_separation = std::isfinite(s.min_separation) ? std::min(s.min_separation, *o.min_separation_m) : *o.min_separation_m;
+    }
+    if (!o.phase.entered) continue;
+    ++s.entered;
+    dom.push_back(o.phase.dominant_rate);
+    av.push_back(o.phase.avoid_rate);
+    att.push_back(o.phase.attenuation);
+    time.push_back(o.phase.time_s);
+    da.push_back(o.phase.dominant_activations + o.phase.avoid_activations);
+    double all = 0;
+    for (auto a : o.activations) all += static_cast<double>(a);
+    if (o.sim_s > 0) per_s.push_back(all / o.sim_s);
+  }
+  s.dominant = stat(dom);
+  s.avoid = stat(av);
+  s.attenuation = stat(att);
+  s.time = stat(time);
+  s.separation = stat(sep);
+  s.activations_per_s = stat(per_s);
+  s.dominant_plus_avoid = stat(da);
+  return s;
+}
+
+// --- one document, two renderings ------------------------------------------------------
+
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+struct Section {
+  std::string title;
+  std::vector<std::string> paragraphs;  // plain text; `code` in backticks kept
+  std::optional<Table> table;
+  std::vector<std::pair<std::string, std::string>> images;  // file, caption
+  std::vector<std::string> after;       // paragraphs after the table
+};
+
+std::string html_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else o += c;
+  }
+  return o;
+}
+// `code` spans to <code>.
+std::string html_inline(const std::string& s) {
+  std::string e = html_escape(s), o;
+  bool in = false;
+  for (char c : e) {
+    if (c == '`') {
+      o += in ? "</code>" : "<code>";
+      in = !in;
+    } else {
+      o += c;
+    }
+  }
+  if (in) o += "</code>";
+  return o;
+}
+
+std::string markdown(const std::string& title, const std::vector<Section>& sections) {
+  std::ostringstream o;
+  o << "# " << title << "\n\n";
+  for (const auto& s : sections) {
+    o << "## " << s.title << "\n\n";
+    for (const auto& p : s.paragraphs) o << p << "\n\n";
+    if (s.table) {
+      o << "|";
+      for (const auto& h : s.table->header) o << " " << h << " |";
+      o << "\n|";
+      for (std::size_t i = 0; i < s.table->header.size(); ++i) o << (i == 0 ? "---|" : "---:|");
+      o << "\n";
+      for (const auto& r : s.table->rows) {
+        o << "|";
+        for (const auto& c : r) o << " " << c << " |";
+        o << "\n";
+      }
+      o << "\n";
+    }
+    for (const auto& p : s.after) o << p << "\n\n";
+    for (const auto& [file, caption] : s.images) o << "![" << caption << "](" << file << ")\n\n*" << caption << "*\n\n";
+  }
+  return o.str();
+}
+
+std::string html(const std::string& title, const std::vector<Section>& sections) {
+  std::ostringstream o;
+  o << "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << html_escape(title)
+    << "</title>\n<style>body{font-family:system-ui,sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;"
+       "color:#222}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:.3em .6em;"
+       "text-align:right}td:first-child,th:first-child{text-align:left}th{background:#f3f3f3}img{max-width:100%;"
+       "border:1px solid #ddd}code{background:#f3f3f3;padding:0 .2em}figcaption{color:#555;font-style:italic}"
+       "</style></head><body>\n<h1>"
+    << html_escape(title) << "</h1>\n";
+  for (const auto& s : sections) {
+    o << "<h2>" << html_escape(s.title) << "</h2>\n";
+    for (const auto& p : s.paragraphs) o << "<p>" << html_inline(p) << "</p>\n";
+    if (s.table) {
+      o << "<table><tr>";
+      for (const auto& h : s.table->header) o << "<th>" << html_inline(h) << "</th>";
+      o << "</tr>\n";
+      for (const auto& r : s.table->rows) {
+        o << "<tr>";
+        for (const auto& c : r) o << "<td>" << html_inline(c) << "</td>";
+        o << "</tr>\n";
+      }
+      o << "</table>\n";
+    }
+    for (const auto& p : s.after) o << "<p>" << html_inline(p) << "</p>\n";
+    for (const auto& [file, caption] : s.images)
+      o << "<figure><img src=\"" << html_escape(file) << "\" alt=\"" << html_escape(caption) << "\"><figcaption>"
+        << html_escape(caption) << "</figcaption></figure>\n";
+  }
+  o << "</body></html>\n";
+  return o.str();
+}
+
+bool write_file(const fs::path& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  return static_cast<bool>(f);
+}
+
+std::string mode_name(const TrialOutcome& o) { return o.job.fixed_rate ? "fixed" : "adaptive"; }
+
+std::string replay_command(const TrialOutcome& o) {
+  std::string c = "heed run " + o.job.scenario_path.string() + " --inproc --lockstep --until-done --seed " +
+                  std::to_string(o.job.seed);
+  if (o.job.fixed_rate) c += " --attention fixed";
+  for (const auto& s : o.job.sets) c += " --set " + s;
+  return c;
+}
+
+// --- the raw CSV ----------------------------------------------------------------------
+
+std::string trials_csv(const std::vector<const TrialOutcome*>& runs) {
+  const char* names[msg::kBehaviourCount] = {"search", "track", "avoid", "pick", "place", "give", "receive"};
+  std::ostringstream o;
+  o << "name,participant,phase,trial,mode,seed,success,failure,sim_s,wall_s,phase_entered,phase_completed,"
+       "phase_ticks,dominant_rate,avoid_rate,attenuation,phase_time_s,min_separation_m,contacts,task_switches,"
+       "stop_demands,protective_stop_events,ticks";
+  for (const char* n : names) o << ",activations_" << n;
+  o << ",scenario\n";
+  for (const auto* r : runs) {
+    std::string why = r->failure;
+    std::replace(why.begin(), why.end(), '"', '\'');
+    o << r->job.name << "," << r->job.participant << "," << r->job.phase << "," << r->job.trial << ","
+      << mode_name(*r) << "," << r->job.seed << "," << (r->success ? 1 : 0) << ",\"" << why << "\","
+      << fmt(r->sim_s, 3) << "," << fmt(r->wall_s, 3) << "," << (r->phase.entered ? 1 : 0) << ","
+      << (r->phase.completed ? 1 : 0) << "," << r->phase.ticks << "," << fmt(r->phase.dominant_rate, 4) << ","
+      << fmt(r->phase.avoid_rate, 4) << "," << fmt(r->phase.attenuation, 4) << "," << fmt(r->phase.time_s, 3) << ","
+      << (r->min_separation_m ? fmt(*r->min_separation_m, 4) : "") << "," << r->contacts << "," << r->task_switches
+      << "," << r->stop_demands << "," << r->protective_stop_events << "," << r->ticks;
+    for (auto a : r->activations) o << "," << a;
+    o << "," << r->job.scenario_path.string() << "\n";
+  }
+  return o.str();
+}
+
+// --- plots ------------------------------------------------------------------------------
+
+using png::Canvas;
+using png::Panel;
+using png::Rgb;
+constexpr Rgb kBlack{0, 0, 0}, kGrey{150, 150, 150}, kBlue{40, 90, 200}, kOrange{230, 120, 20},
+    kGreen{30, 150, 70}, kRed{210, 40, 40}, kPurple{130, 60, 170}, kLight{235, 235, 235};
+
+void axis_labels_y(Canvas& c, const Panel& p, double step, int digits) {
+  for (double y = p.y0; y <= p.y1 + 1e-9; y += step)
+    png::draw_text(c, p.left - png::text_width(fmt(y, digits), 1) - 4, p.py(y) - 3, fmt(y, digits), kBlack, 1);
+}
+void axis_labels_x(Canvas& c, const Panel& p, double step, int digits) {
+  for (double x = p.x0; x <= p.x1 + 1e-9; x += step)
+    png::draw_text(c, p.px(x) - png::text_width(fmt(x, digits), 1) / 2, p.bottom + 5, fmt(x, digits), kBlack, 1);
+}
+
+// Three panels (dominant, AVOID, attenuation), a group of bars per phase: attentional,
+// fixed-rate, paper; whiskers ± one standard deviation.
+bool plot_phase_bars(const fs::path& file, const std::vector<PhaseSummary>& adaptive,
+                     const std::vector<PhaseSummary>& fixed) {
+  const int w = 1200, h = 440;
+  Canvas c(w, h);
+  const char* titles[3] = {"DOMINANT ACTIVATION RATE", "AVOID ACTIVATION RATE", "VELOCITY ATTENUATION 1-ALPHA"};
+  const int panel_w = 360;
+  for (int k = 0; k < 3; ++k) {
+    const int left = 50 + k * (panel_w + 35);
+    Panel p{&c, left, 50, left + panel_w, 360, 0, static_cast<double>(adaptive.size()), 0, 1.0};
+    p.grid_y(0.2);
+    p.frame();
+    axis_labels_y(c, p, 0.2, 1);
+    png::draw_text(c, left, 20, titles[k], kBlack, 2);
+    for (std::size_t i = 0; i < adaptive.size(); ++i) {
+      const auto* paper = paper_of(adaptive[i].phase);
+      const Stat* a = k == 0 ? &adaptive[i].dominant : k == 1 ? &adaptive[i].avoid : &adaptive[i].attenuation;
+      const Stat* f = nullptr;
+      if (i < fixed.size()) f = k == 0 ? &fixed[i].dominant : k == 1 ? &fixed[i].avoid : &fixed[i].attenuation;
+      struct Bar {
+        double mean, sd;
+        Rgb color;
+      };
+      std::vector<Bar> bars{{a->mean, a->sd, kBlue}};
+      bars.push_back(f != nullptr ? Bar{f->mean, f->sd, kGrey} : Bar{std::nan(""), 0, kGrey});
+      if (paper != nullptr) {
+        const double pmn = k == 0 ? paper->dominant : k == 1 ? paper->avoid : paper->attenuation;
+        const double psd = k == 0 ? paper->dominant_sd : k == 1 ? paper->avoid_sd : paper->attenuation_sd;
+        bars.push_back({pmn, psd, kOrange});
+      }
+      const double x0 = static_cast<double>(i) + 0.12;
+      const double bw = 0.76 / 3.0;
+      for (std::size_t b = 0; b < bars.size(); ++b) {
+        if (!std::isfinite(bars[b].mean)) continue;
+        const double xa = x0 + bw * static_cast<double>(b), xb = xa + bw * 0.85;
+        const double y = std::clamp(bars[b].mean, 0.0, 1.0);
+        c.rect(p.px(xa), p.py(y), p.px(xb), p.py(0), bars[b].color);
+        if (std::isfinite(bars[b].sd) && bars[b].sd > 0) {
+          const int xm = (p.px(xa) + p.px(xb)) / 2;
+          const double lo = std::clamp(bars[b].mean - bars[b].sd, 0.0, 1.0),
+                       hi = std::clamp(bars[b].mean + bars[b].sd, 0.0, 1.0);
+          c.line(xm, p.py(lo), xm, p.py(hi), kBlack);
+          c.line(xm - 3, p.py(hi), xm + 3, p.py(hi), kBlack);
+          c.line(xm - 3, p.py(lo), xm + 3, p.py(lo), kBlack);
+        }
+      }
+      const std::string name = adaptive[i].phase;
+      png::draw_text(c, p.px(static_cast<double>(i) + 0.5) - png::text_width(name, 1) / 2, 366, name, kBlack, 1);
+    }
+  }
+  int x = 50;
+  for (const auto& [label, color] : std::vector<std::pair<std::string, Rgb>>{
+           {"HEED ATTENTIONAL", kBlue}, {"HEED FIXED-RATE", kGrey}, {"PAPER TABLE 3", kOrange}}) {
+    c.rect(x, 400, x + 18, 414, color);
+    x = png::draw_text(c, x + 26, 401, label, kBlack, 2) + 30;
+  }
+  return c.write_png(file.string());
+}
+
+// A Fig. 6-style trace of one run: (a) the human's distances, (b) the dominant
+// behaviour's and AVOID's periods with their activations, (c) α and α_s; the
+// executive state as a band on top.
+bool plot_trace(const fs::path& file, const std::vector<TraceRow>& rows, int dominant, const std::string& title) {
+  const int w = 1200, h = 900;
+  Canvas c(w, h);
+  if (rows.empty()) return c.write_png(file.string());
+  const double t0 = rows.front().t_s, t1 = std::max(t0 + 1.0, rows.back().t_s);
+  png::draw_text(c, 70, 12, title, kBlack, 2);
+  Panel band{&c, 70, 40, 1180, 56, t0, t1, 0, 1};
+  const Rgb state_colors[5] = {kLight, kBlue, kGreen, kOrange, kPurple};  // idle, pick, place, give, receive
+  for (std::size_t i = 1; i < rows.size(); ++i)
+    c.rect(band.px(rows[i - 1].t_s), band.top, band.px(rows[i].t_s), band.bottom,
+           state_colors[std::min<int>(4, rows[i].state)]);
+  band.frame();
+  int lx = 70;
+  const char* state_names[5] = {"IDLE", "PICK", "PLACE", "GIVE", "RECEIVE"};
+  for (int s = 0; s < 5; ++s) {
+    c.rect(lx, 62, lx + 12, 72, state_colors[s]);
+    lx = png::draw_text(c, lx + 16, 63, state_names[s], kBlack, 1) + 16;
+  }
+
+  Panel a{&c, 70, 100, 1180, 330, t0, t1, 0, 5.0};
+  Panel b{&c, 70, 380, 1180, 640, t0, t1, 0, 11.0};
+  Panel d{&c, 70, 690, 1180, 860, t0, t1, -1.05, 1.05};
+  const double tstep = t1 - t0 > 60 ? 10 : 5;
+  for (const auto* p : {&a, &b, &d}) {
+    p->grid_x(tstep);
+    p->frame();
+  }
+  a.grid_y(1);
+  b.grid_y(1);
+  d.grid_y(0.5);
+  axis_labels_y(c, a, 1, 0);
+  axis_labels_y(c, b, 2, 0);
+  axis_labels_y(c, d, 0.5, 1);
+  axis_labels_x(c, d, tstep, 0);
+  png::draw_text(c, 80, 104, "(A) HUMAN: PELVIS DISTANCE (BLUE), BODY-ROBOT DISTANCE (GREEN), M", kBlack, 1);
+  png::draw_text(c, 80, 384, "(B) PERIOD, TICKS: DOMINANT (BLUE), AVOID (ORANGE); ACTIVATIONS BELOW", kBlack, 1);
+  png::draw_text(c, 80, 694, "(C) ALPHA (RED), ALPHA-S (BLUE); TIME, S", kBlack, 1);
+  const int avoid = 2;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const auto& p = rows[i - 1];
+    const auto& q = rows[i];
+    if (p.pelvis_distance_m >= 0 && q.pelvis_distance_m >= 0)
+      c.line(a.px(p.t_s), a.py(std::min(5.0, p.pelvis_distance_m)), a.px(q.t_s), a.py(std::min(5.0, q.pelvis_distance_m)),
+             kBlue, 2);
+    if (p.body_distance_m >= 0 && q.body_distance_m >= 0)
+      c.line(a.px(p.t_s), a.py(std::min(5.0, p.body_distance_m)), a.px(q.t_s), a.py(std::min(5.0, q.body_distance_m)),
+             kGreen, 2);
+    for (const auto& [beh, color] : std::vector<std::pair<int, Rgb>>{{dominant, kBlue}, {avoid, kOrange}}) {
+      if (beh < 0) continue;
+      const auto ub = static_cast<std::size_t>(beh);
+      c.line(b.px(p.t_s), b.py(p.period[ub]), b.px(q.t_s), b.py(p.period[ub]), color, 2);
+      c.line(b.px(q.t_s), b.py(p.period[ub]), b.px(q.t_s), b.py(q.period[ub]), color, 2);
+    }
+    c.line(d.px(p.t_s), d.py(p.alpha), d.px(q.t_s), d.py(p.alpha), kRed, 1);
+    c.line(d.px(q.t_s), d.py(p.alpha), d.px(q.t_s), d.py(q.alpha), kRed, 1);
+    c.line(d.px(p.t_s), d.py(p.alpha_s), d.px(q.t_s), d.py(q.alpha_s), kBlue, 2);
+  }
+  for (const auto& r : rows) {
+    if (dominant >= 0 && r.activated[static_cast<std::size_t>(dominant)])
+      c.line(b.px(r.t_s), b.py(0), b.px(r.t_s), b.py(0.45), kBlue);
+    if (r.activated[avoid]) c.line(b.px(r.t_s), b.py(0.55), b.px(r.t_s), b.py(1.0), kOrange);
+  }
+  return c.write_png(file.string());
+}
+
+// α_s against the body–robot distance, every 5th tick of every run with a human
+// tracked: attentional (blue), fixed-rate (grey); the attentional mean per 0.1 m bin
+// as a red line.
+bool plot_alpha_distance(const fs::path& file, const std::vector<std::vector<TraceRow>>& adaptive,
+                         const std::vector<std::vector<TraceRow>>& fixed) {
+  const int w = 1000, h = 620;
+  Canvas c(w, h);
+  Panel p{&c, 70, 50, 970, 560, 0, 3.0, -1.05, 1.05};
+  p.grid_x(0.5);
+  p.grid_y(0.25);
+  p.frame();
+  axis_labels_x(c, p, 0.5, 1);
+  axis_labels_y(c, p, 0.5, 1);
+  png::draw_text(c, 70, 14, "ALPHA-S VS BODY-ROBOT DISTANCE C(H,R), M: ATTENTIONAL (BLUE), FIXED (GREY), MEAN (RED)",
+                 kBlack, 1);
+  std::vector<double> sum(31, 0.0), count(31, 0.0);
+  for (const auto* set : {&fixed, &adaptive})
+    for (const auto& rows : *set)
+      for (std::size_t i = 0; i < rows.size(); i += 5) {
+        const auto& r = rows[i];
+        if (r.body_distance_m < 0 || r.body_distance_m > 3.0) continue;
+        c.disc(p.px(r.body_distance_m), p.py(r.alpha_s), 1, set == &adaptive ? kBlue : kGrey);
+        if (set == &adaptive) {
+          const auto bin = static_cast<std::size_t>(std::min(30.0, std::floor(r.body_distance_m / 0.1)));
+          sum[bin] += r.alpha_s;
+          count[bin] += 1;
+        }
+      }
+  int px = -1, py = -1;
+  for (std::size_t k = 0; k < sum.size(); ++k) {
+    if (count[k] < 3) continue;
+    const int x = p.px((static_cast<double>(k) + 0.5) * 0.1), y = p.py(sum[k] / count[k]);
+    if (px >= 0) c.line(px, py, x, y, kRed, 3);
+    c.disc(x, y, 3, kRed);
+    px = x;
+    py = y;
+  }
+  return c.write_png(file.string());
+}
+
+int dominant_index(const std::string& phase) {
+  if (phase == "pick") return 3;
+  if (phase == "place") return 4;
+  if (phase == "give") return 5;
+  if (phase == "receive") return 6;
+  return -1;
+}
+
+}  // namespace
+
+std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
+  fs::create_directories(out);
+  std::vector<PhaseSummary> ad, fx;
+  for (const auto& p : c.phases) {
+    ad.push_back(summarise(c.adaptive, p));
+    if (!c.fixed.empty()) fx.push_back(summarise(c.fixed, p));
+  }
+  const bool baseline = !c.fixed.empty();
+  std::vector<const TrialOutcome*> all;
+  for (const auto& o : c.adaptive) all.push_back(&o);
+  for (const auto& o : c.fixed) all.push_back(&o);
+  double sim = 0, child_wall = 0;
+  for (const auto* o : all) {
+    sim += o->sim_s;
+    child_wall += o->wall_s;
+  }
+
+  std::vector<Section> doc;
+  {
+    Section s{"Campaign"};
+    s.paragraphs.push_back("The paper's second experiment (§3.2.2) with " + std::to_string(c.participants) +
+                           " simulated participants (twin/participants.hpp), " + std::to_string(c.trials) +
+                           " trial(s) each per phase: " + std::to_string(c.adaptive.size()) +
+                           " attentional runs" + (baseline ? " and the same " + std::to_string(c.fixed.size()) +
+                                                                 " scenarios with the fixed-rate baseline (`attention.fixed_rate`)"
+                                                           : "") +
+                           ", in process, lock-step, campaign seed " + std::to_string(c.seed) + ".");
+    s.paragraphs.push_back("Command: `" + c.command + "`. " + std::to_string(all.size()) + " runs in " +
+                           fmt(c.wall_s, 1) + " s wall with " + std::to_string(c.jobs) + " at a time (" +
+                           fmt(60.0 * static_cast<double>(all.size()) / std::max(1e-9, c.wall_s), 1) +
+                           " runs per minute); " + fmt(sim, 0) + " s simulated, " +
+                           fmt(sim / std::max(1e-9, child_wall), 1) + " simulated s per wall s of one run.");
+    s.paragraphs.push_back(
+        "Each phase's trial is one scenario (scenarios/<name>.json): pick — a bystander watches while the robot "
+        "picks the box; place — the robot picks and places it in the basket while a bystander mostly looks "
+        "elsewhere; give — the robot picks the box and hands it to the participant who asks for it; receive — the "
+        "participant brings the box and offers it. Only the named phase is measured in its trial.");
+    doc.push_back(s);
+  }
+  {
+    Section s{"Table 3: activations and velocity attenuation"};
+    s.paragraphs.push_back("Activation rate = activations of the behaviour / attention ticks (10 ms) of the phase; "
+                           "attenuation = mean(1 − α) over the phase; mean ± standard deviation over the trials that "
+                           "entered the phase (n). Paper: Table 3 of the paper (5 subjects × 4 trials per phase).");
+    Table t{{"phase", "n", "dominant (heed)", "dominant (paper)", "AVOID (heed)", "AVOID (paper)", "1 − α (heed)",
+             "1 − α (paper)"}};
+    for (const auto& p : ad) {
+      const auto* pp = paper_of(p.phase);
+      t.rows.push_back({p.phase, std::to_string(p.entered), pm(p.dominant),
+                        pp ? fmt(pp->dominant) + " ± " + fmt(pp->dominant_sd) : "–", pm(p.avoid),
+                        pp ? fmt(pp->avoid) + " ± " + fmt(pp->avoid_sd) : "–", pm(p.attenuation),
+                        pp ? fmt(pp->attenuation) + " ± " + fmt(pp->attenuation_sd) : "–"});
+    }
+    s.table = t;
+    s.images.push_back({"phase_bars.png", "Per-phase means ± std: heed attentional, heed fixed-rate, the paper"});
+    doc.push_back(s);
+  }
+  {
+    Section s{"Table 4: time and failures"};
+    s.paragraphs.push_back("Time: from the task's first selection to the end of its last segment (s), over the trials "
+                           "that entered the phase. Failures: trials whose phase did not complete, or whose run failed "
+                           "its expectations (contact, task failure, time limit), as a share of all trials. The paper's "
+                           "Table 4 values are not legible in the stored text of the paper, so they are not repeated here.");
+    Table t{{"phase", "trials", "time s (heed)", "failures (heed)"}};
+    for (const auto& p : ad)
+      t.rows.push_back({p.phase, std::to_string(p.trials), pm(p.time, 1),
+                        fmt(100.0 * p.failure_rate(), 0) + " % (" + std::to_string(p.trials - p.succeeded) + "/" +
+                            std::to_string(p.trials) + ")"});
+    s.table = t;
+    doc.push_back(s);
+  }
+  if (baseline) {
+    Section s{"Attentional against fixed-rate"};
+    s.paragraphs.push_back("The same scenarios and seeds with every behaviour sensed every tick (`--attention fixed`). "
+                           "Activations = activations of the dominant behaviour and AVOID in the phase, per trial; "
+                           "all/s = activations of all seven behaviours per simulated second of the run.");
+    Table t{{"phase", "dominant rate att./fixed", "AVOID rate att./fixed", "activations att./fixed",
+             "all/s att./fixed", "time s att./fixed", "failures att./fixed", "min separation m att./fixed",
+             "contacts att./fixed"}};
+    for (std::size_t i = 0; i < ad.size(); ++i) {
+      const auto& a = ad[i];
+      const auto& f = fx[i];
+      t.rows.push_back({a.phase, fmt(a.dominant.mean) + " / " + fmt(f.dominant.mean),
+                        fmt(a.avoid.mean) + " / " + fmt(f.avoid.mean),
+                        fmt(a.dominant_plus_avoid.mean, 0) + " / " + fmt(f.dominant_plus_avoid.mean, 0),
+                        fmt(a.activations_per_s.mean, 0) + " / " + fmt(f.activations_per_s.mean, 0),
+                        fmt(a.time.mean, 1) + " / " + fmt(f.time.mean, 1),
+                        std::to_string(a.trials - a.succeeded) + "/" + std::to_string(a.trials) + " / " +
+                            std::to_string(f.trials - f.succeeded) + "/" + std::to_string(f.trials),
+                        fmt(a.min_separation, 2) + " / " + fmt(f.min_separation, 2),
+                        std::to_string(a.contacts) + " / " + std::to_string(f.contacts)});
+    }
+    s.table = t;
+    std::vector<std::string> not_running;
+    for (const auto& a : ad)
+      if (!a.runs()) not_running.push_back(a.phase);
+    if (!not_running.empty()) {
+      std::string list;
+      for (const auto& n : not_running) list += (list.empty() ? "" : ", ") + n;
+      s.after.push_back("Phases that did not complete in any attentional trial (the comparison says nothing about "
+                        "them yet): " + list + ".");
+    }
+    doc.push_back(s);
+  }
+  {
+    Section s{"Failures"};
+    std::vector<const TrialOutcome*> failed;
+    for (const auto* o : all)
+      if (!o->success) failed.push_back(o);
+    if (failed.empty()) {
+      s.paragraphs.push_back("None.");
+    } else {
+      s.paragraphs.push_back(std::to_string(failed.size()) + " run(s) failed. Replay one with its command (from the "
+                             "source tree, or with HEED_ROOT set).");
+      Table t{{"run", "mode", "seed", "why", "replay"}};
+      for (const auto* o : failed)
+        t.rows.push_back({o->job.name, mode_name(*o), std::to_string(o->job.seed), o->failure, "`" + replay_command(*o) + "`"});
+      s.table = t;
+    }
+    doc.push_back(s);
+  }
+
+  // Plots.
+  std::string err;
+  if (!plot_phase_bars(out / "phase_bars.png", ad, fx)) err = "cannot write phase_bars.png";
+  const TrialOutcome* shown = nullptr;
+  for (const char* want : {"give", "receive", "place", "pick"}) {
+    for (const auto& o : c.adaptive)
+      if (o.job.phase == want && o.success && o.ran) {
+        shown = &o;
+        break;
+      }
+    if (shown != nullptr) break;
+  }
+  if (shown == nullptr)
+    for (const auto& o : c.adaptive)
+      if (o.ran) {
+        shown = &o;
+        break;
+      }
+  std::vector<std::vector<TraceRow>> traces_a, traces_f;
+  for (const auto& o : c.adaptive)
+    if (o.ran) traces_a.push_back(read_trace_csv(o.trace_csv.string()));
+  for (const auto& o : c.fixed)
+    if (o.ran) traces_f.push_back(read_trace_csv(o.trace_csv.string()));
+  {
+    Section s{"Traces"};
+    if (shown != nullptr) {
+      const auto rows = read_trace_csv(shown->trace_csv.string());
+      if (!plot_trace(out / "trace.png", rows, dominant_index(shown->job.phase),
+                      "TRIAL " + shown->job.name + " (ATTENTIONAL, SEED " + std::to_string(shown->job.seed) + ")"))
+        err = "cannot write trace.png";
+      s.images.push_back({"trace.png", "Fig. 6-style trace of " + shown->job.name +
+                                           ": executive state, the human's distances, the periods and activations of "
+                                           "the dominant behaviour and AVOID, α and α_s"});
+    }
+    if (!plot_alpha_distance(out / "alpha_distance.png", traces_a, traces_f)) err = "cannot write alpha_distance.png";
+    s.images.push_back({"alpha_distance.png", "The speed profile α_s against the human's distance to the robot, every run"});
+    s.paragraphs.push_back("Raw data: `trials.csv` (one row per run), `runs/*.json` (each run's `heed run --json` "
+                           "object), `traces/*.csv` (one row per attention tick), `logs/*.log` (each run's events), "
+                           "`scenarios/*.json` (each trial's scenario).");
+    doc.push_back(s);
+  }
+
+  if (!write_file(out / "report.md", markdown("heed: the paper's attentional HRI experiment in simulation", doc)))
+    return "cannot write report.md";
+  if (!write_file(out / "report.html", html("heed: the paper's attentional HRI experiment in simulation", doc)))
+    return "cannot write report.html";
+  if (!write_file(out / "trials.csv", trials_csv(all))) return "cannot write trials.csv";
+
+  // summary.json: what tests and scripts read.
+  auto phase_json = [](const PhaseSummary& p) {
+    json failures = json::array();
+    for (const auto* o : p.failures)
+      failures.push_back({{"run", o->job.name}, {"seed", o->job.seed}, {"why", o->failure}, {"replay", replay_command(*o)}});
+    return json{{"trials", p.trials},
+                {"entered", p.entered},
+                {"succeeded", p.succeeded},
+                {"failures", p.trials - p.succeeded},
+                {"failure_rate", std::isfinite(p.failure_rate()) ? json(p.failure_rate()) : json(nullptr)},
+                {"contacts", p.contacts},
+                {"dominant_rate", stat_json(p.dominant)},
+                {"avoid_rate", stat_json(p.avoid)},
+                {"attenuation", stat_json(p.attenuation)},
+                {"time_s", stat_json(p.time)},
+                {"dominant_plus_avoid_activations", stat_json(p.dominant_plus_avoid)},
+                {"activations_per_s", stat_json(p.activations_per_s)},
+                {"min_separation_m", std::isfinite(p.min_separation) ? json(p.min_separation) : json(nullptr)},
+                {"failed_runs", failures}};
+  };
+  json summary{{"campaign", "paper"},
+               {"participants", c.participants},
+               {"trials", c.trials},
+               {"seed", c.seed},
+               {"runs", all.size()},
+               {"wall_s", c.wall_s},
+               {"jobs", c.jobs},
+               {"runs_per_minute", 60.0 * static_cast<double>(all.size()) / std::max(1e-9, c.wall_s)},
+               {"simulated_s", sim},
+               {"sim_s_per_wall_s_of_a_run", sim / std::max(1e-9, child_wall)},
+               {"phases", c.phases}};
+  json paper = json::object();
+  for (const auto& p : kPaper)
+    paper[p.phase] = {{"dominant_rate", {p.dominant, p.dominant_sd}},
+                      {"avoid_rate", {p.avoid, p.avoid_sd}},
+                      {"attenuation", {p.attenuation, p.attenuation_sd}}};
+  summary["paper_table3"] = paper;
+  json ja = json::object(), jf = json::object();
+  for (const auto& p : ad) ja[p.phase] = phase_json(p);
+  for (const auto& p : fx) jf[p.phase] = phase_json(p);
+  summary["adaptive"] = ja;
+  if (baseline) summary["fixed"] = jf;
+  if (!write_file(out / "summary.json", summary.dump(2) + "\n")) return "cannot write summary.json";
+  return err;
+}
+
+std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
+  fs::create_directories(out);
+  std::vector<const TrialOutcome*> all;
+  for (const auto& o : c.runs) all.push_back(&o);
+  std::vector<double> seps;
+  std::int64_t contacts = 0, demands = 0, stop_events = 0;
+  std::size_t ok = 0, safety_bad = 0;
+  std::map<std::string, std::pair<int, int>> by_family;  // runs, successes
+  double sim = 0, child_wall = 0;
+  for (const auto* o : all) {
+    if (o->min_separation_m) seps.push_back(*o->min_separation_m);
+    contacts += o->contacts;
+    demands += o->stop_demands;
+    stop_events += o->protective_stop_events;
+    if (o->success) ++ok;
+    if (o->safety_checked && !o->safety_ok) ++safety_bad;
+    auto& f = by_family[o->job.participant];
+    ++f.first;
+    if (o->success) ++f.second;
+    sim += o->sim_s;
+    child_wall += o->wall_s;
+  }
+  std::vector<Section> doc;
+  {
+    Section s{"Sweep"};
+    s.paragraphs.push_back(std::to_string(all.size()) + " runs with randomised seeds (campaign seed " +
+                           std::to_string(c.seed) + "), in process, lock-step: the starter scenarios with their "
+                           "humans' timelines jittered by the run's seed (±1 s, ±25 % speed), and participant trials "
+                           "of every phase. Command: `" + c.command + "`; " + fmt(c.wall_s, 1) + " s wall, " +
+                           fmt(60.0 * static_cast<double>(all.size()) / std::max(1e-9, c.wall_s), 1) +
+                           " runs per minute, " + fmt(sim / std::max(1e-9, child_wall), 1) + " simulated s per wall s of a run.");
+    Table t{{"figure", "value"}};
+    const Stat st = stat(seps);
+    t.rows = {{"contacts (must be 0)", std::to_string(contacts)},
+              {"runs whose safety invariants failed", std::to_string(safety_bad)},
+              {"success rate", fmt(100.0 * static_cast<double>(ok) / std::max<double>(1, static_cast<double>(all.size())), 1) +
+                                   " % (" + std::to_string(ok) + "/" + std::to_string(all.size()) + ")"},
+              {"protective stop demands (separation monitor)", std::to_string(demands)},
+              {"protective stop events (controller)", std::to_string(stop_events)},
+              {"minimum separation m: min", fmt(st.min, 3)},
+              {"minimum separation m: 5th percentile", fmt(percentile(seps, 0.05), 3)},
+              {"minimum separation m: median", fmt(percentile(seps, 0.5), 3)},
+              {"minimum separation m: mean ± std", pm(st, 3)},
+              {"minimum separation m: max", fmt(st.max, 3)}};
+    s.table = t;
+    doc.push_back(s);
+  }
+  {
+    Section s{"Minimum separation distribution"};
+    Table t{{"minimum separation (m)", "runs"}};
+    const double edges[] = {0.0, 0.05, 0.1, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5, 2.0, 1e9};
+    for (std::size_t k = 0; k + 1 < std::size(edges); ++k) {
+      const auto n = std::count_if(seps.begin(), seps.end(), [&](double v) { return v >= edges[k] && v < edges[k + 1]; });
+      t.rows.push_back({"[" + fmt(edges[k]) + ", " + (edges[k + 1] > 1e8 ? std::string("∞") : fmt(edges[k + 1])) + ")",
+                        std::to_string(n)});
+    }
+    s.table = t;
+    doc.push_back(s);
+  }
+  {
+    Section s{"By scenario family"};
+    Table t{{"family", "runs", "successes"}};
+    for (const auto& [family, f] : by_family) t.rows.push_back({family, std::to_string(f.first), std::to_string(f.second)});
+    s.table = t;
+    doc.push_back(s);
+  }
+  {
+    Section s{"Failing seeds"};
+    std::vector<const TrialOutcome*> failed;
+    for (const auto* o : all)
+      if (!o->success) failed.push_back(o);
+    if (failed.empty()) {
+      s.paragraphs.push_back("None.");
+    } else {
+      Table t{{"run", "seed", "why", "replay"}};
+      for (const auto* o : failed)
+        t.rows.push_back({o->job.name, std::to_string(o->job.seed), o->failure, "`" + replay_command(*o) + "`"});
+      s.table = t;
+    }
+    doc.push_back(s);
+  }
+  if (!write_file(out / "report.md", markdown("heed: safety sweep", doc))) return "cannot write report.md";
+  if (!write_file(out / "report.html", html("heed: safety sweep", doc))) return "cannot write report.html";
+  if (!write_file(out / "trials.csv", trials_csv(all))) return "cannot write trials.csv";
+  json failed = json::array();
+  for (const auto* o : all)
+    if (!o->success) failed.push_back({{"run", o->job.name}, {"seed", o->job.seed}, {"why", o->failure}, {"replay", replay_command(*o)}});
+  json summary{{"campaign", "safety"},
+               {"runs", all.size()},
+               {"seed", c.seed},
+               {"wall_s", c.wall_s},
+               {"contacts", contacts},
+               {"safety_invariant_failures", safety_bad},
+               {"successes", ok},
+               {"success_rate", all.empty() ? json(nullptr) : json(static_cast<double>(ok) / static_cast<double>(all.size()))},
+               {"protective_stop_demands", demands},
+               {"protective_stop_events", stop_events},
+               {"min_separation_m", stat_json(stat(seps))},
+               {"failed_runs", failed}};
+  if (!write_file(out / "summary.json", summary.dump(2) + "\n")) return "cannot write summary.json";
+  return "";
+}
+
+}  // namespace heed::cli

@@ -1,0 +1,89 @@
+// heed eval's figures (issue 8): simulated seconds per wall second of one in-process
+// lock-step trial (a child process of the campaign runner, as in a campaign: the
+// time includes loading the costmaps and the robot model), and trials per minute of
+// the paper's campaign with two runs at a time on this machine's two cores.
+//
+//   bench_eval --benchmark_filter=Trial      one trial (p1's pick trial 1), 3 times
+//   bench_eval --benchmark_filter=Campaign   the 80-trial attentional campaign (slow)
+// Baseline beside them: BM_TrialSerialCampaignPart runs 4 trials one at a time, so
+// the two-job figure can be read against one job on the same machine.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <unistd.h>
+
+#include "eval.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace heed;
+
+fs::path scratch(const char* name) {
+  const fs::path p = fs::temp_directory_path() / ("heed-bench-eval-" + std::to_string(::getpid()) + "-" + name);
+  fs::create_directories(p);
+  return p;
+}
+
+std::vector<cli::TrialOutcome> run(int participants, int trials, const std::vector<std::string>& phases, int jobs,
+                                   const fs::path& out) {
+  std::string error;
+  const auto todo = cli::paper_jobs(participants, trials, phases, 1, false, out, error);
+  if (!error.empty()) std::fprintf(stderr, "%s\n", error.c_str());
+  cli::RunnerOptions o;
+  o.out = out;
+  o.config = config::Config::load_default();
+  o.jobs = jobs;
+  o.progress = false;
+  return cli::run_trials(todo, o);
+}
+
+void BM_InprocTrial(benchmark::State& state) {
+  const auto out = scratch("trial");
+  double sim = 0, wall = 0;
+  for (auto _ : state) {
+    const auto r = run(1, 1, {"pick"}, 1, out);
+    sim += r.at(0).sim_s;
+    wall += r.at(0).wall_s;
+    if (!r.at(0).success) state.SkipWithError(("trial failed: " + r.at(0).failure).c_str());
+  }
+  state.counters["sim_s_per_wall_s"] = sim / wall;
+  state.counters["sim_s"] = sim / static_cast<double>(state.iterations());
+  fs::remove_all(out);
+}
+BENCHMARK(BM_InprocTrial)->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
+
+// `participants` × 4 phases × `trials` attentional trials, `jobs` at a time.
+void campaign(benchmark::State& state, int participants, int trials, int jobs) {
+  const auto out = scratch("campaign");
+  std::size_t runs = 0, failed = 0;
+  double sim = 0, child_wall = 0;
+  const auto start = std::chrono::steady_clock::now();
+  for (auto _ : state) {
+    const auto r = run(participants, trials, {"pick", "give", "place", "receive"}, jobs, out);
+    runs += r.size();
+    for (const auto& o : r) {
+      failed += o.success ? 0 : 1;
+      sim += o.sim_s;
+      child_wall += o.wall_s;
+    }
+  }
+  state.counters["trials"] = static_cast<double>(runs) / static_cast<double>(state.iterations());
+  state.counters["failed"] = static_cast<double>(failed) / static_cast<double>(state.iterations());
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  state.counters["trials_per_minute"] = 60.0 * static_cast<double>(runs) / wall;
+  state.counters["sim_s_per_wall_s_of_a_run"] = sim / child_wall;
+  fs::remove_all(out);
+}
+void BM_PaperCampaign(benchmark::State& state) { campaign(state, 5, 4, 2); }
+BENCHMARK(BM_PaperCampaign)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+void BM_CampaignPartTwoJobs(benchmark::State& state) { campaign(state, 1, 1, 2); }
+BENCHMARK(BM_CampaignPartTwoJobs)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+void BM_TrialSerialCampaignPart(benchmark::State& state) { campaign(state, 1, 1, 1); }
+BENCHMARK(BM_TrialSerialCampaignPart)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,118 @@
+// heed eval paper, short form, driven as a user drives it (through the heed binary):
+// a campaign of one participant and one trial per phase in both attention modes runs,
+// its report directory is complete and its numbers are finite, every failure is
+// listed with its seed and a replay command, and the attentional mode activates the
+// behaviours less than the fixed-rate baseline on every phase that completes, with no
+// more failures and no contact.
+//
+// Phases whose attentional trial does not complete (give/receive while the
+// controller's handover is being finished) are left out of the comparison; the test
+// prints which ones, and the report says so too. Lock-step runs: the numbers do not
+// depend on the machine's load, only the wall time does (generous timeout).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string read(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+bool finite_or_null(const json& v) { return v.is_null() || (v.is_number() && std::isfinite(v.get<double>())); }
+
+TEST(EvalPaper, ShortCampaignReportAndAttentionAgainstFixedRate) {
+  const fs::path out = fs::temp_directory_path() / ("heed-eval-test-" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const long seed = 3;
+  std::printf("campaign seed %ld, report %s\n", seed, out.c_str());
+  const std::string cmd = std::string(HEED_BIN) + " eval paper --participants 1 --trials 1 --seed " +
+                          std::to_string(seed) + " --jobs 2 --timeout 600 --out " + out.string() + " 2>&1";
+  std::printf("%s\n", cmd.c_str());
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+
+  // The report directory.
+  for (const char* f : {"report.md", "report.html", "trials.csv", "summary.json", "phase_bars.png", "trace.png",
+                        "alpha_distance.png"})
+    EXPECT_TRUE(fs::exists(out / f) && fs::file_size(out / f) > 0) << f;
+  const std::string md = read(out / "report.md");
+  for (const char* heading : {"Table 3", "Table 4", "Attentional against fixed-rate", "Failures"})
+    EXPECT_NE(md.find(heading), std::string::npos) << heading;
+  for (const char* paper : {"0.28 ± 0.15", "0.61 ± 0.25", "0.45 ± 0.17", "0.59 ± 0.20"})
+    EXPECT_NE(md.find(paper), std::string::npos) << "paper value " << paper;
+  const std::string html = read(out / "report.html");
+  EXPECT_NE(html.find("<table>"), std::string::npos);
+  EXPECT_NE(html.find("phase_bars.png"), std::string::npos);
+  // One CSV row per run: 4 phases × 2 modes, plus the header.
+  const std::string csv = read(out / "trials.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 8);
+
+  const json s = json::parse(read(out / "summary.json"));
+  ASSERT_EQ(s["runs"].get<int>(), 8);
+  ASSERT_TRUE(s.contains("fixed"));
+  std::vector<std::string> compared, left_out;
+  for (const char* phase : {"pick", "give", "place", "receive"}) {
+    SCOPED_TRACE(phase);
+    const auto& a = s["adaptive"][phase];
+    const auto& f = s["fixed"][phase];
+    for (const auto* m : {&a, &f}) {
+      for (const char* k : {"dominant_rate", "avoid_rate", "attenuation", "time_s", "dominant_plus_avoid_activations"})
+        for (const char* v : {"mean", "std"}) EXPECT_TRUE(finite_or_null((*m)[k][v])) << k << "." << v;
+      EXPECT_TRUE(finite_or_null((*m)["min_separation_m"]));
+      EXPECT_EQ((*m)["trials"].get<int>(), 1);
+      // Every failure is listed with its seed and a replay command.
+      EXPECT_EQ((*m)["failed_runs"].size(), (*m)["failures"].get<std::size_t>());
+      for (const auto& fr : (*m)["failed_runs"]) {
+        EXPECT_TRUE(fr["seed"].is_number_integer());
+        EXPECT_NE(fr["replay"].get<std::string>().find("--seed " + std::to_string(fr["seed"].get<long>())),
+                  std::string::npos);
+        EXPECT_NE(md.find(fr["run"].get<std::string>()), std::string::npos);
+      }
+    }
+    // The fixed-rate baseline senses every behaviour every tick.
+    if (f["entered"].get<int>() > 0) {
+      EXPECT_GT(f["dominant_rate"]["mean"].get<double>(), 0.99);
+      EXPECT_GT(f["avoid_rate"]["mean"].get<double>(), 0.99);
+    }
+    if (a["succeeded"].get<int>() == 0) {
+      left_out.push_back(phase);
+      continue;
+    }
+    compared.push_back(phase);
+    const double a_dom = a["dominant_rate"]["mean"].get<double>(), f_dom = f["dominant_rate"]["mean"].get<double>();
+    const double a_av = a["avoid_rate"]["mean"].get<double>(), f_av = f["avoid_rate"]["mean"].get<double>();
+    std::printf("%-8s dominant %.3f vs %.3f, AVOID %.3f vs %.3f, all/s %.0f vs %.0f, failures %d vs %d\n", phase, a_dom,
+                f_dom, a_av, f_av, a["activations_per_s"]["mean"].get<double>(),
+                f["activations_per_s"]["mean"].get<double>(), a["failures"].get<int>(), f["failures"].get<int>());
+    EXPECT_LT(a_dom, f_dom);
+    EXPECT_LT(a_av, f_av);
+    EXPECT_LT(a["activations_per_s"]["mean"].get<double>(), f["activations_per_s"]["mean"].get<double>());
+    EXPECT_LE(a["failures"].get<int>(), f["failures"].get<int>());
+    EXPECT_EQ(a["contacts"].get<int>(), 0);
+  }
+  std::string list;
+  for (const auto& p : left_out) list += " " + p;
+  std::printf("compared phases: %zu; left out (no attentional trial completed):%s\n", compared.size(),
+              list.empty() ? " none" : list.c_str());
+  // Pick and place complete in process today; the comparison must cover them.
+  EXPECT_GE(compared.size(), 2u);
+  fs::remove_all(out);
+}
+
+}  // namespace
