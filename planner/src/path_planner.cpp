@@ -73,6 +73,7 @@ class SegmentValidator : public ob::MotionValidator {
  public:
   SegmentValidator(const ob::SpaceInformationPtr& si, CollisionChecker& checker, double step)
       : ob::MotionValidator(si), checker_(&checker), step_(step) {}
+  void set_step(double step) { step_ = step; }
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
     if (checker_->segment_valid(to_joints(s1), to_joints(s2), step_)) { ++valid_; return true; }
     ++invalid_;
@@ -467,12 +468,14 @@ PathResult PathPlanner::plan(const PathQuery& query, const std::atomic<bool>* ca
   }
   space->setBounds(bounds);
   auto si = std::make_shared<ob::SpaceInformation>(space);
+  std::shared_ptr<SegmentValidator> validator;
   si->setStateValidityChecker([&m](const ob::State* s) { return m.checker.valid(to_joints(s)); });
   const bool defaults = m.options.ompl_defaults;
   if (!defaults) {
     // Coarse on purpose (see SegmentValidator): BiTRRT joins trees within 10 × this.
     si->setStateValidityCheckingResolution(std::min(0.5, 0.5 / space->getMaximumExtent()));
-    si->setMotionValidator(std::make_shared<SegmentValidator>(si, m.checker, step));
+    validator = std::make_shared<SegmentValidator>(si, m.checker, std::max(step, m.options.planning_step));
+    si->setMotionValidator(validator);
   }
   si->setup();
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
@@ -526,7 +529,22 @@ PathResult PathPlanner::plan(const PathQuery& query, const std::atomic<bool>* ca
   const ob::PlannerTerminationCondition ptc([&] {
     return Clock::now() >= deadline || (cancel && cancel->load(std::memory_order_relaxed));
   });
-  const ob::PlannerStatus status = planner->solve(ptc);
+  ob::PlannerStatus status = planner->solve(ptc);
+  // Planned with a coarser motion check: the path is checked at the fine step, and
+  // planned again at the fine step in the rare case it fails.
+  if (validator && m.options.planning_step > step && status == ob::PlannerStatus::EXACT_SOLUTION &&
+      pdef->getSolutionPath()) {
+    const auto* coarse = pdef->getSolutionPath()->as<og::PathGeometric>();
+    std::vector<JointVector> states;
+    for (std::size_t i = 0; i < coarse->getStateCount(); ++i) states.push_back(to_joints(coarse->getState(i)));
+    if (!path_valid(states, step)) {
+      ++result.replans;
+      validator->set_step(step);
+      planner->clear();
+      pdef->clearSolutionPaths();
+      status = planner->solve(ptc);
+    }
+  }
   if (cancel && cancel->load()) return fail(msg::PlanStatus::Cancelled, "cancelled by a newer request");
   if (status != ob::PlannerStatus::EXACT_SOLUTION || !pdef->getSolutionPath())
     return fail(msg::PlanStatus::Timeout, "no path within " + std::to_string(budget) + " s (" + result.planner + ": " + status.asString() + ")");

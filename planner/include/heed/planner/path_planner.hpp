@@ -50,6 +50,9 @@ struct PathPlannerOptions {
   double frontier_node_ratio = 1.0;
   double goal_bias = 0.1;                // TRRT only
   double collision_step = 0.02;          // rad (max-norm) between checked states on a segment
+  // The tree's motions are checked this coarsely while planning; the solution is then
+  // checked at collision_step and, if it fails there, planned again at collision_step.
+  double planning_step = 0.06;
   double collision_margin = 0.01;        // planner.collision_margin_m
   // Added to the margin while planning: states are checked every collision_step, and
   // a point of the arm (at most ~1 m from the axes) moves up to collision_step metres
@@ -98,6 +101,7 @@ struct PathResult {
   bool cost_space = false;                    // T-RRT family used
   std::string planner;                        // "straight", "RRTConnect", "BiTRRT", "TRRT"
   int goal_index = -1;                        // which goal the path reaches
+  int replans = 0;                            // coarse solutions that failed the fine check
 };
 
 class PathPlanner {
