@@ -41,12 +41,13 @@ SECONDS=0
 "$HEED" run pick-and-place --processes --headless --realtime --until-done --json \
   --set transport.domain_id=$DOMAIN --set supervisor.backoff_s=0.5 >"$WORK/run.json" 2>"$WORK/run.log" &
 launcher=$!
-"$PROBE" --launcher "$launcher" --domain "$DOMAIN" --faults "$FAULTS" --move-timeout 45 \
+# Bounded: the probe at most 150 s, the rest of the run at most 60 s (TIMEOUT 240).
+timeout -s INT 150 "$PROBE" --launcher "$launcher" --domain "$DOMAIN" --faults "$FAULTS" --move-timeout 45 \
   >"$WORK/faults.jsonl" 2>"$WORK/probe.log"
 probe_rc=$?
 [ $probe_rc -eq 0 ] || fail "the probe could not inject or measure every fault (exit $probe_rc)"
-# The scenario then completes or ends (its limit); at most 150 s more.
-for _ in $(seq 1500); do kill -0 "$launcher" 2>/dev/null || break; sleep 0.1; done
+# The scenario then completes or ends (its limit); at most 60 s more.
+for _ in $(seq 600); do kill -0 "$launcher" 2>/dev/null || break; sleep 0.1; done
 if kill -0 "$launcher" 2>/dev/null; then kill -INT "$launcher"; fi
 wait "$launcher"; rc=$?
 launcher=""

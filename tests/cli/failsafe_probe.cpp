@@ -115,6 +115,15 @@ int main(int argc, char** argv) {
   double last_command_at = -1, last_command_speed = 0;
   double kill_at = -1;
   Figures* current = nullptr;
+  // The Event reader first: poll() drains readers in creation order, so an Event and
+  // a JointCommand that arrive together are seen in the order they were written.
+  auto events = dds.reader<msg::Event>([&](const msg::Event& e) {
+    std::fprintf(stderr, "probe: event %s %s: %s\n", e.source.c_str(), e.kind.c_str(), e.detail.c_str());
+    if (current && kill_at >= 0 && e.kind == "failsafe_cleared" && e.source == "controller") current->cleared = true;
+    if (!current || kill_at < 0 || e.kind != "failsafe" || current->detected_s >= 0) return;
+    current->detected_s = t_now() - kill_at;
+    current->detected_by = e.source;
+  });
   auto commands = dds.reader<msg::JointCommand>([&](const msg::JointCommand& c) {
     const double t = t_now();
     last_command_at = t;
@@ -124,19 +133,14 @@ int main(int argc, char** argv) {
     // The stop counts once the fail-safe has said so (not a trajectory that happened to end).
     if (current->command_zero_s < 0 && current->detected_s >= 0 && last_command_speed < 1e-9)
       current->command_zero_s = t - kill_at;
-    else if (current->command_zero_s >= 0 && !current->cleared && last_command_speed > 1e-6)
+    // 1e-3 rad/s: the resume ramps α_s up from 0, so a command the same step as the
+    // clear is far slower than that.
+    else if (current->command_zero_s >= 0 && !current->cleared && last_command_speed > 1e-3)
       ++current->moved_while_stopped;
   });
   auto joints = dds.reader<msg::JointState>([&](const msg::JointState& j) {
     if (!current || kill_at < 0) return;
     if (current->arm_rest_s < 0 && norm(j.velocity) < 0.01) current->arm_rest_s = t_now() - kill_at;
-  });
-  auto events = dds.reader<msg::Event>([&](const msg::Event& e) {
-    std::fprintf(stderr, "probe: event %s %s: %s\n", e.source.c_str(), e.kind.c_str(), e.detail.c_str());
-    if (current && kill_at >= 0 && e.kind == "failsafe_cleared" && e.source == "controller") current->cleared = true;
-    if (!current || kill_at < 0 || e.kind != "failsafe" || current->detected_s >= 0) return;
-    current->detected_s = t_now() - kill_at;
-    current->detected_by = e.source;
   });
 
   const auto spin_until = [&](double seconds, const std::function<bool()>& done) {
