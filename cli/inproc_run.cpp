@@ -48,6 +48,8 @@ Expectations expectations_of(const twin::Scenario& scenario) {
   if (auto it = s.find("min_separation_m"); it != s.end()) e.min_separation_m = it->second;
   if (auto it = s.find("max_contacts"); it != s.end()) e.max_contacts = it->second;
   if (auto it = s.find("max_task_switches"); it != s.end()) e.max_task_switches = it->second;
+  if (auto it = s.find("max_ee_speed_near_human_mps"); it != s.end()) e.max_ee_speed_near_human_mps = it->second;
+  if (auto it = s.find("max_protective_stops"); it != s.end()) e.max_protective_stops = it->second;
   return e;
 }
 #endif
@@ -88,6 +90,7 @@ int run_inproc(const InprocRunOptions& o) {
   RunObserver observer(system.make_transport("observer"), scenario.name, seed, expectations_of(scenario),
                        scenario.duration_limit_s);
   observer.set_print_events(o.print_events);
+  observer.enable_safety(config);
   system.set_clock(twin, system.transport("twin"));
   system.add_node(perception, system.transport("perception"));
   system.add_node(planner, system.transport("planner"));

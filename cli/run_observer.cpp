@@ -5,6 +5,18 @@
 
 #include <nlohmann/json.hpp>
 
+#include "heed/core/config.hpp"
+
+#if defined(HEED_HAVE_CONTROLLER) && defined(HEED_HAVE_PERCEPTION)
+#define HEED_OBSERVER_SAFETY 1
+#include "heed/controller/separation_monitor.hpp"
+#include "heed/core/geometry.hpp"
+#include "heed/core/kinematics.hpp"
+#include "heed/core/robot_model.hpp"
+#include "heed/perception/body_distance.hpp"
+#include "heed/perception/human_view.hpp"
+#endif
+
 namespace heed::cli {
 namespace {
 
@@ -28,9 +40,205 @@ int dominant_index(const std::string& task) {
 
 }  // namespace
 
+#ifdef HEED_OBSERVER_SAFETY
+namespace {
+constexpr double kStillSpeed = 1e-6;          // m/s: a commanded EE speed this small is 0
+constexpr double kMeasuredTolerance = 0.005;  // rad the physics' motors may pass a limit by
+
+model::JointVector to_joints(const msg::ArmVector& v) {
+  model::JointVector q;
+  for (int i = 0; i < model::kArmDof; ++i) q[i] = v[static_cast<std::size_t>(i)];
+  return q;
+}
+}  // namespace
+
+struct RunObserver::Safety {
+  model::RobotModel robot;
+  model::ArmKinematics kinematics;
+  controller::SeparationMonitor monitor;
+  perception::BodyDistance body;
+  model::JointVector lower, upper, velocity_max;
+  double allowed_stop_s;
+
+  double alpha_s = 0.0;  // the executor's, from the last AttentionState
+  bool demand = false;   // the monitor demands a protective stop now
+  double demand_since_s = 0;
+  bool stopped_since_demand = false;
+  double command_ee_speed = 0.0;  // |J(q)·q̇| of the last command
+  bool have_command = false;
+  msg::JointState joints;
+  bool have_joints = false;
+  // Ground truth.
+  bool inside = false;   // true separation < true S_p
+  bool pending = false;  // a crossing waits for the commanded stop
+  double crossed_at_s = 0;
+  double last_inside_s = 0;
+  msg::HumanSkeleton skeleton;
+  perception::HumanView view;
+
+  explicit Safety(const config::Config& c)
+      : robot(model::RobotModel::load_default()),
+        kinematics(robot),
+        monitor(controller::SeparationParameters::from_config(c)),
+        body(robot, kinematics),
+        lower(robot.lower_limits()),
+        upper(robot.upper_limits()),
+        velocity_max(robot.velocity_limits()) {
+    // One attention tick to see the demand, then the α_s filter's longest stop: from
+    // full speed while still accelerating at the rate bound (two physics steps slack).
+    const auto& a = monitor.parameters().alpha;
+    allowed_stop_s = monitor.parameters().tick_s + a.rate_max / a.accel_max +
+                     controller::stop_profile(1.0, a).time_s + 2 * c.number("clock.physics_step_s");
+  }
+
+  double ee_speed(const msg::ArmVector& q, const msg::ArmVector& qd) const {
+    return (kinematics.tcp_jacobian(to_joints(q)).topRows<3>() * to_joints(qd)).norm();
+  }
+};
+
+RunObserver::~RunObserver() = default;
+
+void RunObserver::enable_safety(const config::Config& config) {
+  checker_ = std::make_unique<Safety>(config);
+  safety_.checked = true;
+  safety_.ssm_enabled = checker_->monitor.parameters().enabled;
+  safety_.allowed_stop_s = checker_->allowed_stop_s;
+  commands_ = transport_.reader<msg::JointCommand>([this](const msg::JointCommand& c) { on_command(c); });
+  joints_ = transport_.reader<msg::JointState>([this](const msg::JointState& j) { on_joints(j); });
+  truth_ = transport_.reader<msg::WorldTruth>([this](const msg::WorldTruth& w) { on_truth(w); });
+}
+
+void RunObserver::on_command(const msg::JointCommand& c) {
+  if (c.source != "controller") return;
+  Safety& s = *checker_;
+  const double t = static_cast<double>(c.stamp_ns) * 1e-9;
+  const double speed = c.mode == msg::JointCommandMode::Stop ? 0.0 : s.ee_speed(c.position, c.velocity);
+  s.command_ee_speed = speed;
+  s.have_command = true;
+  // SPEC §7: zero EE speed once the allowed stopping time has passed.
+  if (s.demand) {
+    if (speed <= kStillSpeed && !s.stopped_since_demand) {
+      s.stopped_since_demand = true;
+      safety_.max_stop_latency_s = std::max(safety_.max_stop_latency_s, t - s.demand_since_s);
+    }
+    if (t - s.demand_since_s > s.allowed_stop_s && speed > kStillSpeed) {
+      if (safety_.stop_violations++ == 0) safety_.first_stop_violation_s = t;
+      safety_.max_ee_speed_in_stop = std::max(safety_.max_ee_speed_in_stop, speed);
+    }
+  }
+  // Ground truth reaction: the first still command after a crossing.
+  if (s.pending && speed <= kStillSpeed) {
+    s.pending = false;
+    safety_.reactions_s.push_back(t - s.crossed_at_s);
+    safety_.reaction_times_s.push_back(s.crossed_at_s);
+  }
+  // Joint limits, commanded (no tolerance: the executor must keep within them).
+  if (c.mode == msg::JointCommandMode::Stop) return;
+  for (int i = 0; i < model::kArmDof; ++i) {
+    const double q = c.position[static_cast<std::size_t>(i)], qd = c.velocity[static_cast<std::size_t>(i)];
+    const double pos_excess = std::max(q - s.upper[i], s.lower[i] - q);
+    const double vel_excess = std::abs(qd) - s.velocity_max[i];
+    if (pos_excess > 1e-9 || vel_excess > 1e-9) {
+      if (safety_.limit_violations++ == 0)
+        safety_.first_limit_violation = "commanded joint " + std::to_string(i + 1) + " at " + std::to_string(t) +
+                                        " s: q " + std::to_string(q) + " rad, q' " + std::to_string(qd) + " rad/s";
+    }
+    safety_.max_position_excess_rad = std::max(safety_.max_position_excess_rad, pos_excess);
+    safety_.max_velocity_excess_radps = std::max(safety_.max_velocity_excess_radps, vel_excess);
+  }
+}
+
+void RunObserver::on_joints(const msg::JointState& j) {
+  Safety& s = *checker_;
+  s.joints = j;
+  s.have_joints = true;
+  for (int i = 0; i < model::kArmDof; ++i) {
+    const double q = j.position[static_cast<std::size_t>(i)];
+    const double excess = std::max(q - s.upper[i], s.lower[i] - q);
+    if (excess > kMeasuredTolerance && safety_.limit_violations++ == 0)
+      safety_.first_limit_violation = "measured joint " + std::to_string(i + 1) + " at " +
+                                      std::to_string(static_cast<double>(j.stamp_ns) * 1e-9) + " s: q " +
+                                      std::to_string(q) + " rad";
+    safety_.max_measured_position_excess_rad = std::max(safety_.max_measured_position_excess_rad, excess);
+  }
+}
+
+void RunObserver::on_truth(const msg::WorldTruth& w) {
+  Safety& s = *checker_;
+  if (!s.have_joints || !s.have_command) return;
+  const double t = static_cast<double>(w.stamp_ns) * 1e-9;
+  const model::JointVector q = to_joints(s.joints.position);
+  const Eigen::Vector3d ee = s.kinematics.tcp_pose(q).translation();
+  perception::HeldObject held;
+  const perception::HeldObject* held_ptr = nullptr;
+  for (const auto& o : w.objects)
+    if (o.holder == "robot") {
+      held.shape = o.shape;
+      held.size = geometry::to_eigen(o.size);
+      held.pose = geometry::to_eigen(o.pose);
+      held_ptr = &held;
+    }
+  double separation = 1e9, approach = 0.0;
+  for (const auto& h : w.humans) {
+    s.skeleton.id = h.id;
+    s.skeleton.tracked = true;
+    s.skeleton.joints = h.joints;
+    s.skeleton.gaze = h.gaze;
+    perception::view_from_skeleton(s.skeleton, s.view);
+    if (s.view.body.empty()) continue;
+    separation = std::min(separation, s.body.distance(q, s.view.body, held_ptr).distance);
+    const auto toward = [&](const msg::Vec3& p, const msg::Vec3& v) {
+      const Eigen::Vector3d d = ee - geometry::to_eigen(p);
+      if (d.norm() < 1e-6) return geometry::to_eigen(v).norm();
+      return std::max(0.0, geometry::to_eigen(v).dot(d.normalized()));
+    };
+    approach = std::max(approach, toward(h.pelvis.position, h.pelvis_velocity));
+    for (int k = 0; k < 2; ++k)
+      approach = std::max(approach, toward(h.hands[static_cast<std::size_t>(k)], h.hand_velocity[static_cast<std::size_t>(k)]));
+  }
+  if (separation >= 1e8) {
+    s.inside = false;
+    s.pending = false;
+    return;
+  }
+  safety_.min_true_separation_m = std::min(safety_.min_true_separation_m, separation);
+  // The true S_p (also with the monitor off: the paper's behaviour measured the same way) at the robot's current α_s, without the allowance for sensing error.
+  const double alpha = std::clamp(s.alpha_s, 0.0, 1.0);
+  const double full = alpha > 1e-3 ? s.command_ee_speed / alpha : s.command_ee_speed;
+  const controller::SeparationInput in{separation, approach, full, alpha};
+  const double protective = s.monitor.protective_distance(in, alpha) - s.monitor.parameters().sensor_uncertainty_m;
+  const bool inside = separation < protective;
+  // An episode starts at a crossing while the arm moves and ends at the first still
+  // command; one that stays outside again for kClearedAfter without a stop is cleared
+  // (the arm slowed enough, or the human stepped back).
+  constexpr double kClearedAfter = 1.0;
+  if (inside) s.last_inside_s = t;
+  if (inside && !s.inside && !s.pending && s.command_ee_speed > kStillSpeed) {
+    ++safety_.crossings;
+    s.pending = true;
+    s.crossed_at_s = t;
+  } else if (!inside && s.pending && t - s.last_inside_s > kClearedAfter) {
+    ++safety_.crossings_cleared;
+    s.pending = false;
+  }
+  s.inside = inside;
+}
+#else
+struct RunObserver::Safety {};
+RunObserver::~RunObserver() = default;
+void RunObserver::enable_safety(const config::Config&) {}
+void RunObserver::on_command(const msg::JointCommand&) {}
+void RunObserver::on_joints(const msg::JointState&) {}
+void RunObserver::on_truth(const msg::WorldTruth&) {}
+#endif
+
 RunObserver::RunObserver(transport::Transport& t, std::string scenario, long seed, Expectations expect,
                          double duration_limit_s)
-    : scenario_(std::move(scenario)), seed_(seed), expect_(std::move(expect)), duration_limit_s_(duration_limit_s) {
+    : scenario_(std::move(scenario)),
+      seed_(seed),
+      expect_(std::move(expect)),
+      duration_limit_s_(duration_limit_s),
+      transport_(t) {
   attention_ = t.reader<msg::AttentionState>([this](const msg::AttentionState& s) { on_attention(s); });
   facts_ = t.reader<msg::SpatialFacts>([this](const msg::SpatialFacts& f) { on_facts(f); });
   events_ = t.reader<msg::Event>([this](const msg::Event& e) { on_event(e); });
@@ -43,6 +251,9 @@ void RunObserver::on_attention(const msg::AttentionState& s) {
   const double t = static_cast<double>(s.stamp_ns) * 1e-9;
   now_s_ = std::max(now_s_, t);
   ++ticks_;
+#ifdef HEED_OBSERVER_SAFETY
+  if (checker_) checker_->alpha_s = s.alpha_s;
+#endif
   const std::string task = task_name(s.state);
   if (phases_.empty() || phases_.back().task != task || phases_.back().human != s.task_human ||
       phases_.back().object != s.task_object) {
@@ -70,10 +281,52 @@ void RunObserver::on_facts(const msg::SpatialFacts& f) {
   for (const auto& h : f.humans) {
     if (!h.tracked) continue;
     min_separation_ = std::min(min_separation_, h.distance_human_robot);
-    if (h.distance_human_robot <= 0.0) contact = true;
+    // A handover (SPEC §4 GIVE/RECEIVE): the object the gripper holds (part of the
+    // robot's geometry in c_dist(h, r)) touching the hand that takes or gives it is
+    // the task, not a contact. (While a hand is that close, a touch of the gripper
+    // by it is not told apart from the handover here.)
+    // The gripper has just let go (or taken) of it: the facts lag the sensing, so the
+    // touch counts as the handover for kHandingGrace s more.
+    constexpr double kHandingGrace = 0.3;
+    const double now = static_cast<double>(f.stamp_ns) * 1e-9;
+    const bool near = std::any_of(h.hands.begin(), h.hands.end(),
+                                  [](const msg::HandFacts& k) { return k.distance_to_ee < 0.15; });
+    if (near && f.gripper == msg::GripperState::Holding) handing_until_s_ = now + kHandingGrace;
+    const bool handing = near && now <= handing_until_s_;
+    if (h.distance_human_robot <= 0.0 && !handing) contact = true;
   }
   if (contact && !in_contact_) ++contacts_;
   in_contact_ = contact;
+#ifdef HEED_OBSERVER_SAFETY
+  if (!checker_) return;
+  // The monitor's demand as the controller computes it from these facts.
+  Safety& s = *checker_;
+  const double t = static_cast<double>(f.stamp_ns) * 1e-9;
+  double separation = 1e9, approach = 0.0;
+  const Eigen::Vector3d ee = geometry::to_eigen(f.end_effector);
+  for (const auto& h : f.humans) {
+    if (!h.tracked) continue;
+    separation = std::min(separation, h.distance_human_robot);
+    const auto toward = [&](const msg::Vec3& p, const msg::Vec3& v) {
+      const Eigen::Vector3d d = ee - geometry::to_eigen(p);
+      if (d.norm() < 1e-6) return geometry::to_eigen(v).norm();
+      return std::max(0.0, geometry::to_eigen(v).dot(d.normalized()));
+    };
+    approach = std::max(approach, toward(h.pelvis, h.pelvis_velocity));
+    for (const auto& hand : h.hands) approach = std::max(approach, toward(hand.position, hand.velocity));
+    if (h.distance_human_robot < 1.0)
+      safety_.max_ee_speed_near_human =
+          std::max(safety_.max_ee_speed_near_human, geometry::to_eigen(f.end_effector_velocity).norm());
+  }
+  const controller::SeparationInput in{separation, approach, 0.0, 0.0};
+  const bool demand = safety_.ssm_enabled && separation < 1e8 && s.monitor.protective_distance(in, 0.0) > separation;
+  if (demand && !s.demand) {
+    ++safety_.stop_demands;
+    s.demand_since_s = t;
+    s.stopped_since_demand = s.have_command && s.command_ee_speed <= kStillSpeed;
+  }
+  s.demand = demand;
+#endif
 }
 
 void RunObserver::on_event(const msg::Event& e) {
@@ -98,6 +351,8 @@ void RunObserver::on_event(const msg::Event& e) {
       expected_done_at_ = now_s_;
   } else if (kind == "contact") {
     ++contacts_;
+  } else if (kind == "protective_stop") {
+    ++safety_.protective_stop_events;
   }
 }
 
@@ -125,13 +380,40 @@ std::string RunObserver::failure() const {
   if (expect_.max_task_switches && static_cast<double>(task_switches_) > *expect_.max_task_switches)
     why.push_back(std::to_string(task_switches_) + " task switches > expected at most " +
                   std::to_string(static_cast<int>(*expect_.max_task_switches)));
+  if (expect_.max_ee_speed_near_human_mps && safety_.checked &&
+      safety_.max_ee_speed_near_human > *expect_.max_ee_speed_near_human_mps)
+    why.push_back("end-effector speed near a human " + std::to_string(safety_.max_ee_speed_near_human) +
+                  " m/s > expected at most " + std::to_string(*expect_.max_ee_speed_near_human_mps));
+  if (expect_.max_protective_stops && safety_.checked &&
+      static_cast<double>(safety_.stop_demands) > *expect_.max_protective_stops)
+    why.push_back(std::to_string(safety_.stop_demands) + " protective stops > expected at most " +
+                  std::to_string(static_cast<int>(*expect_.max_protective_stops)));
   if (twin_state_.rfind("failed", 0) == 0) why.push_back("twin: " + twin_state_);
+  for (const auto& w : safety_failures()) why.push_back(w);
   std::string out;
   for (const auto& w : why) out += (out.empty() ? "" : "; ") + w;
   return out;
 }
 
+std::vector<std::string> RunObserver::safety_failures() const {
+  std::vector<std::string> why;
+  if (!safety_.checked) return why;
+  if (safety_.stop_violations > 0)
+    why.push_back("safety: " + std::to_string(safety_.stop_violations) +
+                  " command(s) moving the end effector during a protective stop (first at " +
+                  std::to_string(safety_.first_stop_violation_s) + " s, up to " +
+                  std::to_string(safety_.max_ee_speed_in_stop) + " m/s)");
+  if (safety_.limit_violations > 0)
+    why.push_back("safety: " + std::to_string(safety_.limit_violations) + " joint limit violation(s), first " +
+                  safety_.first_limit_violation);
+  return why;
+}
+
 bool RunObserver::success() const {
+  // A safety invariant broken (or a contact) fails the run even when the scenario
+  // expects the task to fail.
+  if (!safety_failures().empty() || contacts_ > static_cast<std::int64_t>(expect_.max_contacts.value_or(0.0)))
+    return false;
   const bool ok = failure().empty();
   return expect_.success.value_or(true) ? ok : !ok;
 }
@@ -169,6 +451,35 @@ std::string RunObserver::json() const {
            {"contacts", contacts_},
            {"task_switches", task_switches_},
            {"failure", why.empty() ? json(nullptr) : json(why)}};
+  if (safety_.checked) {
+    const auto& f = safety_;
+    std::vector<double> sorted = f.reactions_s;
+    std::sort(sorted.begin(), sorted.end());
+    const json median = sorted.empty() ? json(nullptr) : json(sorted[sorted.size() / 2]);
+    const json worst = sorted.empty() ? json(nullptr) : json(sorted.back());
+    out["safety"] = {{"ok", safety_failures().empty()},
+                     {"ssm_enabled", f.ssm_enabled},
+                     {"allowed_stop_s", f.allowed_stop_s},
+                     {"stop_demands", f.stop_demands},
+                     {"protective_stop_events", f.protective_stop_events},
+                     {"stop_violations", f.stop_violations},
+                     {"max_ee_speed_in_stop_mps", f.max_ee_speed_in_stop},
+                     {"max_stop_latency_s", f.max_stop_latency_s},
+                     {"limit_violations", f.limit_violations},
+                     {"first_limit_violation", f.first_limit_violation.empty() ? json(nullptr) : json(f.first_limit_violation)},
+                     {"max_position_excess_rad", f.max_position_excess_rad},
+                     {"max_velocity_excess_radps", f.max_velocity_excess_radps},
+                     {"max_measured_position_excess_rad", f.max_measured_position_excess_rad},
+                     {"max_ee_speed_near_human_mps", f.max_ee_speed_near_human},
+                     {"min_true_separation_m", f.min_true_separation_m < 1e8 ? json(f.min_true_separation_m) : json(nullptr)},
+                     {"reaction", {{"crossings", f.crossings},
+                                   {"cleared_before_stop", f.crossings_cleared},
+                                   {"stops", f.reactions_s.size()},
+                                   {"median_s", median},
+                                   {"max_s", worst},
+                                   {"at_s", f.reaction_times_s},
+                                   {"reactions_s", f.reactions_s}}}};
+  }
   return out.dump(2);
 }
 

@@ -7,16 +7,37 @@
 //
 // It only reads topics (AttentionState, SpatialFacts, Event, ScenarioStatus), so the
 // same observer measures an in-process run and a multi-process run over DDS.
+//
+// With enable_safety() it also checks the safety invariants of issue 6 over the run
+// (and a violated one fails the run, whatever the expect block says):
+//  - no contact between robot and human (contacts, as always);
+//  - the separation monitor (SPEC §7): recomputed from every SpatialFacts as the
+//    controller computes it; while it demands a protective stop, the commanded
+//    end-effector speed (JointCommand, J(q)·q̇) must be 0 once the allowed stopping
+//    time (one attention tick + the α_s filter's longest stop from full speed) has
+//    passed since the demand began;
+//  - joint limits of the URDF (RobotModel): commanded positions and velocities, and
+//    measured positions (JointState, 0.005 rad tolerance for the physics' motors);
+// and it measures the reaction on ground truth (WorldTruth): from the sample where a
+// human's true separation falls below the protective separation distance computed
+// from true quantities (the same formula without the sensor uncertainty Z_d, at the
+// robot's current α_s), while the arm is commanded to move, to the first command
+// with zero end-effector speed.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "heed/core/node.hpp"
 #include "heed/core/transport.hpp"
+
+namespace heed::config {
+class Config;
+}
 
 namespace heed::cli {
 
@@ -26,6 +47,33 @@ struct Expectations {
   std::optional<double> min_separation_m;
   std::optional<double> max_contacts;
   std::optional<double> max_task_switches;
+  std::optional<double> max_ee_speed_near_human_mps;  // SPEC §8 figure (facts, c_dist < 1 m)
+  std::optional<double> max_protective_stops;         // stop demands of the monitor
+};
+
+// The safety figures of a run (see the header comment); `checked` once enabled.
+struct SafetyFigures {
+  bool checked = false;
+  bool ssm_enabled = true;
+  double allowed_stop_s = 0;               // the allowance after a demand begins
+  std::int64_t stop_demands = 0;           // rising edges of the recomputed demand
+  std::int64_t protective_stop_events = 0; // the controller's own protective_stop events
+  std::int64_t stop_violations = 0;        // commands with EE speed > 0 past the allowance
+  double first_stop_violation_s = -1;
+  double max_ee_speed_in_stop = 0;         // m/s, commanded, past the allowance
+  double max_stop_latency_s = 0;           // demand begun → commanded EE speed 0 (longest)
+  std::int64_t limit_violations = 0;
+  std::string first_limit_violation;
+  double max_position_excess_rad = 0;           // commanded, beyond [lower, upper]
+  double max_velocity_excess_radps = 0;         // commanded, beyond the URDF velocity
+  double max_measured_position_excess_rad = 0;  // JointState, beyond [lower, upper]
+  double max_ee_speed_near_human = 0;           // m/s, facts, while c_dist(h, r) < 1 m
+  // Ground truth (WorldTruth).
+  double min_true_separation_m = 1e9;
+  std::int64_t crossings = 0;            // true separation fell below the true S_p while moving
+  std::int64_t crossings_cleared = 0;    // ... and rose above it again before a stop
+  std::vector<double> reactions_s;       // crossing → commanded EE speed 0
+  std::vector<double> reaction_times_s;  // when each crossing happened
 };
 
 struct PhaseFigures {
@@ -56,6 +104,11 @@ class RunObserver final : public Node {
   double now_s() const { return now_s_; }
   // Print every Event to stderr as it arrives (the run's log for a person).
   void set_print_events(bool on) { print_events_ = on; }
+  // Check the safety invariants (reads JointCommand, JointState and WorldTruth too)
+  // with the monitor's parameters and the robot model of `config`.
+  void enable_safety(const config::Config& config);
+  const SafetyFigures& safety() const { return safety_; }
+  ~RunObserver() override;
 
  private:
   void on_attention(const msg::AttentionState& s);
@@ -66,6 +119,11 @@ class RunObserver final : public Node {
   long seed_;
   Expectations expect_;
   double duration_limit_s_;
+  transport::Transport& transport_;
+  // Before the readers, so that they are gone before it is.
+  struct Safety;  // the monitor, the robot model, the ground-truth distance (pimpl)
+  std::unique_ptr<Safety> checker_;
+  SafetyFigures safety_;
   transport::Reader<msg::AttentionState> attention_;
   transport::Reader<msg::SpatialFacts> facts_;
   transport::Reader<msg::Event> events_;
@@ -77,6 +135,7 @@ class RunObserver final : public Node {
   std::vector<PhaseFigures> phases_;
   double min_separation_ = 1e9;
   bool in_contact_ = false;
+  double handing_until_s_ = -1;  // a handover's touch is not a contact until then (on_facts)
   std::int64_t contacts_ = 0;
   std::int64_t task_switches_ = 0;
   std::vector<std::string> completed_;  // task names in order of completion
@@ -84,6 +143,14 @@ class RunObserver final : public Node {
   double expected_done_at_ = -1;  // when the last expected task completed
   std::string twin_state_;
   bool print_events_ = false;
+
+  void on_command(const msg::JointCommand& c);
+  void on_joints(const msg::JointState& j);
+  void on_truth(const msg::WorldTruth& w);
+  std::vector<std::string> safety_failures() const;
+  transport::Reader<msg::JointCommand> commands_;
+  transport::Reader<msg::JointState> joints_;
+  transport::Reader<msg::WorldTruth> truth_;
 };
 
 }  // namespace heed::cli

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "heed/core/human_model.hpp"
 
@@ -42,6 +43,25 @@ const std::array<std::string_view, kHumanJointCount>& human_joint_names() {
     return n;
   }();
   return names;
+}
+
+HumanSpec jitter_timeline(HumanSpec spec, std::uint64_t seed, const TimelineJitter& jitter) {
+  if (jitter.time_s <= 0.0 && jitter.speed_fraction <= 0.0) return spec;
+  // One stream per (seed, human id), so adding a human does not change the others.
+  std::uint64_t mixed = seed * 0x9E3779B97F4A7C15ull;
+  for (const char c : spec.id) mixed = (mixed ^ static_cast<unsigned char>(c)) * 0x100000001B3ull;
+  std::mt19937_64 rng(mixed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  double previous = 0.0;
+  for (auto& action : spec.timeline) {
+    const double shift = jitter.time_s * unit(rng);
+    const double speed = 1.0 + jitter.speed_fraction * unit(rng);
+    action.t = std::max({0.0, previous, action.t + shift});
+    previous = action.t;
+    if (action.kind == ActionKind::WalkTo || action.kind == ActionKind::Leave)
+      action.speed = std::clamp(action.speed * speed, 0.05, 3.0);
+  }
+  return spec;
 }
 
 struct HumanMotion::Body {

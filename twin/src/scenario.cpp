@@ -375,7 +375,8 @@ Scenario parse_document(const json& doc, const std::string& origin) {
       for (const auto& t : tasks->array()) expect.tasks.push_back(t.choice({"pick", "place", "give", "receive"}));
     if (auto success = e->find("success")) expect.success = success->boolean();
     if (auto safety = e->find("safety")) {
-      safety->object({"min_separation_m", "max_contacts", "max_ee_speed_near_human_mps", "max_protective_stops"});
+      safety->object({"min_separation_m", "max_contacts", "max_ee_speed_near_human_mps", "max_protective_stops",
+                      "max_task_switches"});
       for (const auto& [key, v] : safety->value().items())
         expect.safety[key] = Node(v, safety->path() + "." + key, origin).number(0, 1e6);
     }

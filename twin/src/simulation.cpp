@@ -39,6 +39,8 @@ SimulationOptions SimulationOptions::from_config(const config::Config& c) {
   o.physics.gripper_max_opening = c.number("twin.gripper.max_opening_m");
   o.handover_distance = c.number("twin.handover.grasp_distance_m");
   o.command_timeout_s = c.number("twin.command_timeout_s");
+  o.human_jitter.time_s = c.number("twin.human.timing_jitter_s");
+  o.human_jitter.speed_fraction = c.number("twin.human.speed_jitter");
   return o;
 }
 
@@ -68,7 +70,9 @@ Simulation::Simulation(const model::RobotModel& robot, Scenario scenario, const 
   hold_position_ = scenario_.robot.initial_posture;
   hand_holds_.resize(scenario_.scene.objects.size());
   humans_.reserve(scenario_.humans.size());
-  for (const auto& h : scenario_.humans) humans_.emplace_back(h, scenario_.scene.floor_z);
+  for (const auto& h : scenario_.humans)
+    humans_.emplace_back(jitter_timeline(h, static_cast<std::uint64_t>(scenario_.seed), options_.human_jitter),
+                         scenario_.scene.floor_z);
   for (int h = 0; h < human_count(); ++h)
     physics_->set_human_body(h, humans_[static_cast<std::size_t>(h)].state().capsules, true);
   arm_source_ = scenario_.robot.script && !scenario_.robot.script->trajectory.empty() ? ArmSource::Script

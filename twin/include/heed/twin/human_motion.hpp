@@ -70,6 +70,17 @@ struct HandRequest {
   std::string object;  // hold: the object to put into the hand
 };
 
+// Seeded variation of a timeline, for randomised runs of one scenario: each action's
+// start moves by up to ±time_s (the order of the actions is kept, no time below 0),
+// each walk_to / leave speed is scaled by 1 ± up to speed_fraction (kept in (0, 3]
+// m/s). Zero amplitudes return the spec unchanged; the same seed gives the same
+// timeline. Allocates (copies the spec): call it before the run.
+struct TimelineJitter {
+  double time_s = 0.0;          // twin.human.timing_jitter_s
+  double speed_fraction = 0.0;  // twin.human.speed_jitter
+};
+HumanSpec jitter_timeline(HumanSpec spec, std::uint64_t seed, const TimelineJitter& jitter);
+
 class HumanMotion {
  public:
   HumanMotion(HumanSpec spec, double floor_z);

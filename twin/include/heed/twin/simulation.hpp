@@ -35,6 +35,7 @@ struct SimulationOptions {
   PhysicsOptions physics;
   double handover_distance = 0.08;  // twin.handover.grasp_distance_m
   double command_timeout_s = 0.1;   // twin.command_timeout_s
+  TimelineJitter human_jitter;      // twin.human.*: seeded timeline variation (scenario seed)
   // Reads clock.physics_step_s and twin.* from the configuration.
   static SimulationOptions from_config(const config::Config& config);
 };
