@@ -438,6 +438,9 @@ ScenarioResult parse_scenario(std::string_view text, std::string_view origin_vie
     std::string what = e.what();
     if (auto p = what.find("syntax error"); p != std::string::npos) what = what.substr(p);
     return {std::nullopt, origin + ":" + line_column(text, at) + ": " + what};
+  } catch (const json::exception& e) {
+    // e.g. out_of_range 406, a number too large for a double (found by fuzzing).
+    return {std::nullopt, origin + ": " + e.what()};
   }
   try {
     return {parse_document(doc, origin), {}};
