@@ -56,3 +56,8 @@ if(HEED_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+
+# Fuzz targets (fuzz/): corpus replays as tests; libFuzzer binaries with HEED_FUZZ.
+if(EXISTS ${CMAKE_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
+endif()

@@ -11,3 +11,11 @@ cd "$BUILD"
 # Tests that start processes or servers use ports and DDS domains chosen per test,
 # so two may run at once on this 2-core machine.
 ctest --output-on-failure -j2 --timeout 600 "$@"
+
+# Fuzzing (fuzz/README.md), opt-in because it is a second, clang + ASan build:
+# HEED_FUZZ_SECONDS=20 runs each libFuzzer target that long with a fixed seed. The
+# saved crashes and the seed corpora are replayed by the fuzz_regression_* tests above
+# in every run.
+if [ -n "${HEED_FUZZ_SECONDS:-}" ] && [ "${HEED_FUZZ_SECONDS}" != 0 ]; then
+  "$ROOT/fuzz/run.sh" --time "$HEED_FUZZ_SECONDS" --seed 1
+fi

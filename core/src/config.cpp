@@ -53,7 +53,11 @@ std::string expected_text(const ParamSpec& spec) {
 
 // Returns the error, or nothing when `value` fits `spec`.
 std::optional<std::string> check(const ParamSpec& spec, const json& value, std::string_view origin) {
-  const auto bad = [&] { return describe_error(origin, spec.key, value.dump(), expected_text(spec)); };
+  // dump() with replacement: a bare string from `set` may hold invalid UTF-8 (found by fuzzing).
+  const auto bad = [&] {
+    return describe_error(origin, spec.key, value.dump(-1, ' ', false, json::error_handler_t::replace),
+                          expected_text(spec));
+  };
   switch (spec.type) {
     case ParamType::Number: {
       if (!value.is_number()) return bad();
@@ -73,6 +77,12 @@ std::optional<std::string> check(const ParamSpec& spec, const json& value, std::
       return std::nullopt;
     case ParamType::String:
       if (!value.is_string()) return bad();
+      try {
+        (void)value.dump();  // invalid UTF-8 would make every later dump() throw
+      } catch (const json::type_error&) {
+        return describe_error(origin, spec.key, value.dump(-1, ' ', false, json::error_handler_t::replace),
+                              "expected valid UTF-8 text");
+      }
       return std::nullopt;
   }
   return bad();

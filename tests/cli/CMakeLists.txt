@@ -11,6 +11,14 @@ add_test(NAME scenario_pick_and_place_inproc
 set_tests_properties(scenario_pick_and_place_inproc PROPERTIES TIMEOUT 300 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
+# The handovers end to end in process (issue 6): the robot presents, the person
+# closes the last gap to the stopped arm (controller_node.cpp), no contact except the
+# handed object in the hand. About 15 s wall each on an idle machine.
+add_test(NAME scenario_pick_and_give_inproc
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenario_test.sh $<TARGET_FILE:heed> pick-and-give pick,give)
+set_tests_properties(scenario_pick_and_give_inproc PROPERTIES TIMEOUT 300 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+
 # Fail-safe and supervision (issue 9): kill -9 each process of a real-time
 # processes-mode pick-and-place in turn; failsafe_probe measures the time to a safe
 # stop per fault over DDS. Its own DDS domain; about a minute of wall time.

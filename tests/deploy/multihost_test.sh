@@ -80,10 +80,13 @@ sleep 3
 on twin "$BIN/heed-twin" --scenario pick-and-place --realtime --until-done "${CONFIG_ARGS[@]}" \
   --set transport.dds_config="$DDS_XML" --set transport.domain_id=$DOMAIN
 
-# tasks_done: the task names of the task_done events seen so far, comma-separated.
+# tasks_done: the tasks completed so far, in order, comma-separated: from task_done
+# events, and from a task_start that says the previous one is done ("(PLACE done;
+# start PICK ...)": the controller does not always send task_done before switching).
 tasks_done() {
-  grep -h '"task_done"' "$WORK/tools.log" 2>/dev/null |
-    sed -n 's/.*"detail": *"\([a-z_]*\).*/\1/p' | paste -sd, -
+  sed -n -e 's/.*"detail": *"\([a-z_]*\)[^"]*", *"kind": *"task_done".*/\1/p' \
+         -e 's/.*"detail": *"[^"]*(\([A-Z_]*\) done;[^"]*", *"kind": *"task_start".*/\L\1/p' \
+      "$WORK/tools.log" 2>/dev/null | paste -sd, -
 }
 start=$(date +%s)
 result=""
