@@ -13,6 +13,7 @@
 #include "heed/controller/trajectory_executor.hpp"
 #include "heed/core/config.hpp"
 #include "heed/core/geometry.hpp"
+#include "heed/core/human_model.hpp"
 #include "heed/core/kinematics.hpp"
 #include "heed/core/robot_model.hpp"
 
@@ -25,13 +26,35 @@ constexpr double kPreGraspHeight = 0.12;   // m above the grasp for the straight
 constexpr double kLiftHeight = 0.15;       // m lifted after the grasp
 constexpr double kAbovePlace = 0.22;       // m above the place target before going down
 constexpr double kGraspDepth = 0.03;       // m the tcp goes below the object's top
-constexpr double kHandoverOffset = 0.08;   // m between the hand and the tcp, toward the robot
-constexpr double kFollowThreshold = 0.05;  // m a target hand may move before a replan
+// The handover (GIVE, RECEIVE) under the separation monitor (SPEC §7). The monitor
+// never lets the arm move toward a hand closer than the protective separation
+// distance (0.2 m at rest with the default margins), so the robot meets the human
+// the way ISO/TS 15066 allows a handover under speed and separation monitoring: it
+// presents the object (or its open gripper) at a comfortable point in front of the
+// human, slowing as the separation shrinks, and holds still there; the human's hand
+// closes the last gap to a stopped robot; the robot lets go (or closes) and moves
+// again once the hand has drawn back beyond the protective separation distance.
+// (Near contact is the handed object in the hand: the object the gripper holds is
+// part of the robot's geometry in c_dist(h, r).)
+// GIVE: the object's centre kHandoverForward in front of the pelvis toward the robot,
+// kHandoverHeight above the floor (the height at which people offer and take things);
+// pulled toward the robot in kHandoverPull steps when the arm cannot reach it.
+constexpr double kHandoverForward = 0.55;  // m, horizontal, pelvis -> robot base
+constexpr double kHandoverHeight = 1.15;   // m above the floor
+constexpr double kHandoverPull = 0.05;     // m per step, up to kHandoverPullMax
+constexpr double kHandoverPullMax = 0.20;  // m
+// RECEIVE: the open gripper waits this far above the offered object's grasp point
+// and this much nearer the robot; the human puts the object into it.
+constexpr double kReceiveAbove = 0.20;      // m
+constexpr double kReceiveNearer = 0.10;     // m
+constexpr double kInGripperTolerance = 0.03;  // m between the object's grasp point and the tcp
+constexpr double kFollowThreshold = 0.05;  // m the handover point may move before a replan
 constexpr double kGraspedDistance = 0.10;  // m: the hand is at the object (GIVE)
 constexpr double kGraspedTime = 0.25;      // s the hand must stay there before we let go
 constexpr double kGripperTimeout = 2.5;    // s for a grasp or release to show
 constexpr double kHandoverTimeout = 20.0;  // s a human may take to grasp or let go
 constexpr int kMaxFailures = 3;            // per task triple, then it is given up
+constexpr int kHandoverPlanRetries = 20;   // GIVE/RECEIVE: plans retried 0.5 s apart before the usual 3
 
 using geometry::to_eigen;
 using geometry::to_msg;
@@ -47,7 +70,7 @@ Eigen::Isometry3d top_down(const Eigen::Vector3d& position, double yaw) {
   return pose;
 }
 
-enum class StepKind { MovePose, MoveRest, Open, Close, WaitGrasped, WaitReleased, WaitTaken };
+enum class StepKind { MovePose, MoveRest, Open, Close, WaitGrasped, WaitReleased, WaitTaken, WaitInGripper };
 
 struct Step {
   StepKind kind;
@@ -66,7 +89,7 @@ struct Task {
   double phase_start_s = 0;
   double grasped_since_s = -1;
   std::int64_t request_id = 0;
-  Eigen::Vector3d planned_hand = Eigen::Vector3d::Zero();  // where the hand was when planned
+  Eigen::Vector3d planned_hand = Eigen::Vector3d::Zero();  // where the handover point was when planned
   int plan_failures = 0;
   bool active() const { return state != msg::ExecutiveState::Idle && index < steps.size(); }
   bool in_tail() const { return active() && steps[index].tail; }
@@ -115,6 +138,7 @@ struct ControllerNode::Impl : StopListener {
   double tick_s;
   double interaction_max_m;
   double planner_timeout_s;
+  double pelvis_height;  // of heed's human model: the floor is this far below a pelvis
 
   msg::SpatialFacts facts;
   msg::JointState joints;
@@ -151,7 +175,8 @@ struct ControllerNode::Impl : StopListener {
         physics_step_s(c.number("clock.physics_step_s")),
         tick_s(c.number("clock.attention_tick_s")),
         interaction_max_m(c.number("spaces.interaction_max_m")),
-        planner_timeout_s(c.number("planner.timeout_s")) {
+        planner_timeout_s(c.number("planner.timeout_s")),
+        pelvis_height(model::HumanModel().pelvis_height()) {
     joint_command = t.writer<msg::JointCommand>();
     gripper_command = t.writer<msg::GripperCommand>();
     plan_request = t.writer<msg::PlanRequest>();
@@ -220,10 +245,34 @@ struct ControllerNode::Impl : StopListener {
       if (h.id == id) return &h;
     return nullptr;
   }
-  std::optional<Eigen::Vector3d> target_hand() const {
+  // Where GIVE presents the object's centre (see kHandoverForward), `pull` m nearer
+  // the robot; nullopt when the human is not seen.
+  std::optional<Eigen::Vector3d> give_point(double pull = 0.0) const {
     const auto* h = human(task.human);
-    if (!h || task.hand < 0 || task.hand > 1) return std::nullopt;
-    return to_eigen(h->hands[static_cast<std::size_t>(task.hand)].position);
+    if (!h) return std::nullopt;
+    const Eigen::Vector3d pelvis = to_eigen(h->pelvis);
+    Eigen::Vector3d toward(-pelvis.x(), -pelvis.y(), 0.0);
+    toward = toward.norm() > 1e-6 ? toward.normalized() : Eigen::Vector3d(-1, 0, 0);
+    Eigen::Vector3d p = pelvis + toward * (kHandoverForward + pull);
+    p.z() = pelvis.z() - pelvis_height + kHandoverHeight;
+    return p;
+  }
+  // The point a GIVE or RECEIVE follows: the handover point or the offered object.
+  std::optional<Eigen::Vector3d> follow_point() const {
+    if (task.state == msg::ExecutiveState::Give) return give_point();
+    if (task.state == msg::ExecutiveState::Receive) {
+      if (const auto* o = object(task.object); o && o->holder != "robot") return to_eigen(o->pose.position);
+    }
+    return std::nullopt;
+  }
+  // A tcp pose the arm can reach, first of `candidates`, else the first one.
+  Eigen::Isometry3d first_reachable(const std::vector<Eigen::Isometry3d>& candidates) const {
+    model::IkOptions options;
+    options.position_tolerance = 1e-3;
+    options.orientation_tolerance = 1e-2;
+    for (const auto& c : candidates)
+      if (kinematics.solve_pose(c, to_eigen(q_command), options).converged) return c;
+    return candidates.front();
   }
 
   // The tcp pose of the current task's MovePose step `index`, or the reason there is none.
@@ -241,7 +290,7 @@ struct ControllerNode::Impl : StopListener {
           why = "object '" + task.object + "' is not seen";
           return std::nullopt;
         }
-        if (nth >= 2) {  // lift straight up from where the tcp is
+        if (nth >= 2 || (task.state == msg::ExecutiveState::Receive && nth >= 1)) {  // lift straight up from where the tcp is
           return top_down(tcp.translation() + Eigen::Vector3d(0, 0, kLiftHeight),
                           std::atan2(tcp.linear()(1, 0), tcp.linear()(0, 0)));
         }
@@ -249,6 +298,16 @@ struct ControllerNode::Impl : StopListener {
         const double height = 0.1;  // the facts carry no size: assume a 10 cm object
         const Eigen::Vector3d grasp = center + Eigen::Vector3d(0, 0, height / 2 - kGraspDepth);
         const double yaw = yaw_of(o->pose.orientation);
+        if (task.state == msg::ExecutiveState::Receive) {
+          // The open gripper waits above and in front of the offered object.
+          Eigen::Vector3d toward(-grasp.x(), -grasp.y(), 0.0);
+          toward = toward.norm() > 1e-6 ? toward.normalized() : Eigen::Vector3d(-1, 0, 0);
+          std::vector<Eigen::Isometry3d> candidates;
+          for (double nearer = kReceiveNearer; nearer <= kReceiveNearer + 0.1 + 1e-9; nearer += 0.05)
+            for (double above : {kReceiveAbove, kReceiveAbove - 0.03})
+              candidates.push_back(top_down(grasp + toward * nearer + Eigen::Vector3d(0, 0, above), yaw));
+          return first_reachable(candidates);
+        }
         return top_down(nth == 0 ? grasp + Eigen::Vector3d(0, 0, kPreGraspHeight) : grasp, yaw);
       }
       case msg::ExecutiveState::Place: {
@@ -263,14 +322,17 @@ struct ControllerNode::Impl : StopListener {
         return top_down(tcp.translation() + Eigen::Vector3d(0, 0, kAbovePlace * 0.5), 0.0);
       }
       case msg::ExecutiveState::Give: {
-        const auto hand = target_hand();
-        if (!hand) {
-          why = "human '" + task.human + "' or their hand is not seen";
+        if (!give_point()) {
+          why = "human '" + task.human + "' is not seen";
           return std::nullopt;
         }
-        Eigen::Vector3d toward(-(*hand).x(), -(*hand).y(), 0.0);
-        if (toward.norm() > 1e-6) toward.normalize();
-        return top_down(*hand + toward * kHandoverOffset + Eigen::Vector3d(0, 0, 0.05), 0.0);
+        // The object's centre at the handover point: the tcp holds it kGraspDepth
+        // below its top (a 10 cm object: 2 cm above its centre).
+        const double yaw = std::atan2(tcp.linear()(1, 0), tcp.linear()(0, 0));
+        std::vector<Eigen::Isometry3d> candidates;
+        for (double pull = 0.0; pull <= kHandoverPullMax + 1e-9; pull += kHandoverPull)
+          candidates.push_back(top_down(*give_point(pull) + Eigen::Vector3d(0, 0, 0.05 - kGraspDepth), yaw));
+        return first_reachable(candidates);
       }
       default: why = "no task"; return std::nullopt;
     }
@@ -308,7 +370,9 @@ struct ControllerNode::Impl : StopListener {
         task.steps = {{K::MovePose}, {K::WaitGrasped}, {K::Open}, {K::WaitTaken}, {K::MoveRest, true}};
         break;
       case msg::ExecutiveState::Receive:
-        task.steps = {{K::Open}, {K::MovePose}, {K::MovePose}, {K::Close}, {K::WaitReleased}, {K::MovePose, true}};
+        // The second MovePose of PICK (down onto the object) is the human's here:
+        // the robot waits with its gripper open until the object is in it.
+        task.steps = {{K::Open}, {K::MovePose}, {K::WaitInGripper}, {K::Close}, {K::WaitReleased}, {K::MovePose, true}};
         break;
       default: task.state = msg::ExecutiveState::Idle; return;
     }
@@ -369,7 +433,7 @@ struct ControllerNode::Impl : StopListener {
     plan_request.publish(r);
     task.phase = Phase::Planning;
     task.phase_start_s = now_s;
-    if (const auto hand = target_hand()) task.planned_hand = *hand;
+    if (const auto point = follow_point()) task.planned_hand = *point;
   }
 
   void begin_step() {
@@ -420,6 +484,7 @@ struct ControllerNode::Impl : StopListener {
       case StepKind::WaitGrasped:
       case StepKind::WaitReleased:
       case StepKind::WaitTaken:
+      case StepKind::WaitInGripper:
         task.phase = Phase::Waiting;
         task.grasped_since_s = -1;
         return;
@@ -442,7 +507,18 @@ struct ControllerNode::Impl : StopListener {
           if (r.status != msg::PlanStatus::Ok) {
             emit(msg::EventLevel::Warning, "plan_failed",
                  std::string(plan_task_name(task.state)) + " step " + std::to_string(task.index) + ": " + r.reason);
-            if (++task.plan_failures > 2) return fail_task("planning failed: " + r.reason);
+            const bool handover = task.state == msg::ExecutiveState::Give || task.state == msg::ExecutiveState::Receive;
+            if (handover && task.plan_failures < kHandoverPlanRetries) {
+              // Next to a person the start or the goal may touch their hand for a
+              // moment (a hand that has just taken or given the object): wait for it
+              // to draw back, then plan again.
+              ++task.plan_failures;
+              task.phase = Phase::Ready;
+              task.phase_start_s = now_s;
+              return;
+            }
+            if (++task.plan_failures > 2 + (handover ? kHandoverPlanRetries : 0))
+              return fail_task("planning failed: " + r.reason);
             begin_step();  // try again from where we are
             return;
           }
@@ -465,8 +541,8 @@ struct ControllerNode::Impl : StopListener {
       case Phase::Moving: {
         // GIVE and RECEIVE follow the hand: a hand that moved replans the approach.
         if (!step.tail && (task.state == msg::ExecutiveState::Give || task.state == msg::ExecutiveState::Receive)) {
-          const auto hand = target_hand();
-          if (hand && (*hand - task.planned_hand).norm() > kFollowThreshold) {
+          const auto point = follow_point();
+          if (point && (*point - task.planned_hand).norm() > kFollowThreshold) {
             aborting = true;  // decelerate along the path, then plan again to the hand
             restart_step = true;
             return;
@@ -498,14 +574,23 @@ struct ControllerNode::Impl : StopListener {
       }
       case Phase::Waiting: {
         if (step.kind == StepKind::WaitGrasped) {
+          // Either hand of the human may take it (the executive's choice of hand is
+          // where the robot looked; the human decides).
           const auto* h = human(task.human);
-          const bool at_object = h && task.hand >= 0 &&
-                                 h->hands[static_cast<std::size_t>(task.hand)].distance_to_ee < kGraspedDistance;
+          const bool at_object = h && (h->hands[0].distance_to_ee < kGraspedDistance ||
+                                       h->hands[1].distance_to_ee < kGraspedDistance);
           if (at_object) {
             if (task.grasped_since_s < 0) task.grasped_since_s = now_s;
             if (now_s - task.grasped_since_s >= kGraspedTime) next_step();
           } else {
             task.grasped_since_s = -1;
+          }
+        } else if (step.kind == StepKind::WaitInGripper) {
+          const auto* o = object(task.object);
+          if (o) {
+            const Eigen::Vector3d grasp = to_eigen(o->pose.position) + Eigen::Vector3d(0, 0, 0.05 - kGraspDepth);
+            const Eigen::Vector3d tcp = kinematics.tcp_pose(to_eigen(q_command)).translation();
+            if ((grasp - tcp).norm() < kInGripperTolerance) next_step();
           }
         } else if (step.kind == StepKind::WaitTaken) {
           if (!joints.gripper_holding) next_step();
@@ -529,6 +614,20 @@ struct ControllerNode::Impl : StopListener {
       case Command::None: return;
       case Command::StartTask:
       case Command::Replan:
+        if (e.command == Command::Replan &&
+            (e.state == msg::ExecutiveState::Give || e.state == msg::ExecutiveState::Receive)) {
+          // Only the hand changed (two hands at rest cost the same, and noise flips the
+          // choice): the handover point is in front of the person, whichever hand
+          // takes it, so the motion goes on.
+          if (pending && pending->state == e.state && pending->human == e.human && pending->object == e.object) {
+            pending->hand = e.hand;
+            return;
+          }
+          if (!pending && task.active() && e.state == task.state && e.human == task.human && e.object == task.object) {
+            task.hand = e.hand;
+            return;
+          }
+        }
         if (e.command == Command::Replan) {
           ++figures.task_switches;
           emit(msg::EventLevel::Info, "task_switch", std::string(e.reason_text()));

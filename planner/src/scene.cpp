@@ -24,7 +24,7 @@ HumanModel human_from_facts(const msg::HumanFacts& facts) {
     const Eigen::Vector3d shoulder = shoulders + (hand == 0 ? 0.2 : -0.2) * side;
     const Eigen::Vector3d position = geometry::to_eigen(facts.hands[static_cast<std::size_t>(hand)].position);
     if (position.norm() < 1e-9) continue;  // no hand reported
-    h.body.push_back({shoulder, position, 0.05});
+    h.body.push_back({shoulder, position, 0.04});  // heed's human model: forearm 0.04, hand 0.035
   }
   return h;
 }

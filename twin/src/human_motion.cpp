@@ -16,6 +16,17 @@ constexpr double kCarryHeight = 1.10;
 
 constexpr double kTurnRate = 4.0;   // rad/s
 constexpr double kHandSpeed = 1.5;  // m/s
+// A hand handing over to or from a presenting robot moves slower: people reach for a
+// robot's gripper deliberately (and the separation monitor sees a slow hand).
+constexpr double kHandoverHandSpeed = 0.5;  // m/s
+// The robot presents (take, offer with `presented`): its tcp has stayed below this
+// speed for kPresentedStill s, within the arm's reach and in front of the body.
+constexpr double kPresentedSpeed = 0.03;  // m/s
+constexpr double kPresentedStill = 0.3;   // s
+constexpr double kPresentedReachMargin = 0.05;  // m beyond the stretched arm
+constexpr double kPresentedNear = 0.62;         // m, horizontal from the pelvis
+// The grasp point of a top grasp: this far below the object's top (the controller's).
+constexpr double kGripperDepth = 0.03;  // m
 
 Vec3 add(const Vec3& a, const Vec3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
 Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
@@ -177,11 +188,15 @@ void HumanMotion::start_action(const HumanAction& a, double t) {
     case ActionKind::Offer:
       if (holding_[h] != a.object) hold_requests_.push_back({a.hand, a.object});
       state_.hand_mode[h] = HandMode::Offer;
+      presented_mode_[h] = a.presented;
+      handing_[h] = false;
       let_go_delay_[h] = a.let_go_after_s;
       let_go_at_[h] = -1;
       break;
     case ActionKind::Take:
       state_.hand_mode[h] = HandMode::Take;
+      presented_mode_[h] = a.presented;
+      handing_[h] = false;
       break;
     case ActionKind::Hold:
       if (holding_[h] != a.object) hold_requests_.push_back({a.hand, a.object});
@@ -220,8 +235,27 @@ Vec3 HumanMotion::hand_target(int h, const HumanWorldView& world) const {
                                      std::sin(state_.yaw) * o.x() + std::cos(state_.yaw) * o.y(), o.z()});
     }
     case HandMode::Reach: return resolve(reach_target_[h]);
-    case HandMode::Offer: return offer_point(h == 0 ? Hand::Left : Hand::Right);
+    case HandMode::Offer: {
+      if (presented_mode_[h] && handing_[h] && world.object_position && !holding_[h].empty()) {
+        // Put the object into the presented gripper: its grasp point (kGripperDepth
+        // below its top) onto the tcp; the object sits on the palm at `offset`.
+        if (auto object = world.object_position(holding_[h])) {
+          const Vec3 offset = sub(*object, state_.hand[h]);
+          const double half_height = std::max(0.0, offset[2] - 0.03);
+          const Vec3 centre = add(world.robot_tcp, Vec3{0, 0, kGripperDepth - half_height});
+          return sub(centre, offset);
+        }
+      }
+      return offer_point(h == 0 ? Hand::Left : Hand::Right);
+    }
     case HandMode::Take: {
+      if (presented_mode_[h]) {
+        // Waits with the hand at its side until the robot presents the object.
+        if (handing_[h] && world.robot_held_object) return add(*world.robot_held_object, Vec3{0, 0, -0.05});
+        const Eigen::Vector3d& o = body_->rest_hand_offset[static_cast<std::size_t>(h)];
+        return add(state_.pelvis, Vec3{std::cos(state_.yaw) * o.x() - std::sin(state_.yaw) * o.y(),
+                                       std::sin(state_.yaw) * o.x() + std::cos(state_.yaw) * o.y(), o.z()});
+      }
       // Just below the object the robot holds; with nothing to take, held out waiting.
       if (world.robot_held_object) return add(*world.robot_held_object, Vec3{0, 0, -0.05});
       return offer_point(h == 0 ? Hand::Left : Hand::Right);
@@ -235,9 +269,65 @@ Vec3 HumanMotion::hand_target(int h, const HumanWorldView& world) const {
   return state_.hand[h];
 }
 
+bool HumanMotion::condition_met(const HumanAction& a, const HumanWorldView& world) const {
+  const bool robot_holding = world.robot_held_object.has_value();
+  const bool holding = !holding_[0].empty() || !holding_[1].empty();
+  switch (a.when) {
+    case ActionCondition::Always: return true;
+    case ActionCondition::RobotHolding: return robot_holding;
+    case ActionCondition::RobotEmpty: return !robot_holding;
+    case ActionCondition::Holding: return holding;
+    case ActionCondition::Empty: return !holding;
+  }
+  return true;
+}
+
+bool HumanMotion::robot_presents(int h, const HumanWorldView& world) const {
+  const Vec3 point = state_.hand_mode[h] == HandMode::Take ? (world.robot_held_object ? *world.robot_held_object : world.robot_tcp)
+                                                           : world.robot_tcp;
+  if (state_.hand_mode[h] == HandMode::Take && !world.robot_held_object) return false;
+  if (state_.hand_mode[h] == HandMode::Offer && (world.robot_held_object || holding_[h].empty())) return false;
+  // Once handing over, a hand keeps going while the robot stays nearly still.
+  const bool still = handing_[h] ? tcp_speed_ < 4 * kPresentedSpeed
+                                 : tcp_still_since_ >= 0 && state_time_ - tcp_still_since_ >= kPresentedStill;
+  if (!still) return false;
+  const Vec3 from_shoulder = sub(point, shoulder_[h]);
+  if (norm(from_shoulder) > body_->arm_reach + kPresentedReachMargin) return false;
+  const Vec3 forward{std::cos(state_.yaw), std::sin(state_.yaw), 0};
+  const double ahead = dot(sub(point, state_.pelvis), forward);
+  // In front of the body, and presented to this human (not passing by on its way).
+  return ahead > 0.1 && std::hypot(point[0] - state_.pelvis[0], point[1] - state_.pelvis[1]) < kPresentedNear;
+}
+
 void HumanMotion::step(double t, double dt, const HumanWorldView& world) {
-  while (next_action_ < spec_.timeline.size() && spec_.timeline[next_action_].t <= t + 1e-9)
+  state_time_ = t;
+  while (next_action_ < spec_.timeline.size() && spec_.timeline[next_action_].t <= t + 1e-9) {
+    const HumanAction& next = spec_.timeline[next_action_];
+    if (next.when != ActionCondition::Always || next.after_s > 0) {
+      if (!condition_met(next, world)) {
+        condition_since_ = -1;
+        break;
+      }
+      if (condition_since_ < 0) condition_since_ = t;
+      if (t - condition_since_ < next.after_s - 1e-9) break;
+    }
+    condition_since_ = -1;
     start_action(spec_.timeline[next_action_++], t);
+  }
+  // The robot's tcp speed, for hands that wait to be presented to.
+  if (dt > 0) {
+    tcp_speed_ = norm(sub(world.robot_tcp, last_tcp_)) / dt;
+    last_tcp_ = world.robot_tcp;
+    if (tcp_speed_ < kPresentedSpeed) {
+      if (tcp_still_since_ < 0) tcp_still_since_ = t;
+    } else {
+      tcp_still_since_ = -1;
+    }
+  }
+  for (int h = 0; h < 2; ++h)
+    handing_[h] = presented_mode_[h] &&
+                  (state_.hand_mode[h] == HandMode::Take || state_.hand_mode[h] == HandMode::Offer) &&
+                  robot_presents(h, world);
   for (int h = 0; h < 2; ++h) {
     if (let_go_at_[h] >= 0 && t >= let_go_at_[h]) {
       release_requests_.push_back(h == 0 ? Hand::Left : Hand::Right);
@@ -280,7 +370,7 @@ void HumanMotion::step(double t, double dt, const HumanWorldView& world) {
     if (reach > body_->arm_reach) target = add(shoulder_[h], scale(from_shoulder, body_->arm_reach / reach));
     const Vec3 move = sub(target, state_.hand[h]);
     const double distance = norm(move);
-    const double max_move = kHandSpeed * dt;
+    const double max_move = (handing_[h] ? kHandoverHandSpeed : kHandSpeed) * dt;
     const Vec3 previous = state_.hand[h];
     state_.hand[h] = distance <= max_move ? target : add(state_.hand[h], scale(move, max_move / distance));
     state_.hand_velocity[h] = dt > 0 ? scale(sub(state_.hand[h], previous), 1.0 / dt) : Vec3{0, 0, 0};

@@ -17,10 +17,16 @@
 //   PICK    open, pre-grasp above the object, straight down, close (until the
 //           gripper holds), lift, carry posture
 //   PLACE   above the target, down, open (until released), up, rest posture
-//   GIVE    toward the target hand (replanned while the hand moves), hold still,
-//           open when the hand has grasped (it stays at the object), rest posture
-//   RECEIVE open, above the offered object, down onto it (following the hand),
-//           close and wait until the human lets go, back up (then PLACE)
+//   GIVE    present the object in front of the human (0.55 m from the pelvis toward
+//           the robot, 1.15 m above the floor; replanned when the person moves),
+//           hold still, open when a hand has grasped it (it stays at the object),
+//           rest posture
+//   RECEIVE open, the open gripper above and in front of the offered object, hold
+//           still until the human has put the object into it, close and wait
+//           until the human lets go, back up (then PLACE)
+// The separation monitor (SPEC §7) never lets the arm move toward a hand nearer than
+// the protective separation distance, so the human closes the last gap of a handover
+// to a stopped robot (controller_node.cpp, kHandoverForward).
 // The steps after the grasp or release (lift, carry, rest) finish before the next
 // task starts: the arm never leaves a half-finished motion.
 //

@@ -135,6 +135,16 @@ class HumanMotion {
   std::array<double, 2> let_go_at_{-1, -1};
   std::array<double, 2> let_go_delay_{0.5, 0.5};
   std::array<Vec3, 2> shoulder_{};
+  // Conditioned actions (`when`, `after_s`) and hands that wait to be presented to.
+  double condition_since_ = -1.0;  // when the next action's condition began to hold
+  std::array<bool, 2> presented_mode_{false, false};  // take/offer wait for the robot
+  std::array<bool, 2> handing_{false, false};         // ... and the robot has presented
+  Vec3 last_tcp_{0, 0, 0};
+  double tcp_speed_ = 1e9;  // m/s of the robot's tcp over the last step
+  double tcp_still_since_ = -1.0;
+  double state_time_ = 0.0;  // t of the current step
+  bool condition_met(const HumanAction& action, const HumanWorldView& world) const;
+  bool robot_presents(int hand, const HumanWorldView& world) const;
   struct Body;  // the human model, its posture and frames
   std::unique_ptr<Body> body_;
   std::vector<HandRequest> hold_requests_;

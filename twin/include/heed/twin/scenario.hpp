@@ -106,6 +106,16 @@ enum class ActionKind : std::uint8_t {
 };
 std::string_view to_string(ActionKind kind);
 
+// What a timed action waits for besides its time (`when`): the timeline is a queue,
+// so the actions after a waiting one wait too.
+enum class ActionCondition : std::uint8_t {
+  Always,        // only the time
+  RobotHolding,  // the robot's gripper holds an object
+  RobotEmpty,    // the robot's gripper holds nothing
+  Holding,       // a hand of this human holds an object
+  Empty,         // this human's hands hold nothing
+};
+
 // One timed action of a human. Which fields matter depends on `kind` (README).
 struct HumanAction {
   double t = 0.0;              // start time, s from the scenario start
@@ -118,6 +128,9 @@ struct HumanAction {
   Hand hand = Hand::Right;     // reach, offer, take, hold, release, lower
   std::string object;          // offer, hold
   double let_go_after_s = 0.5; // offer: the hand lets go this long after the gripper closed on the object
+  ActionCondition when = ActionCondition::Always;  // the action starts once this holds (and t has come)
+  double after_s = 0.0;        // ... and has held this long
+  bool presented = false;      // take, offer: wait until the robot presents (README), then hand over
 };
 
 struct HumanSpec {
