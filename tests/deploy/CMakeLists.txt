@@ -12,6 +12,6 @@ if(TARGET heed AND TARGET heed-twin AND TARGET heed-perception AND TARGET heed-c
    AND TARGET heed-planner)
   add_test(NAME deploy_multihost_pick_and_place
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multihost_test.sh $<TARGET_FILE_DIR:heed-twin>)
-  set_tests_properties(deploy_multihost_pick_and_place PROPERTIES TIMEOUT 240
+  set_tests_properties(deploy_multihost_pick_and_place PROPERTIES TIMEOUT 300
     LABELS "integration;deploy" SKIP_RETURN_CODE 77 ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 endif()

@@ -10,14 +10,14 @@
 #
 #   multihost_test.sh BIN_DIR        (BIN_DIR holds heed, heed-twin, heed-perception, ...)
 # Optional: HEED_MH_CONFIG=FILE      parameter file for every process (default theirs)
-#           HEED_MH_DEADLINE_S=N     give up after N s of scenario (default 170)
+#           HEED_MH_DEADLINE_S=N     give up after N s of scenario (default 150)
 set -u
 BIN="${1:?usage: multihost_test.sh BIN_DIR}"
 ROOT="${HEED_ROOT:-$(cd "$(dirname "$0")/../.." && pwd)}"
 CELL="$ROOT/deploy/netns/cell.sh"
 DDS_XML="$ROOT/deploy/dds/unicast-peers.xml"
 DOMAIN=7
-DEADLINE_S="${HEED_MH_DEADLINE_S:-170}"
+DEADLINE_S="${HEED_MH_DEADLINE_S:-150}"
 PREFIX="hm$$"
 WORK="$(mktemp -d /tmp/heed-multihost.XXXXXX)"
 HOSTS=(twin perception controller planner tools)
