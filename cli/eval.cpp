@@ -514,9 +514,10 @@ int eval_paper(const EvalArgs& a, const config::Config& config) {
     return 1;
   }
   std::size_t failed = 0;
+  const std::size_t runs = c.adaptive.size() + c.fixed.size();
   for (const auto& o : c.adaptive) failed += o.success ? 0 : 1;
   std::fprintf(stderr, "heed eval paper: %zu runs in %.1f s (%.1f runs/min); attentional failures %zu/%zu; report %s\n",
-               all.size(), c.wall_s, 60.0 * static_cast<double>(all.size()) / std::max(1e-9, c.wall_s), failed,
+               runs, c.wall_s, 60.0 * static_cast<double>(runs) / std::max(1e-9, c.wall_s), failed,
                c.adaptive.size(), (out / "report.md").c_str());
   return g_interrupted ? 130 : 0;
 }

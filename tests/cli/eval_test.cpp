@@ -40,7 +40,7 @@ bool finite_or_null(const json& v) { return v.is_null() || (v.is_number() && std
 TEST(EvalPaper, ShortCampaignReportAndAttentionAgainstFixedRate) {
   const fs::path out = fs::temp_directory_path() / ("heed-eval-test-" + std::to_string(::getpid()));
   fs::remove_all(out);
-  const long seed = 3;
+  const long seed = 1;
   std::printf("campaign seed %ld, report %s\n", seed, out.c_str());
   const std::string cmd = std::string(HEED_BIN) + " eval paper --participants 1 --trials 1 --seed " +
                           std::to_string(seed) + " --jobs 2 --timeout 600 --out " + out.string() + " 2>&1";
