@@ -80,7 +80,9 @@ test('a command with the token starts the scenario and the timelines move', asyn
   const alpha = Number(await page.textContent('[data-testid=exec-alpha]'));
   assert.ok(alpha >= 0 && alpha <= 1);
   assert.ok(await page.evaluate(() => window.heed.events > 0), 'events are logged');
-  assert.ok((await page.textContent('[data-testid=events]')).includes('task_switch'));
+  // The story switches task every 4 s of its time; the switch at its start may have
+  // come before this page connected (last_switch still names it, the event log not).
+  await until(async () => (await page.textContent('[data-testid=events]')).includes('task_switch'), 15000, 'task_switch event');
 });
 
 test('bad parameter edits are refused with the validator message', async () => {
