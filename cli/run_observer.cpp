@@ -287,10 +287,10 @@ void RunObserver::on_facts(const msg::SpatialFacts& f) {
     // by it is not told apart from the handover here.)
     // The gripper has just let go (or taken) of it: the facts lag the sensing, so the
     // touch counts as the handover for kHandingGrace s more.
-    constexpr double kHandingGrace = 0.3;
+    constexpr double kHandingGrace = 1.0;
     const double now = static_cast<double>(f.stamp_ns) * 1e-9;
     const bool near = std::any_of(h.hands.begin(), h.hands.end(),
-                                  [](const msg::HandFacts& k) { return k.distance_to_ee < 0.15; });
+                                  [](const msg::HandFacts& k) { return k.distance_to_ee < 0.25; });
     if (near && f.gripper == msg::GripperState::Holding) handing_until_s_ = now + kHandingGrace;
     const bool handing = near && now <= handing_until_s_;
     if (h.distance_human_robot <= 0.0 && !handing) contact = true;

@@ -367,7 +367,9 @@ struct ControllerNode::Impl : StopListener {
         task.steps = {{K::MovePose}, {K::MovePose}, {K::Open}, {K::MovePose, true}, {K::MoveRest, true}};
         break;
       case msg::ExecutiveState::Give:
-        task.steps = {{K::MovePose}, {K::WaitGrasped}, {K::Open}, {K::WaitTaken}, {K::MoveRest, true}};
+        // Once the hand holds the object the rest runs to its end: the executive sees
+        // the gripper empty (GIVE no longer released) before the robot is done.
+        task.steps = {{K::MovePose}, {K::WaitGrasped}, {K::Open, true}, {K::WaitTaken, true}, {K::MoveRest, true}};
         break;
       case msg::ExecutiveState::Receive:
         // The second MovePose of PICK (down onto the object) is the human's here:
@@ -540,6 +542,17 @@ struct ControllerNode::Impl : StopListener {
         return;
       case Phase::Moving: {
         // GIVE and RECEIVE follow the hand: a hand that moved replans the approach.
+        if (!step.tail && task.state == msg::ExecutiveState::Give) {
+          // The person reached for the object before the arm arrived (the monitor
+          // slows the last centimetres, and stops the arm for a hand that comes
+          // close): it is presented where it is.
+          const auto* h = human(task.human);
+          if (h && (h->hands[0].distance_to_ee < kGraspedDistance || h->hands[1].distance_to_ee < kGraspedDistance)) {
+            executor.clear(q_command);
+            next_step();
+            return;
+          }
+        }
         if (!step.tail && (task.state == msg::ExecutiveState::Give || task.state == msg::ExecutiveState::Receive)) {
           const auto point = follow_point();
           if (point && (*point - task.planned_hand).norm() > kFollowThreshold) {
