@@ -361,7 +361,9 @@ struct ControllerNode::Impl : StopListener {
     using K = StepKind;
     switch (e.state) {
       case msg::ExecutiveState::Pick:
-        task.steps = {{K::Open}, {K::MovePose}, {K::MovePose}, {K::Close}, {K::MovePose, true}, {K::MoveRest, true}};
+        // From the close on the pick runs to its end: the executive sees the gripper
+        // holding (PICK done) while the object still rests on the table.
+        task.steps = {{K::Open}, {K::MovePose}, {K::MovePose}, {K::Close, true}, {K::MovePose, true}, {K::MoveRest, true}};
         break;
       case msg::ExecutiveState::Place:
         task.steps = {{K::MovePose}, {K::MovePose}, {K::Open}, {K::MovePose, true}, {K::MoveRest, true}};
