@@ -18,6 +18,12 @@ add_test(NAME scenario_pick_and_give_inproc
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenario_test.sh $<TARGET_FILE:heed> pick-and-give pick,give)
 set_tests_properties(scenario_pick_and_give_inproc PROPERTIES TIMEOUT 300 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+# give-human-leaves: bob looks away and leaves while the box comes to him: GIVE is
+# aborted and the box goes to the basket (one task switch).
+add_test(NAME scenario_give_human_leaves_inproc
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenario_test.sh $<TARGET_FILE:heed> give-human-leaves pick,place)
+set_tests_properties(scenario_give_human_leaves_inproc PROPERTIES TIMEOUT 300 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
 # Fail-safe and supervision (issue 9): kill -9 each process of a real-time
 # processes-mode pick-and-place in turn; failsafe_probe measures the time to a safe
