@@ -366,7 +366,9 @@ struct ControllerNode::Impl : StopListener {
         task.steps = {{K::Open}, {K::MovePose}, {K::MovePose}, {K::Close, true}, {K::MovePose, true}, {K::MoveRest, true}};
         break;
       case msg::ExecutiveState::Place:
-        task.steps = {{K::MovePose}, {K::MovePose}, {K::Open}, {K::MovePose, true}, {K::MoveRest, true}};
+        // From the open on the place runs to its end: the executive sees the gripper
+        // empty (PLACE done) while the gripper is still in the basket beside the object.
+        task.steps = {{K::MovePose}, {K::MovePose}, {K::Open, true}, {K::MovePose, true}, {K::MoveRest, true}};
         break;
       case msg::ExecutiveState::Give:
         // Once the hand holds the object the rest runs to its end: the executive sees

@@ -70,12 +70,9 @@ set_tests_properties(scenario_noisy_threshold_inproc PROPERTIES TIMEOUT 300 LABE
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 # Known failing today (the controller's, not the observer's): a test listed here is
 # registered but DISABLED (ctest reports it "Not Run (Disabled)"); take it off the
-# list when it passes. cluttered-table: the executive starts PLACE on the tick the
-# gripper reports holding, before the lift (PICK's tail) ran, and PLACE's plan then
-# starts in collision ("start ... collides"). noisy-threshold: GIVE's target hand
-# flips between erin's two hands under noise (a task_switch each time) and the
-# handover does not complete.
-set(HEED_SAFETY_KNOWN_FAILING scenario_cluttered_table_inproc scenario_noisy_threshold_inproc)
+# list when it passes. noisy-threshold: GIVE's target hand flips between erin's two
+# hands under noise (a task_switch each time) and the handover does not complete.
+set(HEED_SAFETY_KNOWN_FAILING scenario_noisy_threshold_inproc)
 foreach(t ${HEED_SAFETY_KNOWN_FAILING})
   set_tests_properties(${t} PROPERTIES DISABLED TRUE)
 endforeach()
@@ -87,12 +84,15 @@ endforeach()
 option(HEED_SEED_CAMPAIGN "run every scenario over 20 seeds in ctest" ON)
 # The campaign tests (scenario_first_last) whose seeds were seen to pass; every other
 # one is registered but DISABLED (ctest: "Not Run (Disabled)"), so that a new scenario
-# cannot turn CI red: add its tests here once its seeds pass. Failing today (the
-# controller, not the observer): fast-intrusion seed 1018 (PLACE planned from the
-# grasp before the lift: "start ... collides"), cluttered-table and noisy-threshold
-# (see the scenario tests above); pick-and-give and receive-and-place are being
-# reworked; pick-and-place's 20 seeds were not finished when this was written.
-set(HEED_CAMPAIGN_VERIFIED fast-intrusion_1001_1010)
+# cannot turn CI red: add its tests here once its seeds pass. Seen passing, all 20
+# seeds each (after PICK and PLACE run their tails to the end): pick-and-place,
+# pick-and-give, give-human-leaves, fast-intrusion, cluttered-table. Failing today:
+# noisy-threshold (see above) and receive-and-place (the open gripper cannot reach a
+# presentation point beyond the protective distance from the offering hand).
+set(HEED_CAMPAIGN_VERIFIED)
+foreach(scenario pick-and-place pick-and-give give-human-leaves fast-intrusion cluttered-table)
+  list(APPEND HEED_CAMPAIGN_VERIFIED ${scenario}_1001_1010 ${scenario}_1011_1020)
+endforeach()
 if(HEED_SEED_CAMPAIGN)
   file(GLOB campaign_scenarios CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scenarios/*.json)
   foreach(file ${campaign_scenarios})

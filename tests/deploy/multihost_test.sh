@@ -82,11 +82,12 @@ on twin "$BIN/heed-twin" --scenario pick-and-place --realtime --until-done "${CO
 
 # tasks_done: the tasks completed so far, in order, comma-separated: from task_done
 # events, and from a task_start that says the previous one is done ("(PLACE done;
-# start PICK ...)": the controller does not always send task_done before switching).
+# start PICK ...)": the controller does not always send task_done before switching);
+# a task named by both (task_done, then the switch that says so) counts once.
 tasks_done() {
   sed -n -e 's/.*"detail": *"\([a-z_]*\)[^"]*", *"kind": *"task_done".*/\1/p' \
          -e 's/.*"detail": *"[^"]*(\([A-Z_]*\) done;[^"]*", *"kind": *"task_start".*/\L\1/p' \
-      "$WORK/tools.log" 2>/dev/null | paste -sd, -
+      "$WORK/tools.log" 2>/dev/null | uniq | paste -sd, -
 }
 start=$(date +%s)
 result=""
