@@ -85,7 +85,10 @@ int run_inproc(const InprocRunOptions& o) {
   perception_options.seed = static_cast<std::uint64_t>(seed);
   perception::PerceptionNode perception(system.make_transport("perception"), perception_options, shared_costmaps);
   const auto robot = model::RobotModel::load_default();
-  planner::PlannerNode planner(system.make_transport("planner"), robot, planner::PlanServiceOptions::from_config(config));
+  // The same costmaps as perception, so that the planner's Eq. 19 has its reach term
+  // (as heed-planner loads them in processes mode); planning stays synchronous (lock step).
+  planner::PlannerNode planner(system.make_transport("planner"), robot, planner::PlanServiceOptions::from_config(config),
+                               planner::PlannerNodeOptions{.worker_thread = false, .costmaps = shared_costmaps});
   controller::ControllerNode controller(system.make_transport("controller"), config);
   RunObserver observer(system.make_transport("observer"), scenario.name, seed, expectations_of(scenario),
                        scenario.duration_limit_s);
