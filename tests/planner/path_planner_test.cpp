@@ -57,6 +57,23 @@ class PathPlannerTest : public ::testing::Test {
     return worst;
   }
 
+  // Visibility of the tcp to `human` along the path: 1 − the mean θ/π between the
+  // human's gaze and the direction to the tcp, sampled every 0.02 rad.
+  double visibility(const HumanModel& human, const std::vector<JointVector>& path) const {
+    double sum = 0;
+    int count = 0;
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+      const int k_max = std::max(1, static_cast<int>(std::ceil((path[i + 1] - path[i]).cwiseAbs().maxCoeff() / 0.02)));
+      for (int k = 0; k < k_max; ++k) {
+        const Eigen::Vector3d tcp = kin.tcp_pose(JointVector(path[i] + (path[i + 1] - path[i]) * (double(k) / k_max))).translation();
+        const Eigen::Vector3d d = (tcp - human.head).normalized();
+        sum += std::acos(std::clamp(d.dot(human.gaze.normalized()), -1.0, 1.0)) / M_PI;
+        ++count;
+      }
+    }
+    return 1.0 - sum / std::max(1, count);
+  }
+
   // Minimum human clearance along the path, sampled every 0.01 rad.
   double min_human_clearance(PathPlanner& planner, const std::vector<JointVector>& path) {
     double best = 1e9;
@@ -100,12 +117,14 @@ TEST_F(PathPlannerTest, EveryReturnedPathIsCollisionFreeWhenDenselyRechecked) {
   }
 }
 
-TEST_F(PathPlannerTest, CostSpacePlanningKeepsMoreClearanceAndLowerPeakCostThanTheCostFreePlanner) {
+TEST_F(PathPlannerTest, CostSpacePlanningKeepsMoreClearanceMoreVisibilityAndLowerPeakCostThanTheCostFreePlanner) {
   double cost_aware_clearance = 0, cost_free_clearance = 0, cost_aware_cost = 0, cost_free_cost = 0;
+  double cost_aware_visible = 0, cost_free_visible = 0;
   const int n = seeds();
+  const auto scene = default_scene(true, true);
   for (int s = 0; s < n; ++s) {
     auto planner = make(static_cast<unsigned>(s + 1));
-    planner.set_scene(default_scene(true, true));
+    planner.set_scene(scene);
     PathQuery q;
     q.start = side_posture(kin, 1.2);
     q.goals = {side_posture(kin, -1.2)};
@@ -118,12 +137,16 @@ TEST_F(PathPlannerTest, CostSpacePlanningKeepsMoreClearanceAndLowerPeakCostThanT
     cost_free_clearance += min_human_clearance(planner, blind.path) / n;
     cost_aware_cost += max_cost(planner, aware.path) / n;
     cost_free_cost += max_cost(planner, blind.path) / n;
+    cost_aware_visible += visibility(scene.humans.front(), aware.path) / n;
+    cost_free_visible += visibility(scene.humans.front(), blind.path) / n;
   }
   std::printf("mean over %d seeds: human clearance %.3f m (cost space) vs %.3f m (cost-free); "
-              "largest configuration cost on the path %.3f vs %.3f\n", n, cost_aware_clearance, cost_free_clearance,
-              cost_aware_cost, cost_free_cost);
+              "largest configuration cost on the path %.3f vs %.3f; tcp visibility %.3f vs %.3f\n", n,
+              cost_aware_clearance, cost_free_clearance, cost_aware_cost, cost_free_cost, cost_aware_visible,
+              cost_free_visible);
   EXPECT_LT(cost_aware_cost, cost_free_cost);
   EXPECT_GT(cost_aware_clearance, cost_free_clearance);
+  EXPECT_GT(cost_aware_visible, cost_free_visible);
 }
 
 // The smoothing goal of issue 5: the smoothed path keeps at least 90 % of the raw
@@ -141,20 +164,7 @@ TEST_F(PathPlannerTest, SmoothingKeepsTheRawPathsClearanceAndVisibilityAndIsNotM
   };
   const auto scene = default_scene(true, true);
   const HumanModel& human = scene.humans.front();
-  auto visible = [&](const std::vector<JointVector>& path) {
-    double sum = 0;
-    int count = 0;
-    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-      const int k_max = std::max(1, static_cast<int>(std::ceil((path[i + 1] - path[i]).cwiseAbs().maxCoeff() / 0.02)));
-      for (int k = 0; k < k_max; ++k) {
-        const Eigen::Vector3d tcp = kin.tcp_pose(JointVector(path[i] + (path[i + 1] - path[i]) * (double(k) / k_max))).translation();
-        const Eigen::Vector3d d = (tcp - human.head).normalized();
-        sum += std::acos(std::clamp(d.dot(human.gaze.normalized()), -1.0, 1.0)) / M_PI;
-        ++count;
-      }
-    }
-    return 1.0 - sum / std::max(1, count);
-  };
+  auto visible = [&](const std::vector<JointVector>& path) { return visibility(human, path); };
   for (int s = 0; s < n; ++s) {
     auto planner = make(static_cast<unsigned>(s + 1));
     planner.set_scene(scene);
