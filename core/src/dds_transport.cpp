@@ -134,31 +134,43 @@ struct ReaderSlot {
 };
 
 namespace {
+constexpr int kTakeBatch = 16;
+
+// Takes up to `max` (≤ kTakeBatch) samples of `reader`: every valid one is converted
+// into the slot's pool of C++ samples and the loan returned before the caller runs any
+// callback, so a callback may destroy readers. Returns how many were taken (≤ 0: none)
+// and sets `valid` to how many pool entries hold a sample.
+dds_return_t take_into_pool(ReaderSlot& slot, dds_entity_t reader, std::uint32_t max, int& valid) {
+  const TopicCodec& c = dds_detail::codec(slot.topic);
+  void* loan[kTakeBatch] = {};
+  dds_sample_info_t info[kTakeBatch];
+  const dds_return_t n = dds_take(reader, loan, info, kTakeBatch, max);
+  valid = 0;
+  if (n <= 0) return n;
+  for (dds_return_t i = 0; i < n; ++i) {
+    if (!info[i].valid_data) continue;
+    if (static_cast<int>(slot.pool.size()) <= valid) slot.pool.push_back(c.make_cpp());
+    c.from_c(loan[i], slot.pool[static_cast<std::size_t>(valid)].get());
+    ++valid;
+  }
+  dds_return_loan(reader, loan, n);
+  return n;
+}
+
 // DATA_AVAILABLE listener of an immediate reader, on Cyclone's receive thread: takes
 // every sample and hands it to the callback at once. dds_delete of the reader waits for
 // a running listener, so the slot outlives every call.
 void deliver_immediately(dds_entity_t reader, void* arg) {
   auto* slot = static_cast<ReaderSlot*>(arg);
-  const TopicCodec& c = dds_detail::codec(slot->topic);
-  constexpr int kBatch = 16;
   while (!slot->closed) {
-    void* loan[kBatch] = {};
-    dds_sample_info_t info[kBatch];
-    const dds_return_t n = dds_take(reader, loan, info, kBatch, kBatch);
-    if (n <= 0) break;
     int valid = 0;
-    for (dds_return_t i = 0; i < n; ++i) {
-      if (!info[i].valid_data) continue;
-      if (static_cast<int>(slot->pool.size()) <= valid) slot->pool.push_back(c.make_cpp());
-      c.from_c(loan[i], slot->pool[static_cast<std::size_t>(valid)].get());
-      ++valid;
-    }
-    dds_return_loan(reader, loan, n);
+    const dds_return_t n = take_into_pool(*slot, reader, kTakeBatch, valid);
+    if (n <= 0) break;
     for (int i = 0; i < valid && !slot->closed; ++i) {
       slot->immediate_delivered.fetch_add(1, std::memory_order_relaxed);
       if (slot->on_sample) slot->on_sample(slot->pool[static_cast<std::size_t>(i)].get());
     }
-    if (n < kBatch) break;
+    if (n < kTakeBatch) break;
   }
 }
 }  // namespace
@@ -251,15 +263,12 @@ struct DdsTransport::Impl {
     }
     callbacks += report(slot);
     if (slot->immediate) return callbacks;  // its samples go through the listener
-    const TopicCodec& c = dds_detail::codec(slot->topic);
     const auto t = static_cast<std::size_t>(slot->topic);
-    // Takes in batches: every sample of a batch is converted (into the slot's pool of
-    // C++ samples) and the loan returned before any callback runs, so a callback may
-    // destroy readers. A batch smaller than kBatch means the reader is empty.
-    constexpr int kBatch = 16;
+    // Takes in batches (take_into_pool); a batch smaller than asked for means the
+    // reader is empty.
     const std::int64_t limit = limits[t];
     while (!slot->closed) {
-      std::uint32_t max = kBatch;
+      std::uint32_t max = kTakeBatch;
       if (limit >= 0) {  // lock step: hold back what the current Clock does not announce
         if (slot->delivered >= limit) {
           // Leave the held samples in the cache but reset DATA_AVAILABLE, or the
@@ -268,20 +277,11 @@ struct DdsTransport::Impl {
           (void)dds_take_status(slot->reader, &status, DDS_DATA_AVAILABLE_STATUS);
           break;
         }
-        max = static_cast<std::uint32_t>(std::min<std::int64_t>(kBatch, limit - slot->delivered));
+        max = static_cast<std::uint32_t>(std::min<std::int64_t>(kTakeBatch, limit - slot->delivered));
       }
-      void* loan[kBatch] = {};
-      dds_sample_info_t info[kBatch];
-      const dds_return_t n = dds_take(slot->reader, loan, info, kBatch, max);
-      if (n <= 0) break;
       int valid = 0;
-      for (dds_return_t i = 0; i < n; ++i) {
-        if (!info[i].valid_data) continue;
-        if (static_cast<int>(slot->pool.size()) <= valid) slot->pool.push_back(c.make_cpp());
-        c.from_c(loan[i], slot->pool[static_cast<std::size_t>(valid)].get());
-        ++valid;
-      }
-      dds_return_loan(slot->reader, loan, n);
+      const dds_return_t n = take_into_pool(*slot, slot->reader, max, valid);
+      if (n <= 0) break;
       for (int i = 0; i < valid && !slot->closed; ++i) {
         ++slot->delivered;
         ++delivered_total;
