@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
+#include <memory>
 #include <mutex>
 #include <csignal>
 #include <cstdio>
@@ -117,19 +118,37 @@ double percentile(std::vector<double> v, double q) {
   return v[i];
 }
 
+// A pong process in `mode` and this side's transport ("ping"), on a domain of their
+// own; null (and the benchmark skipped with the reason) if the pong does not start.
+struct PingPong {
+  Process pong;
+  transport::DdsTransport t;
+  PingPong(const char* mode, int domain, bool lockstep)
+      : pong({HEED_DDS_PROBE, mode, std::to_string(domain)}), t(ping_options(domain, lockstep)) {}
+  static transport::DdsOptions ping_options(int domain, bool lockstep) {
+    transport::DdsOptions o;
+    o.node_name = "ping";
+    o.domain_id = domain;
+    o.lockstep = lockstep;
+    return o;
+  }
+};
+
+std::unique_ptr<PingPong> start_ping_pong(benchmark::State& state, const char* mode, int domain,
+                                          bool lockstep = false) {
+  auto p = std::make_unique<PingPong>(mode, domain, lockstep);
+  if (!p->pong.wait_for("ready", std::chrono::seconds(10))) {
+    state.SkipWithError("the pong process did not start");
+    return nullptr;
+  }
+  return p;
+}
+
 void heed_round_trip(benchmark::State& state, bool reliable) {
   static int runs = 0;
-  const int domain = bench_domain(runs++);
-  Process pong({HEED_DDS_PROBE, reliable ? "pong-reliable" : "pong", std::to_string(domain)});
-  if (!pong.wait_for("ready", std::chrono::seconds(10))) {
-    state.SkipWithError("the pong process did not start");
-    return;
-  }
-  transport::DdsOptions o;
-  o.node_name = "ping";
-  o.domain_id = domain;
-  o.lockstep = reliable;
-  transport::DdsTransport t(o);
+  const auto cell = start_ping_pong(state, reliable ? "pong-reliable" : "pong", bench_domain(runs++), reliable);
+  if (!cell) return;
+  auto& t = cell->t;
   std::int64_t last_reply = -1;
   auto reader = t.reader<msg::JointCommand>([&](const msg::JointCommand& c) { last_reply = c.stamp_ns; });
   auto writer = t.writer<msg::JointState>();
@@ -175,16 +194,9 @@ void heed_round_trip(benchmark::State& state, bool reliable) {
 // topics) with a depth override of 1, in real-time mode.
 void heed_reliable_keep_last(benchmark::State& state) {
   static int runs = 0;
-  const int domain = bench_domain(40 + runs++);
-  Process pong({HEED_DDS_PROBE, "pong-plan", std::to_string(domain)});
-  if (!pong.wait_for("ready", std::chrono::seconds(10))) {
-    state.SkipWithError("the pong process did not start");
-    return;
-  }
-  transport::DdsOptions o;
-  o.node_name = "ping";
-  o.domain_id = domain;
-  transport::DdsTransport t(o);
+  const auto cell = start_ping_pong(state, "pong-plan", bench_domain(40 + runs++));
+  if (!cell) return;
+  auto& t = cell->t;
   transport::QosOverride one;
   one.depth = 1;
   std::int64_t last_reply = -1;
@@ -220,16 +232,9 @@ void heed_reliable_keep_last(benchmark::State& state) {
 // of kChain round trips; the benchmark thread only starts a chain and waits for it.
 void heed_round_trip_immediate(benchmark::State& state) {
   static int runs = 0;
-  const int domain = bench_domain(40 + runs++);
-  Process pong({HEED_DDS_PROBE, "pong-immediate", std::to_string(domain)});
-  if (!pong.wait_for("ready", std::chrono::seconds(10))) {
-    state.SkipWithError("the pong process did not start");
-    return;
-  }
-  transport::DdsOptions o;
-  o.node_name = "ping";
-  o.domain_id = domain;
-  transport::DdsTransport t(o);
+  const auto cell = start_ping_pong(state, "pong-immediate", bench_domain(60 + runs++));
+  if (!cell) return;
+  auto& t = cell->t;
   constexpr int kChain = 1000;
   std::mutex m;
   std::condition_variable done;
