@@ -362,9 +362,11 @@ int run_processes(const RunOptions& o, const config::Config& config) {
     return access((bin + "/heed-" + name).c_str(), X_OK) == 0;
   };
   if (!o.headless && exists("web")) {
-    // heed-web takes the parameter file but none of the simulation's options.
+    // heed-web takes the parameter file and the overrides (transport.domain_id, web.*)
+    // but none of the simulation's options.
     std::vector<std::string> args;
     if (!o.config_file.empty()) args.insert(args.end(), {"--config", o.config_file});
+    for (const auto& s : o.sets) args.insert(args.end(), {"--set", s});
     if (o.http_port >= 0) args.insert(args.end(), {"--http-port", std::to_string(o.http_port)});
     if (o.foxglove_port >= 0) args.insert(args.end(), {"--foxglove-port", std::to_string(o.foxglove_port)});
     if (!o.record.empty()) args.insert(args.end(), {"--record", o.record});

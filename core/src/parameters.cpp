@@ -157,6 +157,7 @@ constexpr ParamSpec kRegistry[] = {
   {"web.foxglove_port", Integer, 0, 65535, "", "Foxglove WebSocket port"},
   {"web.stream_rate_hz", Number, 1, 240, "Hz", "max rate of the scene/attention stream per client"},
   {"web.client_queue_frames", Integer, 1, 10000, "frames", "bounded send queue per client"},
+  {"web.client_unacked_frames", Integer, 0, 10000, "frames", "frames a dashboard may lag behind its last ack before new ones are dropped (0 = no ack flow control)"},
   {"web.token", String, 0, 0, "", "command token; empty = a random one printed at start-up"},
 };
 // clang-format on

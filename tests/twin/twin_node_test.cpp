@@ -129,7 +129,8 @@ TEST(TwinNode, InvalidCommandsAreAnsweredNotFatal) {
       {msg::ScenarioCommand::Load, "", "needs a scenario"},
       {msg::ScenarioCommand::Resume, "", "not paused"},
       {msg::ScenarioCommand::SetParameter, "twin.gravity=5", "twin.gravity"},
-      {msg::ScenarioCommand::InjectEvent, "{}", "not supported"},
+      {msg::ScenarioCommand::InjectEvent, "{}", "needs a string \"kind\""},
+      {msg::ScenarioCommand::InjectEvent, R"({"kind":"look_away","human":"nobody"})", "no human \"nobody\""},
   };
   for (const auto& c : cases) {
     rig.probe.send(c.command, c.argument);
@@ -145,6 +146,24 @@ TEST(TwinNode, InvalidCommandsAreAnsweredNotFatal) {
   rig.steps(1);
   EXPECT_EQ(rig.probe.statuses.back().last_command_result, "");
   EXPECT_DOUBLE_EQ(rig.probe.clocks.back().real_time_factor, 2.5);
+}
+
+TEST(TwinNode, InjectedEventsActOnTheHumanAndAreLogged) {
+  Rig rig("pick-and-give");
+  rig.steps(700);  // bob has started walking up to the table (his walk_to at 0.5 s)
+  rig.probe.send(msg::ScenarioCommand::InjectEvent, R"({"kind":"walk_out","human":"bob","speed":2})");
+  rig.steps(2);
+  ASSERT_FALSE(rig.probe.statuses.empty());
+  EXPECT_EQ(rig.probe.statuses.back().last_command_id, rig.probe.next_id);
+  EXPECT_EQ(rig.probe.statuses.back().last_command_result, "");
+  bool logged = false;
+  for (const auto& e : rig.probe.events) logged = logged || (e.kind == "injected" && e.detail.find("bob: walk_out") == 0);
+  EXPECT_TRUE(logged) << "an \"injected\" event names bob and the kind";
+  rig.steps(500);  // 0.5 s: bob walks away from the robot at 2 m/s
+  ASSERT_FALSE(rig.probe.world_truths.empty());
+  const auto& bob = rig.probe.world_truths.back().humans.at(0);
+  EXPECT_EQ(bob.id, "bob");
+  EXPECT_GT(bob.pelvis_velocity[0], 1.0) << "walking out along +x";
 }
 
 TEST(TwinNode, LoadAndResetStartANewSession) {

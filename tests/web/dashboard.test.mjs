@@ -70,7 +70,7 @@ test('a command with the token starts the scenario and the timelines move', asyn
   await until(() => page.evaluate(() => window.heed.ticks > 150), 10000, 'ticks');
   const second = await page.evaluate(() => window.heed.attention.summary());
   assert.equal(second.length, 7);
-  assert.ok(second[0].lastTime > (first[0].lastTime ?? -1), 'the timeline advanced');
+  assert.ok(second[0].lastTime > (first[0].lastTime ?? -1), `the timeline advanced (${JSON.stringify(first[0])} -> ${JSON.stringify(second[0])})`);
   assert.ok(second.some((r) => r.activations > 5), 'activations are drawn');
   assert.ok(second.some((r) => r.releases > 0), 'releases are drawn');
   // The executive panel shows the streamed attention state.

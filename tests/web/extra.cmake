@@ -16,3 +16,13 @@ if(HEED_NODE AND EXISTS ${HEED_WEB_DIR}/node_modules/playwright-core)
 else()
   message(STATUS "web: node or web/node_modules missing: the browser and protocol tests are not registered (run npm ci in web/)")
 endif()
+
+# The dashboard against the real cell (heed run: twin, perception, planner, controller
+# and web over DDS in real time): an event injected from the browser reaches the Bullet
+# twin and moves its person; a bad one is refused by the twin with the reason.
+if(HEED_NODE AND EXISTS ${HEED_WEB_DIR}/node_modules/playwright-core AND TARGET heed AND TARGET heed-twin)
+  add_test(NAME web_node_live
+    COMMAND ${HEED_NODE} --test --test-reporter=spec ${CMAKE_CURRENT_SOURCE_DIR}/live.test.mjs)
+  set_tests_properties(web_node_live PROPERTIES TIMEOUT 240 LABELS "web;node;integration"
+    ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR};HEED_WEB_DIR=${HEED_WEB_DIR};HEED_BIN=$<TARGET_FILE:heed>;HEED_TEST_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts/web")
+endif()

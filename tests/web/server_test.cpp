@@ -4,11 +4,14 @@
 // slow client does not hold back the others), and the Foxglove handshake.
 #include <gtest/gtest.h>
 
+#include <atomic>
+
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <thread>
 #include <utility>
+#include <vector>
 
 #include <boost/asio/connect.hpp>
 #include <boost/asio/error.hpp>
@@ -365,6 +368,73 @@ TEST(WebServer, SlowClientDoesNotHoldBackOthers) {
   }
   EXPECT_TRUE(told);
   EXPECT_TRUE(event);
+  server.stop();
+}
+
+// Ack flow control: a client that acknowledges frames but reads slowly gets few
+// frames, each recent and carrying every tick held back meanwhile (none lost).
+TEST(WebServer, AcknowledgingClientGetsRecentFramesAndEveryTick) {
+  const auto site = make_site();
+  auto options = options_for(site);
+  options.stream_rate_hz = 100;
+  options.client_unacked_frames = 3;
+  web::WebServer server(options);
+  ASSERT_EQ(server.start(), std::nullopt);
+  Client acking(server.http_port());
+  ASSERT_TRUE(acking.connected());
+  ASSERT_TRUE(acking.read_until(type_is("hello")));
+  // The state and a tick change at about 200 Hz; the client reads for 30 ms and then
+  // acknowledges its last frame every 100 ms (a page that draws 10 frames a second).
+  std::atomic<bool> publishing{true};
+  std::atomic<int> published{0};
+  std::thread publisher([&] {
+    while (publishing) {
+      const int i = published + 1;
+      server.update(web::Stream::World, std::to_string(i));
+      server.append_tick("[" + std::to_string(i) + "]");
+      published = i;
+      std::this_thread::sleep_for(5ms);
+    }
+  });
+  int frames = 0;
+  std::int64_t worst_age_ms = 0;
+  std::vector<int> ticks;
+  const auto start = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - start < 2000ms) {
+    std::this_thread::sleep_for(70ms);
+    std::optional<json> last;
+    const auto batch_end = std::chrono::steady_clock::now() + 30ms;
+    while (std::chrono::steady_clock::now() < batch_end) {
+      auto m = acking.read(10ms);
+      if (!m) break;
+      const auto j = json::parse(*m, nullptr, false);
+      if (j.value("type", "") != "frame") continue;
+      ++frames;
+      for (const auto& t : j["ticks"]) ticks.push_back(t[0].get<int>());
+      last = j;
+    }
+    if (!last) continue;
+    const auto now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                            std::chrono::system_clock::now().time_since_epoch()).count();
+    worst_age_ms = std::max<std::int64_t>(worst_age_ms, (now_ns - (*last)["sent_ns"].get<std::int64_t>()) / 1'000'000);
+    acking.send(R"({"type":"ack","seq":)" + std::to_string((*last)["seq"].get<std::int64_t>()) + "}");
+  }
+  publishing = false;
+  publisher.join();
+  // About 20 rounds of up to 3 frames: far fewer than the ~200 frames built.
+  EXPECT_GT(frames, 10);
+  EXPECT_LT(frames, 100) << "frames beyond the ack window were held back";
+  EXPECT_GT(server.stats().frames_coalesced, 50);
+  EXPECT_EQ(server.stats().frames_dropped, 0);
+  EXPECT_LT(worst_age_ms, 1000) << "the newest frame read is recent, not a backlog";
+  // Every tick up to the last one received arrived once, in order.
+  ASSERT_GT(ticks.size(), 100u);
+  for (std::size_t i = 0; i < ticks.size(); ++i) ASSERT_EQ(ticks[i], static_cast<int>(i) + 1) << "tick " << i;
+  // A malformed ack is answered; the connection stays.
+  acking.send(R"({"type":"ack","seq":"x"})");
+  const auto refused = acking.read_until([](const json& j) { return j.value("type", "") == "reply"; });
+  ASSERT_TRUE(refused);
+  EXPECT_NE((*refused)["reason"].get<std::string>().find("ack: \"seq\" must be"), std::string::npos);
   server.stop();
 }
 

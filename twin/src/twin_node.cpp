@@ -131,7 +131,9 @@ void TwinNode::handle(const msg::ScenarioControl& control) {
       set_state("done");
       break;
     case C::InjectEvent:
-      result = "inject event: not supported by the twin";
+      // Acts on the named human now (Simulation::inject_event); the reply names what
+      // was wrong when it is refused.
+      result = simulation_->inject_event(control.argument);
       break;
     default:
       result = "unknown command " + std::to_string(static_cast<int>(control.command));

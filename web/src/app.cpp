@@ -47,8 +47,9 @@ std::filesystem::path default_static_root() {
 }  // namespace
 
 std::string web_usage() {
-  return "usage: heed-web [--config FILE] [--bind ADDR] [--http-port N] [--foxglove-port N|-1]\n"
-         "                [--token T] [--record FILE.mcap] [--record-dir DIR] [--www DIR]\n"
+  return "usage: heed-web [--config FILE] [--set KEY=VALUE]... [--bind ADDR] [--http-port N]\n"
+         "                [--foxglove-port N|-1] [--token T] [--record FILE.mcap] [--record-dir DIR]\n"
+         "                [--www DIR]\n"
          "Serves the dashboard (default http://127.0.0.1:8080) and the Foxglove WebSocket\n"
          "(default ws://127.0.0.1:8765) from the heed topics; commands need the token\n"
          "(web.token, or a random one printed at start-up).\n";
@@ -74,6 +75,8 @@ std::optional<std::string> parse_web_args(int argc, char** argv, WebAppOptions& 
     if (!v) return arg + ": missing value (or unknown option)";
     if (arg == "--config") {
       options.config_file = *v;
+    } else if (arg == "--set") {
+      options.sets.push_back(*v);
     } else if (arg == "--bind") {
       options.bind_address = *v;
     } else if (arg == "--http-port" || arg == "--foxglove-port") {
@@ -126,6 +129,7 @@ int run_web(transport::Transport& transport, const config::Config& config, const
   options.foxglove_port = app.foxglove_port.value_or(config.integer("web.foxglove_port"));
   options.stream_rate_hz = config.number("web.stream_rate_hz");
   options.client_queue_frames = config.integer("web.client_queue_frames");
+  options.client_unacked_frames = config.integer("web.client_unacked_frames");
   options.static_root = app.static_root.empty() ? default_static_root() : app.static_root;
   options.vendor_root = options.static_root.parent_path() / "node_modules";
   options.foxglove_channels = default_foxglove_channels();
@@ -198,7 +202,13 @@ int web_main(int argc, char** argv) {
     return 0;
   }
   try {
-    const auto config = app.config_file ? config::Config::load(*app.config_file) : config::Config::load_default();
+    auto config = app.config_file ? config::Config::load(*app.config_file) : config::Config::load_default();
+    for (const auto& s : app.sets) {
+      if (auto error = config.set(s)) {
+        std::cerr << "heed-web: --set " << s << ": " << *error << "\n";
+        return 2;
+      }
+    }
     auto transport = transport::make_default_transport("web", config);
     std::atomic<bool> stop{false};
     return run_web(*transport, config, app, stop);

@@ -52,6 +52,8 @@ std::optional<std::string> ServerOptions::validate() const {
     return "web.foxglove_port = " + std::to_string(foxglove_port) + ": must be in [-1, 65535]";
   if (!(stream_rate_hz > 0 && stream_rate_hz <= 1000))
     return "web.stream_rate_hz = " + std::to_string(stream_rate_hz) + ": must be in (0, 1000]";
+  if (client_unacked_frames < 0)
+    return "web.client_unacked_frames = " + std::to_string(client_unacked_frames) + ": must be >= 0";
   if (client_queue_frames < 1)
     return "web.client_queue_frames = " + std::to_string(client_queue_frames) + ": must be >= 1";
   if (max_message_bytes < 64 || max_frame_bytes < max_message_bytes)
@@ -109,6 +111,8 @@ struct Outgoing {
   std::shared_ptr<const std::string> data;
   bool binary = false;
   bool droppable = false;
+  std::int64_t seq = 0;  // a dashboard frame's seq (0: not a frame)
+  std::shared_ptr<const std::string> ticks;  // a frame's ticks, comma-joined (ack flow control)
 };
 
 enum class Kind : std::uint8_t { Dashboard, Foxglove };
@@ -208,6 +212,55 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   void send(const Outgoing& out) {
     if (!open_) return;
     const auto limit = static_cast<std::size_t>(impl_.options.client_queue_frames);
+    const int window = impl_.options.client_unacked_frames;
+    if (out.droppable && out.seq > 0 && acked_seq_ >= 0 && window > 0 && sent_seq_ - acked_seq_ >= window) {
+      // The client has not caught up with what is in flight: hold this frame back
+      // rather than queue it behind the backlog (ack flow control, server.hpp). Its
+      // ticks go with the next frame this client gets, which carries every stream.
+      if (out.ticks && !out.ticks->empty()) {
+        if (held_ticks_.size() + out.ticks->size() > kMaxHeldTicksBytes) {
+          held_ticks_.clear();  // a client stalled this long loses the oldest ticks
+          ++dropped_since_notice_;
+          ++dropped_total_;
+          impl_.count(&ServerStats::frames_dropped);
+        }
+        held_ticks_ += (held_ticks_.empty() ? "" : ",") + *out.ticks;
+      }
+      held_back_ = true;
+      impl_.count(&ServerStats::frames_coalesced);
+      return;
+    }
+    if (out.seq > 0) sent_seq_ = out.seq;
+    if (out.seq > 0 && held_back_) {
+      // The first frame after frames were held back: every stream's latest value and
+      // all the ticks since the last frame this client got.
+      std::string ticks = std::move(held_ticks_);
+      if (out.ticks && !out.ticks->empty()) ticks += (ticks.empty() ? "" : ",") + *out.ticks;
+      held_ticks_.clear();
+      held_back_ = false;
+      Outgoing full = out;
+      full.data = std::make_shared<const std::string>(full_frame(out.seq, ticks));
+      queue_frame(full, limit);
+      return;
+    }
+    queue_frame(out, limit);
+  }
+
+  // A frame with the latest value of every stream (a new client's first frame, and
+  // the first after frames were held back).
+  std::string full_frame(std::int64_t seq, const std::string& ticks) const {
+    std::string frame = R"({"type":"frame","seq":)" + std::to_string(seq) + R"(,"sent_ns":)" + std::to_string(wall_ns());
+    for (int s = 0; s < kStreamCount; ++s) {
+      if (impl_.latest[static_cast<std::size_t>(s)].empty()) continue;
+      frame += ",\"" + std::string(stream_key(static_cast<Stream>(s))) +
+               "\":" + impl_.latest[static_cast<std::size_t>(s)];
+    }
+    frame += ",\"ticks\":[" + ticks + "]}";
+    return frame;
+  }
+
+ private:
+  void queue_frame(const Outgoing& out, std::size_t limit) {
     if (out.droppable) {
       std::size_t droppable = 0;
       for (std::size_t i = writing_ ? 1 : 0; i < queue_.size(); ++i) droppable += queue_[i].droppable;
@@ -231,6 +284,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     if (!writing_) do_write();
   }
 
+ public:
   void close(std::string reason) {
     if (!open_) return;
     open_ = false;
@@ -257,15 +311,9 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
                   R"({"type":"status","status":)" + impl_.last_status + "}"),
               false, false});
       }
-      // The latest of every stream at once, so a new page draws immediately.
-      std::string frame = R"({"type":"frame","seq":0,"sent_ns":)" + std::to_string(wall_ns());
-      for (int s = 0; s < kStreamCount; ++s) {
-        if (impl_.latest[static_cast<std::size_t>(s)].empty()) continue;
-        frame += ",\"" + std::string(stream_key(static_cast<Stream>(s))) +
-                 "\":" + impl_.latest[static_cast<std::size_t>(s)];
-      }
-      frame += ",\"ticks\":[]}";
-      send({std::make_shared<const std::string>(std::move(frame)), false, true});
+      // The latest of every stream at once, so a new page draws immediately. It
+      // carries the current seq, so the client's acknowledgement of it counts.
+      send({std::make_shared<const std::string>(full_frame(impl_.seq, "")), false, true, impl_.seq});
     } else {
       impl_.count(&ServerStats::foxglove_clients);
       send({std::make_shared<const std::string>(impl_.server_info_text()), false, false});
@@ -313,6 +361,19 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
                                 std::to_string(impl_.options.max_message_bytes) + "-byte limit"}}
                 .dump());
       return;
+    }
+    if (text.find("\"ack\"") != std::string::npos) {
+      const json j = json::parse(text, nullptr, false);
+      if (j.is_object() && j.value("type", "") == "ack") {
+        // Flow control, not a command: no token, no reply unless malformed.
+        const auto seq = j.find("seq");
+        if (seq == j.end() || !seq->is_number_integer() || seq->get<std::int64_t>() < 0) {
+          reply(R"({"type":"reply","ok":false,"reason":"ack: \"seq\" must be the integer seq of a frame"})");
+        } else {
+          acked_seq_ = std::min(seq->get<std::int64_t>(), sent_seq_);
+        }
+        return;
+      }
     }
     if (!impl_.handler) {
       reply(R"({"type":"reply","ok":false,"reason":"this server takes no commands"})");
@@ -409,6 +470,11 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   Kind kind_;
   beast::flat_buffer buffer_;
   std::deque<Outgoing> queue_;
+  static constexpr std::size_t kMaxHeldTicksBytes = 1 << 20;
+  std::int64_t sent_seq_ = 0;    // seq of the last frame queued for this client
+  bool held_back_ = false;       // frames were held back since the last one queued
+  std::string held_ticks_;       // their ticks, comma-joined
+  std::int64_t acked_seq_ = -1;  // the client's last acknowledged frame; -1: it does not ack
   bool writing_ = false;
   bool open_ = false;
   std::int64_t dropped_since_notice_ = 0;
@@ -575,12 +641,12 @@ void WebServer::Impl::on_frame_tick() {
       changed[i] = false;
       frame += ",\"" + std::string(stream_key(static_cast<Stream>(s))) + "\":" + latest[i];
     }
-    frame += ",\"ticks\":[";
-    for (std::size_t i = 0; i < ticks.size(); ++i) frame += (i ? "," : "") + ticks[i];
-    frame += "]}";
+    auto joined = std::make_shared<std::string>();
+    for (std::size_t i = 0; i < ticks.size(); ++i) *joined += (i ? "," : "") + ticks[i];
+    frame += ",\"ticks\":[" + *joined + "]}";
     ticks.clear();
     count(&ServerStats::frames_built);
-    broadcast(Kind::Dashboard, {std::make_shared<const std::string>(std::move(frame)), false, true});
+    broadcast(Kind::Dashboard, {std::make_shared<const std::string>(std::move(frame)), false, true, seq, std::move(joined)});
   }
   // Foxglove: the latest of every rate-limited channel.
   for (auto& [channel, entry] : fox_latest) {
@@ -612,7 +678,8 @@ void WebServer::Impl::foxglove_send(std::uint32_t channel, std::int64_t log_time
 std::string WebServer::Impl::hello_text() const {
   return R"({"type":"hello","protocol":"heed.dashboard.v1","rate_hz":)" +
          json(options.stream_rate_hz).dump() + R"(,"queue_frames":)" +
-         std::to_string(options.client_queue_frames) + R"(,"max_message_bytes":)" +
+         std::to_string(options.client_queue_frames) + R"(,"unacked_frames":)" +
+         std::to_string(options.client_unacked_frames) + R"(,"max_message_bytes":)" +
          std::to_string(options.max_message_bytes) + R"(,"info":)" + info + "}";
 }
 

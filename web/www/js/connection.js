@@ -36,6 +36,10 @@ export class Connection {
         this.pending.delete(m.id);
       }
       this.emit(m.type, m);
+      // Flow control: the server sends a new frame only while one of the last few it
+      // sent has been handled here (protocol.md, "ack"), so a slow page is never
+      // seconds behind the cell.
+      if (m.type === 'frame' && ws.readyState === WebSocket.OPEN) ws.send(`{"type":"ack","seq":${m.seq}}`);
     };
   }
 

@@ -113,6 +113,10 @@ class HumanMotion {
   // The point a hand of this human offers at: in front of the body toward the robot.
   Vec3 offer_point(Hand hand) const;
 
+  // Starts an action now, outside the timeline (an injected event: the dashboard's
+  // "look away", "walk in", ...); the timeline's later actions still follow.
+  void inject(const HumanAction& action, double t) { start_action(action, t); }
+
  private:
   void start_action(const HumanAction& action, double t);
   Vec3 hand_target(int hand, const HumanWorldView& world) const;

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "heed/core/messages.hpp"
@@ -84,6 +85,14 @@ class Simulation {
   int human_count() const { return static_cast<int>(humans_.size()); }
   // Who holds an object: "" (nobody), "robot", or "<human>/left|right".
   std::string holder(int object) const;
+
+  // An event injected while the scenario runs (ScenarioControl InjectEvent, the
+  // dashboard's controls): a JSON object {"kind": K, "human": id, ...} with K one of
+  // look_away, look_at_robot, walk_in, walk_out, offer_object, take_object, stop
+  // (injected_event.cpp lists the keys of each). It acts on that human now, as a
+  // timeline action would, and is logged as an "injected" event. Returns "" or the
+  // reason it was refused (nothing changes then).
+  [[nodiscard]] std::string inject_event(std::string_view json_text);
 
  private:
   struct HandHold {

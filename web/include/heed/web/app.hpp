@@ -28,6 +28,7 @@ struct WebAppOptions {
   std::filesystem::path record_dir = ".";
   std::filesystem::path static_root;  // default: the source tree's web/www
   bool print_ready_json = false;      // print one JSON line with the ports (tests)
+  std::vector<std::string> sets;      // --set KEY=VALUE overrides, applied in order after the file
 };
 
 // Parses heed-web's arguments (see `heed-web --help`). Returns the error message.

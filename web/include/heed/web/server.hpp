@@ -54,6 +54,14 @@ struct ServerOptions {
   int foxglove_port = 8765;  // 0 = any free port, -1 = no Foxglove server
   double stream_rate_hz = 60.0;
   int client_queue_frames = 64;
+  // Flow control for dashboard clients that acknowledge frames ({"type":"ack","seq":N},
+  // as the dashboard does): a new frame is held back while the client has not
+  // acknowledged any of the last `client_unacked_frames` frames sent to it; the next
+  // frame it gets then carries every stream's latest value and all the held-back
+  // ticks. A slow browser so sees the latest state a few frames late, with no tick
+  // lost, instead of a backlog in the socket buffers that grows to tens of seconds.
+  // 0 = off. A client that never acknowledges keeps the queue policy alone.
+  int client_unacked_frames = 6;
   std::filesystem::path static_root;  // the dashboard's files (web/www)
   std::filesystem::path vendor_root;  // web/node_modules: /vendor/three, /vendor/uplot
   std::size_t max_message_bytes = 16 * 1024;  // larger client messages: refused, reason sent
@@ -78,6 +86,7 @@ struct ServerStats {
   std::int64_t frames_built = 0;
   std::int64_t messages_sent = 0;
   std::int64_t frames_dropped = 0;
+  std::int64_t frames_coalesced = 0;  // held back by ack flow control (their ticks sent later)
   std::int64_t clients_cut_off = 0;
   std::int64_t refused_upgrades = 0;
 };
