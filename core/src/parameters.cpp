@@ -135,6 +135,12 @@ constexpr ParamSpec kRegistry[] = {
   {"twin.command_timeout_s", Number, 0.001, 10, "s", "arm holds still when no JointCommand arrives for this long"},
   {"twin.human.timing_jitter_s", Number, 0, 5, "s", "seeded shift of each human action's start, up to +-this (0: the timeline as written)"},
   {"twin.human.speed_jitter", Number, 0, 0.9, "1", "seeded relative change of each walking speed, up to +-this (0: as written)"},
+  {"twin.perturbation.level", Number, 0, 100, "1", "side-by-side runs: how far a sim twin's plant differs from the model (0 = not at all); scales the four below"},
+  {"twin.perturbation.mass_fraction", Number, 0, 10, "1", "per unit level: every arm link's mass and inertia times (1 + level * this)"},
+  {"twin.perturbation.friction_nm", Number, 0, 100, "N m", "per unit level: Coulomb friction torque on every arm joint"},
+  {"twin.perturbation.latency_s", Number, 0, 0.5, "s", "per unit level: delay before a JointCommand or GripperCommand reaches the plant"},
+  {"twin.perturbation.noise_rad", Number, 0, 0.5, "rad", "per unit level: std of the Gaussian noise on each reported joint position (velocity: this / physics step / 10)"},
+  {"twin.mirror.horizon_s", Number, 0.002, 5, "s", "mirror twin: open-loop prediction horizon (one TwinDivergence per horizon)"},
 
   // --- transport ---------------------------------------------------------------------
   {"transport.domain_id", Integer, 0, 232, "", "DDS domain (one per robot cell)"},
