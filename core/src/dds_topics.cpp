@@ -76,7 +76,7 @@ HEED_FIELDS(ScenarioControl, X(stamp_ns) X(command_id) X(command) X(argument))
 HEED_FIELDS(ScenarioStatus, X(stamp_ns) X(scenario) X(state) X(last_command_id)
             X(last_command_result) X(session_id))
 HEED_FIELDS(TwinDivergence, X(stamp_ns) X(joint_error) X(max_joint_error) X(end_effector_error)
-            X(predicted_min_separation) X(actual_min_separation) X(horizon_s))
+            X(predicted_min_separation) X(actual_min_separation) X(horizon_s) X(predicted_links))
 HEED_FIELDS(Event, X(stamp_ns) X(source) X(level) X(kind) X(detail))
 // clang-format on
 #undef X

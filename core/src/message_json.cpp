@@ -129,7 +129,7 @@ HEED_DESCRIBE(ScenarioStatus, F(stamp_ns), F(scenario), F(state), F(last_command
               F(last_command_result), F(session_id));
 HEED_DESCRIBE(TwinDivergence, F(stamp_ns), F(joint_error), F(max_joint_error),
               F(end_effector_error), F(predicted_min_separation), F(actual_min_separation),
-              F(horizon_s));
+              F(horizon_s), F(predicted_links));
 HEED_DESCRIBE(Event, F(stamp_ns), F(source), F(level), F(kind), F(detail));
 #undef F
 #undef HEED_DESCRIBE

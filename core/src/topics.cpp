@@ -26,7 +26,7 @@ constexpr std::array<TopicInfo, kTopicCount> kTopics{{
   {Topic::PlanResult, "heed/PlanResult", "heed::msg::PlanResult", 0, {R::Reliable, D::Volatile, 4, 0, 0}, "a timed trajectory or the reason there is none"},
   {Topic::ScenarioControl, "heed/ScenarioControl", "heed::msg::ScenarioControl", 0, {R::Reliable, D::Volatile, 16, 0, 0}, "start, pause, reset, load, inject, set"},
   {Topic::ScenarioStatus, "heed/ScenarioStatus", "heed::msg::ScenarioStatus", 0, {R::Reliable, D::TransientLocal, 1, 0, 0}, "scenario state and the answer to the last command"},
-  {Topic::TwinDivergence, "heed/TwinDivergence", "heed::msg::TwinDivergence", 100, {R::BestEffort, D::Volatile, 1, 0, 0}, "mirror twin: predicted vs reported"},
+  {Topic::TwinDivergence, "heed/TwinDivergence", "heed::msg::TwinDivergence", 10, {R::BestEffort, D::Volatile, 1, 0, 0}, "mirror twin: predicted vs reported, one per 100 ms window"},
   {Topic::Event, "heed/Event", "heed::msg::Event", 0, {R::Reliable, D::Volatile, 0, 0, 0}, "task switches, grasps, stops, faults"},
 }};
 // clang-format on

@@ -243,9 +243,11 @@ void PhysicsWorld::Impl::build_arm(const model::RobotModel& robot) {
     const btTransform offset_a = parent_inertial.inverse() * to_bt(part.joint_origin);
     const btTransform offset_b = inertial_frame(part).inverse();
     const btQuaternion rot_parent_to_this = offset_b.getRotation() * offset_a.inverse().getRotation();
-    const btVector3 inertia(btScalar(std::max(part.inertia(0, 0), 1e-6)), btScalar(std::max(part.inertia(1, 1), 1e-6)),
-                            btScalar(std::max(part.inertia(2, 2), 1e-6)));
-    const btScalar mass = btScalar(std::max(part.mass, 1e-3));
+    const double scale = options.link_mass_scale;
+    const btVector3 inertia(btScalar(std::max(part.inertia(0, 0) * scale, 1e-6)),
+                            btScalar(std::max(part.inertia(1, 1) * scale, 1e-6)),
+                            btScalar(std::max(part.inertia(2, 2) * scale, 1e-6)));
+    const btScalar mass = btScalar(std::max(part.mass * options.link_mass_scale, 1e-3));
     const btVector3 axis = quatRotate(offset_b.getRotation(), to_bt(joint.axis));
     if (joint.type == model::JointType::Prismatic) {
       arm->setupPrismatic(i - 1, mass, inertia, part.parent_part - 1, rot_parent_to_this, axis, offset_a.getOrigin(),
@@ -300,6 +302,9 @@ void PhysicsWorld::Impl::build_arm(const model::RobotModel& robot) {
     auto motor = std::make_unique<btMultiBodyJointMotor>(arm.get(), link, 0.0f, btScalar(force * options.step_s));
     arm_motors[static_cast<std::size_t>(a)] = motor.get();
     constraints.push_back(std::move(motor));
+    if (options.joint_friction > 0)
+      constraints.push_back(std::make_unique<btMultiBodyJointMotor>(arm.get(), link, 0.0f,
+                                                                    btScalar(options.joint_friction * options.step_s)));
   }
   const auto& fingers = robot.gripper_joints();
   for (std::size_t f = 0; f < fingers.size() && f < 2; ++f) {
@@ -435,6 +440,15 @@ void PhysicsWorld::set_arm_target(const msg::ArmVector& position, const msg::Arm
     m.arm_motors[a]->setPositionTarget(btScalar(position[a]), btScalar(m.options.motor_position_gain));
     m.arm_motors[a]->setVelocityTarget(btScalar(velocity[a]), btScalar(m.options.motor_velocity_gain));
   }
+}
+
+void PhysicsWorld::set_arm_state(const msg::ArmVector& q, const msg::ArmVector& velocity) {
+  auto& m = *impl_;
+  for (std::size_t a = 0; a < msg::kArmJoints; ++a) {
+    m.arm->setJointPos(m.arm_links[a], btScalar(q[a]));
+    m.arm->setJointVel(m.arm_links[a], btScalar(velocity[a]));
+  }
+  m.refresh_kinematics();
 }
 
 void PhysicsWorld::set_gripper(msg::GripperAction action) {

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "heed/core/robot_model.hpp"
+#include "heed/twin/mirror.hpp"
 #include "heed/twin/simulation.hpp"
 
 namespace heed::twin {
@@ -17,7 +18,7 @@ std::string_view to_string(TwinRole role) { return role == TwinRole::Sim ? "sim"
 TwinNode::TwinNode(transport::Transport& transport, config::Config config, Scenario scenario, TwinNodeOptions options)
     : transport_(transport), config_(std::move(config)), options_(std::move(options)) {
   if (options_.role == TwinRole::Mirror)
-    throw std::invalid_argument("twin: role mirror is not implemented yet (only sim)");
+    throw std::invalid_argument("twin: role mirror is MirrorNode (mirror.hpp), not a clock owner");
   robot_ = std::make_unique<model::RobotModel>(model::RobotModel::load_default());
   real_time_factor_ = config_.number("clock.real_time_factor");
   const double step = config_.number("clock.physics_step_s");
@@ -31,11 +32,17 @@ TwinNode::TwinNode(transport::Transport& transport, config::Config config, Scena
   status_writer_ = transport_.writer<msg::ScenarioStatus>();
   event_writer_ = transport_.writer<msg::Event>();
   joint_command_reader_ = transport_.reader<msg::JointCommand>([this](const msg::JointCommand& c) {
-    if (state_ == "running" || state_ == "paused") simulation_->command_arm(c);
+    if (state_ == "running" || state_ == "paused") {
+      if (plant_) plant_->joint_command(c, simulation_->stamp_ns());
+      else simulation_->command_arm(c);
+    }
     last_command_stop_ = c.mode == msg::JointCommandMode::Stop;
   });
   gripper_command_reader_ = transport_.reader<msg::GripperCommand>([this](const msg::GripperCommand& c) {
-    if (state_ == "running" || state_ == "paused") simulation_->command_gripper(c.action);
+    if (state_ == "running" || state_ == "paused") {
+      if (plant_) plant_->gripper_command(c.action, simulation_->stamp_ns());
+      else simulation_->command_gripper(c.action);
+    }
   });
   control_reader_ = transport_.reader<msg::ScenarioControl>(
       [this](const msg::ScenarioControl& c) { pending_controls_.push_back(c); });
@@ -47,8 +54,15 @@ TwinNode::~TwinNode() = default;
 void TwinNode::rebuild(Scenario scenario) {
   if (options_.seed) scenario.seed = *options_.seed;
   seed_ = scenario.seed;
-  auto fresh = std::make_unique<Simulation>(*robot_, std::move(scenario), SimulationOptions::from_config(config_));
+  auto sim_options = SimulationOptions::from_config(config_);
+  const auto perturbation = Perturbation::from_config(config_);
+  perturbation.apply(sim_options.physics);
+  auto fresh = std::make_unique<Simulation>(*robot_, std::move(scenario), sim_options);
   simulation_ = std::move(fresh);
+  plant_.reset();
+  if (perturbation.active())
+    plant_ = std::make_unique<PlantPerturbation>(perturbation, sim_options.physics.step_s,
+                                                 static_cast<std::uint64_t>(seed_) ^ 0x6d6972726f72ULL);
   ++session_counter_;
   last_arm_source_ = 0xff;
   held_by_timeout_ = false;
@@ -168,7 +182,10 @@ msg::Clock TwinNode::advance(const std::vector<std::int64_t>& topic_totals) {
   const bool running = state_ == "running";
   if (running) {
     switch (options_.role) {
-      case TwinRole::Sim: simulation_->step(); break;
+      case TwinRole::Sim:
+        if (plant_) plant_->release(simulation_->stamp_ns(), *simulation_);
+        simulation_->step();
+        break;
       case TwinRole::Mirror: break;  // refused at construction
     }
     report_command_timeout();
@@ -185,6 +202,7 @@ msg::Clock TwinNode::advance(const std::vector<std::int64_t>& topic_totals) {
   }
 
   simulation_->fill_joint_state(joint_state_);
+  if (plant_) plant_->corrupt(joint_state_);
   joint_state_writer_.publish(joint_state_);
   if (clock_step_ % world_truth_every_ == 0) {
     simulation_->fill_world_truth(world_truth_);

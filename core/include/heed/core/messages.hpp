@@ -328,6 +328,9 @@ struct TwinDivergence {
   double predicted_min_separation = 0.0;   // m, over the next horizon
   double actual_min_separation = 0.0;      // m
   double horizon_s = 0.1;
+  // The mirror's arm at stamp_ns (its prediction), as WorldTruth.robot_links: for
+  // drawing it beside the reported one.
+  std::vector<Pose> predicted_links;
 };
 
 enum class EventLevel : std::uint8_t { Info = 0, Warning = 1, Error = 2 };

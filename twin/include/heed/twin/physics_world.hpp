@@ -46,6 +46,11 @@ struct PhysicsOptions {
   double motor_velocity_gain = 1.0;
   double gripper_close_speed = 0.1;  // m/s of the opening
   double gripper_max_opening = 0.1;  // m
+  // A plant that differs from the model (side-by-side runs, mirror.hpp): every arm
+  // link's mass and inertia times this, and a Coulomb friction torque on each arm
+  // joint (a velocity motor to zero with that much torque). 1 and 0: the URDF's arm.
+  double link_mass_scale = 1.0;
+  double joint_friction = 0.0;  // N m
 };
 
 class PhysicsWorld {
@@ -60,6 +65,9 @@ class PhysicsWorld {
   // Puts the arm at `q` at rest (start, reset); the motors then hold it there.
   void reset_arm(const msg::ArmVector& q, bool gripper_open);
   void set_arm_target(const msg::ArmVector& position, const msg::ArmVector& velocity);
+  // Puts the arm joints at `q` moving at `velocity` (a mirror re-synchronising to a
+  // reported state); the motor targets and the gripper are left as they are.
+  void set_arm_state(const msg::ArmVector& q, const msg::ArmVector& velocity);
   void set_gripper(msg::GripperAction action);
   msg::GripperAction gripper_action() const;
   msg::ArmVector joint_positions() const;

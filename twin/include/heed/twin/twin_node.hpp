@@ -17,9 +17,11 @@
 // The caller polls the transport before advance() (InprocSystem and heed-twin's loop
 // do). While paused, advance() publishes Clock{paused = true} without stepping.
 //
-// Roles: `Sim` (it is the world) is implemented; `Mirror` (follow a real robot's
-// JointState and tracked humans, publish TwinDivergence) is the seam for a later
-// issue: the role is chosen here and a Mirror twin is refused until then.
+// Roles: `Sim` (it is the world). With twin.perturbation.level > 0 its plant differs
+// from the model (masses, friction, command latency, sensor noise: mirror.hpp), so
+// that it can play "the real robot" of a side-by-side run. `Mirror` (follow a robot's
+// JointState and tracked humans, publish TwinDivergence) is MirrorNode (mirror.hpp),
+// a lock-step node rather than a clock owner: TwinNode refuses that role.
 #pragma once
 
 #include <memory>
@@ -39,11 +41,12 @@ class RobotModel;
 namespace heed::twin {
 
 class Simulation;
+class PlantPerturbation;
 enum class ArmSource : std::uint8_t;
 
 enum class TwinRole : std::uint8_t {
   Sim,     // the twin is the world: simulated arm plant, scripted humans, objects
-  Mirror,  // the twin follows a robot (not implemented yet)
+  Mirror,  // the twin follows a robot: MirrorNode (mirror.hpp), not TwinNode
 };
 std::string_view to_string(TwinRole role);
 
@@ -105,6 +108,8 @@ class TwinNode final : public ClockSource {
   std::uint8_t last_arm_source_ = 0xff;  // ArmSource, 0xff before the first step
   bool held_by_timeout_ = false;
   bool last_command_stop_ = false;  // the last JointCommand was a clean Stop
+  // twin.perturbation.level > 0: command latency and sensor noise (mirror.hpp).
+  std::unique_ptr<PlantPerturbation> plant_;
 
   transport::Writer<msg::Clock> clock_writer_;
   transport::Writer<msg::JointState> joint_state_writer_;
