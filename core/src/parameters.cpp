@@ -164,6 +164,8 @@ constexpr ParamSpec kRegistry[] = {
   {"web.stream_rate_hz", Number, 1, 240, "Hz", "max rate of the scene/attention stream per client"},
   {"web.client_queue_frames", Integer, 1, 10000, "frames", "bounded send queue per client"},
   {"web.token", String, 0, 0, "", "command token; empty = a random one printed at start-up"},
+  {"web.client_rate_hz", Number, 0, 100000, "Hz", "inbound WebSocket messages per second per client (token bucket); 0 = no limit"},
+  {"web.client_burst", Integer, 1, 100000, "messages", "messages a client may send at once; more than this many refused in a row closes it"},
 };
 // clang-format on
 }  // namespace

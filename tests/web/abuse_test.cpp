@@ -61,13 +61,17 @@ class Client {
  public:
   // receive_buffer > 0 shrinks the socket's receive buffer (a client that never reads
   // then backs up quickly).
-  explicit Client(int port, int receive_buffer = 0) : ws_(ioc_) {
+  // protocol: the WebSocket subprotocol to offer ("foxglove.websocket.v1"), if any.
+  explicit Client(int port, int receive_buffer = 0, const std::string& protocol = "") : ws_(ioc_) {
     auto& socket = beast::get_lowest_layer(ws_).socket();
     socket.open(tcp::v4());
     if (receive_buffer > 0) socket.set_option(net::socket_base::receive_buffer_size(receive_buffer));
     socket.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)), error_);
     if (error_) return;
     ws_.read_message_max(64 << 20);
+    if (!protocol.empty())
+      ws_.set_option(websocket::stream_base::decorator(
+          [protocol](websocket::request_type& req) { req.set(http::field::sec_websocket_protocol, protocol); }));
     ws_.handshake("127.0.0.1:" + std::to_string(port), "/ws", error_);
   }
   bool connected() const { return !error_; }
@@ -227,7 +231,9 @@ TEST(WebAbuse, CommandFloodDoesNotStarveOthersAndRefusedCommandsNeverReachTheTra
   transport::InprocTransport probe(bus, "probe");
   std::int64_t forwarded = 0;
   auto reader = probe.reader<msg::ScenarioControl>([&](const msg::ScenarioControl&) { ++forwarded; });
-  web::WebServer server(site_options());
+  auto options = site_options();
+  options.client_rate_hz = 0;  // the token check under a flood; RateLimit* below test the limit
+  web::WebServer server(options);
   web::WebNodeOptions node_options;
   node_options.token = "right-token";
   web::WebNode node(web_transport, server, node_options, config);
@@ -332,5 +338,115 @@ TEST(WebAbuse, TenMegabyteMessagesAreCutOffWhileOthersAreServed) {
   ASSERT_TRUE(late.connected());
   EXPECT_TRUE(late.read_containing(R"("type":"hello")", 10000ms));
   EXPECT_LT(timer.worst_ms(), 1000.0);
+  server.stop();
+}
+
+// The per-client rate limit (server.hpp "Rate limit"), over real sockets. The refill
+// is so slow (one message per 100 s) that the counts are exact whatever the load.
+TEST(WebRateLimit, FlooderIsAnsweredRateLimitedThenClosedWhileAnotherClientIsServed) {
+  auto options = site_options();
+  options.client_rate_hz = 0.01;
+  options.client_burst = 10;
+  web::WebServer server(options);
+  std::atomic<int> handled_flood{0}, handled_good{0};
+  server.set_message_handler([&](std::string_view text) -> std::string {
+    if (text.find("flood") != std::string_view::npos) ++handled_flood;
+    if (text.find("good") != std::string_view::npos) ++handled_good;
+    return json{{"type", "reply"}, {"ok", true}, {"echo", std::string(text)}}.dump();
+  });
+  ASSERT_EQ(server.start(), std::nullopt);
+  Client good(server.http_port());
+  ASSERT_TRUE(good.connected());
+  ASSERT_TRUE(good.read_containing(R"("type":"hello")", 10000ms));
+
+  // A burst within the allowance: every message handled, no refusal.
+  Client polite(server.http_port());
+  ASSERT_TRUE(polite.connected());
+  for (int i = 0; i < 10; ++i) ASSERT_FALSE(polite.send("flood-polite " + std::to_string(i), false, 0, 5000ms));
+  int ok = 0;
+  for (int i = 0; i < 10; ++i) ok += polite.read_containing(R"("ok":true)", 10000ms).has_value();
+  EXPECT_EQ(ok, 10);
+  // Three more: refused, the first answered "rate limited"; the client stays open.
+  for (int i = 0; i < 3; ++i) ASSERT_FALSE(polite.send("flood-polite more", false, 0, 5000ms));
+  const auto refused = polite.read_containing("rate limited", 10000ms);
+  ASSERT_TRUE(refused.has_value());
+  EXPECT_NE(refused->find(R"("ok":false)"), std::string::npos) << *refused;
+  EXPECT_EQ(handled_flood.load(), 10);
+
+  // A flooder from its own thread: 500 messages, never reading. It gets 10 handled
+  // (its own bucket: the polite client's use does not count against it), then is closed.
+  std::atomic<int> sent{0};
+  std::atomic<bool> flood_closed{false};
+  std::thread flooder([&] {
+    Client flood(server.http_port());
+    if (!flood.connected()) return;
+    for (int i = 0; i < 500; ++i) {
+      if (flood.send("flood " + std::to_string(i), false, 0, 5000ms)) break;
+      ++sent;
+    }
+    // Drain until the server's close (or the reset that may replace it).
+    for (int i = 0; i < 1000; ++i)
+      if (!flood.read(3000ms)) break;
+    flood_closed = flood.read_error().failed();
+  });
+  flooder.join();
+  // Meanwhile and after, the good client's messages are all handled.
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_FALSE(good.send("good " + std::to_string(i), false, 0, 5000ms));
+    EXPECT_TRUE(good.read_containing("good " + std::to_string(i), 10000ms)) << i;
+  }
+  const auto stats = server.stats();
+  std::printf("rate limit: flooder sent %d, %d handled in all from the flooding clients, %lld refused, "
+              "%lld client(s) closed; good client %d/5 handled\n",
+              sent.load(), handled_flood.load(), static_cast<long long>(stats.rate_limited),
+              static_cast<long long>(stats.clients_rate_limited), handled_good.load());
+  EXPECT_TRUE(flood_closed);
+  EXPECT_EQ(handled_flood.load(), 20);  // 10 polite + 10 from the flooder's own bucket
+  EXPECT_EQ(stats.clients_rate_limited, 1);
+  EXPECT_GE(stats.rate_limited, 3 + 11);  // the polite client's 3, the flooder's 11 before its close
+  EXPECT_EQ(handled_good.load(), 5);
+  server.stop();
+}
+
+TEST(WebRateLimit, BucketRefillsAtTheConfiguredRate) {
+  auto options = site_options();
+  options.client_rate_hz = 20;  // one message every 50 ms
+  options.client_burst = 1;
+  web::WebServer server(options);
+  std::atomic<int> handled{0};
+  server.set_message_handler([&](std::string_view text) -> std::string {
+    ++handled;
+    return json{{"type", "reply"}, {"ok", true}, {"echo", std::string(text)}}.dump();
+  });
+  ASSERT_EQ(server.start(), std::nullopt);
+  Client c(server.http_port());
+  ASSERT_TRUE(c.connected());
+  for (int i = 0; i < 3; ++i) {
+    // Waiting at least 4 refill periods between messages: each one is admitted
+    // however loaded the machine is (a slower machine only waits longer).
+    std::this_thread::sleep_for(200ms);
+    ASSERT_FALSE(c.send("m" + std::to_string(i), false, 0, 5000ms));
+    EXPECT_TRUE(c.read_containing("\"m" + std::to_string(i) + "\"", 10000ms)) << i;
+  }
+  EXPECT_EQ(handled.load(), 3);
+  EXPECT_EQ(server.stats().rate_limited, 0);
+  server.stop();
+}
+
+TEST(WebRateLimit, FoxgloveClientsAreLimitedToo) {
+  auto options = site_options();
+  options.foxglove_port = 0;
+  options.client_rate_hz = 0.01;
+  options.client_burst = 2;
+  web::WebServer server(options);
+  ASSERT_EQ(server.start(), std::nullopt);
+  Client fox(server.foxglove_port(), 0, "foxglove.websocket.v1");
+  ASSERT_TRUE(fox.connected());
+  for (int i = 0; i < 3; ++i)
+    ASSERT_FALSE(fox.send(R"({"op":"unsubscribe","subscriptionIds":[)" + std::to_string(i) + "]}", false, 0, 5000ms));
+  const auto status = fox.read_containing("rate limited", 10000ms);
+  ASSERT_TRUE(status.has_value());
+  EXPECT_NE(status->find(R"("op":"status")"), std::string::npos) << *status;
+  EXPECT_EQ(server.stats().rate_limited, 1);
   server.stop();
 }

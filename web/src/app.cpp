@@ -126,6 +126,8 @@ int run_web(transport::Transport& transport, const config::Config& config, const
   options.foxglove_port = app.foxglove_port.value_or(config.integer("web.foxglove_port"));
   options.stream_rate_hz = config.number("web.stream_rate_hz");
   options.client_queue_frames = config.integer("web.client_queue_frames");
+  options.client_rate_hz = config.number("web.client_rate_hz");
+  options.client_burst = config.integer("web.client_burst");
   options.static_root = app.static_root.empty() ? default_static_root() : app.static_root;
   options.vendor_root = options.static_root.parent_path() / "node_modules";
   options.foxglove_channels = default_foxglove_channels();

@@ -2,7 +2,9 @@
 // the single io thread except the public methods, which post into it.
 #include "heed/web/server.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <deque>
 #include <fstream>
 #include <map>
@@ -56,6 +58,9 @@ std::optional<std::string> ServerOptions::validate() const {
     return "web.client_queue_frames = " + std::to_string(client_queue_frames) + ": must be >= 1";
   if (max_message_bytes < 64 || max_frame_bytes < max_message_bytes)
     return "max_message_bytes must be >= 64 and <= max_frame_bytes";
+  if (!(client_rate_hz >= 0))
+    return "web.client_rate_hz = " + std::to_string(client_rate_hz) + ": must be >= 0";
+  if (client_burst < 1) return "web.client_burst = " + std::to_string(client_burst) + ": must be >= 1";
   return std::nullopt;
 }
 
@@ -245,6 +250,12 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   std::map<std::uint32_t, std::uint32_t> subscriptions;
 
  private:
+  // Rate limit state (admit()).
+  bool bucket_started_ = false;
+  double tokens_ = 0.0;
+  std::chrono::steady_clock::time_point refilled_at_{};
+  int refused_in_row_ = 0;
+
   void on_accept(beast::error_code ec) {
     if (ec) return;
     open_ = true;
@@ -287,7 +298,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     std::string text = beast::buffers_to_string(buffer_.data());
     buffer_.consume(bytes);
     const bool was_text = ws_.got_text();
-    if (open_) {
+    if (open_ && admit()) {
       if (kind_ == Kind::Dashboard) {
         handle_dashboard(text, was_text);
       } else {
@@ -299,6 +310,39 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
   void reply(std::string text) {
     send({std::make_shared<const std::string>(std::move(text)), false, false});
+  }
+
+  // The rate limit (server.hpp): true when this message may be handled.
+  bool admit() {
+    const double rate = impl_.options.client_rate_hz;
+    if (rate <= 0) return true;
+    const double burst = impl_.options.client_burst;
+    const auto now = std::chrono::steady_clock::now();
+    if (!bucket_started_) {
+      bucket_started_ = true;
+      tokens_ = burst;
+    } else {
+      tokens_ = std::min(burst, tokens_ + std::chrono::duration<double>(now - refilled_at_).count() * rate);
+    }
+    refilled_at_ = now;
+    if (tokens_ >= 1.0) {
+      tokens_ -= 1.0;
+      refused_in_row_ = 0;
+      return true;
+    }
+    ++refused_in_row_;
+    impl_.count(&ServerStats::rate_limited);
+    char why[128];
+    std::snprintf(why, sizeof why, "rate limited: more than %g messages/s (burst %d)", rate,
+                  impl_.options.client_burst);
+    if (refused_in_row_ > impl_.options.client_burst) {
+      impl_.count(&ServerStats::clients_rate_limited);
+      close(why);
+    } else if (refused_in_row_ == 1) {
+      if (kind_ == Kind::Dashboard) reply(json{{"type", "reply"}, {"ok", false}, {"reason", why}}.dump());
+      else fox_status(1, why);
+    }
+    return false;
   }
 
   void handle_dashboard(const std::string& text, bool was_text) {

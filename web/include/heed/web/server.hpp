@@ -18,6 +18,13 @@
 // off), and the client is told how many it lost. Writes are asynchronous, so a slow
 // client never delays the others or the caller.
 //
+// Rate limit: every client's inbound messages (both ports) pass a token bucket of
+// client_burst messages refilled at client_rate_hz. A message beyond it is not
+// handled: the first of a run is answered "rate limited" (dashboard: a reply with
+// ok false; Foxglove: a status), and a client that sends more than client_burst
+// messages in a row beyond its allowance is closed (policy error "rate limited").
+// Each client has its own bucket, so a flooder never uses up another's allowance.
+//
 // Threading: every public method may be called from any thread; data is handed to
 // the io thread with asio::post. The MessageHandler runs in the io thread.
 #pragma once
@@ -58,6 +65,8 @@ struct ServerOptions {
   std::filesystem::path vendor_root;  // web/node_modules: /vendor/three, /vendor/uplot
   std::size_t max_message_bytes = 16 * 1024;  // larger client messages: refused, reason sent
   std::size_t max_frame_bytes = 1 << 20;      // larger: connection closed (code 1009)
+  double client_rate_hz = 100.0;  // inbound messages per second per client; 0 = no limit
+  int client_burst = 200;         // messages a client may send at once; see "Rate limit"
   // Origins allowed to open the dashboard WebSocket besides http://127.0.0.1:<port>
   // and http://localhost:<port>. A request without Origin (not a browser) is allowed.
   std::vector<std::string> allowed_origins;
@@ -80,6 +89,8 @@ struct ServerStats {
   std::int64_t frames_dropped = 0;
   std::int64_t clients_cut_off = 0;
   std::int64_t refused_upgrades = 0;
+  std::int64_t rate_limited = 0;  // inbound messages refused by the rate limit
+  std::int64_t clients_rate_limited = 0;  // clients closed for flooding
 };
 
 // Handles a text message from a dashboard client; returns the reply to send back to
