@@ -7,7 +7,7 @@ target_compile_options(web_scripted_system PRIVATE -Wno-shadow)
 find_program(HEED_NODE node)
 set(HEED_WEB_DIR ${CMAKE_SOURCE_DIR}/web)
 if(HEED_NODE AND EXISTS ${HEED_WEB_DIR}/node_modules/playwright-core)
-  foreach(suite foxglove mcap dashboard)
+  foreach(suite foxglove mcap dashboard mirror)
     add_test(NAME web_node_${suite}
       COMMAND ${HEED_NODE} --test --test-reporter=spec ${CMAKE_CURRENT_SOURCE_DIR}/${suite}.test.mjs)
     set_tests_properties(web_node_${suite} PROPERTIES TIMEOUT 120 LABELS "web;node"
@@ -15,4 +15,14 @@ if(HEED_NODE AND EXISTS ${HEED_WEB_DIR}/node_modules/playwright-core)
   endforeach()
 else()
   message(STATUS "web: node or web/node_modules missing: the browser and protocol tests are not registered (run npm ci in web/)")
+endif()
+
+# The recorder as a process: no message lost under load, a file readable to its last
+# chunk after kill -9 (record_kill_test.sh; reads with @mcap/core through node).
+heed_executable(NAME web_record_probe SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/record_probe.cpp DEPS heed::core)
+if(TARGET heed-twin AND TARGET heed-web)
+  add_test(NAME web_record_kill
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record_kill_test.sh $<TARGET_FILE_DIR:heed-web> $<TARGET_FILE:web_record_probe>)
+  set_tests_properties(web_record_kill PROPERTIES TIMEOUT 300 LABELS "integration;web"
+    SKIP_RETURN_CODE 77 ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR};HEED_WEB_DIR=${HEED_WEB_DIR}")
 endif()
