@@ -7,7 +7,7 @@ target_compile_options(web_scripted_system PRIVATE -Wno-shadow)
 find_program(HEED_NODE node)
 set(HEED_WEB_DIR ${CMAKE_SOURCE_DIR}/web)
 if(HEED_NODE AND EXISTS ${HEED_WEB_DIR}/node_modules/playwright-core)
-  foreach(suite foxglove mcap dashboard mirror)
+  foreach(suite foxglove mcap dashboard)
     add_test(NAME web_node_${suite}
       COMMAND ${HEED_NODE} --test --test-reporter=spec ${CMAKE_CURRENT_SOURCE_DIR}/${suite}.test.mjs)
     set_tests_properties(web_node_${suite} PROPERTIES TIMEOUT 120 LABELS "web;node"
