@@ -7,12 +7,14 @@ target_compile_options(web_scripted_system PRIVATE -Wno-shadow)
 find_program(HEED_NODE node)
 set(HEED_WEB_DIR ${CMAKE_SOURCE_DIR}/web)
 if(HEED_NODE AND EXISTS ${HEED_WEB_DIR}/node_modules/playwright-core)
-  foreach(suite foxglove mcap dashboard)
+  foreach(suite foxglove mcap dashboard mirror)
     add_test(NAME web_node_${suite}
       COMMAND ${HEED_NODE} --test --test-reporter=spec ${CMAKE_CURRENT_SOURCE_DIR}/${suite}.test.mjs)
     set_tests_properties(web_node_${suite} PROPERTIES TIMEOUT 120 LABELS "web;node"
       ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR};HEED_WEB_DIR=${HEED_WEB_DIR};HEED_WEB_SCRIPTED=$<TARGET_FILE:web_scripted_system>;HEED_TEST_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts/web")
   endforeach()
+  # Two scripted systems and a browser: give it room on a loaded machine.
+  set_tests_properties(web_node_mirror PROPERTIES TIMEOUT 300)
 else()
   message(STATUS "web: node or web/node_modules missing: the browser and protocol tests are not registered (run npm ci in web/)")
 endif()

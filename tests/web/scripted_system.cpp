@@ -5,7 +5,8 @@
 // ScenarioStatus like a twin would (a new session id on Load/Reset).
 //
 //   web_scripted_system --http-port 0 --foxglove-port 0 --token T --ready-json
-//                       [--record FILE.mcap] [--duration S]
+//                       [--record FILE.mcap] [--duration S] [--mirror]
+// (--mirror: a mirror twin's TwinDivergence too, about 10 Hz, its arm 4 cm beside the robot's)
 // prints {"http_port":…,"foxglove_port":…,"token":…} once listening, and runs until
 // --duration has passed (default: forever) or it is killed (SIGTERM closes cleanly).
 #include <chrono>
@@ -166,6 +167,18 @@ struct Script {
                   {"left_hand", h.hands[0]}, {"right_hand", h.hands[1]}};
       w.humans.push_back(h);
       world.publish(w);
+      if (mirror && ++worlds % 5 == 0) {
+        msg::TwinDivergence d;
+        d.stamp_ns = stamp();
+        d.predicted_links = w.robot_links;
+        for (auto& l : d.predicted_links) l.position[1] += 0.04;
+        d.max_joint_error = 0.004 + 0.002 * std::sin(t);
+        d.joint_error[0] = d.max_joint_error;
+        d.end_effector_error = 0.04;
+        d.predicted_min_separation = x - 0.95;
+        d.actual_min_separation = x - 0.9;
+        divergence.publish(d);
+      }
 
       msg::SpatialFacts f;
       f.stamp_ns = stamp();
@@ -191,6 +204,9 @@ struct Script {
   transport::Writer<msg::ScenarioStatus> status;
   transport::Writer<msg::Clock> clock;
   transport::Reader<msg::ScenarioControl> controls;
+  bool mirror = false;
+  transport::Writer<msg::TwinDivergence> divergence;
+  int worlds = 0;
   bool running = false;
   double t_sim = 0;
   std::int64_t tick = 0;
@@ -209,12 +225,15 @@ int main(int argc, char** argv) {
   // Our own options first; the rest are heed-web's.
   double duration_s = 0;
   bool autostart = false;
+  bool mirror = false;
   std::vector<char*> rest{argv[0]};
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--duration") == 0 && i + 1 < argc) {
       duration_s = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--autostart") == 0) {
       autostart = true;
+    } else if (std::strcmp(argv[i], "--mirror") == 0) {
+      mirror = true;
     } else {
       rest.push_back(argv[i]);
     }
@@ -231,6 +250,10 @@ int main(int argc, char** argv) {
   transport::InprocTransport script_transport(bus, "script");
   Script script(script_transport);
   script.running = autostart;
+  if (mirror) {
+    script.mirror = true;
+    script.divergence = script_transport.writer<msg::TwinDivergence>();
+  }
   std::atomic<bool> stop{false};
   const auto end = steady_clock::now() + duration_cast<steady_clock::duration>(duration<double>(duration_s));
   return web::run_web(web_transport, config, app, stop, [&] {

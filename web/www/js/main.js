@@ -6,6 +6,7 @@ import { ExecutivePanel } from './panels/executive.js';
 import { EventsPanel } from './panels/events.js';
 import { ControlsPanel } from './panels/controls.js';
 import { FiguresPanel } from './panels/figures.js';
+import { DivergencePanel } from './panels/divergence.js';
 
 const $ = (id) => document.getElementById(id);
 const debug = (window.heed = { frames: 0, ticks: 0, dropped: 0, events: 0, status: null, info: null });
@@ -18,6 +19,7 @@ const executive = new ExecutivePanel($('executive'));
 const events = new EventsPanel($('events'), debug);
 const figures = new FiguresPanel($('figures'));
 const controls = new ControlsPanel($('controls'), connection);
+const divergence = new DivergencePanel($('divergence-block'), $('divergence'), debug);
 debug.scene = scene;
 debug.attention = attention;
 
@@ -34,6 +36,7 @@ connection.on('frame', (m) => {
   if (m.attention) { executive.update(m.attention); attention.setState(m.attention); figures.attention(m.attention); scene.setTarget(m.attention.task_object); }
   if (m.world) { scene.update(m.world); $('clock').textContent = `t = ${(m.world.stamp_ns / 1e9).toFixed(2)} s`; }
   if (m.facts) { figures.facts(m.facts); scene.setFacts(m.facts); }
+  if (m.divergence) { divergence.add(m.divergence); scene.setMirror(m.divergence); }
 });
 connection.on('event', (m) => { events.add(m.event); figures.event(m.event); });
 connection.on('status', (m) => {
@@ -43,7 +46,7 @@ connection.on('status', (m) => {
   el.textContent = `${s.scenario || '—'}: ${s.state}`;
   el.className = 'badge ' + (s.state === 'running' ? 'ok' : s.state.startsWith('failed') ? 'bad' : '');
   controls.status(s);
-  if (s.session_id !== debug.session) { debug.session = s.session_id; attention.clear(); figures.reset(); }
+  if (s.session_id !== debug.session) { debug.session = s.session_id; attention.clear(); figures.reset(); divergence.reset(); }
 });
 connection.on('dropped', (m) => {
   debug.dropped = m.total;

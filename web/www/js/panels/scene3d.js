@@ -3,7 +3,8 @@
 // the humans with their gaze, and, on a toggle, a costmap slice over the table as a
 // heat map (an approximation from the spatial facts: a Gaussian distance cost around
 // each tracked human's pelvis and hands). Falls back to a 2-D top view when the
-// browser has no WebGL.
+// browser has no WebGL. In a side-by-side run (a mirror twin publishes TwinDivergence)
+// the mirror's predicted arm is drawn over the robot's, translucent (setMirror).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
@@ -19,7 +20,9 @@ export class ScenePanel {
     this.facts = null;
     this.world = null;
     this.costmapToggle = costmapToggle;
+    this.mirror = null;  // the last TwinDivergence with predicted_links
     debug.armLinks = 0;
+    debug.mirrorLinks = 0;
     debug.sceneUpdates = 0;
     try {
       this.initThree();
@@ -55,7 +58,7 @@ export class ScenePanel {
     grid.rotation.x = Math.PI / 2;
     this.scene.add(grid);
     this.groups = {};
-    for (const name of ['fixtures', 'objects', 'robot', 'humans']) {
+    for (const name of ['fixtures', 'objects', 'robot', 'mirror', 'humans']) {
       this.groups[name] = new THREE.Group();
       this.scene.add(this.groups[name]);
     }
@@ -68,6 +71,7 @@ export class ScenePanel {
       joint: new THREE.MeshStandardMaterial({ color: 0xf08020 }),
       gripper: new THREE.MeshStandardMaterial({ color: 0x404850 }),
       human: new THREE.MeshStandardMaterial({ color: 0x4cc26a }),
+      mirror: new THREE.MeshStandardMaterial({ color: 0x60d0ff, transparent: true, opacity: 0.35, depthWrite: false }),
     };
     this.costTexture = new THREE.DataTexture(new Uint8Array(COST_CELLS * COST_CELLS * 4), COST_CELLS, COST_CELLS);
     this.costPlane = new THREE.Mesh(new THREE.PlaneGeometry(1, 1),
@@ -117,6 +121,13 @@ export class ScenePanel {
   }
 
   setTarget(id) { this.target = id ?? ''; }
+
+  // The mirror twin's arm (TwinDivergence.predicted_links), drawn with the next world.
+  setMirror(divergence) {
+    this.mirror = divergence?.predicted_links?.length ? divergence : null;
+    if (this.renderer) { if (!this.pendingWorld && this.world) this.pendingWorld = this.world; }
+    else if (this.world) this.draw2d(this.world);
+  }
   setFacts(f) { this.facts = f; }
 
   update(world) {
@@ -167,6 +178,10 @@ export class ScenePanel {
       g.robot.add(gripper);
     }
     this.debug.armLinks = segments;
+    const mirrorLinks = this.mirror?.predicted_links ?? [];
+    for (let i = 0; i + 1 < mirrorLinks.length; ++i)
+      g.mirror.add(capsule(vec(mirrorLinks[i].position), vec(mirrorLinks[i + 1].position), 0.05, this.mat.mirror));
+    this.debug.mirrorLinks = Math.max(0, mirrorLinks.length - 1);
     this.debug.sceneBuilds = (this.debug.sceneBuilds ?? 0) + 1;
     for (const h of w.humans ?? []) {
       for (const j of h.joints ?? []) {
@@ -243,6 +258,14 @@ export class ScenePanel {
     links.forEach((l, i) => (i ? ctx.lineTo : ctx.moveTo).call(ctx, X(l.position), Y(l.position)));
     ctx.stroke();
     this.debug.armLinks = Math.max(0, links.length - 1);
+    const mirrorLinks = this.mirror?.predicted_links ?? [];
+    if (mirrorLinks.length) {
+      ctx.strokeStyle = 'rgba(96, 208, 255, 0.45)'; ctx.lineWidth = 12;
+      ctx.beginPath();
+      mirrorLinks.forEach((l, i) => (i ? ctx.lineTo : ctx.moveTo).call(ctx, X(l.position), Y(l.position)));
+      ctx.stroke();
+    }
+    this.debug.mirrorLinks = Math.max(0, mirrorLinks.length - 1);
     for (const h of w.humans ?? []) {
       ctx.fillStyle = '#4cc26a';
       ctx.beginPath(); ctx.arc(X(h.head), Y(h.head), 10, 0, 7); ctx.fill();
