@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 
 #include "heed/core/config.hpp"
@@ -25,6 +26,8 @@ FailsafeParameters FailsafeParameters::from_config(const config::Config& c) {
   p.twin_timeout_s = c.number("failsafe.twin_timeout_s");
   p.liveliness_grace_s = c.number("failsafe.liveliness_grace_s");
   p.heartbeat_timeout_s = c.number("failsafe.heartbeat_timeout_s");
+  p.degraded_loss_fraction = c.number("failsafe.degraded_loss_fraction");
+  p.physics_step_s = c.number("clock.physics_step_s");
   return p;
 }
 
@@ -49,7 +52,7 @@ FailsafeMonitor::FailsafeMonitor(transport::Transport& transport, FailsafeParame
       [this](const transport::ReaderStatus& s) { on_status(Watched::Perception, s); }, facts_qos);
   transport::QosOverride joints_qos;
   joints_qos.deadline_s = parameters_.twin_timeout_s;
-  joints_ = transport_.reader<msg::JointState>([this](const msg::JointState&) { on_sample(Watched::Twin); },
+  joints_ = transport_.reader<msg::JointState>([this](const msg::JointState& j) { on_joint_state(j.stamp_ns); },
                                                [this](const transport::ReaderStatus& s) { on_status(Watched::Twin, s); },
                                                joints_qos);
   heartbeats_ = transport_.reader<msg::Heartbeat>([this](const msg::Heartbeat& h) { on_heartbeat(h); },
@@ -64,6 +67,7 @@ FailsafeStep FailsafeMonitor::step(const msg::Clock& clock) {
   stamp_ns_ = clock.stamp_ns;
   if (!realtime_ || paused_) stream_missed_.fill(false);
   evaluate();
+  update_degraded();
   FailsafeStep out;
   out.stop = stopped_;
   if (resumed_) {
@@ -81,6 +85,10 @@ void FailsafeMonitor::on_status(Watched stream, const transport::ReaderStatus& s
   const bool missed = status.kind == transport::StatusKind::DeadlineMissed ||
                       (status.kind == transport::StatusKind::LivelinessLost && status.alive_writers == 0);
   if (!missed) return;
+  if (status.kind == transport::StatusKind::DeadlineMissed) {
+    ++deadline_misses_[static_cast<std::size_t>(stream)];
+    ++window_misses_[static_cast<std::size_t>(stream)];
+  }
   stream_missed_[static_cast<std::size_t>(stream)] = true;
   evaluate();
 }
@@ -90,6 +98,65 @@ void FailsafeMonitor::on_sample(Watched stream) {
   if (!missed) return;
   missed = false;
   evaluate();
+}
+
+void FailsafeMonitor::on_joint_state(std::int64_t stamp_ns) {
+  if (parameters_.enabled && realtime_ && !paused_ && parameters_.physics_step_s > 0) {
+    ++joints_seen_;
+    ++window_seen_;
+    if (last_joint_stamp_ns_ >= 0 && stamp_ns > last_joint_stamp_ns_) {
+      // Steps between this sample and the last one seen, less one: those never seen.
+      // A jump of more than a second is a restart or a reload, not a loss.
+      const double steps = static_cast<double>(stamp_ns - last_joint_stamp_ns_) * 1e-9 / parameters_.physics_step_s;
+      if (steps <= 1.0 / parameters_.physics_step_s) {
+        const auto unseen = std::max<std::int64_t>(0, std::llround(steps) - 1);
+        joints_unseen_ += unseen;
+        window_unseen_ += unseen;
+      }
+    }
+  }
+  last_joint_stamp_ns_ = stamp_ns;
+  on_sample(Watched::Twin);
+}
+
+void FailsafeMonitor::update_degraded() {
+  if (!parameters_.enabled || !realtime_ || paused_) {
+    window_start_s_ = -1.0;  // a window covers real-time running only
+    return;
+  }
+  const double now = now_();
+  if (window_start_s_ < 0 || now < window_start_s_) {
+    window_start_s_ = now;
+    window_misses_.fill(0);
+    window_seen_ = window_unseen_ = 0;
+    return;
+  }
+  const double span = now - window_start_s_;
+  if (span < 1.0) return;
+  const std::int64_t expected = window_seen_ + window_unseen_;
+  const double unseen = expected > 0 ? static_cast<double>(window_unseen_) / static_cast<double>(expected) : 0.0;
+  std::int64_t misses = 0;
+  for (auto m : window_misses_) misses += m;
+  const bool bad = misses > 0 || unseen > parameters_.degraded_loss_fraction;
+  char text[256];
+  std::snprintf(text, sizeof text, "JointState %.1f %% unseen (%lld of %lld) in %.1f s; deadline misses: perception %lld, twin %lld",
+                100.0 * unseen, static_cast<long long>(window_unseen_), static_cast<long long>(expected), span,
+                static_cast<long long>(window_misses_[static_cast<std::size_t>(Watched::Perception)]),
+                static_cast<long long>(window_misses_[static_cast<std::size_t>(Watched::Twin)]));
+  if (bad) {
+    clean_windows_ = 0;
+    if (!degraded_) {
+      degraded_ = true;
+      publish(msg::EventLevel::Warning, "degraded", text);
+    }
+  } else if (degraded_ && ++clean_windows_ >= 3) {
+    degraded_ = false;
+    clean_windows_ = 0;
+    publish(msg::EventLevel::Info, "degraded_cleared", std::string("links back to normal: ") + text);
+  }
+  window_start_s_ = now;
+  window_misses_.fill(0);
+  window_seen_ = window_unseen_ = 0;
 }
 
 void FailsafeMonitor::on_heartbeat(const msg::Heartbeat& heartbeat) {

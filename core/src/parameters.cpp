@@ -154,6 +154,7 @@ constexpr ParamSpec kRegistry[] = {
   {"failsafe.twin_timeout_s", Number, 0.005, 10, "s", "the twin is silent when no JointState arrives for this long (DDS deadline)"},
   {"failsafe.liveliness_grace_s", Number, 0.01, 10, "s", "after a lost liveliness, a watched node that has not beaten for this long is dead"},
   {"failsafe.heartbeat_timeout_s", Number, 0.1, 600, "s", "a watched node whose heartbeat is older than this is silent (longer than the longest plan)"},
+  {"failsafe.degraded_loss_fraction", Number, 0, 1, "", "the controller says it is degraded when more than this fraction of JointState samples went unseen in a second (or a deadline was missed)"},
   {"supervisor.max_restarts", Integer, 0, 100, "", "heed run restarts a crashed process at most this many times, then gives up and stops the cell"},
   {"supervisor.backoff_s", Number, 0, 60, "s", "delay before the first restart of a process; doubles after each crash, up to 8x"},
 

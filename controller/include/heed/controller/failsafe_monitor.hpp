@@ -25,6 +25,16 @@
 // it. A silent twin means no Clock, so that Event is published from the status
 // callback itself.
 //
+// Degraded (issue 9): short of silence, the monitor also says when the links are
+// poor. It counts the DDS deadline misses of each watched stream, and the JointState
+// samples it never saw (gaps in their stamps, one per physics step: lost on the
+// network, or overwritten because this process lagged). Over each second of
+// monotonic time, a window with a deadline miss or more than
+// failsafe.degraded_loss_fraction of JointState unseen makes the controller degraded:
+// an Event "degraded" (Warning) with the figures, e.g. "JointState 5.1 % unseen (51
+// of 1000) in 1.0 s; deadline misses: perception 0, twin 0"; three clean windows in a
+// row end it ("degraded_cleared", Info). Degraded alone never stops the arm.
+//
 // Only in real time: in lock-step mode (and before the first Clock) the monitor is
 // passive, since stepped time has no deadlines and a node that waits at the barrier
 // does not beat; the in-process transport has no deadlines either.
@@ -58,6 +68,8 @@ struct FailsafeParameters {
   double twin_timeout_s = 0.1;          // failsafe.twin_timeout_s
   double liveliness_grace_s = 0.25;     // failsafe.liveliness_grace_s
   double heartbeat_timeout_s = 4.0;     // failsafe.heartbeat_timeout_s
+  double degraded_loss_fraction = 0.02; // failsafe.degraded_loss_fraction
+  double physics_step_s = 0.001;        // clock.physics_step_s: JointState's period
   static FailsafeParameters from_config(const config::Config& config);
 };
 
@@ -87,10 +99,16 @@ class FailsafeMonitor {
   // Why the arm is stopped ("" when it is not), e.g. "planner silent (process gone)".
   const std::string& reason() const { return reason_; }
   std::int64_t stops() const { return stops_; }  // cumulative number of fail-safe stops
+  // The link figures ("Degraded" above), cumulative since construction.
+  bool degraded() const { return degraded_; }
+  std::int64_t deadline_misses(Watched w) const { return deadline_misses_[static_cast<std::size_t>(w)]; }
+  std::int64_t joint_states_seen() const { return joints_seen_; }
+  std::int64_t joint_states_unseen() const { return joints_unseen_; }
 
   // What the readers deliver; public so that tests can script statuses.
   void on_status(Watched stream, const transport::ReaderStatus& status);  // SpatialFacts, JointState
   void on_sample(Watched stream);
+  void on_joint_state(std::int64_t stamp_ns);  // counts gaps, then on_sample(Twin)
   void on_heartbeat(const msg::Heartbeat& heartbeat);
   void on_heartbeat_status(const transport::ReaderStatus& status);
 
@@ -103,6 +121,7 @@ class FailsafeMonitor {
   void evaluate();  // recompute silences; publish the events of changes
   void set_silent(Watched w, bool silent, const std::string& why);
   void publish(msg::EventLevel level, const char* kind, const std::string& detail);
+  void update_degraded();  // closes a one-second window, once a second (step())
 
   transport::Transport& transport_;
   FailsafeParameters parameters_;
@@ -126,6 +145,18 @@ class FailsafeMonitor {
   bool planner_restarted_ = false;
   std::string reason_;
   std::int64_t stops_ = 0;
+
+  // Degraded: cumulative counts, and the current one-second window's.
+  std::array<std::int64_t, kWatchedCount> deadline_misses_{};
+  std::int64_t joints_seen_ = 0;
+  std::int64_t joints_unseen_ = 0;
+  std::int64_t last_joint_stamp_ns_ = -1;
+  double window_start_s_ = -1.0;
+  std::array<std::int64_t, kWatchedCount> window_misses_{};
+  std::int64_t window_seen_ = 0;
+  std::int64_t window_unseen_ = 0;
+  bool degraded_ = false;
+  int clean_windows_ = 0;
 };
 
 }  // namespace heed::controller
