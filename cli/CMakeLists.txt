@@ -3,7 +3,7 @@
 set(cli_sources main.cpp config_command.cpp launcher.cpp)
 # The in-process run, its observer and heed eval (issue 8) form a library, so that
 # the evaluation's benchmark (tests/bench/eval_bench.cpp) and tests run them too.
-set(cli_run_sources inproc_run.cpp run_observer.cpp eval.cpp eval_report.cpp eval_trace.cpp)
+set(cli_run_sources inproc_run.cpp run_observer.cpp eval.cpp eval_report.cpp eval_trace.cpp eval_mirror.cpp)
 set(cli_deps heed::core nlohmann_json::nlohmann_json)
 set(cli_defs)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/topic.cpp AND TARGET heed_core)

@@ -21,6 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "eval_mirror.hpp"
 #include "eval_trace.hpp"
 #include "heed/core/inproc_system.hpp"
 #include "inproc_run.hpp"
@@ -353,7 +354,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: heed eval paper  [--trials N] [--participants N] [--phases LIST] [--no-baseline] [options]\n"
     "       heed eval safety --seeds N [options]\n"
-    "       heed eval mirror (not built yet)\n"
+    "       heed eval mirror [--levels LIST] [--scenario NAME] [--duration S] (heed eval mirror --help)\n"
     "\n"
     "paper:  the paper's second experiment (sect. 3.2.2) with five simulated participants,\n"
     "        N trials each per phase (pick, give, place, receive), attentional and fixed-rate;\n"
@@ -600,6 +601,7 @@ int eval_safety(const EvalArgs& a, const config::Config& config) {
 }  // namespace
 
 int eval_main(int argc, char** argv) {
+  if (argc >= 2 && std::strcmp(argv[1], "mirror") == 0) return eval_mirror_main(argc, argv);
   for (int i = 1; i < argc; ++i)
     if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
       std::fputs(kUsage, stdout);
@@ -638,10 +640,6 @@ int eval_main(int argc, char** argv) {
   if (args->what == "paper") return eval_paper(*args, config);
   if (args->what == "safety") return eval_safety(*args, config);
 #endif
-  if (args->what == "mirror") {
-    std::fprintf(stderr, "heed eval mirror: not available in this build yet (the twin's mirror role, issue 8)\n");
-    return 2;
-  }
 #ifndef HEED_HAVE_TWIN
   if (args->what == "paper" || args->what == "safety") {
     std::fprintf(stderr, "heed eval %s: this build lacks the twin\n", args->what.c_str());

@@ -44,6 +44,13 @@ heed_test(NAME cli_eval SOURCES eval_test.cpp DEPS nlohmann_json::nlohmann_json 
 target_compile_definitions(cli_eval PRIVATE HEED_BIN="$<TARGET_FILE:heed>")
 add_dependencies(cli_eval heed)
 
+# heed eval mirror, short form (issue 8): levels 0 and 1 over 5 s of pick-and-give,
+# each a sim twin with a mirror twin beside it; the report is complete and the
+# perturbed run diverges more. About 10 s wall on an idle machine.
+add_test(NAME cli_eval_mirror COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/eval_mirror_test.sh $<TARGET_FILE:heed>)
+set_tests_properties(cli_eval_mirror PROPERTIES TIMEOUT 600 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+
 # --- safety (issue 6): the safety invariants, scenarios and the seed campaign -----
 # The observer checks, in every in-process run, no contact, zero commanded EE speed
 # while the separation monitor demands a protective stop (after the allowed stopping

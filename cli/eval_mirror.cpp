@@ -1,0 +1,368 @@
+// heed eval mirror (see eval_mirror.hpp).
+#include "eval_mirror.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "heed/core/config.hpp"
+#include "heed/core/inproc_system.hpp"
+#include "inproc_run.hpp"
+#include "run_observer.hpp"
+
+#ifdef HEED_HAVE_TWIN
+#include "heed/core/robot_model.hpp"
+#include "heed/twin/mirror.hpp"
+#include "heed/twin/scenario.hpp"
+#endif
+
+namespace heed::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+constexpr const char* kUsage =
+    "usage: heed eval mirror [--levels LIST] [--scenario NAME|FILE] [--seed N] [--duration S]\n"
+    "                        [--out DIR] [--config FILE] [--set KEY=VALUE] [--quiet]\n"
+    "\n"
+    "Side-by-side runs: for each perturbation level L, the scenario in process and in lock\n"
+    "step, its sim twin playing the robot with twin.perturbation.level = L (link masses,\n"
+    "joint friction, command latency, sensor noise: twin.perturbation.*), beside a mirror\n"
+    "twin with the unperturbed model that predicts each next twin.mirror.horizon_s open\n"
+    "loop. Reports the divergence per level: joint error, end-effector error, error of\n"
+    "the predicted minimum separation (mean, p95, max over the 100 ms windows).\n"
+    "\n"
+    "options:\n"
+    "  --levels LIST      comma-separated perturbation levels (default 0,0.5,1,2)\n"
+    "  --scenario NAME    scenario name or file (default pick-and-give)\n"
+    "  --seed N           the runs' seed (default the scenario's)\n"
+    "  --duration S       end each run after S simulated seconds (default the scenario's limit)\n"
+    "  --out DIR          report directory (default eval-mirror)\n"
+    "  --config FILE      parameter file (default config/heed.json)\n"
+    "  --set KEY=VALUE    override a parameter (repeatable)\n"
+    "  --quiet            no line per run on stderr\n"
+    "\n"
+    "writes DIR/mirror.md, DIR/mirror.csv (one row per level), DIR/divergence.csv (one row\n"
+    "per window), DIR/runs/L.json (each run's observer result).\n";
+
+struct Args {
+  std::vector<double> levels{0.0, 0.5, 1.0, 2.0};
+  std::string scenario = "pick-and-give";
+  std::optional<long> seed;
+  std::optional<double> duration_s;
+  std::string out = "eval-mirror", config_file;
+  std::vector<std::string> sets;
+  bool quiet = false;
+  std::string command;
+};
+
+std::optional<double> number(const std::string& s) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || end == s.c_str() || *end != '\0' || !(v == v)) return std::nullopt;
+  return v;
+}
+
+std::optional<Args> parse(int argc, char** argv, std::string& error) {
+  Args a;
+  for (int i = 0; i < argc; ++i) a.command += (i ? " " : "heed ") + std::string(argv[i]);
+  for (int i = 2; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&]() -> std::optional<std::string> {
+      if (i + 1 >= argc) {
+        error = "heed eval mirror: " + arg + " needs a value";
+        return std::nullopt;
+      }
+      return std::string(argv[++i]);
+    };
+    if (arg == "--quiet") {
+      a.quiet = true;
+      continue;
+    }
+    const auto v = value();
+    if (!v) return std::nullopt;
+    if (arg == "--levels") {
+      a.levels.clear();
+      std::stringstream s(*v);
+      std::string item;
+      while (std::getline(s, item, ',')) {
+        const auto level = number(item);
+        if (!level || *level < 0 || *level > 100) {
+          error = "heed eval mirror: --levels: '" + item + "' is not a level in [0, 100]";
+          return std::nullopt;
+        }
+        a.levels.push_back(*level);
+      }
+      if (a.levels.empty()) {
+        error = "heed eval mirror: --levels needs at least one level";
+        return std::nullopt;
+      }
+    } else if (arg == "--scenario") {
+      a.scenario = *v;
+    } else if (arg == "--seed") {
+      const auto n = number(*v);
+      if (!n || *n < 0 || *n != static_cast<double>(static_cast<long>(*n))) {
+        error = "heed eval mirror: --seed '" + *v + "': expected a non-negative integer";
+        return std::nullopt;
+      }
+      a.seed = static_cast<long>(*n);
+    } else if (arg == "--duration") {
+      const auto n = number(*v);
+      if (!n || *n <= 0) {
+        error = "heed eval mirror: --duration '" + *v + "': expected seconds > 0";
+        return std::nullopt;
+      }
+      a.duration_s = *n;
+    } else if (arg == "--out") {
+      a.out = *v;
+    } else if (arg == "--config") {
+      a.config_file = *v;
+    } else if (arg == "--set") {
+      a.sets.push_back(*v);
+    } else {
+      error = "heed eval mirror: unknown option " + arg;
+      return std::nullopt;
+    }
+  }
+  return a;
+}
+
+std::string fixed(double v, int digits) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+
+#ifdef HEED_HAVE_TWIN
+struct LevelResult {
+  double level = 0;
+  twin::Perturbation perturbation;
+  twin::DivergenceStats stats;
+  std::vector<msg::TwinDivergence> history;
+  bool success = false;
+  std::string failure;
+  double sim_s = 0, wall_s = 0;
+  std::int64_t model_steps = 0;
+};
+
+bool write_text(const fs::path& path, const std::string& text) {
+  std::error_code ec;
+  fs::create_directories(path.parent_path(), ec);
+  std::ofstream f(path);
+  f << text;
+  return static_cast<bool>(f);
+}
+
+std::string level_name(double level) { return fixed(level, 2); }
+
+std::string markdown(const Args& a, const std::vector<LevelResult>& results, long seed, double wall_s) {
+  std::ostringstream md;
+  md << "# heed eval mirror: side-by-side runs\n\n";
+  md << "Scenario `" << a.scenario << "`, seed " << seed << ", " << results.size()
+     << " perturbation levels, in process and in lock step; " << fixed(wall_s, 1) << " s wall in all.\n";
+  md << "Command: `" << a.command << "`\n\n";
+  md << "The sim twin plays the robot with a perturbed plant; the mirror twin (the unperturbed model) re-synchronises "
+        "to the reported state every "
+     << fixed(results.empty() ? 0.1 : (results.front().history.empty() ? 0.1 : results.front().history.front().horizon_s), 3)
+     << " s and predicts the next window open loop from the commands it sees. Errors at each window's end; "
+        "separation: |predicted − actual| minimum human–arm distance over the window (windows with a tracked person).\n\n";
+  md << "| level | masses × | friction (N m) | latency (ms) | noise (mrad) | windows | joint error mean / p95 / max (mrad) "
+        "| EE error mean / p95 / max (mm) | separation error mean / p95 / max (mm) | sep. windows | run |\n";
+  md << "|---:|---:|---:|---:|---:|---:|---|---|---|---:|---|\n";
+  for (const auto& r : results) {
+    const auto& s = r.stats;
+    const auto& p = r.perturbation;
+    md << "| " << fixed(r.level, 2) << " | " << fixed(p.mass_scale(), 2) << " | " << fixed(p.friction(), 2) << " | "
+       << fixed(p.latency() * 1e3, 1) << " | " << fixed(p.noise() * 1e3, 2) << " | " << s.windows << " | "
+       << fixed(s.joint_mean * 1e3, 3) << " / " << fixed(s.joint_p95 * 1e3, 3) << " / " << fixed(s.joint_max * 1e3, 3)
+       << " | " << fixed(s.ee_mean * 1e3, 3) << " / " << fixed(s.ee_p95 * 1e3, 3) << " / " << fixed(s.ee_max * 1e3, 3)
+       << " | " << fixed(s.separation_mean * 1e3, 3) << " / " << fixed(s.separation_p95 * 1e3, 3) << " / "
+       << fixed(s.separation_max * 1e3, 3) << " | " << s.separation_windows << " | "
+       << (r.success ? "success" : "failure: " + r.failure) << " |\n";
+  }
+  md << "\nPer-window values: `divergence.csv`; this table: `mirror.csv`.\n";
+  return md.str();
+}
+
+std::string csv_table(const std::vector<LevelResult>& results) {
+  std::ostringstream c;
+  c << "level,mass_scale,friction_nm,latency_s,noise_rad,windows,joint_mean_rad,joint_p95_rad,joint_max_rad,ee_mean_m,"
+       "ee_p95_m,ee_max_m,separation_windows,separation_mean_m,separation_p95_m,separation_max_m,success,sim_s,wall_s\n";
+  for (const auto& r : results) {
+    const auto& s = r.stats;
+    const auto& p = r.perturbation;
+    c << r.level << ',' << p.mass_scale() << ',' << p.friction() << ',' << p.latency() << ',' << p.noise() << ','
+      << s.windows << ',' << s.joint_mean << ',' << s.joint_p95 << ',' << s.joint_max << ',' << s.ee_mean << ','
+      << s.ee_p95 << ',' << s.ee_max << ',' << s.separation_windows << ',' << s.separation_mean << ','
+      << s.separation_p95 << ',' << s.separation_max << ',' << (r.success ? 1 : 0) << ',' << r.sim_s << ','
+      << r.wall_s << '\n';
+  }
+  return c.str();
+}
+
+std::string csv_windows(const std::vector<LevelResult>& results) {
+  std::ostringstream c;
+  c.precision(9);
+  c << "level,stamp_s,max_joint_error_rad,end_effector_error_m,predicted_min_separation_m,actual_min_separation_m\n";
+  for (const auto& r : results)
+    for (const auto& d : r.history)
+      c << r.level << ',' << static_cast<double>(d.stamp_ns) * 1e-9 << ',' << d.max_joint_error << ','
+        << d.end_effector_error << ',' << d.predicted_min_separation << ',' << d.actual_min_separation << '\n';
+  return c.str();
+}
+
+// The scenario as a file, its duration limit cut to `duration_s` if given.
+std::optional<fs::path> scenario_file(const Args& a, const fs::path& out, std::string& error) {
+  auto loaded = twin::load_scenario(a.scenario);
+  if (!loaded.ok()) {
+    error = loaded.error;
+    return std::nullopt;
+  }
+  const auto& s = *loaded.scenario;
+  if (!a.duration_s) return s.file.empty() ? fs::path(a.scenario) : s.file;
+  std::ifstream in(s.file);
+  std::stringstream text;
+  text << in.rdbuf();
+  json doc = json::parse(text.str(), nullptr, false);
+  if (doc.is_discarded() || !doc.is_object()) {
+    error = "cannot read " + s.file.string();
+    return std::nullopt;
+  }
+  doc["duration_limit_s"] = std::min(*a.duration_s, s.duration_limit_s);
+  const fs::path path = fs::absolute(out / "scenarios" / (s.name + ".json"));
+  if (!write_text(path, doc.dump(2) + "\n")) {
+    error = "cannot write " + path.string();
+    return std::nullopt;
+  }
+  return path;
+}
+#endif
+
+}  // namespace
+
+int eval_mirror_main(int argc, char** argv) {
+  for (int i = 2; i < argc; ++i)
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+  std::string error;
+  const auto args = parse(argc, argv, error);
+  if (!args) {
+    std::fprintf(stderr, "%s\n\n%s", error.c_str(), kUsage);
+    return 2;
+  }
+#ifdef HEED_HAVE_TWIN
+  const Args& a = *args;
+  config::Config config;
+  try {
+    config = a.config_file.empty() ? config::Config::load_default() : config::Config::load(a.config_file);
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "heed eval mirror: %s\n", e.what());
+    return 2;
+  }
+  for (const auto& s : a.sets)
+    if (auto err = config.set(s)) {
+      std::fprintf(stderr, "heed eval mirror: --set %s: %s\n", s.c_str(), err->c_str());
+      return 2;
+    }
+  const fs::path out = a.out;
+  const auto path = scenario_file(a, out, error);
+  if (!path) {
+    std::fprintf(stderr, "heed eval mirror: %s\n", error.c_str());
+    return 2;
+  }
+  const auto scenario = twin::load_scenario(path->string());
+  if (!scenario.ok()) {
+    std::fprintf(stderr, "heed eval mirror: %s\n", scenario.error.c_str());
+    return 2;
+  }
+  const long seed = a.seed.value_or(static_cast<long>(scenario.scenario->seed));
+  const auto robot = model::RobotModel::load_default();
+  std::vector<LevelResult> results;
+  const auto start = std::chrono::steady_clock::now();
+  for (const double level : a.levels) {
+    LevelResult r;
+    r.level = level;
+    config::Config run_config = config;
+    if (auto err = run_config.set("twin.perturbation.level=" + fixed(level, 6))) {
+      std::fprintf(stderr, "heed eval mirror: level %g: %s\n", level, err->c_str());
+      return 2;
+    }
+    r.perturbation = twin::Perturbation::from_config(run_config);
+    std::unique_ptr<twin::MirrorNode> mirror;
+    std::string result;
+    InprocRunOptions in;
+    in.scenario = path->string();
+    in.config = run_config;
+    in.seed = seed;
+    in.until_done = true;
+    in.result_json = &result;
+    in.print_events = false;
+    in.attach = [&](InprocSystem& system, RunObserver&, const config::Config& c) {
+      auto& t = system.make_transport("mirror");
+      mirror = std::make_unique<twin::MirrorNode>(t, robot, twin::MirrorOptions::from_config(c));
+      system.add_node(*mirror, t);
+    };
+    const auto run_start = std::chrono::steady_clock::now();
+    const int rc = run_inproc(in);
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
+    if (rc == 130) {
+      std::fprintf(stderr, "heed eval mirror: interrupted\n");
+      return 130;
+    }
+    if (mirror) {
+      r.history = mirror->history();
+      r.model_steps = mirror->model_steps();
+    }
+    r.stats = twin::summarise(r.history);
+    const json j = json::parse(result, nullptr, false);
+    if (j.is_object()) {
+      r.success = j.value("success", false);
+      if (j.contains("failure") && j["failure"].is_string()) r.failure = j["failure"].get<std::string>();
+      if (j.contains("duration_s") && j["duration_s"].is_number()) r.sim_s = j["duration_s"].get<double>();
+      write_text(out / "runs" / (level_name(level) + ".json"), j.dump(2) + "\n");
+    } else {
+      r.failure = "no result (exit " + std::to_string(rc) + ")";
+    }
+    if (r.sim_s <= 0 && !r.history.empty()) r.sim_s = static_cast<double>(r.history.back().stamp_ns) * 1e-9;
+    if (!a.quiet)
+      std::fprintf(stderr,
+                   "heed eval mirror: level %.2f: %d windows, joint error mean %.3f mrad, EE error mean %.3f mm, "
+                   "separation error mean %.3f mm; run %s (%.1f s wall)\n",
+                   level, r.stats.windows, r.stats.joint_mean * 1e3, r.stats.ee_mean * 1e3,
+                   r.stats.separation_mean * 1e3, r.success ? "success" : "failure", r.wall_s);
+    results.push_back(std::move(r));
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const std::string md = markdown(a, results, seed, wall_s);
+  if (!write_text(out / "mirror.md", md) || !write_text(out / "mirror.csv", csv_table(results)) ||
+      !write_text(out / "divergence.csv", csv_windows(results))) {
+    std::fprintf(stderr, "heed eval mirror: cannot write the report into %s\n", out.c_str());
+    return 1;
+  }
+  std::fputs(md.c_str(), stdout);
+  for (const auto& r : results)
+    if (r.stats.windows == 0) {
+      std::fprintf(stderr, "heed eval mirror: level %.2f: the mirror published no divergence\n", r.level);
+      return 1;
+    }
+  return 0;
+#else
+  std::fprintf(stderr, "heed eval mirror: this build lacks the twin\n");
+  return 2;
+#endif
+}
+
+}  // namespace heed::cli
