@@ -46,7 +46,7 @@ add_dependencies(cli_eval heed)
 
 # heed eval mirror, short form (issue 8): levels 0 and 1 over 5 s of pick-and-give,
 # each a sim twin with a mirror twin beside it; the report is complete and the
-# perturbed run diverges more. About 10 s wall on an idle machine.
+# perturbed run diverges more. About 3 s wall on a busy machine.
 add_test(NAME cli_eval_mirror COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/eval_mirror_test.sh $<TARGET_FILE:heed>)
 set_tests_properties(cli_eval_mirror PROPERTIES TIMEOUT 600 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
