@@ -1,6 +1,7 @@
 #include "run_observer.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
@@ -274,9 +275,34 @@ void RunObserver::on_attention(const msg::AttentionState& s) {
       ++p.activations[static_cast<std::size_t>(b)];
     }
   p.attenuation_sum += 1.0 - std::clamp(s.alpha, -1.0, 1.0);
+  p.alpha_min = std::min(p.alpha_min, s.alpha);
+  // τ moving back (Eq. 20 with α_s < 0); a new trajectory's τ = 0 is not a back-off.
+  if (p.last_tau >= 0 && s.tau < p.last_tau && s.alpha_s < 0) p.tau_backoff_s += p.last_tau - s.tau;
+  p.last_tau = s.tau;
+  const int dom = dominant_index(task);
+  if (dom >= 0 && s.behaviours[static_cast<std::size_t>(dom)].activated) {
+    const auto& b = s.behaviours[static_cast<std::size_t>(dom)];
+    p.dominant_period_min = std::min(p.dominant_period_min, b.period);
+    p.dominant_period_max = std::max(p.dominant_period_max, b.period);
+    constexpr double kHandFarM = 0.4, kHandFastMps = 1.0, kHandStillMps = 0.3;
+    for (const auto& h : last_facts_.humans) {
+      if (h.id != b.target_human || b.target_hand < 0 || b.target_hand > 1) continue;
+      const auto& hand = h.hands[static_cast<std::size_t>(b.target_hand)];
+      const double speed = std::hypot(hand.velocity[0], hand.velocity[1], hand.velocity[2]);
+      if (hand.distance_to_ee < kHandFarM) continue;
+      if (speed > kHandFastMps) {
+        p.period_sum_hand_fast += b.period;
+        ++p.samples_hand_fast;
+      } else if (speed < kHandStillMps) {
+        p.period_sum_hand_still += b.period;
+        ++p.samples_hand_still;
+      }
+    }
+  }
 }
 
 void RunObserver::on_facts(const msg::SpatialFacts& f) {
+  last_facts_ = f;
   bool contact = false;
   for (const auto& h : f.humans) {
     if (!h.tracked) continue;
@@ -345,6 +371,7 @@ void RunObserver::on_event(const msg::Event& e) {
     if (!phases_.empty()) phases_.back().outcome = "failed";
   } else if (kind == "task_done") {
     completed_.push_back(e.detail.substr(0, e.detail.find(' ')));
+    completed_detail_.push_back(e.detail);
     // The expected sequence, in order, as a prefix of what was completed.
     if (!expect_.tasks.empty() && completed_.size() >= expect_.tasks.size() && expected_done_at_ < 0 &&
         std::equal(expect_.tasks.begin(), expect_.tasks.end(), completed_.begin()))
@@ -436,7 +463,15 @@ std::string RunObserver::json() const {
                       {"ticks", p.ticks},
                       {"activation_rate_dominant", dom >= 0 ? static_cast<double>(p.activations[static_cast<std::size_t>(dom)]) / ticks : 0.0},
                       {"activation_rate_avoid", static_cast<double>(p.activations[2]) / ticks},
-                      {"velocity_attenuation", p.attenuation_sum / ticks}});
+                      {"velocity_attenuation", p.attenuation_sum / ticks},
+                      {"alpha_min", p.alpha_min},
+                      {"tau_backoff_s", p.tau_backoff_s},
+                      {"dominant_period_min", p.dominant_period_max >= 0 ? json(p.dominant_period_min) : json(nullptr)},
+                      {"dominant_period_max", p.dominant_period_max >= 0 ? json(p.dominant_period_max) : json(nullptr)},
+                      {"period_mean_hand_fast", p.samples_hand_fast > 0 ? json(p.period_sum_hand_fast / static_cast<double>(p.samples_hand_fast)) : json(nullptr)},
+                      {"period_mean_hand_still", p.samples_hand_still > 0 ? json(p.period_sum_hand_still / static_cast<double>(p.samples_hand_still)) : json(nullptr)},
+                      {"samples_hand_fast", p.samples_hand_fast},
+                      {"samples_hand_still", p.samples_hand_still}});
   }
   const std::string why = failure();
   json out{{"scenario", scenario_},
@@ -447,6 +482,7 @@ std::string RunObserver::json() const {
            {"activations", activations},
            {"phases", phases},
            {"tasks_completed", completed_},
+           {"tasks_completed_detail", completed_detail_},
            {"min_separation_m", min_separation_ < 1e8 ? json(min_separation_) : json(nullptr)},
            {"contacts", contacts_},
            {"task_switches", task_switches_},

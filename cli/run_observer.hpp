@@ -85,6 +85,16 @@ struct PhaseFigures {
   std::array<std::int64_t, msg::kBehaviourCount> activations{};
   double attenuation_sum = 0;
   std::string outcome = "running";  // done | switched | aborted | failed | running
+  // Issue 6 scenario figures (look-away-during-give, abrupt-hands):
+  double tau_backoff_s = 0;   // τ lost moving back along the trajectory (α_s < 0), summed
+  double alpha_min = 1.0;     // the executive's α (−1 backs off)
+  int dominant_period_min = 1 << 30, dominant_period_max = -1;  // over its activations
+  // The dominant's period at its activations, by the speed of the hand it targets
+  // (facts; only while that hand is >= kHandFarM from the end effector, so that the
+  // distance term of Eq. 16 is comparable): fast > kHandFastMps, still < kHandStillMps.
+  double period_sum_hand_fast = 0, period_sum_hand_still = 0;
+  std::int64_t samples_hand_fast = 0, samples_hand_still = 0;
+  double last_tau = -1;
 };
 
 class RunObserver final : public Node {
@@ -139,6 +149,8 @@ class RunObserver final : public Node {
   std::int64_t contacts_ = 0;
   std::int64_t task_switches_ = 0;
   std::vector<std::string> completed_;  // task names in order of completion
+  std::vector<std::string> completed_detail_;  // the task_done events' details ("give bob")
+  msg::SpatialFacts last_facts_;
   std::vector<std::string> failures_;
   double expected_done_at_ = -1;  // when the last expected task completed
   std::string twin_state_;

@@ -53,15 +53,21 @@ const msg::AttentionState& AttentionSystem::tick(const msg::SpatialFacts& facts,
   }
 
   // AVOID bypasses the executive (Fig. 5): its stop reaches the arm before any task
-  // decision of this tick.
+  // decision of this tick. The one exception (executive.hpp): the task in progress
+  // backs off because its human looks away (Eq. 18) and nobody is at contact; the
+  // executive's α (−1) then moves the arm back, the separation monitor still guards.
+  bool at_contact = false;
+  for (const auto& human : facts.humans)
+    if (human.tracked && human.distance_robot_pelvis <= params_.contact_m) at_contact = true;
   const auto& avoid = state_.behaviours[static_cast<std::size_t>(msg::BehaviourId::Avoid)];
   if (stop_listener_ != nullptr) {
-    const bool stop = avoid.released && avoid.alpha <= 0.0;
+    const bool stop = avoid.released && avoid.alpha <= 0.0 &&
+                      !Executive::backing_off(executive_.output().state, state_.behaviours, at_contact);
     stop_listener_->on_avoid(stop, avoid.released ? avoid.alpha : 1.0);
   }
 
   const bool holding = facts.gripper == msg::GripperState::Holding;
-  const auto& decision = executive_.step(state_.behaviours, holding);  // selectActivity()
+  const auto& decision = executive_.step(state_.behaviours, holding, at_contact);  // selectActivity()
 
   state_.stamp_ns = stamp_ns;
   state_.tick = tick_;

@@ -158,14 +158,20 @@ void Executive::select_from_idle(const BehaviourStates& b, bool holding, Command
              offer_pending ? ", place first: a human offers an object" : "");
 }
 
-const ExecutiveOutput& Executive::step(const BehaviourStates& b, bool holding) {
+bool Executive::backing_off(ExecutiveState state, const BehaviourStates& b, bool human_at_contact) {
+  if (human_at_contact || (state != ExecutiveState::Give && state != ExecutiveState::Receive)) return false;
+  const auto& dominant = of(b, dominant_of(state));
+  return dominant.released && dominant.alpha < 0.0;  // Eq. 18: the task's human looks away
+}
+
+const ExecutiveOutput& Executive::step(const BehaviourStates& b, bool holding, bool human_at_contact) {
   out_.command = Command::None;
   out_.reason[0] = '\0';
   out_.ended = TaskOutcome::Running;
 
   const auto& avoid = of(b, BehaviourId::Avoid);
   out_.alpha_avoid = avoid.released ? avoid.alpha : 1.0;
-  out_.stop = avoid.released && avoid.alpha <= 0.0;
+  const bool avoid_stop = avoid.released && avoid.alpha <= 0.0;
 
   // Handover memory: forget once the object is placed / no longer seen as offered.
   if (!holding) just_received_.clear();
@@ -234,8 +240,10 @@ const ExecutiveOutput& Executive::step(const BehaviourStates& b, bool holding) {
   }
   out_.pending_confirmations = confirmations_;
 
-  // setCost(): α = min(α_AVOID, α_task); AVOID's stop wins over a back-off.
+  // setCost(): α = min(α_AVOID, α_task); AVOID's stop wins over forward motion, and
+  // over a back-off only when a human is at contact (see the header).
   out_.alpha_task = out_.state == ExecutiveState::Idle ? 1.0 : of(b, dominant_of(out_.state)).alpha;
+  out_.stop = avoid_stop && !backing_off(out_.state, b, human_at_contact);
   out_.alpha = out_.stop ? 0.0 : std::min(out_.alpha_avoid, out_.alpha_task);
   return out_;
 }

@@ -75,6 +75,36 @@ add_test(NAME scenario_noisy_threshold_inproc
     "r.task_switches <= 1")
 set_tests_properties(scenario_noisy_threshold_inproc PROPERTIES TIMEOUT 300 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+# The rest of issue 6's scenario suite (the run report's per-phase figures:
+# cli/run_observer.hpp). place-switched-to-give: PLACE is switched to GIVE when a
+# person walks in and asks (one switch, K_new_old and N_confirm), the handover completes.
+add_test(NAME scenario_place_switched_to_give_inproc
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/safety_scenario_test.sh $<TARGET_FILE:heed> place-switched-to-give pick,give
+    "r.task_switches === 1 && r.phases.some(p => p.task === 'place' && p.outcome === 'switched')")
+set_tests_properties(scenario_place_switched_to_give_inproc PROPERTIES TIMEOUT 300 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+# look-away-during-give: α = −1 while bob looks away, τ goes back along the GIVE
+# trajectory (tau_backoff_s), then he looks again and takes the box.
+add_test(NAME scenario_look_away_during_give_inproc
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/safety_scenario_test.sh $<TARGET_FILE:heed> look-away-during-give pick,give
+    "r.phases.some(p => p.task === 'give' && p.alpha_min <= -0.99 && p.tau_backoff_s >= 0.05)")
+set_tests_properties(scenario_look_away_during_give_inproc PROPERTIES TIMEOUT 300 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+# two-humans: the more reachable hand (alice's, at her side) is served, not bob's
+# raised ones: the completed GIVE names alice and no GIVE phase targets bob.
+add_test(NAME scenario_two_humans_inproc
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/safety_scenario_test.sh $<TARGET_FILE:heed> two-humans pick,give
+    "r.tasks_completed_detail.includes('give alice') && r.phases.filter(p => p.task === 'give').every(p => p.human === 'alice')")
+set_tests_properties(scenario_two_humans_inproc PROPERTIES TIMEOUT 300 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+# abrupt-hands: while bob's hands jerk, GIVE's period is shorter (Eq. 17) than while
+# they are still at a comparable distance; no contact; the handover completes.
+add_test(NAME scenario_abrupt_hands_inproc
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/safety_scenario_test.sh $<TARGET_FILE:heed> abrupt-hands pick,give
+    "r.phases.some(p => p.task === 'give' && p.samples_hand_fast > 0 && p.samples_hand_still > 0 && p.period_mean_hand_fast < p.period_mean_hand_still)")
+set_tests_properties(scenario_abrupt_hands_inproc PROPERTIES TIMEOUT 300 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+
 # Known failing today (the controller's, not the observer's): a test listed here is
 # registered but DISABLED (ctest reports it "Not Run (Disabled)"); take it off the
 # list when it passes. noisy-threshold: GIVE's target hand flips between erin's two

@@ -118,17 +118,37 @@ TEST(AttentionSystem, AvoidStopOverridesAnyTaskWithinTheSameTick) {
   EXPECT_EQ(listener.calls, static_cast<int>(system.state().tick));
 }
 
-TEST(AttentionSystem, AvoidStopsWhenTheRobotIsNotVisibleWhateverTheTask) {
+// The human GIVE serves looks away: AVOID's visibility case (Eq. 13) says 0, GIVE says
+// −1 (Eq. 18); α = min(0, −1) backs off along the path, and the listener is not told
+// to stop (executive.hpp). Before GIVE (PICK) the same look stops the arm.
+TEST(AttentionSystem, GiveBacksOffButOtherTasksStopWhenTheRobotIsNotVisible) {
   auto system = make_system();
+  RecordingListener listener;
+  listener.system = &system;
+  system.set_stop_listener(&listener);
   int t = 0;
   for (; t < 600; ++t) system.tick(test::pick_and_give_facts(t), t);
+  ASSERT_EQ(system.state().state, ExecutiveState::Give);
   for (int k = 0; k < 12; ++k, ++t) {
     auto facts = test::pick_and_give_facts(t);
     facts.humans[0].visibility_of_robot = 0.95;  // looks away
     system.tick(facts, t);
   }
-  EXPECT_DOUBLE_EQ(system.state().alpha, 0.0);
-  EXPECT_TRUE(system.executive().stop);
+  EXPECT_DOUBLE_EQ(system.state().alpha, -1.0);
+  EXPECT_FALSE(system.executive().stop);
+  EXPECT_FALSE(listener.stop);
+
+  auto picking = make_system();
+  int u = 0;
+  for (; u < 240; ++u) picking.tick(test::pick_and_give_facts(u), u);  // alice within 3 m, the cup not yet held
+  ASSERT_EQ(picking.state().state, ExecutiveState::Pick);
+  for (int k = 0; k < 12; ++k, ++u) {
+    auto facts = test::pick_and_give_facts(u);
+    facts.humans[0].visibility_of_robot = 0.95;
+    picking.tick(facts, u);
+  }
+  EXPECT_DOUBLE_EQ(picking.state().alpha, 0.0);
+  EXPECT_TRUE(picking.executive().stop);
 }
 
 TEST(AttentionSystem, PublishesTheTaskTripleReasonAndBehaviourStates) {

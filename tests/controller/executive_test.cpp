@@ -304,6 +304,25 @@ TEST(Executive, AvoidStopOverridesABackOff) {
   EXPECT_EQ(out.state, ExecutiveState::Give) << "the stop does not change the task";
 }
 
+// Eq. 18 against Eq. 13: the task's human looks away, which also trips AVOID's
+// visibility stop; α = min(0, −1) = −1 backs off unless a human is at contact.
+TEST(Executive, GiveBacksOffWhenHumanLooksAwayDespiteAvoidsVisibilityStop) {
+  Executive e({3, 3});
+  States s;
+  s.release(BehaviourId::Give, 3, 0.3, "alice", "cup", 1).release(BehaviourId::Avoid, 5);
+  ASSERT_EQ(e.step(s.b, true, false).state, ExecutiveState::Give);
+  s.release(BehaviourId::Give, 3, -1.0, "alice", "cup", 1).release(BehaviourId::Avoid, 5, 0.0);
+  EXPECT_TRUE(Executive::backing_off(ExecutiveState::Give, s.b, false));
+  const auto& back = e.step(s.b, true, false);
+  EXPECT_FALSE(back.stop);
+  EXPECT_DOUBLE_EQ(back.alpha, -1.0);
+  const auto& contact = e.step(s.b, true, true);
+  EXPECT_TRUE(contact.stop) << "a human at contact stops a back-off too";
+  EXPECT_DOUBLE_EQ(contact.alpha, 0.0);
+  EXPECT_FALSE(Executive::backing_off(ExecutiveState::Give, s.b, true));
+  EXPECT_FALSE(Executive::backing_off(ExecutiveState::Place, s.b, false)) << "only the handover tasks back off";
+}
+
 TEST(Executive, DoesNotTakeBackWhatItJustGave) {
   Executive e({3, 3});
   States s;

@@ -94,6 +94,64 @@ TEST(Give, TargetsTheLowestReachCostHandOfAnyHuman) {
   EXPECT_EQ(b->state().target_hand, 1);
 }
 
+// Target-hand hysteresis (behaviours/handover.hpp): two hands of about equal cost
+// under noise do not flip the target at every sensing; a clearly better hand (by
+// more than attention.give.hand_margin) does take over, of this human or another.
+TEST(Give, KeepsItsTargetHandUnlessAnotherIsClearlyMoreReachable) {
+  const auto params = test::project_params();
+  ASSERT_GT(params.give.hand_margin, 0.02);
+  auto b = controller::make_give(params);
+  const auto scene = [](double left, double right, double bob_right = 0.9) {
+    msg::SpatialFacts f;
+    auto erin = test::human("erin", 1.5);
+    erin.hands = {test::hand(left, 0.8), test::hand(right, 0.8)};
+    auto bob = test::human("bob", 1.8);
+    bob.hands = {test::hand(0.9, 1.0), test::hand(bob_right, 1.0)};
+    f.humans = {erin, bob};
+    return test::holding(f, "cup");
+  };
+  const auto sense = [&](const msg::SpatialFacts& f) {
+    while (!b->tick(f, false)) {
+    }
+  };
+  sense(scene(0.20, 0.22));
+  EXPECT_EQ(b->state().target_hand, 0);  // the lower one first
+  const double near = params.give.hand_margin * 0.8;
+  for (int i = 0; i < 10; ++i) {  // noise: the right hand now slightly lower, by less than the margin
+    sense(scene(0.20 + (i % 2 ? near : 0.01), 0.20));
+    EXPECT_EQ(b->state().target_human, "erin") << "sensing " << i;
+    EXPECT_EQ(b->state().target_hand, 0) << "sensing " << i;
+    EXPECT_TRUE(b->state().released) << "sensing " << i;
+  }
+  sense(scene(0.20 + params.give.hand_margin + 0.05, 0.20));  // clearly better: switch
+  EXPECT_EQ(b->state().target_hand, 1);
+  sense(scene(0.50, 0.20, 0.20 - near));  // another human's hand, not clearly better
+  EXPECT_EQ(b->state().target_human, "erin");
+  sense(scene(0.50, 0.20, 0.20 - params.give.hand_margin - 0.05));
+  EXPECT_EQ(b->state().target_human, "bob");
+  EXPECT_EQ(b->state().target_hand, 1);
+}
+
+TEST(Receive, KeepsItsTargetHandUnderNoiseToo) {
+  const auto params = test::project_params();
+  auto b = controller::make_receive(params);
+  const auto scene = [](double left, double right) {
+    msg::SpatialFacts f;
+    auto erin = test::human("erin", 1.5);
+    erin.hands = {test::hand(left, 0.6, "book"), test::hand(right, 0.6, "pen")};
+    f.humans = {erin};
+    f.objects = {test::object("book", 0.6, 0.2, "erin/left"), test::object("pen", 0.6, 0.2, "erin/right")};
+    return f;
+  };
+  while (!b->tick(scene(0.20, 0.25), false)) {
+  }
+  EXPECT_EQ(b->state().target_hand, 0);
+  while (!b->tick(scene(0.25, 0.20), false)) {
+  }
+  EXPECT_EQ(b->state().target_hand, 0);
+  EXPECT_EQ(b->state().target_object, "book");
+}
+
 TEST(Give, StillHandPeriodIsLinearInHandDistanceAndMovingHandShortensIt) {
   const auto params = test::project_params();
   // Still hand: β f¹ + (1 − β) p_max.

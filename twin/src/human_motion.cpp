@@ -278,6 +278,9 @@ bool HumanMotion::condition_met(const HumanAction& a, const HumanWorldView& worl
     case ActionCondition::RobotEmpty: return !robot_holding;
     case ActionCondition::Holding: return holding;
     case ActionCondition::Empty: return !holding;
+    case ActionCondition::RobotNear:
+      return robot_holding && std::hypot((*world.robot_held_object)[0] - state_.pelvis[0],
+                                         (*world.robot_held_object)[1] - state_.pelvis[1]) <= a.within_m;
   }
   return true;
 }

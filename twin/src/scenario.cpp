@@ -191,51 +191,51 @@ HumanAction parse_action(const Node& n, const std::set<std::string>& object_ids)
   const auto kind = n.at("action", "the action's name").choice(
       {"walk_to", "turn", "look_at", "look_away", "reach", "offer", "take", "hold", "release", "lower", "leave"});
   if (kind == "walk_to") {
-    n.object({"t", "action", "target", "speed", "when", "after_s"});
+    n.object({"t", "action", "target", "speed", "when", "after_s", "within_m"});
     a.kind = ActionKind::WalkTo;
     a.target_xy = n.at("target", "[x, y] in m").vector<2>(-kWorldExtent, kWorldExtent);
     a.speed = n.at("speed", "m/s").number(0, kMaxWalkSpeed, true);
   } else if (kind == "turn") {
-    n.object({"t", "action", "yaw", "when", "after_s"});
+    n.object({"t", "action", "yaw", "when", "after_s", "within_m"});
     a.kind = ActionKind::Turn;
     a.yaw = n.at("yaw", "rad").number(-2 * M_PI, 2 * M_PI);
   } else if (kind == "look_at") {
-    n.object({"t", "action", "target", "when", "after_s"});
+    n.object({"t", "action", "target", "when", "after_s", "within_m"});
     a.kind = ActionKind::LookAt;
     a.target = parse_look_target(n.at("target", "\"robot\", an object id or a point"), object_ids);
   } else if (kind == "look_away") {
-    n.object({"t", "action", "yaw", "when", "after_s"});
+    n.object({"t", "action", "yaw", "when", "after_s", "within_m"});
     a.kind = ActionKind::LookAway;
     if (auto yaw = n.find("yaw")) {
       a.yaw = yaw->number(-2 * M_PI, 2 * M_PI);
       a.has_yaw = true;
     }
   } else if (kind == "reach") {
-    n.object({"t", "action", "hand", "target", "when", "after_s"});
+    n.object({"t", "action", "hand", "target", "when", "after_s", "within_m"});
     a.kind = ActionKind::Reach;
     a.hand = parse_hand(n.at("hand", "left | right"));
     a.target = parse_look_target(n.at("target", "\"robot\", an object id or a point"), object_ids);
   } else if (kind == "offer") {
-    n.object({"t", "action", "hand", "object", "let_go_after_s", "presented", "when", "after_s"});
+    n.object({"t", "action", "hand", "object", "let_go_after_s", "presented", "when", "after_s", "within_m"});
     a.kind = ActionKind::Offer;
     a.hand = parse_hand(n.at("hand", "left | right"));
     a.object = parse_object_ref(n.at("object", "an object id"), object_ids);
     if (auto s = n.find("let_go_after_s")) a.let_go_after_s = s->number(0, 600);
   } else if (kind == "take") {
-    n.object({"t", "action", "hand", "presented", "when", "after_s"});
+    n.object({"t", "action", "hand", "presented", "when", "after_s", "within_m"});
     a.kind = ActionKind::Take;
     a.hand = parse_hand(n.at("hand", "left | right"));
   } else if (kind == "hold") {
-    n.object({"t", "action", "hand", "object", "when", "after_s"});
+    n.object({"t", "action", "hand", "object", "when", "after_s", "within_m"});
     a.kind = ActionKind::Hold;
     a.hand = parse_hand(n.at("hand", "left | right"));
     a.object = parse_object_ref(n.at("object", "an object id"), object_ids);
   } else if (kind == "release" || kind == "lower") {
-    n.object({"t", "action", "hand", "when", "after_s"});
+    n.object({"t", "action", "hand", "when", "after_s", "within_m"});
     a.kind = kind == "release" ? ActionKind::Release : ActionKind::Lower;
     a.hand = parse_hand(n.at("hand", "left | right"));
   } else {  // leave
-    n.object({"t", "action", "target", "speed", "when", "after_s"});
+    n.object({"t", "action", "target", "speed", "when", "after_s", "within_m"});
     a.kind = ActionKind::Leave;
     a.target_xy = {6.0, 0.0};
     if (auto t = n.find("target")) a.target_xy = t->vector<2>(-kWorldExtent, kWorldExtent);
@@ -244,14 +244,19 @@ HumanAction parse_action(const Node& n, const std::set<std::string>& object_ids)
   }
   a.t = n.at("t", "the start time in s").number(0, 1e6);
   if (auto w = n.find("when")) {
-    const auto c = w->choice({"always", "robot_holding", "robot_empty", "holding", "empty"});
-    a.when = c == "robot_holding" ? ActionCondition::RobotHolding
+    const auto c = w->choice({"always", "robot_holding", "robot_empty", "holding", "empty", "robot_near"});
+    a.when = c == "robot_near"    ? ActionCondition::RobotNear
+             : c == "robot_holding" ? ActionCondition::RobotHolding
              : c == "robot_empty" ? ActionCondition::RobotEmpty
              : c == "holding"     ? ActionCondition::Holding
              : c == "empty"       ? ActionCondition::Empty
                                   : ActionCondition::Always;
   }
   if (auto s = n.find("after_s")) a.after_s = s->number(0, 600);
+  if (auto r = n.find("within_m")) {
+    if (a.when != ActionCondition::RobotNear) r->fail("only with \"when\": \"robot_near\"");
+    a.within_m = r->number(0, 3, true);
+  }
   if (auto p = n.find("presented")) {
     if (!p->value().is_boolean()) p->fail("true or false");
     a.presented = p->value().get<bool>();

@@ -17,7 +17,7 @@ class Give final : public Behaviour {
  protected:
   Sensing sense(const msg::SpatialFacts& facts, bool holding) const override {
     if (!holding) return Sensing{};
-    Sensing s = model_.sense_hand(facts, detail::HandWanted::Empty);
+    Sensing s = model_.sense_hand(facts, detail::HandWanted::Empty, state().target_human, state().target_hand);
     s.object = facts.held_object;
     const auto* held = detail::find_object(facts, facts.held_object);
     s.sigma[4] = held != nullptr ? held->distance_to_gripper : 0.0;  // σ[5] = d_go

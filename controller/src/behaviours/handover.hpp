@@ -5,6 +5,18 @@
 //   lowest reachability cost among the hands that qualify (GIVE: empty hands; RECEIVE:
 //   hands holding an object). SPEC §3: released within 3 m, not only in (1, 3] m.
 //
+//   Target-hand hysteresis (heed's reading of SPEC §3-§4): the behaviour keeps the
+//   hand it attended to at its previous sensing while that hand still qualifies, and
+//   moves to another hand (of the same or another human) only when that hand is
+//   clearly more reachable: c_reach(other) < c_reach(current) − p.hand_margin
+//   (HandoverParams). The executive's commitment (K_new_old, N_confirm) is about
+//   conflicting behaviours; a change of hand is not a change of task, but without
+//   this margin two hands of about equal cost (a person standing squarely in front
+//   of the robot, hands at their sides) would flip under sensor noise at every
+//   sensing, and each flip restarts the hand's σ history (Eq. 17's speed) and the
+//   handover motion. The same idea as K_new_old: a challenger must be better by a
+//   margin, not by noise.
+//
 //   Releaser: the hand is reachable (σ4 < K_reachability), the gripper allows it, and
 //   the human sees the robot (σ2 < K_visibility) — needed to *release* the motor
 //   schema; once released, the human looking away does not unrelease it (that would
@@ -19,6 +31,7 @@
 #pragma once
 
 #include <cmath>
+#include <string_view>
 
 #include "behaviours/common.hpp"
 #include "heed/controller/attention_params.hpp"
@@ -36,16 +49,21 @@ struct HandoverModel {
 
   // Fills σ and the target from the best hand; `enabled` when one exists and is
   // reachable. The caller sets gripper_ready and the target object.
-  Sensing sense_hand(const msg::SpatialFacts& facts, HandWanted wanted,
-                     const msg::HandFacts** chosen = nullptr) const {
+  // `previous_human` / `previous_hand`: the target of the previous sensing (the
+  // behaviour's state before this activation), kept unless another hand is better
+  // by more than p.hand_margin (see the header comment).
+  Sensing sense_hand(const msg::SpatialFacts& facts, HandWanted wanted, std::string_view previous_human,
+                     int previous_hand, const msg::HandFacts** chosen = nullptr) const {
     Sensing s;
     const msg::HumanFacts* best_human = nullptr;
     int best_hand = -1;
+    const msg::HumanFacts* kept_human = nullptr;  // the previous target, if it still qualifies
     for (const auto& human : facts.humans) {
       if (!human.tracked || human.distance_robot_pelvis > p.range_m) continue;
       for (int h = 0; h < 2; ++h) {
         const auto& hand = human.hands[static_cast<std::size_t>(h)];
         if ((wanted == HandWanted::Holding) == hand.holding.empty()) continue;
+        if (h == previous_hand && human.id == previous_human) kept_human = &human;
         if (best_human == nullptr ||
             hand.reach_cost < best_human->hands[static_cast<std::size_t>(best_hand)].reach_cost) {
           best_human = &human;
@@ -54,6 +72,14 @@ struct HandoverModel {
       }
     }
     if (best_human == nullptr) return s;
+    if (kept_human != nullptr && (kept_human != best_human || best_hand != previous_hand)) {
+      const double kept_cost = kept_human->hands[static_cast<std::size_t>(previous_hand)].reach_cost;
+      const double best_cost = best_human->hands[static_cast<std::size_t>(best_hand)].reach_cost;
+      if (!(best_cost < kept_cost - p.hand_margin)) {  // not clearly better: stay with the hand
+        best_human = kept_human;
+        best_hand = previous_hand;
+      }
+    }
     const auto& hand = best_human->hands[static_cast<std::size_t>(best_hand)];
     if (chosen != nullptr) *chosen = &hand;
     s.sigma[0] = best_human->distance_robot_pelvis;  // σ[1] = c_dist(r, p)

@@ -20,7 +20,7 @@ class Receive final : public Behaviour {
  protected:
   Sensing sense(const msg::SpatialFacts& facts, bool holding) const override {
     const msg::HandFacts* hand = nullptr;
-    Sensing s = model_.sense_hand(facts, detail::HandWanted::Holding, &hand);
+    Sensing s = model_.sense_hand(facts, detail::HandWanted::Holding, state().target_human, state().target_hand, &hand);
     if (hand == nullptr) return s;
     s.object = hand->holding;
     const auto* offered = detail::find_object(facts, hand->holding);

@@ -26,9 +26,17 @@
 //    object just given is not taken back by RECEIVE while the human still holds it
 //    within reach (a new offer starts when RECEIVE stops seeing it, e.g. the hand is
 //    lowered, and sees it again).
-//  - α = min(α_AVOID, α_task); when AVOID says 0 the result is 0 (a stop wins over a
-//    back-off, −1). AVOID's stop itself does not wait for the executive: the system
-//    hands it to the trajectory layer before calling step() (attention_system.hpp).
+//  - α = min(α_AVOID, α_task) (SPEC §4). AVOID's 0 has two causes (Eq. 13): a human
+//    at contact (σ1 ≤ 0.1 m), or a human who does not see the robot. A stop for
+//    contact wins over everything. A stop for "not seen" wins over any forward
+//    motion, but not over a back-off: when the task's own human looks away during
+//    GIVE or RECEIVE, Eq. 18 asks for α = −1 (move back along the trajectory, away
+//    from the person) and min(0, −1) = −1, as SPEC §4 writes it; without this Eq. 18's
+//    second case could never act, since a person looking away always also trips
+//    AVOID's visibility case. The separation monitor (SPEC §7) still caps |α| and
+//    stops a backward motion like any other. AVOID's stop itself does not wait for
+//    the executive: the system hands it to the trajectory layer before calling step()
+//    (attention_system.hpp), with the same exception for the task in progress.
 //
 // Commands are events: Command::None on a tick where nothing changes. StartTask
 // (from IDLE), Replan (abort the current motion, plan the new or re-targeted task
@@ -87,8 +95,14 @@ class Executive {
  public:
   explicit Executive(ExecutiveParams params);
 
-  // One evaluation (Algorithm 2). `holding`: the gripper holds an object. Real-time safe.
-  const ExecutiveOutput& step(const BehaviourStates& behaviours, bool holding);
+  // One evaluation (Algorithm 2). `holding`: the gripper holds an object.
+  // `human_at_contact`: a human is within spaces.contact_m (AVOID's stop is then its
+  // contact case, which also stops a back-off); the default keeps every AVOID stop a
+  // stop. Real-time safe.
+  const ExecutiveOutput& step(const BehaviourStates& behaviours, bool holding, bool human_at_contact = true);
+  // Whether the dominant behaviour of `state` backs off (α < 0) in `behaviours` and
+  // AVOID's stop, if any, may give way to it (no human at contact).
+  static bool backing_off(msg::ExecutiveState state, const BehaviourStates& behaviours, bool human_at_contact);
   const ExecutiveOutput& output() const { return out_; }
   void reset();
 

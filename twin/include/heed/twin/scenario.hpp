@@ -114,6 +114,7 @@ enum class ActionCondition : std::uint8_t {
   RobotEmpty,    // the robot's gripper holds nothing
   Holding,       // a hand of this human holds an object
   Empty,         // this human's hands hold nothing
+  RobotNear,     // the object the gripper holds is within `within_m` (horizontal) of this human's pelvis
 };
 
 // One timed action of a human. Which fields matter depends on `kind` (README).
@@ -130,6 +131,7 @@ struct HumanAction {
   double let_go_after_s = 0.5; // offer: the hand lets go this long after the gripper closed on the object
   ActionCondition when = ActionCondition::Always;  // the action starts once this holds (and t has come)
   double after_s = 0.0;        // ... and has held this long
+  double within_m = 0.65;      // when = robot_near: the horizontal distance held object - pelvis
   bool presented = false;      // take, offer: wait until the robot presents (README), then hand over
 };
 
