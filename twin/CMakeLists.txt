@@ -11,3 +11,5 @@ target_include_directories(heed_twin SYSTEM PUBLIC ${BULLET_INCLUDE_DIRS})
 target_link_libraries(heed_twin PUBLIC ${BULLET_LIBRARIES})
 
 heed_executable(NAME heed-twin SOURCES app/main.cpp DEPS heed::twin)
+# The mirror role (mirror.hpp) as its own process: a lock-step node, not a clock owner.
+heed_executable(NAME heed-mirror SOURCES app/mirror_main.cpp DEPS heed::twin)
