@@ -15,7 +15,7 @@ PACKAGES=(
   libboost-system-dev libboost-program-options-dev libode-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libpng-dev zlib1g-dev liblz4-dev libzstd-dev
-  iproute2 tcpdump
+  iproute2 tcpdump nftables
   libddsc0debian openssl clang libclang-rt-14-dev
   chromium
 )
