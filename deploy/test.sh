@@ -12,10 +12,12 @@ cd "$BUILD"
 # so two may run at once on this 2-core machine.
 ctest --output-on-failure -j2 --timeout 600 "$@"
 
-# Fuzzing (fuzz/README.md), opt-in because it is a second, clang + ASan build:
-# HEED_FUZZ_SECONDS=20 runs each libFuzzer target that long with a fixed seed. The
-# saved crashes and the seed corpora are replayed by the fuzz_regression_* tests above
-# in every run.
-if [ -n "${HEED_FUZZ_SECONDS:-}" ] && [ "${HEED_FUZZ_SECONDS}" != 0 ]; then
+# Fuzzing (fuzz/README.md): a second, clang + ASan + UBSan build of only the fuzzed
+# sources (heed::core and the four parsers: a few minutes cold, about one warm), then
+# each libFuzzer target for HEED_FUZZ_SECONDS (default 10; 0 turns it off) with a
+# fixed seed. A crash fails the run. The saved crashes and the seed corpora are
+# replayed by the fuzz_regression_* tests above in every run.
+HEED_FUZZ_SECONDS="${HEED_FUZZ_SECONDS-10}"
+if [ -n "${HEED_FUZZ_SECONDS}" ] && [ "${HEED_FUZZ_SECONDS}" != 0 ]; then
   "$ROOT/fuzz/run.sh" --time "$HEED_FUZZ_SECONDS" --seed 1
 fi
