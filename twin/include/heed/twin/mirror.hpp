@@ -35,8 +35,11 @@
 // back (reset, new scenario) restarts it.
 //
 // Not modelled by the mirror: a held object's mass and contacts with the table or
-// objects (its world has the arm only); a scripted arm (no commands) shows up as
-// divergence. on_clock() allocates only when it publishes.
+// objects (its world has the arm only: in pick-and-give at level 0 that leaves
+// 0.02 mrad mean, 0.1 mrad max joint error); a scripted arm (no commands) shows up
+// as divergence. Not real-time safe (it queues commands and copies skeletons): it
+// runs beside the robot, not in its control loop. Its own process: heed-mirror
+// (twin/app/mirror_main.cpp); in process: InprocSystem::add_node (heed eval mirror).
 #pragma once
 
 #include <cstdint>
