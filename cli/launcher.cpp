@@ -39,6 +39,7 @@
 
 #include "cli.hpp"
 #include "heed/core/config.hpp"
+#include "heed/core/node_runner.hpp"
 #include "inproc_run.hpp"
 #include "run_observer.hpp"
 #ifdef HEED_HAVE_DDS
@@ -341,14 +342,127 @@ bool restartable(const Child& c) {
   return code == 1 || (code == 0 && c.name != "twin");
 }
 
+// The observer of a processes-mode run: a RunObserver over its own DDS transport,
+// with the safety checks on (as in process). In real time the launcher's loop polls
+// it. In lock step it is one of the barrier's nodes ("observer", in the twin's
+// --nodes): a NodeRunner on a thread of its own acknowledges every step after the
+// observer has seen it, so it sees exactly what the in-process observer sees and
+// never holds the cell back by more than its own work.
+class ObservedRun {
+ public:
+  ObservedRun(std::unique_ptr<transport::Transport> transport, std::unique_ptr<RunObserver> observer, bool lockstep,
+              const config::Config& config)
+      : transport_(std::move(transport)), observer_(std::move(observer)), adapter_(*this) {
+    if (!lockstep) {
+      clock_ = transport_->reader<msg::Clock>([this](const msg::Clock& c) {
+        observer_->on_clock(c);
+        done_ = observer_->done();
+      });
+      return;
+    }
+    auto options = node_runner_options(config, true);
+    options.handle_signals = false;  // the launcher's own handlers stop the cell
+    options.step_timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
+        std::chrono::duration<double>(config.number("clock.lockstep_timeout_s")));
+    runner_ = std::make_unique<NodeRunner>(*transport_, adapter_, options);
+    thread_ = std::thread([this] { fault_ = runner_->run() != 0; });
+  }
+  ~ObservedRun() { stop(); }
+  ObservedRun(const ObservedRun&) = delete;
+  ObservedRun& operator=(const ObservedRun&) = delete;
+
+  bool lockstep() const { return runner_ != nullptr; }
+  // Real time: deliver what arrived (the lock-step thread does this itself).
+  void poll() {
+    if (!lockstep()) transport_->poll();
+  }
+  bool done() const { return done_; }
+  bool fault() const { return fault_; }
+  // Once done(): the observer is frozen (run_observer.hpp), so its figures may be read
+  // while the lock-step thread goes on acknowledging steps (the twin then stops
+  // promptly when told to instead of waiting in its barrier).
+  const RunObserver& judged() const { return *observer_; }
+  // Stops the lock-step thread (the observer is then this thread's), or in real time
+  // handles what is buffered. Then the figures may be read.
+  RunObserver& finish() {
+    stop();
+    if (!lockstep()) observer_->flush();
+    return *observer_;
+  }
+
+ private:
+  // The observer as the runner's node; tells the launcher when the run is done.
+  struct Adapter final : Node {
+    explicit Adapter(ObservedRun& r) : run(r) {}
+    std::string_view name() const override { return "observer"; }
+    void on_clock(const msg::Clock& c) override {
+      run.observer_->on_clock(c);
+      run.done_ = run.observer_->done();
+    }
+    ObservedRun& run;
+  };
+  void stop() {
+    if (!thread_.joinable()) return;
+    runner_->request_stop();
+    thread_.join();
+  }
+
+  std::unique_ptr<transport::Transport> transport_;
+  std::unique_ptr<RunObserver> observer_;
+  Adapter adapter_;
+  transport::Reader<msg::Clock> clock_;
+  std::unique_ptr<NodeRunner> runner_;
+  std::thread thread_;
+  std::atomic<bool> done_{false};
+  std::atomic<bool> fault_{false};
+};
+
 int run_processes(const RunOptions& o, const config::Config& config) {
   const std::string bin = o.bin_dir.empty() ? self_dir() : o.bin_dir;
+  // The run's seed: --seed, else the scenario's (as heed run --inproc), so that every
+  // process gets the same one.
+  std::optional<long> seed = o.seed;
+#ifdef HEED_HAVE_TWIN
+  if (!seed)
+    if (const auto loaded = twin::load_scenario(o.scenario); loaded.ok()) seed = loaded.scenario->seed;
+#endif
   std::vector<std::string> common;
   if (!o.config_file.empty()) common.insert(common.end(), {"--config", o.config_file});
   for (const auto& s : o.sets) common.insert(common.end(), {"--set", s});
   if (o.attention == "fixed") common.insert(common.end(), {"--set", "attention.fixed_rate=true"});
-  if (o.seed) common.insert(common.end(), {"--seed", std::to_string(*o.seed)});
+  // The planner keeps its configured seed, as in process (heed-planner --seed would
+  // reseed its paths and the two runs of one seed would differ).
+  std::vector<std::string> planner_args = common;
+  if (seed) common.insert(common.end(), {"--seed", std::to_string(*seed)});
   common.push_back(o.lockstep ? "--lockstep" : "--realtime");
+  planner_args.push_back(o.lockstep ? "--lockstep" : "--realtime");
+
+  // The observer measures the run over DDS, as any other reader would; made before
+  // the processes start, so that in lock step it is one of the twin's --nodes.
+  std::unique_ptr<ObservedRun> observed;
+  const auto make_observer = [&] {
+    observed.reset();
+#if defined(HEED_HAVE_DDS) && defined(HEED_HAVE_TWIN)
+    if (!o.json && !o.until_done) return;
+    const auto loaded = twin::load_scenario(o.scenario);
+    if (!loaded.ok()) return;
+    try {
+      transport::DdsOptions dds;
+      // Lock step: the name the twin's barrier waits for (StepAck carries the transport's).
+      dds.node_name = o.lockstep ? "observer" : "launcher";
+      dds.domain_id = config.integer("transport.domain_id");
+      dds.lockstep = o.lockstep;
+      auto transport = std::make_unique<transport::DdsTransport>(dds);
+      auto observer = std::make_unique<RunObserver>(*transport, loaded.scenario->name, seed.value_or(loaded.scenario->seed),
+                                                    expectations_of(*loaded.scenario), loaded.scenario->duration_limit_s);
+      observer->enable_safety(config);
+      observed = std::make_unique<ObservedRun>(std::move(transport), std::move(observer), o.lockstep, config);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "heed run: cannot observe the run: %s\n", e.what());
+    }
+#endif
+  };
+  make_observer();
 
   // Start order: observers and consumers first so that nothing the twin publishes
   // at its first step is missed; the twin (the clock owner) last.
@@ -376,9 +490,10 @@ int run_processes(const RunOptions& o, const config::Config& config) {
   }
   for (const char* name : {"planner", "controller", "perception"}) {
     if (!exists(name)) continue;
-    plan.push_back({name, common});
+    plan.push_back({name, std::string(name) == "planner" ? planner_args : common});
     lockstep_nodes.push_back(name);
   }
+  if (o.lockstep && observed && !lockstep_nodes.empty()) lockstep_nodes.push_back("observer");
   if (!exists("twin")) {
     std::fprintf(stderr, "heed run: %s/heed-twin not found (build it first: deploy/build.sh)\n", bin.c_str());
     return 2;
@@ -419,46 +534,22 @@ int run_processes(const RunOptions& o, const config::Config& config) {
     std::fprintf(stderr, "heed run: dashboard at http://127.0.0.1:%d  (Ctrl-C stops everything)\n", port);
   }
 
-  // The observer measures the run over DDS, as any other reader would.
-  std::unique_ptr<transport::Transport> observer_transport;
-  std::unique_ptr<RunObserver> observer;
-  transport::Reader<msg::Clock> observer_clock;
-  const auto make_observer = [&] {
-    observer_clock = transport::Reader<msg::Clock>();
-    observer.reset();
-    observer_transport.reset();
-#if defined(HEED_HAVE_DDS) && defined(HEED_HAVE_TWIN)
-  if (o.json || o.until_done) {
-    const auto loaded = twin::load_scenario(o.scenario);
-    if (loaded.ok()) {
-      try {
-        transport::DdsOptions dds;
-        dds.node_name = "launcher";
-        dds.domain_id = config.integer("transport.domain_id");
-        observer_transport = std::make_unique<transport::DdsTransport>(dds);
-        observer = std::make_unique<RunObserver>(*observer_transport, loaded.scenario->name,
-                                                 o.seed.value_or(loaded.scenario->seed),
-                                                 expectations_of(*loaded.scenario), loaded.scenario->duration_limit_s);
-        observer_clock = observer_transport->reader<msg::Clock>(
-            [&observer](const msg::Clock& c) { observer->on_clock(c); });
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "heed run: cannot observe the run: %s\n", e.what());
-      }
-    }
-  }
-#endif
-  };
-  make_observer();
   std::map<std::string, int> restarts_of;  // for the JSON report
   std::string gave_up;                     // why supervision gave up, "" if it did not
 
   int exit_code = 0;
   using steady = std::chrono::steady_clock;
   for (;;) {
-    pump_output(children, observer ? 5 : 50);
-    if (observer_transport) observer_transport->poll();
-    if (observer && o.until_done && observer->done()) {
-      exit_code = observer->success() ? 0 : 1;
+    pump_output(children, observed && !observed->lockstep() ? 5 : 50);
+    if (observed) observed->poll();
+    if (observed && o.until_done && observed->done()) {
+      exit_code = observed->judged().success() ? 0 : 1;
+      break;
+    }
+    if (observed && observed->fault()) {
+      std::fprintf(stderr, "heed run: the observer's lock-step wait timed out; stopping the cell\n");
+      gave_up = "observer: lock-step timeout";
+      exit_code = 1;
       break;
     }
     if (g_stop_signal) {
@@ -496,7 +587,7 @@ int run_processes(const RunOptions& o, const config::Config& config) {
       if (c.name == "twin" && WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0) {
         // The scenario ended.
         bool ok = true;
-        if (observer) ok = observer->success();
+        if (observed) ok = observed->finish().success();
         if (!ok || !o.until_done) std::fprintf(stderr, "heed run: twin (pid %d) %s\n", c.pid, how.c_str());
         exit_code = ok ? 0 : 1;
         stop = true;
@@ -545,10 +636,11 @@ int run_processes(const RunOptions& o, const config::Config& config) {
     if (stop) break;
   }
   stop_all(children);
-  if (observer && o.json) {
+  if (observed && o.json) {
+    const RunObserver& observer = observed->finish();
     // The observer's figures plus the supervisor's: restarts per process and, when it
     // gave up, the reason (the run then failed).
-    auto report = nlohmann::json::parse(observer->json(), nullptr, false);
+    auto report = nlohmann::json::parse(observer.json(), nullptr, false);
     if (report.is_object()) {
       report["restarts"] = restarts_of;
       if (!gave_up.empty()) {
@@ -558,7 +650,7 @@ int run_processes(const RunOptions& o, const config::Config& config) {
       }
       std::printf("%s\n", report.dump().c_str());
     } else {
-      std::printf("%s\n", observer->json().c_str());
+      std::printf("%s\n", observer.json().c_str());
     }
   }
   return exit_code;

@@ -33,6 +33,18 @@ const char* task_name(msg::ExecutiveState s) {
 
 const char* kBehaviourNames[msg::kBehaviourCount] = {"search", "track", "avoid", "pick", "place", "give", "receive"};
 
+// The canonical handling order of one step's samples (run_observer.hpp): the writer's
+// rank (as InprocSystem steps the nodes: perception, planner, controller; the twin's
+// state of the step after them) times 10, plus the topic's rank.
+int source_rank(const std::string& source) {
+  if (source == "perception") return 0;
+  if (source == "planner") return 10;
+  if (source == "controller") return 20;
+  if (source == "twin") return 40;
+  return 50;
+}
+enum TopicRank : int { kEventRank = 0, kFactsRank, kAttentionRank, kCommandRank, kStatusRank, kJointsRank, kTruthRank };
+
 int dominant_index(const std::string& task) {
   for (int i = 3; i < msg::kBehaviourCount; ++i)
     if (task == kBehaviourNames[i]) return i;
@@ -104,9 +116,17 @@ void RunObserver::enable_safety(const config::Config& config) {
   safety_.checked = true;
   safety_.ssm_enabled = checker_->monitor.parameters().enabled;
   safety_.allowed_stop_s = checker_->allowed_stop_s;
-  commands_ = transport_.reader<msg::JointCommand>([this](const msg::JointCommand& c) { on_command(c); });
-  joints_ = transport_.reader<msg::JointState>([this](const msg::JointState& j) { on_joints(j); });
-  truth_ = transport_.reader<msg::WorldTruth>([this](const msg::WorldTruth& w) { on_truth(w); });
+  commands_ = transport_.reader<msg::JointCommand>([this](const msg::JointCommand& c) {
+    defer(source_rank(c.source) + kCommandRank, [this, c] { on_command(c); });
+  });
+  joints_ = transport_.reader<msg::JointState>(
+      [this](const msg::JointState& j) { defer(source_rank("twin") + kJointsRank, [this, j] { on_joints(j); }); });
+  truth_ = transport_.reader<msg::WorldTruth>([this](const msg::WorldTruth& w) {
+    defer(source_rank("twin") + kTruthRank, [this, w] {
+      final_objects_ = w.objects;
+      on_truth(w);
+    });
+  });
 }
 
 void RunObserver::on_command(const msg::JointCommand& c) {
@@ -240,13 +260,41 @@ RunObserver::RunObserver(transport::Transport& t, std::string scenario, long see
       expect_(std::move(expect)),
       duration_limit_s_(duration_limit_s),
       transport_(t) {
-  attention_ = t.reader<msg::AttentionState>([this](const msg::AttentionState& s) { on_attention(s); });
-  facts_ = t.reader<msg::SpatialFacts>([this](const msg::SpatialFacts& f) { on_facts(f); });
-  events_ = t.reader<msg::Event>([this](const msg::Event& e) { on_event(e); });
-  status_ = t.reader<msg::ScenarioStatus>([this](const msg::ScenarioStatus& s) { twin_state_ = s.state; });
+  attention_ = t.reader<msg::AttentionState>([this](const msg::AttentionState& s) {
+    defer(source_rank("controller") + kAttentionRank, [this, s] { on_attention(s); });
+  });
+  facts_ = t.reader<msg::SpatialFacts>(
+      [this](const msg::SpatialFacts& f) { defer(source_rank("perception") + kFactsRank, [this, f] { on_facts(f); }); });
+  events_ = t.reader<msg::Event>(
+      [this](const msg::Event& e) { defer(source_rank(e.source) + kEventRank, [this, e] { on_event(e); }); });
+  status_ = t.reader<msg::ScenarioStatus>([this](const msg::ScenarioStatus& s) {
+    defer(source_rank("twin") + kStatusRank, [this, state = s.state] { twin_state_ = state; });
+  });
 }
 
-void RunObserver::on_clock(const msg::Clock& clock) { now_s_ = static_cast<double>(clock.stamp_ns) * 1e-9; }
+void RunObserver::defer(int rank, std::function<void()> handle) {
+  if (frozen_) return;
+  pending_.push_back(Pending{rank, pending_seq_++, std::move(handle)});
+}
+
+void RunObserver::flush() {
+  if (frozen_) {
+    pending_.clear();
+    return;
+  }
+  // Stable by rank: arrival order within one writer and topic is kept.
+  std::stable_sort(pending_.begin(), pending_.end(), [](const Pending& a, const Pending& b) { return a.rank < b.rank; });
+  auto batch = std::move(pending_);
+  pending_.clear();
+  for (auto& p : batch) p.handle();
+}
+
+void RunObserver::on_clock(const msg::Clock& clock) {
+  if (frozen_) return;
+  now_s_ = std::max(now_s_, static_cast<double>(clock.stamp_ns) * 1e-9);
+  flush();
+  if (done()) frozen_ = true;
+}
 
 void RunObserver::on_attention(const msg::AttentionState& s) {
   const double t = static_cast<double>(s.stamp_ns) * 1e-9;
@@ -357,6 +405,7 @@ void RunObserver::on_facts(const msg::SpatialFacts& f) {
 
 void RunObserver::on_event(const msg::Event& e) {
   const std::string kind = e.kind;
+  event_log_.push_back(e);
   if (print_events_)
     std::fprintf(stderr, "%8.3f %-10s %-8s %-14s %s\n", static_cast<double>(e.stamp_ns) * 1e-9, e.source.c_str(),
                  e.level == msg::EventLevel::Error ? "ERROR" : e.level == msg::EventLevel::Warning ? "warning" : "info",
@@ -487,6 +536,20 @@ std::string RunObserver::json() const {
            {"contacts", contacts_},
            {"task_switches", task_switches_},
            {"failure", why.empty() ? json(nullptr) : json(why)}};
+  // The objects where the last WorldTruth saw them (with enable_safety): the DDS and
+  // in-process runs of one seed are compared on them (tests/cli/dds_vs_inproc_test).
+  json objects = json::array();
+  for (const auto& o : final_objects_)
+    objects.push_back({{"id", o.id},
+                       {"holder", o.holder},
+                       {"position", o.pose.position},
+                       {"orientation", o.pose.orientation}});
+  out["final_objects"] = objects;
+  // The run's event log (the executive's switches, the twin's grasps and releases...).
+  json events = json::array();
+  for (const auto& e : event_log_)
+    events.push_back({{"t", static_cast<double>(e.stamp_ns) * 1e-9}, {"source", e.source}, {"kind", e.kind}, {"detail", e.detail}});
+  out["events"] = events;
   if (safety_.checked) {
     const auto& f = safety_;
     std::vector<double> sorted = f.reactions_s;

@@ -8,6 +8,18 @@
 // It only reads topics (AttentionState, SpatialFacts, Event, ScenarioStatus), so the
 // same observer measures an in-process run and a multi-process run over DDS.
 //
+// Determinism (issue 6: a lock-step DDS run and an in-process run of one seed give
+// the same report). The samples that arrive between two Clocks are buffered and
+// handled at the next on_clock() in one canonical order: by writer (perception,
+// planner, controller, twin, others), then by topic (Event, SpatialFacts,
+// AttentionState, JointCommand, ScenarioStatus, JointState, WorldTruth), then in
+// arrival order (which DDS keeps per writer and topic). DDS delivers each reader's
+// samples in its own order and the in-process bus in publication order, so handling
+// them as they arrive would not give the same figures. Once done() is true the
+// observer freezes (later samples and Clocks change nothing), so a run stopped a step
+// later reports the same. flush() handles what is buffered (a real-time run whose
+// clock stopped).
+//
 // With enable_safety() it also checks the safety invariants of issue 6 over the run
 // (and a violated one fails the run, whatever the expect block says):
 //  - no contact between robot and human (contacts, as always);
@@ -27,6 +39,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -118,6 +131,8 @@ class RunObserver final : public Node {
   // with the monitor's parameters and the robot model of `config`.
   void enable_safety(const config::Config& config);
   const SafetyFigures& safety() const { return safety_; }
+  // Handles the samples buffered since the last Clock (see the header comment).
+  void flush();
   ~RunObserver() override;
 
  private:
@@ -160,6 +175,18 @@ class RunObserver final : public Node {
   void on_joints(const msg::JointState& j);
   void on_truth(const msg::WorldTruth& w);
   std::vector<std::string> safety_failures() const;
+  // Buffered samples (see the header comment): canonical rank, arrival, handler.
+  struct Pending {
+    int rank;
+    std::int64_t seq;
+    std::function<void()> handle;
+  };
+  void defer(int rank, std::function<void()> handle);
+  std::vector<Pending> pending_;
+  std::int64_t pending_seq_ = 0;
+  bool frozen_ = false;
+  std::vector<msg::ObjectTruth> final_objects_;  // the last WorldTruth's objects
+  std::vector<msg::Event> event_log_;              // every Event handled, in order
   transport::Reader<msg::JointCommand> commands_;
   transport::Reader<msg::JointState> joints_;
   transport::Reader<msg::WorldTruth> truth_;

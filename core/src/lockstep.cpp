@@ -20,6 +20,11 @@ bool has_received(const transport::Transport& transport, const std::vector<std::
   for (std::size_t i = 0; i < n; ++i) {
     const auto topic = static_cast<transport::Topic>(i);
     if (!transport.has_reader(topic)) continue;
+    // Heartbeats are written on the wall clock (about 10 Hz, TRANSIENT_LOCAL), not in
+    // a step: nothing in a step depends on them, and waiting for every one the acks
+    // announced held each step over DDS until the last one arrived (100-250 ms a
+    // step: 1.9 simulated seconds in 300 s).
+    if (topic == transport::Topic::Heartbeat) continue;
     const std::int64_t mine = own && i < own->size() ? (*own)[i] : transport.published_count(topic);
     if (transport.delivered_count(topic) < totals[i] - mine) return false;
   }
@@ -107,8 +112,11 @@ namespace {
 // The topics a lock-step node's DDS readers hold back beyond the announced totals:
 // the data that flows between nodes within a step. Not the protocol's own topics
 // (Clock, StepAck), nor ones written asynchronously or from outside the barrier
-// (Heartbeat, ScenarioControl, ScenarioStatus, Event): a limit there could hold a
-// sample nobody ever announces.
+// (Heartbeat, ScenarioControl, ScenarioStatus): a limit there could hold a sample
+// nobody ever announces. Event is held back: the nodes write theirs within the step
+// (an observer must not see a node's step-k events before Clock k+1, or the run's
+// log would depend on timing); one from outside the barrier (the web process) only
+// takes the place of an announced one, which then comes one step later.
 bool held_back(transport::Topic topic) {
   using transport::Topic;
   switch (topic) {
@@ -117,7 +125,6 @@ bool held_back(transport::Topic topic) {
     case Topic::Heartbeat:
     case Topic::ScenarioControl:
     case Topic::ScenarioStatus:
-    case Topic::Event:
     case Topic::Count: return false;
     default: return true;
   }

@@ -25,6 +25,21 @@ add_test(NAME scenario_give_human_leaves_inproc
 set_tests_properties(scenario_give_human_leaves_inproc PROPERTIES TIMEOUT 300 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
+# Issue 6: pick-and-place, pick-and-give and receive-and-place as separate processes
+# over DDS in lock step (the launcher's observer one of the barrier's nodes) against
+# the same scenario and seed in process: the JSON reports (task sequence, phases and
+# their ticks, the event log with the executive's switches, safety figures, final
+# object poses) must match (dds_vs_inproc_test.sh). Each on its own DDS domain.
+foreach(scenario pick-and-place pick-and-give receive-and-place)
+  add_test(NAME dds_vs_inproc_${scenario}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dds_vs_inproc_test.sh $<TARGET_FILE:heed> ${scenario} 7)
+  set_tests_properties(dds_vs_inproc_${scenario} PROPERTIES TIMEOUT 600 LABELS "integration;dds"
+    ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+endforeach()
+# receive-and-place does not complete in process yet (the receive fix is under way):
+# take it off this list when scenario receive-and-place passes in process.
+set_tests_properties(dds_vs_inproc_receive-and-place PROPERTIES DISABLED TRUE)
+
 # Fail-safe and supervision (issue 9): kill -9 each process of a real-time
 # processes-mode pick-and-place in turn; failsafe_probe measures the time to a safe
 # stop per fault over DDS. Its own DDS domain; about a minute of wall time.
