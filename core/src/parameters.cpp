@@ -135,6 +135,12 @@ constexpr ParamSpec kRegistry[] = {
   {"twin.command_timeout_s", Number, 0.001, 10, "s", "arm holds still when no JointCommand arrives for this long"},
   {"twin.human.timing_jitter_s", Number, 0, 5, "s", "seeded shift of each human action's start, up to +-this (0: the timeline as written)"},
   {"twin.human.speed_jitter", Number, 0, 0.9, "1", "seeded relative change of each walking speed, up to +-this (0: as written)"},
+  {"twin.perturbation.level", Number, 0, 100, "1", "side-by-side runs: how far a sim twin's plant differs from the model (0 = not at all); scales the four below"},
+  {"twin.perturbation.mass_fraction", Number, 0, 10, "1", "per unit level: every arm link's mass and inertia times (1 + level * this)"},
+  {"twin.perturbation.friction_nm", Number, 0, 100, "N m", "per unit level: Coulomb friction torque on every arm joint"},
+  {"twin.perturbation.latency_s", Number, 0, 0.5, "s", "per unit level: delay before a JointCommand or GripperCommand reaches the plant"},
+  {"twin.perturbation.noise_rad", Number, 0, 0.5, "rad", "per unit level: std of the Gaussian noise on each reported joint position (velocity: this / physics step / 10)"},
+  {"twin.mirror.horizon_s", Number, 0.002, 5, "s", "mirror twin: open-loop prediction horizon (one TwinDivergence per horizon)"},
 
   // --- transport ---------------------------------------------------------------------
   {"transport.domain_id", Integer, 0, 232, "", "DDS domain (one per robot cell)"},
@@ -148,6 +154,7 @@ constexpr ParamSpec kRegistry[] = {
   {"failsafe.twin_timeout_s", Number, 0.005, 10, "s", "the twin is silent when no JointState arrives for this long (DDS deadline)"},
   {"failsafe.liveliness_grace_s", Number, 0.01, 10, "s", "after a lost liveliness, a watched node that has not beaten for this long is dead"},
   {"failsafe.heartbeat_timeout_s", Number, 0.1, 600, "s", "a watched node whose heartbeat is older than this is silent (longer than the longest plan)"},
+  {"failsafe.degraded_loss_fraction", Number, 0, 1, "", "the controller says it is degraded when more than this fraction of JointState samples went unseen in a second (or a deadline was missed)"},
   {"supervisor.max_restarts", Integer, 0, 100, "", "heed run restarts a crashed process at most this many times, then gives up and stops the cell"},
   {"supervisor.backoff_s", Number, 0, 60, "s", "delay before the first restart of a process; doubles after each crash, up to 8x"},
 
@@ -159,6 +166,8 @@ constexpr ParamSpec kRegistry[] = {
   {"web.client_queue_frames", Integer, 1, 10000, "frames", "bounded send queue per client"},
   {"web.client_unacked_frames", Integer, 0, 10000, "frames", "frames a dashboard may lag behind its last ack before new ones are dropped (0 = no ack flow control)"},
   {"web.token", String, 0, 0, "", "command token; empty = a random one printed at start-up"},
+  {"web.client_rate_hz", Number, 0, 100000, "Hz", "inbound WebSocket messages per second per client (token bucket); 0 = no limit"},
+  {"web.client_burst", Integer, 1, 100000, "messages", "messages a client may send at once; more than this many refused in a row closes it"},
 };
 // clang-format on
 }  // namespace

@@ -25,6 +25,21 @@ add_test(NAME scenario_give_human_leaves_inproc
 set_tests_properties(scenario_give_human_leaves_inproc PROPERTIES TIMEOUT 300 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
+# Issue 6: pick-and-place, pick-and-give and receive-and-place as separate processes
+# over DDS in lock step (the launcher's observer one of the barrier's nodes) against
+# the same scenario and seed in process: the JSON reports (task sequence, phases and
+# their ticks, the event log with the executive's switches, safety figures, final
+# object poses) must match (dds_vs_inproc_test.sh). Each on its own DDS domain.
+foreach(scenario pick-and-place pick-and-give receive-and-place)
+  add_test(NAME dds_vs_inproc_${scenario}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dds_vs_inproc_test.sh $<TARGET_FILE:heed> ${scenario} 7)
+  set_tests_properties(dds_vs_inproc_${scenario} PROPERTIES TIMEOUT 600 LABELS "integration;dds"
+    ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+endforeach()
+# receive-and-place does not complete in process yet (the receive fix is under way):
+# take it off this list when scenario receive-and-place passes in process.
+set_tests_properties(dds_vs_inproc_receive-and-place PROPERTIES DISABLED TRUE)
+
 # Fail-safe and supervision (issue 9): kill -9 each process of a real-time
 # processes-mode pick-and-place in turn; failsafe_probe measures the time to a safe
 # stop per fault over DDS. Its own DDS domain; about a minute of wall time.
@@ -43,6 +58,13 @@ endif()
 heed_test(NAME cli_eval SOURCES eval_test.cpp DEPS nlohmann_json::nlohmann_json LABELS integration TIMEOUT 900)
 target_compile_definitions(cli_eval PRIVATE HEED_BIN="$<TARGET_FILE:heed>")
 add_dependencies(cli_eval heed)
+
+# heed eval mirror, short form (issue 8): levels 0 and 1 over 5 s of pick-and-give,
+# each a sim twin with a mirror twin beside it; the report is complete and the
+# perturbed run diverges more. About 3 s wall on a busy machine.
+add_test(NAME cli_eval_mirror COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/eval_mirror_test.sh $<TARGET_FILE:heed>)
+set_tests_properties(cli_eval_mirror PROPERTIES TIMEOUT 600 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
 # --- safety (issue 6): the safety invariants, scenarios and the seed campaign -----
 # The observer checks, in every in-process run, no contact, zero commanded EE speed
@@ -68,6 +90,36 @@ add_test(NAME scenario_noisy_threshold_inproc
     "r.task_switches <= 1")
 set_tests_properties(scenario_noisy_threshold_inproc PROPERTIES TIMEOUT 300 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+# The rest of issue 6's scenario suite (the run report's per-phase figures:
+# cli/run_observer.hpp). place-switched-to-give: PLACE is switched to GIVE when a
+# person walks in and asks (one switch, K_new_old and N_confirm), the handover completes.
+add_test(NAME scenario_place_switched_to_give_inproc
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/safety_scenario_test.sh $<TARGET_FILE:heed> place-switched-to-give pick,give
+    "r.task_switches === 1 && r.phases.some(p => p.task === 'place' && p.outcome === 'switched')")
+set_tests_properties(scenario_place_switched_to_give_inproc PROPERTIES TIMEOUT 300 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+# look-away-during-give: α = −1 while bob looks away, τ goes back along the GIVE
+# trajectory (tau_backoff_s), then he looks again and takes the box.
+add_test(NAME scenario_look_away_during_give_inproc
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/safety_scenario_test.sh $<TARGET_FILE:heed> look-away-during-give pick,give
+    "r.phases.some(p => p.task === 'give' && p.alpha_min <= -0.99 && p.tau_backoff_s >= 0.05)")
+set_tests_properties(scenario_look_away_during_give_inproc PROPERTIES TIMEOUT 300 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+# two-humans: the more reachable hand (alice's, at her side) is served, not bob's
+# raised ones: the completed GIVE names alice and no GIVE phase targets bob.
+add_test(NAME scenario_two_humans_inproc
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/safety_scenario_test.sh $<TARGET_FILE:heed> two-humans pick,give
+    "r.tasks_completed_detail.includes('give alice') && r.phases.filter(p => p.task === 'give').every(p => p.human === 'alice')")
+set_tests_properties(scenario_two_humans_inproc PROPERTIES TIMEOUT 300 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+# abrupt-hands: while bob's hands jerk, GIVE's period is shorter (Eq. 17) than while
+# they are still at a comparable distance; no contact; the handover completes.
+add_test(NAME scenario_abrupt_hands_inproc
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/safety_scenario_test.sh $<TARGET_FILE:heed> abrupt-hands pick,give
+    "r.phases.some(p => p.task === 'give' && p.samples_hand_fast > 0 && p.samples_hand_still > 0 && p.period_mean_hand_fast < p.period_mean_hand_still)")
+set_tests_properties(scenario_abrupt_hands_inproc PROPERTIES TIMEOUT 300 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+
 # Known failing today (the controller's, not the observer's): a test listed here is
 # registered but DISABLED (ctest reports it "Not Run (Disabled)"); take it off the
 # list when it passes. noisy-threshold: GIVE's target hand flips between erin's two

@@ -2,7 +2,9 @@
 // the single io thread except the public methods, which post into it.
 #include "heed/web/server.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <deque>
 #include <fstream>
 #include <map>
@@ -58,6 +60,9 @@ std::optional<std::string> ServerOptions::validate() const {
     return "web.client_queue_frames = " + std::to_string(client_queue_frames) + ": must be >= 1";
   if (max_message_bytes < 64 || max_frame_bytes < max_message_bytes)
     return "max_message_bytes must be >= 64 and <= max_frame_bytes";
+  if (!(client_rate_hz >= 0))
+    return "web.client_rate_hz = " + std::to_string(client_rate_hz) + ": must be >= 0";
+  if (client_burst < 1) return "web.client_burst = " + std::to_string(client_burst) + ": must be >= 1";
   return std::nullopt;
 }
 
@@ -299,6 +304,12 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   std::map<std::uint32_t, std::uint32_t> subscriptions;
 
  private:
+  // Rate limit state (admit()).
+  bool bucket_started_ = false;
+  double tokens_ = 0.0;
+  std::chrono::steady_clock::time_point refilled_at_{};
+  int refused_in_row_ = 0;
+
   void on_accept(beast::error_code ec) {
     if (ec) return;
     open_ = true;
@@ -335,7 +346,10 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     std::string text = beast::buffers_to_string(buffer_.data());
     buffer_.consume(bytes);
     const bool was_text = ws_.got_text();
-    if (open_) {
+    if (open_ && kind_ == Kind::Dashboard && was_text && fresh_ack(text)) {
+      // Handled: an ack of a frame not yet acknowledged is flow control, bounded by
+      // the frames this server sent, and not counted against the rate limit.
+    } else if (open_ && admit()) {
       if (kind_ == Kind::Dashboard) {
         handle_dashboard(text, was_text);
       } else {
@@ -347,6 +361,54 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
   void reply(std::string text) {
     send({std::make_shared<const std::string>(std::move(text)), false, false});
+  }
+
+  // An ack ({"type":"ack","seq":N}) of a frame sent and not yet acknowledged:
+  // records it and returns true. Anything else (a stale or malformed ack too) goes the
+  // way of every other message.
+  bool fresh_ack(const std::string& text) {
+    if (text.size() > 64 || text.find("\"ack\"") == std::string::npos) return false;
+    const json j = json::parse(text, nullptr, false);
+    if (!j.is_object() || j.value("type", "") != "ack") return false;
+    const auto seq = j.find("seq");
+    if (seq == j.end() || !seq->is_number_integer()) return false;
+    const auto n = seq->get<std::int64_t>();
+    if (n <= acked_seq_ || n > sent_seq_) return false;
+    acked_seq_ = n;
+    return true;
+  }
+
+  // The rate limit (server.hpp): true when this message may be handled.
+  bool admit() {
+    const double rate = impl_.options.client_rate_hz;
+    if (rate <= 0) return true;
+    const double burst = impl_.options.client_burst;
+    const auto now = std::chrono::steady_clock::now();
+    if (!bucket_started_) {
+      bucket_started_ = true;
+      tokens_ = burst;
+    } else {
+      tokens_ = std::min(burst, tokens_ + std::chrono::duration<double>(now - refilled_at_).count() * rate);
+    }
+    refilled_at_ = now;
+    if (tokens_ >= 1.0) {
+      tokens_ -= 1.0;
+      refused_in_row_ = 0;
+      return true;
+    }
+    ++refused_in_row_;
+    impl_.count(&ServerStats::rate_limited);
+    char why[128];
+    std::snprintf(why, sizeof why, "rate limited: more than %g messages/s (burst %d)", rate,
+                  impl_.options.client_burst);
+    if (refused_in_row_ > impl_.options.client_burst) {
+      impl_.count(&ServerStats::clients_rate_limited);
+      close(why);
+    } else if (refused_in_row_ == 1) {
+      if (kind_ == Kind::Dashboard) reply(json{{"type", "reply"}, {"ok", false}, {"reason", why}}.dump());
+      else fox_status(1, why);
+    }
+    return false;
   }
 
   void handle_dashboard(const std::string& text, bool was_text) {
