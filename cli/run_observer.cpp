@@ -332,6 +332,10 @@ void RunObserver::on_attention(const msg::AttentionState& s) {
     const auto& b = s.behaviours[static_cast<std::size_t>(dom)];
     p.dominant_period_min = std::min(p.dominant_period_min, b.period);
     p.dominant_period_max = std::max(p.dominant_period_max, b.period);
+    if (p.last_target_hand != -2 && (b.target_human != p.last_target_human || b.target_hand != p.last_target_hand))
+      ++p.target_changes;
+    p.last_target_human = b.target_human;
+    p.last_target_hand = b.target_hand;
     constexpr double kHandFarM = 0.4, kHandFastMps = 1.0, kHandStillMps = 0.3;
     for (const auto& h : last_facts_.humans) {
       if (h.id != b.target_human || b.target_hand < 0 || b.target_hand > 1) continue;
@@ -520,7 +524,8 @@ std::string RunObserver::json() const {
                       {"period_mean_hand_fast", p.samples_hand_fast > 0 ? json(p.period_sum_hand_fast / static_cast<double>(p.samples_hand_fast)) : json(nullptr)},
                       {"period_mean_hand_still", p.samples_hand_still > 0 ? json(p.period_sum_hand_still / static_cast<double>(p.samples_hand_still)) : json(nullptr)},
                       {"samples_hand_fast", p.samples_hand_fast},
-                      {"samples_hand_still", p.samples_hand_still}});
+                      {"samples_hand_still", p.samples_hand_still},
+                      {"target_changes", p.target_changes}});
   }
   const std::string why = failure();
   json out{{"scenario", scenario_},

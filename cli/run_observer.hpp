@@ -108,6 +108,11 @@ struct PhaseFigures {
   double period_sum_hand_fast = 0, period_sum_hand_still = 0;
   std::int64_t samples_hand_fast = 0, samples_hand_still = 0;
   double last_tau = -1;
+  // How often the dominant behaviour's target (human, hand) changed within the phase
+  // (noisy-threshold: GIVE's hand must not flip under sensor noise).
+  std::int64_t target_changes = 0;
+  std::string last_target_human;
+  int last_target_hand = -2;
 };
 
 class RunObserver final : public Node {

@@ -87,7 +87,7 @@ set_tests_properties(scenario_cluttered_table_inproc PROPERTIES TIMEOUT 300 LABE
 # most one task switch.
 add_test(NAME scenario_noisy_threshold_inproc
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/safety_scenario_test.sh $<TARGET_FILE:heed> noisy-threshold pick,give
-    "r.task_switches <= 1")
+    "r.task_switches <= 1 && r.phases.filter(p => p.task === 'give').every(p => p.target_changes <= 1)")
 set_tests_properties(scenario_noisy_threshold_inproc PROPERTIES TIMEOUT 300 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 # The rest of issue 6's scenario suite (the run report's per-phase figures:
@@ -122,9 +122,9 @@ set_tests_properties(scenario_abrupt_hands_inproc PROPERTIES TIMEOUT 300 LABELS 
 
 # Known failing today (the controller's, not the observer's): a test listed here is
 # registered but DISABLED (ctest reports it "Not Run (Disabled)"); take it off the
-# list when it passes. noisy-threshold: GIVE's target hand flips between erin's two
-# hands under noise (a task_switch each time) and the handover does not complete.
-set(HEED_SAFETY_KNOWN_FAILING scenario_noisy_threshold_inproc)
+# list when it passes. (noisy-threshold passes since GIVE keeps its target hand
+# unless the other is clearly more reachable: controller/src/behaviours/handover.hpp.)
+set(HEED_SAFETY_KNOWN_FAILING)
 foreach(t ${HEED_SAFETY_KNOWN_FAILING})
   set_tests_properties(${t} PROPERTIES DISABLED TRUE)
 endforeach()
@@ -138,11 +138,13 @@ option(HEED_SEED_CAMPAIGN "run every scenario over 20 seeds in ctest" ON)
 # one is registered but DISABLED (ctest: "Not Run (Disabled)"), so that a new scenario
 # cannot turn CI red: add its tests here once its seeds pass. Seen passing, all 20
 # seeds each (after PICK and PLACE run their tails to the end): pick-and-place,
-# pick-and-give, give-human-leaves, fast-intrusion, cluttered-table. Failing today:
-# noisy-threshold (see above) and receive-and-place (the open gripper cannot reach a
+# pick-and-give, give-human-leaves, fast-intrusion, cluttered-table; and (issue 6's
+# rest of the suite) noisy-threshold, place-switched-to-give, look-away-during-give,
+# two-humans. Failing today: receive-and-place (the open gripper cannot reach a
 # presentation point beyond the protective distance from the offering hand).
 set(HEED_CAMPAIGN_VERIFIED)
-foreach(scenario pick-and-place pick-and-give give-human-leaves fast-intrusion cluttered-table)
+foreach(scenario pick-and-place pick-and-give give-human-leaves fast-intrusion cluttered-table
+                 noisy-threshold place-switched-to-give look-away-during-give two-humans)
   list(APPEND HEED_CAMPAIGN_VERIFIED ${scenario}_1001_1010 ${scenario}_1011_1020)
 endforeach()
 if(HEED_SEED_CAMPAIGN)
