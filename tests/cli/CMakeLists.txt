@@ -140,11 +140,11 @@ option(HEED_SEED_CAMPAIGN "run every scenario over 20 seeds in ctest" ON)
 # seeds each (after PICK and PLACE run their tails to the end): pick-and-place,
 # pick-and-give, give-human-leaves, fast-intrusion, cluttered-table; and (issue 6's
 # rest of the suite) noisy-threshold, place-switched-to-give, look-away-during-give,
-# two-humans. Failing today: receive-and-place (the open gripper cannot reach a
+# two-humans, abrupt-hands. Failing today: receive-and-place (the open gripper cannot reach a
 # presentation point beyond the protective distance from the offering hand).
 set(HEED_CAMPAIGN_VERIFIED)
 foreach(scenario pick-and-place pick-and-give give-human-leaves fast-intrusion cluttered-table
-                 noisy-threshold place-switched-to-give look-away-during-give two-humans)
+                 noisy-threshold place-switched-to-give look-away-during-give two-humans abrupt-hands)
   list(APPEND HEED_CAMPAIGN_VERIFIED ${scenario}_1001_1010 ${scenario}_1011_1020)
 endforeach()
 if(HEED_SEED_CAMPAIGN)
