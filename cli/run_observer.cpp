@@ -370,6 +370,16 @@ void RunObserver::on_facts(const msg::SpatialFacts& f) {
     const bool near = std::any_of(h.hands.begin(), h.hands.end(),
                                   [](const msg::HandFacts& k) { return k.distance_to_ee < 0.25; });
     if (near && f.gripper == msg::GripperState::Holding) handing_until_s_ = now + kHandingGrace;
+    // RECEIVE (docs/handover.md): the hand putting its object into the open, stopped
+    // gripper touches the fingers while the object is within kReceivingM of the tcp.
+    constexpr double kReceivingM = 0.06;
+    const bool receiving = std::any_of(h.hands.begin(), h.hands.end(), [&](const msg::HandFacts& k) {
+      if (k.holding.empty() || k.distance_to_ee >= 0.25) return false;
+      for (const auto& o : f.objects)
+        if (o.id == k.holding) return o.distance_to_gripper < kReceivingM;
+      return false;
+    });
+    if (receiving) handing_until_s_ = now + kHandingGrace;
     const bool handing = near && now <= handing_until_s_;
     if (h.distance_human_robot <= 0.0 && !handing) contact = true;
   }

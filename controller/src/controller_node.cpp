@@ -43,10 +43,33 @@ constexpr double kHandoverForward = 0.55;  // m, horizontal, pelvis -> robot bas
 constexpr double kHandoverHeight = 1.15;   // m above the floor
 constexpr double kHandoverPull = 0.05;     // m per step, up to kHandoverPullMax
 constexpr double kHandoverPullMax = 0.20;  // m
-// RECEIVE: the open gripper waits this far above the offered object's grasp point
-// and this much nearer the robot; the human puts the object into it.
-constexpr double kReceiveAbove = 0.20;      // m
-constexpr double kReceiveNearer = 0.10;     // m
+// RECEIVE: the robot presents its open gripper at a pre-receive pose, facing the
+// person with its fingers horizontal, between the robot and the offered object and
+// above it, and holds still there; the person puts the object into the gripper (the
+// twin's presented offer, twin/src/human_motion.cpp). The pose is chosen so that
+//  - the offering hand (palm to fingertips) is at least kReceiveClearance from the
+//    gripper: above the protective separation distance of a still hand (0.2 m with
+//    the default margins) with room for the tracker's noise, so the monitor lets the
+//    arm arrive; a pose over the object held out at arm's length would be nearer;
+//  - the person reaches it: the hand, kReceiveGraspAboveHand below the object's grasp
+//    point, within the arm's reach of the shoulder (heed's human model), and the tcp
+//    within kReceiveNear of the pelvis horizontally (where a person takes an offered
+//    gripper to be presented to them);
+//  - the arm reaches it (IK).
+// Candidates: kReceiveForward m from the pelvis toward the robot (the object's lateral
+// offset kept), kReceiveUp m above the object's grasp point, the approach horizontal
+// or pitched down by kReceivePitch.
+constexpr double kReceiveClearance = 0.26;          // m, hand surface to the gripper
+constexpr double kReceiveGripperHalfWidth = 0.03;   // m, the gripper's fingers and palm about the tcp axis
+constexpr double kReceiveGraspAboveHand = 0.12;     // m, the object on the palm: tcp above the hand point (twin: kOfferBelowTcp)
+constexpr double kReceiveReachMargin = 0.05;        // m inside the person's stretched arm
+constexpr double kReceiveNear = 0.60;               // m, horizontal from the pelvis (the twin's presented: 0.62)
+constexpr double kReceiveForward[] = {0.56, 0.52, 0.58, 0.48, 0.44};  // far first: the arm held out straight keeps the fingers low
+constexpr double kReceiveUp[] = {0.20, 0.25, 0.15, 0.30, 0.10, 0.35};
+constexpr double kReceivePitch[] = {0.0, 0.5};      // rad, approach below the horizontal
+constexpr double kReceiveRetreat = 0.12;            // m back toward the robot after the human let go
+constexpr double kReceiveArrived = 0.10;            // m: the object is at the gripper before the arm stopped
+constexpr double kSideHeldPlaceHeight = 0.20;       // m, tcp above the place target: the object's bottom 8 cm above the rim (clear of one placed before)
 constexpr double kInGripperTolerance = 0.03;  // m between the object's grasp point and the tcp
 constexpr double kFollowThreshold = 0.05;  // m the handover point may move before a replan
 constexpr double kGraspedDistance = 0.10;  // m: the hand is at the object (GIVE)
@@ -59,6 +82,20 @@ constexpr int kHandoverPlanRetries = 20;   // GIVE/RECEIVE: plans retried 0.5 s 
 using geometry::to_eigen;
 using geometry::to_msg;
 double yaw_of(const msg::Quat& q) { return geometry::yaw_of(geometry::to_eigen(q)); }
+
+// A tcp pose whose approach (tcp z) is `approach` with the fingers opening
+// horizontally (tcp y horizontal): a side grasp of an upright object.
+Eigen::Isometry3d facing(const Eigen::Vector3d& position, const Eigen::Vector3d& approach) {
+  const Eigen::Vector3d z = approach.normalized();
+  Eigen::Vector3d y = Eigen::Vector3d::UnitZ().cross(z);
+  y = y.norm() > 1e-6 ? y.normalized() : Eigen::Vector3d::UnitY();
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear().col(0) = y.cross(z);
+  pose.linear().col(1) = y;
+  pose.linear().col(2) = z;
+  pose.translation() = position;
+  return pose;
+}
 
 // A tcp pose pointing down (tcp z = −world z), fingers across `yaw`.
 Eigen::Isometry3d top_down(const Eigen::Vector3d& position, double yaw) {
@@ -139,6 +176,7 @@ struct ControllerNode::Impl : StopListener {
   double interaction_max_m;
   double planner_timeout_s;
   double pelvis_height;  // of heed's human model: the floor is this far below a pelvis
+  model::HumanDimensions human_body;  // its arm, for RECEIVE's pre-receive pose
 
   msg::SpatialFacts facts;
   msg::JointState joints;
@@ -176,7 +214,8 @@ struct ControllerNode::Impl : StopListener {
         tick_s(c.number("clock.attention_tick_s")),
         interaction_max_m(c.number("spaces.interaction_max_m")),
         planner_timeout_s(c.number("planner.timeout_s")),
-        pelvis_height(model::HumanModel().pelvis_height()) {
+        pelvis_height(model::HumanModel().pelvis_height()),
+        human_body(model::HumanModel().dimensions()) {
     joint_command = t.writer<msg::JointCommand>();
     gripper_command = t.writer<msg::GripperCommand>();
     plan_request = t.writer<msg::PlanRequest>();
@@ -265,6 +304,64 @@ struct ControllerNode::Impl : StopListener {
     }
     return std::nullopt;
   }
+  // RECEIVE's pre-receive pose and its IK (see kReceiveClearance), or nullopt while
+  // there is none (the person is still walking up, or stands out of reach).
+  struct ReceivePose {
+    Eigen::Isometry3d pose;
+    JointVector q;
+    double clearance;  // m, estimated hand surface to gripper
+  };
+  std::optional<ReceivePose> receive_pose() const {
+    const auto* o = object(task.object);
+    const auto* h = human(task.human);
+    if (!o || !h) return std::nullopt;
+    const Eigen::Vector3d pelvis = to_eigen(h->pelvis);
+    const Eigen::Vector3d centre = to_eigen(o->pose.position);
+    const Eigen::Vector3d grasp = centre + Eigen::Vector3d(0, 0, 0.05 - kGraspDepth);  // a 10 cm object
+    int k = h->hands[0].holding == task.object ? 0 : h->hands[1].holding == task.object ? 1 : -1;
+    if (k < 0)
+      k = (to_eigen(h->hands[0].position) - centre).norm() < (to_eigen(h->hands[1].position) - centre).norm() ? 0 : 1;
+    const Eigen::Vector3d hand = to_eigen(h->hands[static_cast<std::size_t>(k)].position);
+    Eigen::Vector3d toward(-pelvis.x(), -pelvis.y(), 0.0);  // from the person toward the robot
+    toward = toward.norm() > 1e-6 ? toward.normalized() : Eigen::Vector3d(-1, 0, 0);
+    const Eigen::Vector3d lateral = Eigen::Vector3d::UnitZ().cross(toward);
+    const double hand_side = (hand - pelvis).dot(lateral) >= 0 ? 1.0 : -1.0;
+    const Eigen::Vector3d shoulder =
+        pelvis + Eigen::Vector3d(0, 0, human_body.spine_offset + human_body.chest_offset + human_body.shoulder_above_chest) +
+        lateral * hand_side * human_body.shoulder_half_width;
+    const double arm_reach = human_body.upper_arm + human_body.forearm + human_body.grasp;
+    // The hand as a capsule from the grasp point in the palm to the fingertips,
+    // pointing away from the shoulder.
+    const Eigen::Vector3d fingertips = hand + (hand - shoulder).normalized() * (human_body.hand - human_body.grasp);
+    constexpr double kHandRadius = 0.035;  // heed's human model
+    const auto to_hand = [&](const Eigen::Vector3d& p) {
+      const Eigen::Vector3d ab = fingertips - hand;
+      const double t = std::clamp((p - hand).dot(ab) / std::max(1e-9, ab.squaredNorm()), 0.0, 1.0);
+      return (p - (hand + t * ab)).norm() - kHandRadius - kReceiveGripperHalfWidth;
+    };
+    const double side_offset = (centre - pelvis).dot(lateral);
+    model::IkOptions options;
+    options.position_tolerance = 1e-3;
+    options.orientation_tolerance = 1e-2;
+    for (const double up : kReceiveUp)
+      for (const double forward : kReceiveForward)
+        for (const double pitch : kReceivePitch) {
+          if (std::hypot(forward, side_offset) > kReceiveNear) continue;
+          Eigen::Vector3d p = pelvis + toward * forward + lateral * side_offset;
+          p.z() = grasp.z() + up;
+          if ((p - Eigen::Vector3d(0, 0, kReceiveGraspAboveHand) - shoulder).norm() > arm_reach - kReceiveReachMargin)
+            continue;
+          const Eigen::Vector3d approach = -toward * std::cos(pitch) - Eigen::Vector3d::UnitZ() * std::sin(pitch);
+          double clearance = 1e9;
+          for (const double along : {0.02, 0.0, -0.05, -0.10}) clearance = std::min(clearance, to_hand(p + approach * along));
+          if (clearance < kReceiveClearance) continue;
+          const auto pose = facing(p, approach);
+          const auto ik = kinematics.solve_pose(pose, to_eigen(q_command), options);
+          if (ik.converged) return ReceivePose{pose, ik.q, clearance};
+        }
+    return std::nullopt;
+  }
+
   // A tcp pose the arm can reach, first of `candidates`, else the first one.
   Eigen::Isometry3d first_reachable(const std::vector<Eigen::Isometry3d>& candidates) const {
     model::IkOptions options;
@@ -290,7 +387,15 @@ struct ControllerNode::Impl : StopListener {
           why = "object '" + task.object + "' is not seen";
           return std::nullopt;
         }
-        if (nth >= 2 || (task.state == msg::ExecutiveState::Receive && nth >= 1)) {  // lift straight up from where the tcp is
+        if (task.state == msg::ExecutiveState::Receive && nth >= 1) {
+          // Back toward the robot and a little up, the grasp kept: away from the hand.
+          Eigen::Vector3d back(-tcp.translation().x(), -tcp.translation().y(), 0.0);
+          back = back.norm() > 1e-6 ? back.normalized() : Eigen::Vector3d(-1, 0, 0);
+          Eigen::Isometry3d pose = tcp;
+          pose.translation() += back * kReceiveRetreat + Eigen::Vector3d(0, 0, 0.05);
+          return pose;
+        }
+        if (nth >= 2) {  // lift straight up from where the tcp is
           return top_down(tcp.translation() + Eigen::Vector3d(0, 0, kLiftHeight),
                           std::atan2(tcp.linear()(1, 0), tcp.linear()(0, 0)));
         }
@@ -299,14 +404,8 @@ struct ControllerNode::Impl : StopListener {
         const Eigen::Vector3d grasp = center + Eigen::Vector3d(0, 0, height / 2 - kGraspDepth);
         const double yaw = yaw_of(o->pose.orientation);
         if (task.state == msg::ExecutiveState::Receive) {
-          // The open gripper waits above and in front of the offered object.
-          Eigen::Vector3d toward(-grasp.x(), -grasp.y(), 0.0);
-          toward = toward.norm() > 1e-6 ? toward.normalized() : Eigen::Vector3d(-1, 0, 0);
-          std::vector<Eigen::Isometry3d> candidates;
-          for (double nearer = kReceiveNearer; nearer <= kReceiveNearer + 0.1 + 1e-9; nearer += 0.05)
-            for (double above : {kReceiveAbove, kReceiveAbove - 0.03})
-              candidates.push_back(top_down(grasp + toward * nearer + Eigen::Vector3d(0, 0, above), yaw));
-          return first_reachable(candidates);
+          why = "no pre-receive pose";  // begin_step asks receive_pose() itself
+          return std::nullopt;
         }
         return top_down(nth == 0 ? grasp + Eigen::Vector3d(0, 0, kPreGraspHeight) : grasp, yaw);
       }
@@ -317,6 +416,33 @@ struct ControllerNode::Impl : StopListener {
           return std::nullopt;
         }
         const Eigen::Vector3d p = to_eigen(t->pose.position);
+        // An object received from a person is held from the side (RECEIVE's side
+        // grasp, fingers horizontal): it is placed upright with the approach kept
+        // horizontal, pointing away from the base, and lowered further (it hangs
+        // below the tcp); turned top-down it would lie across the fingers.
+        if (tcp.linear().col(2).z() > -0.5) {
+          Eigen::Vector3d out(p.x(), p.y(), 0.0);
+          out = out.norm() > 1e-6 ? out.normalized() : Eigen::Vector3d::UnitX();
+          const Eigen::Vector3d across = Eigen::Vector3d::UnitZ().cross(out);
+          if (nth <= 1) {
+            // The first approach the arm reaches: over the target toward the base
+            // (the wrist beyond it), across, or away from the base.
+            const Eigen::Vector3d at = p + Eigen::Vector3d(0, 0, nth == 0 ? kAbovePlace : kSideHeldPlaceHeight);
+            std::vector<Eigen::Isometry3d> candidates;
+            for (const Eigen::Vector3d& a : {Eigen::Vector3d(-out), Eigen::Vector3d(across), Eigen::Vector3d(-across),
+                                             Eigen::Vector3d(out)})
+              candidates.push_back(facing(at, a));
+            if (nth == 1) {
+              // Keep the approach of the first place pose (the arm only goes down).
+              const Eigen::Vector3d a = tcp.linear().col(2);
+              candidates.insert(candidates.begin(), facing(at, Eigen::Vector3d(a.x(), a.y(), 0.0)));
+            }
+            return first_reachable(candidates);
+          }
+          Eigen::Isometry3d up = tcp;
+          up.translation() += Eigen::Vector3d(0, 0, kAbovePlace * 0.5);
+          return up;
+        }
         if (nth == 0) return top_down(p + Eigen::Vector3d(0, 0, kAbovePlace), 0.0);
         if (nth == 1) return top_down(p + Eigen::Vector3d(0, 0, kAbovePlace * 0.5), 0.0);
         return top_down(tcp.translation() + Eigen::Vector3d(0, 0, kAbovePlace * 0.5), 0.0);
@@ -377,8 +503,11 @@ struct ControllerNode::Impl : StopListener {
         break;
       case msg::ExecutiveState::Receive:
         // The second MovePose of PICK (down onto the object) is the human's here:
-        // the robot waits with its gripper open until the object is in it.
-        task.steps = {{K::Open}, {K::MovePose}, {K::WaitInGripper}, {K::Close}, {K::WaitReleased}, {K::MovePose, true}};
+        // the robot presents its open gripper and waits until the object is in it.
+        // From the close on the receive runs to its end: the executive sees the
+        // gripper holding (RECEIVE no longer released) while the hand still holds it.
+        task.steps = {{K::Open}, {K::MovePose}, {K::WaitInGripper}, {K::Close, true}, {K::WaitReleased, true},
+                      {K::MovePose, true}};
         break;
       default: task.state = msg::ExecutiveState::Idle; return;
     }
@@ -450,6 +579,25 @@ struct ControllerNode::Impl : StopListener {
         request_plan(kinematics.rest_posture(), nullptr);
         return;
       case StepKind::MovePose: {
+        if (task.state == msg::ExecutiveState::Receive && !step.tail) {
+          if (!object(task.object)) return fail_task("object '" + task.object + "' is not seen");
+          const auto present = receive_pose();
+          if (!present) {
+            // No pose yet outside the protective distance and within both arms' reach
+            // (the person is walking up): try again every half second; the executive
+            // aborts if the person leaves or stops offering.
+            task.phase = Phase::Ready;
+            task.phase_start_s = now_s;
+            return;
+          }
+          char detail[160];
+          std::snprintf(detail, sizeof detail, "pre-receive tcp (%.2f, %.2f, %.2f), hand clearance %.2f m",
+                        present->pose.translation().x(), present->pose.translation().y(),
+                        present->pose.translation().z(), present->clearance);
+          emit(msg::EventLevel::Info, "receive_pose", detail);
+          request_plan(present->q, &present->pose);
+          return;
+        }
         std::string why;
         const auto pose = pose_for_step(task.index, why);
         if (!pose) return fail_task(why);
@@ -557,9 +705,26 @@ struct ControllerNode::Impl : StopListener {
             return;
           }
         }
+        if (!step.tail && task.state == msg::ExecutiveState::Receive) {
+          // The person brings the object to the gripper before the arm stopped (the
+          // monitor slows the last centimetres): it is presented where it is.
+          if (const auto* o = object(task.object)) {
+            const Eigen::Vector3d grasp = to_eigen(o->pose.position) + Eigen::Vector3d(0, 0, 0.05 - kGraspDepth);
+            if ((grasp - kinematics.tcp_pose(to_eigen(q_command)).translation()).norm() < kReceiveArrived) {
+              executor.clear(q_command);
+              next_step();
+              return;
+            }
+          }
+        }
         if (!step.tail && (task.state == msg::ExecutiveState::Give || task.state == msg::ExecutiveState::Receive)) {
           const auto point = follow_point();
-          if (point && (*point - task.planned_hand).norm() > kFollowThreshold) {
+          // RECEIVE: an object coming toward the gripper is the person handing it over.
+          const Eigen::Vector3d tcp = kinematics.tcp_pose(to_eigen(q_command)).translation();
+          const bool coming = point && task.state == msg::ExecutiveState::Receive &&
+                              (task.planned_hand - tcp).norm() - (*point - tcp).norm() >
+                                  0.7 * (*point - task.planned_hand).norm();
+          if (point && !coming && (*point - task.planned_hand).norm() > kFollowThreshold) {
             aborting = true;  // decelerate along the path, then plan again to the hand
             restart_step = true;
             return;
@@ -617,6 +782,8 @@ struct ControllerNode::Impl : StopListener {
           if (ours) {
             emit(msg::EventLevel::Info, "grasp", task.object);
             next_step();
+          } else if (!joints.gripper_holding && elapsed > kGripperTimeout) {
+            return fail_task("the gripper closed on nothing");  // the next RECEIVE opens it again
           }
         }
         if (task.active() && task.phase == Phase::Waiting && elapsed > kHandoverTimeout)

@@ -24,6 +24,21 @@ add_test(NAME scenario_give_human_leaves_inproc
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenario_test.sh $<TARGET_FILE:heed> give-human-leaves pick,place)
 set_tests_properties(scenario_give_human_leaves_inproc PROPERTIES TIMEOUT 300 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+# RECEIVE end to end in process (issue 6, docs/handover.md): the robot presents its
+# open gripper outside the protective separation distance of the offering hand and
+# holds still, the person puts the object into it, the robot closes, waits for the
+# let-go, retreats and places. About 30 s simulated, 10-25 s wall.
+add_test(NAME scenario_receive_and_place_inproc
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenario_test.sh $<TARGET_FILE:heed> receive-and-place receive,place)
+set_tests_properties(scenario_receive_and_place_inproc PROPERTIES TIMEOUT 300 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+# receive-while-holding: frank offers box2 while the robot holds box1: SPEC §4 "place
+# first, then receive".
+add_test(NAME scenario_receive_while_holding_inproc
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenario_test.sh $<TARGET_FILE:heed> receive-while-holding
+    pick,place,receive,place)
+set_tests_properties(scenario_receive_while_holding_inproc PROPERTIES TIMEOUT 400 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
 # Issue 6: pick-and-place, pick-and-give and receive-and-place as separate processes
 # over DDS in lock step (the launcher's observer one of the barrier's nodes) against

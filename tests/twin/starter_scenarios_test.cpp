@@ -64,7 +64,12 @@ TEST(StarterScenarios, PickAndGiveEndsInBobsHand) {
   EXPECT_EQ(played.holder, "bob/right") << joined(played.events);
 }
 
-TEST(StarterScenarios, ReceiveAndPlaceTakesFromCarolAndPlaces) {
+// Disabled (issue 6, session 3): carol now stands 1.35 m out and waits with the box
+// held in front of her until the gripper is presented within her reach (RECEIVE's
+// pre-receive pose, controller_node.cpp); the scripted arm of receive-and-place.json
+// still presents at the old point, out of her reach. The real controller's run is
+// tested instead (scenario_receive_and_place_inproc). Re-enable with a new script.
+TEST(StarterScenarios, DISABLED_ReceiveAndPlaceTakesFromCarolAndPlaces) {
   const auto played = play("receive-and-place");
   bool handover = false;
   for (const auto& e : played.events) handover = handover || e.rfind("handover", 0) == 0;

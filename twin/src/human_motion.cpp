@@ -13,6 +13,10 @@ namespace {
 // Heights above the floor of the points the hands go to (m).
 constexpr double kOfferHeight = 1.10;
 constexpr double kCarryHeight = 1.10;
+constexpr double kCarryForward = 0.30;       // m in front of the pelvis
+// A presented offer waits nearer the body than a carried object: the hand out of the
+// way of the robot's arm at rest and of its path to the pre-receive pose.
+constexpr double kOfferReadyForward = 0.18;  // m in front of the pelvis
 
 constexpr double kTurnRate = 4.0;   // rad/s
 constexpr double kHandSpeed = 1.5;  // m/s
@@ -27,6 +31,10 @@ constexpr double kPresentedReachMargin = 0.05;  // m beyond the stretched arm
 constexpr double kPresentedNear = 0.62;         // m, horizontal from the pelvis
 // The grasp point of a top grasp: this far below the object's top (the controller's).
 constexpr double kGripperDepth = 0.03;  // m
+// ... and the person stops the object this much lower: the fingers of the hand under
+// it, pointing up along its side, stay clear of the gripper's fingers (a side grasp
+// holds it with the fingers' lower half).
+constexpr double kOfferBelowTcp = 0.02;  // m
 
 Vec3 add(const Vec3& a, const Vec3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
 Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
@@ -214,9 +222,6 @@ void HumanMotion::start_action(const HumanAction& a, double t) {
 }
 
 Vec3 HumanMotion::hand_target(int h, const HumanWorldView& world) const {
-  const double side = h == 0 ? 1.0 : -1.0;
-  const Vec3 forward{std::cos(state_.yaw), std::sin(state_.yaw), 0};
-  const Vec3 left{-std::sin(state_.yaw), std::cos(state_.yaw), 0};
   auto resolve = [&](const LookTarget& target) -> Vec3 {
     switch (target.kind) {
       case LookTarget::Kind::Robot: return world.robot_tcp;
@@ -236,15 +241,28 @@ Vec3 HumanMotion::hand_target(int h, const HumanWorldView& world) const {
     }
     case HandMode::Reach: return resolve(reach_target_[h]);
     case HandMode::Offer: {
+      // The gripper has closed on the offered object: the hand keeps still until it
+      // lets go (notify_robot_grasped), so the object stays where the fingers hold it.
+      if (let_go_at_[h] >= 0) return state_.hand[h];
       if (presented_mode_[h] && handing_[h] && world.object_position && !holding_[h].empty()) {
         // Put the object into the presented gripper: its grasp point (kGripperDepth
         // below its top) onto the tcp; the object sits on the palm at `offset`.
         if (auto object = world.object_position(holding_[h])) {
           const Vec3 offset = sub(*object, state_.hand[h]);
           const double half_height = std::max(0.0, offset[2] - 0.03);
-          const Vec3 centre = add(world.robot_tcp, Vec3{0, 0, kGripperDepth - half_height});
+          const Vec3 centre = add(world.robot_tcp, Vec3{0, 0, kGripperDepth - half_height - kOfferBelowTcp});
           return sub(centre, offset);
         }
+      }
+      // A presented offer waits with the object held in front of the body (where a
+      // carried object is) until the robot presents its open gripper: held out at
+      // the offer point, the hand would be nearer the robot than the protective
+      // separation distance wherever the gripper could wait for it (see
+      // controller_node.cpp, RECEIVE).
+      if (presented_mode_[h]) {
+        const Vec3 forward{std::cos(state_.yaw), std::sin(state_.yaw), 0};
+        const Vec3 carry = carry_point(h);
+        return add(carry, scale(forward, kOfferReadyForward - kCarryForward));
       }
       return offer_point(h == 0 ? Hand::Left : Hand::Right);
     }
@@ -260,13 +278,18 @@ Vec3 HumanMotion::hand_target(int h, const HumanWorldView& world) const {
       if (world.robot_held_object) return add(*world.robot_held_object, Vec3{0, 0, -0.05});
       return offer_point(h == 0 ? Hand::Left : Hand::Right);
     }
-    case HandMode::Carry: {
-      Vec3 p = add(add(state_.pelvis, scale(forward, 0.30)), scale(left, 0.15 * side));
-      p[2] = floor_z_ + kCarryHeight;
-      return p;
-    }
+    case HandMode::Carry: return carry_point(h);
   }
   return state_.hand[h];
+}
+
+Vec3 HumanMotion::carry_point(int h) const {
+  const double side = h == 0 ? 1.0 : -1.0;
+  const Vec3 forward{std::cos(state_.yaw), std::sin(state_.yaw), 0};
+  const Vec3 left{-std::sin(state_.yaw), std::cos(state_.yaw), 0};
+  Vec3 p = add(add(state_.pelvis, scale(forward, kCarryForward)), scale(left, 0.15 * side));
+  p[2] = floor_z_ + kCarryHeight;
+  return p;
 }
 
 bool HumanMotion::condition_met(const HumanAction& a, const HumanWorldView& world) const {

@@ -35,6 +35,7 @@ using Rng = std::mt19937_64;
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kFloorZ = -0.72;  // the starter scenarios' floor (the table top at z = 0)
+constexpr double kReceiveStandBack = 0.2;  // m further out for a receive trial (see participant_scenario)
 
 struct Action {
   double t;
@@ -277,7 +278,12 @@ ParticipantScenario participant_scenario(const Participant& who, TrialPhase phas
                    {"speed", round3(std::clamp(normal(rng, h.walk_speed, h.walk_speed_spread), 0.3, 2.5))}});
   } else {
     const double lateral = uniform(rng, -0.3, 0.2);
-    const double range = std::clamp(normal(rng, h.stand_distance, 0.03), 0.95, 1.18);
+    // A person offering an object (receive) stops further out than one asking for
+    // one: the robot presents its open gripper between them, outside the protective
+    // separation distance of the offering hand, within both arms' reach
+    // (controller_node.cpp, RECEIVE).
+    const double receive_back = phase == TrialPhase::Receive ? kReceiveStandBack : 0.0;
+    const double range = std::clamp(normal(rng, h.stand_distance, 0.03), 0.95, 1.18) + receive_back;
     const Point stand{std::sqrt(range * range - lateral * lateral), lateral};
     if (phase == TrialPhase::Receive) tl.add(0.0, {{"action", "hold"}, {"hand", "right"}, {"object", "box1"}});
     const double arrive = walk_in(tl, rng, h, start, stand, t_start);

@@ -6,11 +6,25 @@
 //   f_pk = (p_max − p_min)·σ1/dmax_pk + p_min (Eq. 14): linear in the distance up to
 //   dmax_pk, p_max beyond (φ clamps).
 //   α_pk = p_pk / p_max (Eq. 15): slow near the object (Fitts).
+#include <cmath>
+
 #include "behaviours/common.hpp"
 #include "heed/controller/behaviours.hpp"
 
 namespace heed::controller {
 namespace {
+
+// An object standing at a place target (within kPlacedRadius of it horizontally):
+// PLACE put it there, PICK leaves it (a second object received would otherwise lose
+// to picking the first one out of the basket again).
+constexpr double kPlacedRadius = 0.15;  // m, about a basket's half width
+bool at_place_target(const msg::SpatialFacts& facts, const msg::ObjectFacts& object) {
+  for (const auto& target : facts.targets)
+    if (std::hypot(object.pose.position[0] - target.pose.position[0], object.pose.position[1] - target.pose.position[1]) <
+        kPlacedRadius)
+      return true;
+  return false;
+}
 
 class Pick final : public Behaviour {
  public:
@@ -27,6 +41,7 @@ class Pick final : public Behaviour {
     const msg::ObjectFacts* best = nullptr;
     for (const auto& object : facts.objects) {
       if (!object.visible || !object.holder.empty()) continue;
+      if (at_place_target(facts, object)) continue;  // placed already: not picked up again
       if (object.distance_to_gripper > p_.range_m || object.robot_reach_cost >= k_reach_) continue;
       if (best == nullptr || object.robot_reach_cost < best->robot_reach_cost ||
           (object.robot_reach_cost == best->robot_reach_cost &&

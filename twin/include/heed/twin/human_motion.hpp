@@ -112,6 +112,8 @@ class HumanMotion {
 
   // The point a hand of this human offers at: in front of the body toward the robot.
   Vec3 offer_point(Hand hand) const;
+  // Where a hand carries an object (hold), and where a presented offer waits.
+  Vec3 carry_point(int hand) const;
 
  private:
   void start_action(const HumanAction& action, double t);
