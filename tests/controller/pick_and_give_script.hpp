@@ -75,6 +75,7 @@ inline msg::SpatialFacts pick_and_give_facts(int t, const PickAndGiveOptions& op
   cup.visible = true;
   cup.distance_to_gripper = t < 300 ? 0.7 * (1.0 - t / 300.0) : (holding ? 0.01 : 0.5);
   cup.robot_reach_cost = 0.2;
+  cup.pose.position = {0.5, -0.15, 0.05};  // on the table, away from the basket (PICK skips placed objects)
   cup.holder = holding ? "robot" : (given ? "alice/right" : "");
   f.objects.push_back(cup);
   for (int i = 0; i < options.extra_objects; ++i) {
@@ -90,6 +91,7 @@ inline msg::SpatialFacts pick_and_give_facts(int t, const PickAndGiveOptions& op
   basket.id = "basket";
   basket.distance_to_gripper = 0.6;
   basket.robot_reach_cost = 0.3;
+  basket.pose.position = {0.35, 0.35, 0.05};
   f.targets.push_back(basket);
 
   f.gripper = holding ? msg::GripperState::Holding : msg::GripperState::Open;
