@@ -71,6 +71,9 @@ constexpr double kReceiveRetreat = 0.12;            // m back toward the robot a
 constexpr double kReceiveArrived = 0.10;            // m: the object is at the gripper before the arm stopped
 constexpr double kSideHeldPlaceHeight = 0.20;       // m, tcp above the place target: the object's bottom 8 cm above the rim (clear of one placed before)
 constexpr double kInGripperTolerance = 0.03;  // m between the object's grasp point and the tcp
+constexpr double kInGripperDwell = 0.2;       // s the object stays within it before the close
+constexpr double kOpenGripper = 0.09;         // m opening: the gripper is open (fully: 0.1)
+constexpr int kMaxMissedGrasps = 3;           // RECEIVE: closings on nothing before it is given up
 constexpr double kFollowThreshold = 0.05;  // m the handover point may move before a replan
 constexpr double kGraspedDistance = 0.10;  // m: the hand is at the object (GIVE)
 constexpr double kGraspedTime = 0.25;      // s the hand must stay there before we let go
@@ -768,11 +771,21 @@ struct ControllerNode::Impl : StopListener {
             task.grasped_since_s = -1;
           }
         } else if (step.kind == StepKind::WaitInGripper) {
+          // The object within grasp tolerance of the open gripper and kept there for
+          // kInGripperDwell (the person has stopped moving it): close.
           const auto* o = object(task.object);
-          if (o) {
+          const bool open = joints.gripper_opening >= kOpenGripper;
+          bool in = false;
+          if (o && open) {
             const Eigen::Vector3d grasp = to_eigen(o->pose.position) + Eigen::Vector3d(0, 0, 0.05 - kGraspDepth);
             const Eigen::Vector3d tcp = kinematics.tcp_pose(to_eigen(q_command)).translation();
-            if ((grasp - tcp).norm() < kInGripperTolerance) next_step();
+            in = (grasp - tcp).norm() < kInGripperTolerance;
+          }
+          if (!in) {
+            task.grasped_since_s = -1;
+          } else {
+            if (task.grasped_since_s < 0) task.grasped_since_s = now_s;
+            if (now_s - task.grasped_since_s >= kInGripperDwell) next_step();
           }
         } else if (step.kind == StepKind::WaitTaken) {
           if (!joints.gripper_holding) next_step();
@@ -783,7 +796,20 @@ struct ControllerNode::Impl : StopListener {
             emit(msg::EventLevel::Info, "grasp", task.object);
             next_step();
           } else if (!joints.gripper_holding && elapsed > kGripperTimeout) {
-            return fail_task("the gripper closed on nothing");  // the next RECEIVE opens it again
+            // Closed beside the object: open again and wait for it (a few times).
+            if (++task.plan_failures > kMaxMissedGrasps) return fail_task("the gripper closed on nothing");
+            emit(msg::EventLevel::Warning, "grasp_missed", task.object);
+            msg::GripperCommand g;
+            g.stamp_ns = static_cast<std::int64_t>(now_s * 1e9);
+            g.action = msg::GripperAction::Open;
+            g.source = "controller";
+            gripper_command.publish(g);
+            for (std::size_t i = 0; i < task.steps.size(); ++i)
+              if (task.steps[i].kind == StepKind::WaitInGripper) task.index = i;
+            task.phase = Phase::Waiting;
+            task.phase_start_s = now_s;
+            task.grasped_since_s = -1;
+            return;
           }
         }
         if (task.active() && task.phase == Phase::Waiting && elapsed > kHandoverTimeout)

@@ -51,8 +51,9 @@ foreach(scenario pick-and-place pick-and-give receive-and-place)
   set_tests_properties(dds_vs_inproc_${scenario} PROPERTIES TIMEOUT 600 LABELS "integration;dds"
     ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 endforeach()
-# receive-and-place does not complete in process yet (the receive fix is under way):
-# take it off this list when scenario receive-and-place passes in process.
+# receive-and-place passes in process (20/20 seeds) since RECEIVE presents outside the
+# protective distance (docs/handover.md); its DDS comparison has not been run yet:
+# take it off this list once dds_vs_inproc_receive-and-place passes.
 set_tests_properties(dds_vs_inproc_receive-and-place PROPERTIES DISABLED TRUE)
 
 # Fail-safe and supervision (issue 9): kill -9 each process of a real-time
@@ -155,11 +156,14 @@ option(HEED_SEED_CAMPAIGN "run every scenario over 20 seeds in ctest" ON)
 # seeds each (after PICK and PLACE run their tails to the end): pick-and-place,
 # pick-and-give, give-human-leaves, fast-intrusion, cluttered-table; and (issue 6's
 # rest of the suite) noisy-threshold, place-switched-to-give, look-away-during-give,
-# two-humans, abrupt-hands. Failing today: receive-and-place (the open gripper cannot reach a
-# presentation point beyond the protective distance from the offering hand).
+# two-humans, abrupt-hands; receive-and-place (RECEIVE presents the open gripper outside
+# the protective distance, docs/handover.md). Not yet: receive-while-holding (some
+# seeds: PLACE's retreat to rest swings the stretched arm past the waiting person, who
+# takes the stopped gripper as presented and puts the box into it mid-PLACE).
 set(HEED_CAMPAIGN_VERIFIED)
 foreach(scenario pick-and-place pick-and-give give-human-leaves fast-intrusion cluttered-table
-                 noisy-threshold place-switched-to-give look-away-during-give two-humans abrupt-hands)
+                 noisy-threshold place-switched-to-give look-away-during-give two-humans abrupt-hands
+                 receive-and-place)
   list(APPEND HEED_CAMPAIGN_VERIFIED ${scenario}_1001_1010 ${scenario}_1011_1020)
 endforeach()
 if(HEED_SEED_CAMPAIGN)
