@@ -71,6 +71,7 @@ constexpr double kReceiveRetreat = 0.12;            // m back toward the robot a
 constexpr double kReceiveArrived = 0.10;            // m: the object is at the gripper before the arm stopped
 constexpr double kSideHeldPlaceHeight = 0.20;       // m, tcp above the place target: the object's bottom 8 cm above the rim (clear of one placed before)
 constexpr double kInGripperTolerance = 0.03;  // m between the object's grasp point and the tcp
+constexpr double kReceiveStanding = 0.15;     // m/s: RECEIVE presents to a person who has stopped walking
 constexpr double kInGripperDwell = 0.2;       // s the object stays within it before the close
 constexpr double kOpenGripper = 0.09;         // m opening: the gripper is open (fully: 0.1)
 constexpr int kMaxMissedGrasps = 3;           // RECEIVE: closings on nothing before it is given up
@@ -584,7 +585,9 @@ struct ControllerNode::Impl : StopListener {
       case StepKind::MovePose: {
         if (task.state == msg::ExecutiveState::Receive && !step.tail) {
           if (!object(task.object)) return fail_task("object '" + task.object + "' is not seen");
-          const auto present = receive_pose();
+          const auto* person = human(task.human);
+          const bool standing = person && to_eigen(person->pelvis_velocity).norm() < kReceiveStanding;
+          const auto present = standing ? receive_pose() : std::nullopt;
           if (!present) {
             // No pose yet outside the protective distance and within both arms' reach
             // (the person is walking up): try again every half second; the executive
