@@ -332,6 +332,10 @@ void RunObserver::on_attention(const msg::AttentionState& s) {
     const auto& b = s.behaviours[static_cast<std::size_t>(dom)];
     p.dominant_period_min = std::min(p.dominant_period_min, b.period);
     p.dominant_period_max = std::max(p.dominant_period_max, b.period);
+    if (p.last_target_hand != -2 && (b.target_human != p.last_target_human || b.target_hand != p.last_target_hand))
+      ++p.target_changes;
+    p.last_target_human = b.target_human;
+    p.last_target_hand = b.target_hand;
     constexpr double kHandFarM = 0.4, kHandFastMps = 1.0, kHandStillMps = 0.3;
     for (const auto& h : last_facts_.humans) {
       if (h.id != b.target_human || b.target_hand < 0 || b.target_hand > 1) continue;
@@ -366,6 +370,16 @@ void RunObserver::on_facts(const msg::SpatialFacts& f) {
     const bool near = std::any_of(h.hands.begin(), h.hands.end(),
                                   [](const msg::HandFacts& k) { return k.distance_to_ee < 0.25; });
     if (near && f.gripper == msg::GripperState::Holding) handing_until_s_ = now + kHandingGrace;
+    // RECEIVE (docs/handover.md): the hand putting its object into the open, stopped
+    // gripper touches the fingers while the object is within kReceivingM of the tcp.
+    constexpr double kReceivingM = 0.06;
+    const bool receiving = std::any_of(h.hands.begin(), h.hands.end(), [&](const msg::HandFacts& k) {
+      if (k.holding.empty() || k.distance_to_ee >= 0.25) return false;
+      for (const auto& o : f.objects)
+        if (o.id == k.holding) return o.distance_to_gripper < kReceivingM;
+      return false;
+    });
+    if (receiving) handing_until_s_ = now + kHandingGrace;
     const bool handing = near && now <= handing_until_s_;
     if (h.distance_human_robot <= 0.0 && !handing) contact = true;
   }
@@ -520,7 +534,8 @@ std::string RunObserver::json() const {
                       {"period_mean_hand_fast", p.samples_hand_fast > 0 ? json(p.period_sum_hand_fast / static_cast<double>(p.samples_hand_fast)) : json(nullptr)},
                       {"period_mean_hand_still", p.samples_hand_still > 0 ? json(p.period_sum_hand_still / static_cast<double>(p.samples_hand_still)) : json(nullptr)},
                       {"samples_hand_fast", p.samples_hand_fast},
-                      {"samples_hand_still", p.samples_hand_still}});
+                      {"samples_hand_still", p.samples_hand_still},
+                      {"target_changes", p.target_changes}});
   }
   const std::string why = failure();
   json out{{"scenario", scenario_},

@@ -24,6 +24,21 @@ add_test(NAME scenario_give_human_leaves_inproc
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenario_test.sh $<TARGET_FILE:heed> give-human-leaves pick,place)
 set_tests_properties(scenario_give_human_leaves_inproc PROPERTIES TIMEOUT 300 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+# RECEIVE end to end in process (issue 6, docs/handover.md): the robot presents its
+# open gripper outside the protective separation distance of the offering hand and
+# holds still, the person puts the object into it, the robot closes, waits for the
+# let-go, retreats and places. About 30 s simulated, 10-25 s wall.
+add_test(NAME scenario_receive_and_place_inproc
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenario_test.sh $<TARGET_FILE:heed> receive-and-place receive,place)
+set_tests_properties(scenario_receive_and_place_inproc PROPERTIES TIMEOUT 300 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+# receive-while-holding: frank offers box2 while the robot holds box1: SPEC §4 "place
+# first, then receive".
+add_test(NAME scenario_receive_while_holding_inproc
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenario_test.sh $<TARGET_FILE:heed> receive-while-holding
+    pick,place,receive,place)
+set_tests_properties(scenario_receive_while_holding_inproc PROPERTIES TIMEOUT 400 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
 # Issue 6: pick-and-place, pick-and-give and receive-and-place as separate processes
 # over DDS in lock step (the launcher's observer one of the barrier's nodes) against
@@ -36,8 +51,9 @@ foreach(scenario pick-and-place pick-and-give receive-and-place)
   set_tests_properties(dds_vs_inproc_${scenario} PROPERTIES TIMEOUT 600 LABELS "integration;dds"
     ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 endforeach()
-# receive-and-place does not complete in process yet (the receive fix is under way):
-# take it off this list when scenario receive-and-place passes in process.
+# receive-and-place passes in process (20/20 seeds) since RECEIVE presents outside the
+# protective distance (docs/handover.md); its DDS comparison has not been run yet:
+# take it off this list once dds_vs_inproc_receive-and-place passes.
 set_tests_properties(dds_vs_inproc_receive-and-place PROPERTIES DISABLED TRUE)
 
 # Fail-safe and supervision (issue 9): kill -9 each process of a real-time
@@ -87,7 +103,7 @@ set_tests_properties(scenario_cluttered_table_inproc PROPERTIES TIMEOUT 300 LABE
 # most one task switch.
 add_test(NAME scenario_noisy_threshold_inproc
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/safety_scenario_test.sh $<TARGET_FILE:heed> noisy-threshold pick,give
-    "r.task_switches <= 1")
+    "r.task_switches <= 1 && r.phases.filter(p => p.task === 'give').every(p => p.target_changes <= 1)")
 set_tests_properties(scenario_noisy_threshold_inproc PROPERTIES TIMEOUT 300 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 # The rest of issue 6's scenario suite (the run report's per-phase figures:
@@ -122,9 +138,9 @@ set_tests_properties(scenario_abrupt_hands_inproc PROPERTIES TIMEOUT 300 LABELS 
 
 # Known failing today (the controller's, not the observer's): a test listed here is
 # registered but DISABLED (ctest reports it "Not Run (Disabled)"); take it off the
-# list when it passes. noisy-threshold: GIVE's target hand flips between erin's two
-# hands under noise (a task_switch each time) and the handover does not complete.
-set(HEED_SAFETY_KNOWN_FAILING scenario_noisy_threshold_inproc)
+# list when it passes. (noisy-threshold passes since GIVE keeps its target hand
+# unless the other is clearly more reachable: controller/src/behaviours/handover.hpp.)
+set(HEED_SAFETY_KNOWN_FAILING)
 foreach(t ${HEED_SAFETY_KNOWN_FAILING})
   set_tests_properties(${t} PROPERTIES DISABLED TRUE)
 endforeach()
@@ -138,11 +154,17 @@ option(HEED_SEED_CAMPAIGN "run every scenario over 20 seeds in ctest" ON)
 # one is registered but DISABLED (ctest: "Not Run (Disabled)"), so that a new scenario
 # cannot turn CI red: add its tests here once its seeds pass. Seen passing, all 20
 # seeds each (after PICK and PLACE run their tails to the end): pick-and-place,
-# pick-and-give, give-human-leaves, fast-intrusion, cluttered-table. Failing today:
-# noisy-threshold (see above) and receive-and-place (the open gripper cannot reach a
-# presentation point beyond the protective distance from the offering hand).
+# pick-and-give, give-human-leaves, fast-intrusion, cluttered-table; and (issue 6's
+# rest of the suite) noisy-threshold, place-switched-to-give, look-away-during-give,
+# two-humans, abrupt-hands; receive-and-place (RECEIVE presents the open gripper outside
+# the protective distance, docs/handover.md). Not yet: receive-while-holding (19/20:
+# seed 1020's first PLACE does not complete; seen on other seeds before frank waited
+# at 2 m: PLACE's retreat to rest swings the stretched arm past the waiting person,
+# who takes the stopped gripper as presented and puts the box into it mid-PLACE).
 set(HEED_CAMPAIGN_VERIFIED)
-foreach(scenario pick-and-place pick-and-give give-human-leaves fast-intrusion cluttered-table)
+foreach(scenario pick-and-place pick-and-give give-human-leaves fast-intrusion cluttered-table
+                 noisy-threshold place-switched-to-give look-away-during-give two-humans abrupt-hands
+                 receive-and-place)
   list(APPEND HEED_CAMPAIGN_VERIFIED ${scenario}_1001_1010 ${scenario}_1011_1020)
 endforeach()
 if(HEED_SEED_CAMPAIGN)
