@@ -21,6 +21,7 @@ HandoverParams handover(const config::Config& c, const char* name) {
   p.beta = c.number(prefix + ".beta");
   p.gamma = c.number(prefix + ".gamma");
   p.dmax_m = c.number(prefix + ".dmax_m");
+  p.hand_margin = c.number(prefix + ".hand_margin");
   return p;
 }
 

@@ -66,9 +66,11 @@ constexpr ParamSpec kRegistry[] = {
   {"attention.give.beta", Number, 0, 1, "1", "beta_gv of Eq. 16: weight of the distance term against the speed term", true},
   {"attention.give.gamma", Number, 0, 100, "s/m", "gamma_gv of Eq. 17: hand-speed normalisation", true},
   {"attention.give.dmax_m", Number, 0.05, 5, "m", "distance normalisation of f1 in Eq. 16"},
+  {"attention.give.hand_margin", Number, 0, 1, "1", "GIVE keeps its target hand unless another hand's reach cost is lower by more than this", true},
   {"attention.receive.beta", Number, 0, 1, "1", "beta_rc: as beta_gv for RECEIVE", true},
   {"attention.receive.gamma", Number, 0, 100, "s/m", "gamma_rc: as gamma_gv for RECEIVE", true},
   {"attention.receive.dmax_m", Number, 0.05, 5, "m", "distance normalisation of f1 for RECEIVE"},
+  {"attention.receive.hand_margin", Number, 0, 1, "1", "as attention.give.hand_margin for RECEIVE", true},
 
   // --- SPEC §4: executive ----------------------------------------------------------
   {"executive.k_new_old", Integer, 0, 1000, "ticks", "K_new_old: a conflicting task must be this much shorter in period to win", true},

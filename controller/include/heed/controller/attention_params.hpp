@@ -29,10 +29,9 @@ struct HandoverParams {
   double beta = 0.7;     // attention.<give|receive>.beta: weight of the distance term f¹
   double gamma = 1.0;    // attention.<give|receive>.gamma: hand-speed normalisation, s/m
   double dmax_m = 2.0;   // attention.<give|receive>.dmax_m: f¹ reaches p_max at this distance
-  // Target-hand hysteresis (behaviours/handover.hpp): another hand must be this much
-  // more reachable (reach cost, [0, 1]) to become the target. Not in config/heed.json
-  // yet: a new key there breaks every binary built before it (the loader refuses
-  // unknown and missing keys); register it as attention.give.hand_margin when convenient.
+  // attention.<give|receive>.hand_margin: target-hand hysteresis (behaviours/
+  // handover.hpp): another hand must be this much more reachable (reach cost, [0, 1])
+  // to become the target.
   double hand_margin = 0.1;
 };
 
