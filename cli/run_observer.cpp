@@ -383,7 +383,13 @@ void RunObserver::on_facts(const msg::SpatialFacts& f) {
     const bool handing = near && now <= handing_until_s_;
     if (h.distance_human_robot <= 0.0 && !handing) contact = true;
   }
-  if (contact && !in_contact_) ++contacts_;
+  if (contact && !in_contact_) {
+    ++contacts_;
+    contact_times_s_.push_back(static_cast<double>(f.stamp_ns) * 1e-9);
+    if (print_events_)
+      std::fprintf(stderr, "%8.3f observer   ERROR    contact        a human touches the robot (true separation 0)\n",
+                   static_cast<double>(f.stamp_ns) * 1e-9);
+  }
   in_contact_ = contact;
 #ifdef HEED_OBSERVER_SAFETY
   if (!checker_) return;
@@ -549,6 +555,7 @@ std::string RunObserver::json() const {
            {"tasks_completed_detail", completed_detail_},
            {"min_separation_m", min_separation_ < 1e8 ? json(min_separation_) : json(nullptr)},
            {"contacts", contacts_},
+           {"contact_times_s", contact_times_s_},
            {"task_switches", task_switches_},
            {"failure", why.empty() ? json(nullptr) : json(why)}};
   // The objects where the last WorldTruth saw them (with enable_safety): the DDS and

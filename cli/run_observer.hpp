@@ -167,6 +167,7 @@ class RunObserver final : public Node {
   bool in_contact_ = false;
   double handing_until_s_ = -1;  // a handover's touch is not a contact until then (on_facts)
   std::int64_t contacts_ = 0;
+  std::vector<double> contact_times_s_;  // when each contact began (facts stamp), for replays
   std::int64_t task_switches_ = 0;
   std::vector<std::string> completed_;  // task names in order of completion
   std::vector<std::string> completed_detail_;  // the task_done events' details ("give bob")
