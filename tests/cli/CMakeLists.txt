@@ -51,10 +51,8 @@ foreach(scenario pick-and-place pick-and-give receive-and-place)
   set_tests_properties(dds_vs_inproc_${scenario} PROPERTIES TIMEOUT 600 LABELS "integration;dds"
     ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 endforeach()
-# receive-and-place passes in process (20/20 seeds) since RECEIVE presents outside the
-# protective distance (docs/handover.md); its DDS comparison has not been run yet:
-# take it off this list once dds_vs_inproc_receive-and-place passes.
-set_tests_properties(dds_vs_inproc_receive-and-place PROPERTIES DISABLED TRUE)
+# receive-and-place (since RECEIVE presents outside the protective distance,
+# docs/handover.md) matches too: 3205 ticks, tasks receive,place, 23 events.
 
 # Fail-safe and supervision (issue 9): kill -9 each process of a real-time
 # processes-mode pick-and-place in turn; failsafe_probe measures the time to a safe
