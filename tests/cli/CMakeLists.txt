@@ -48,8 +48,11 @@ set_tests_properties(scenario_receive_while_holding_inproc PROPERTIES TIMEOUT 40
 foreach(scenario pick-and-place pick-and-give receive-and-place)
   add_test(NAME dds_vs_inproc_${scenario}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dds_vs_inproc_test.sh $<TARGET_FILE:heed> ${scenario} 7)
+  # RESOURCE_LOCK heed_dds_cell: the tests that run a whole cell of processes on a
+  # loopback DDS domain picked from their PID run one at a time, so that two of them
+  # can never meet on one domain.
   set_tests_properties(dds_vs_inproc_${scenario} PROPERTIES TIMEOUT 600 LABELS "integration;dds"
-    ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+    RESOURCE_LOCK heed_dds_cell ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 endforeach()
 # receive-and-place (since RECEIVE presents outside the protective distance,
 # docs/handover.md) matches too: 3205 ticks, tasks receive,place, 23 events.
@@ -64,7 +67,7 @@ if(TARGET heed_core AND EXISTS ${CMAKE_SOURCE_DIR}/core/include/heed/core/dds_tr
   add_test(NAME cli_failsafe_kill
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/failsafe_kill_test.sh $<TARGET_FILE:heed> $<TARGET_FILE:failsafe_probe>)
   set_tests_properties(cli_failsafe_kill PROPERTIES TIMEOUT 240 LABELS "integration;failsafe"
-    ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+    RESOURCE_LOCK heed_dds_cell ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 endif()
 
 # heed eval paper, short form (one participant, one trial per phase, both attention

@@ -26,7 +26,7 @@ if(HEED_NODE AND EXISTS ${HEED_WEB_DIR}/node_modules/playwright-core AND TARGET 
   add_test(NAME web_node_live
     COMMAND ${HEED_NODE} --test --test-reporter=spec ${CMAKE_CURRENT_SOURCE_DIR}/live.test.mjs)
   set_tests_properties(web_node_live PROPERTIES TIMEOUT 240 LABELS "web;node;integration"
-    ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR};HEED_WEB_DIR=${HEED_WEB_DIR};HEED_BIN=$<TARGET_FILE:heed>;HEED_TEST_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts/web")
+    RESOURCE_LOCK heed_dds_cell ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR};HEED_WEB_DIR=${HEED_WEB_DIR};HEED_BIN=$<TARGET_FILE:heed>;HEED_TEST_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts/web")
 endif()
 
 # The recorder as a process: no message lost under load, a file readable to its last
@@ -36,5 +36,5 @@ if(TARGET heed-twin AND TARGET heed-web)
   add_test(NAME web_record_kill
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record_kill_test.sh $<TARGET_FILE_DIR:heed-web> $<TARGET_FILE:web_record_probe>)
   set_tests_properties(web_record_kill PROPERTIES TIMEOUT 300 LABELS "integration;web"
-    SKIP_RETURN_CODE 77 ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR};HEED_WEB_DIR=${HEED_WEB_DIR}")
+    RESOURCE_LOCK heed_dds_cell SKIP_RETURN_CODE 77 ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR};HEED_WEB_DIR=${HEED_WEB_DIR}")
 endif()
