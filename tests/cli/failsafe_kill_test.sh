@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Fail-safe and supervision end to end (issue 9): a real-time processes-mode
-# pick-and-place (twin, perception, planner, controller over DDS, headless) in which
+# pick-and-give (twin, perception, planner, controller over DDS, headless; SCENARIO
+# may name another) in which
 # failsafe_probe kills -9 each process in turn while the arm is commanded to move.
 # Per fault it must hold that:
 #   - the fail-safe noticed it (an Event "failsafe"), and the arm stopped within
@@ -17,6 +18,7 @@
 set -u
 HEED="$1"; PROBE="$2"
 FAULTS="${FAULTS:-twin,perception,planner,controller}"
+SCENARIO="${SCENARIO:-pick-and-give}"
 BOUND_S="${BOUND_S:-2.5}"
 WORK="$(mktemp -d)"
 DOMAIN=$((120 + $$ % 100))
@@ -38,7 +40,7 @@ fail() {
 }
 
 SECONDS=0
-"$HEED" run pick-and-place --processes --headless --realtime --until-done --json \
+"$HEED" run "$SCENARIO" --processes --headless --realtime --until-done --json \
   --set transport.domain_id=$DOMAIN --set supervisor.backoff_s=0.5 >"$WORK/run.json" 2>"$WORK/run.log" &
 launcher=$!
 # Bounded: the probe at most 150 s, the rest of the run at most 60 s (TIMEOUT 240).
