@@ -22,6 +22,21 @@ AttentionSystem::AttentionSystem(const AttentionParams& attention, const Executi
   reset();
 }
 
+std::optional<std::string> AttentionSystem::apply_params(const AttentionParams& attention,
+                                                         const ExecutiveParams& executive) {
+  if (auto error = attention.validate()) return error;
+  if (auto error = executive.validate()) return error;
+  params_ = attention;
+  fixed_rate_ = attention.fixed_rate;
+  for (int i = 0; i < msg::kBehaviourCount; ++i) {
+    const auto b = static_cast<std::size_t>(i);
+    behaviours_[b] = make_behaviour(static_cast<msg::BehaviourId>(i), attention);
+    state_.behaviours[b] = behaviours_[b]->state();
+  }
+  executive_.set_params(executive);
+  return std::nullopt;
+}
+
 AttentionSystem AttentionSystem::from_config(const config::Config& config) {
   return AttentionSystem(AttentionParams::from_config(config), ExecutiveParams::from_config(config));
 }

@@ -206,6 +206,8 @@ struct ControllerNode::Impl : StopListener {
   ControllerFigures figures;
   msg::AttentionState published;
   std::unique_ptr<FailsafeMonitor> failsafe;  // issue 9: stop when a watched stream goes silent
+  config::Config config;  // the parameters, with the live edits applied
+  std::vector<std::string> pending_parameters;  // SetParameter edits, applied at the next step
 
   Impl(transport::Transport& t, const config::Config& c)
       : transport(t),
@@ -219,7 +221,8 @@ struct ControllerNode::Impl : StopListener {
         interaction_max_m(c.number("spaces.interaction_max_m")),
         planner_timeout_s(c.number("planner.timeout_s")),
         pelvis_height(model::HumanModel().pelvis_height()),
-        human_body(model::HumanModel().dimensions()) {
+        human_body(model::HumanModel().dimensions()),
+        config(c) {
     joint_command = t.writer<msg::JointCommand>();
     gripper_command = t.writer<msg::GripperCommand>();
     plan_request = t.writer<msg::PlanRequest>();
@@ -240,6 +243,7 @@ struct ControllerNode::Impl : StopListener {
     control_reader = t.reader<msg::ScenarioControl>([this](const msg::ScenarioControl& s) {
       if (s.command == msg::ScenarioCommand::Reset || s.command == msg::ScenarioCommand::Load)
         reset_requested = true;
+      if (s.command == msg::ScenarioCommand::SetParameter) pending_parameters.push_back(s.argument);
     });
     attention.set_stop_listener(this);
     failsafe = std::make_unique<FailsafeMonitor>(t, FailsafeParameters::from_config(c));
@@ -910,9 +914,35 @@ struct ControllerNode::Impl : StopListener {
     attention_state.publish(published);
   }
 
+  // Live edits of the controller's parameters (attention.*, executive.*, safety.*)
+  // from ScenarioControl SetParameter; other modules' keys are theirs. Each applied or
+  // refused edit is an Event "parameter".
+  void apply_parameters() {
+    for (const auto& edit : pending_parameters) {
+      const std::string key = edit.substr(0, edit.find('='));
+      const bool ours = key.rfind("attention.", 0) == 0 || key.rfind("executive.", 0) == 0 || key.rfind("safety.", 0) == 0;
+      if (!ours) continue;
+      const auto* spec = config::find_spec(key);
+      config::Config next = config;
+      std::optional<std::string> error;
+      if (!spec || !spec->live) error = key + " cannot be changed while running";
+      if (!error) error = next.set(edit);
+      if (!error) error = attention.apply_params(AttentionParams::from_config(next), ExecutiveParams::from_config(next));
+      if (error) {
+        emit(msg::EventLevel::Warning, "parameter", "refused " + edit + ": " + *error);
+        continue;
+      }
+      separation = SeparationMonitor(SeparationParameters::from_config(next));
+      config = std::move(next);
+      emit(msg::EventLevel::Info, "parameter", "applied " + edit);
+    }
+    pending_parameters.clear();
+  }
+
   void step(const msg::Clock& clock) {
     now_s = static_cast<double>(clock.stamp_ns) * 1e-9;
     if (reset_requested) reset();
+    if (!pending_parameters.empty()) apply_parameters();
     if (!have_joints) return;  // nothing to command before the arm reports
     // Fail-safe (failsafe_monitor.hpp): while a stream is silent the arm stops and the
     // task waits; its timers skip the stop, and a restarted planner is asked again.

@@ -85,3 +85,56 @@ TEST(ControllerNode, PicksTheObjectThenPlacesItInTheBasket) {
   EXPECT_TRUE(controller.figures().failures.empty()) << controller.figures().failures.front();
   system.shutdown();
 }
+
+// A live parameter edit (the dashboard's SetParameter, forwarded as ScenarioControl):
+// the controller applies its own keys at the next step and says so; a bad or
+// non-live one is refused with the reason and changes nothing; other modules' keys
+// are left to them.
+TEST(ControllerNode, AppliesLiveParameterEditsAndRefusesBadOnes) {
+  const auto config = config::Config::load_default();
+  InprocSystem system;
+  FakeCell cell(system.make_transport("cell"));
+  controller::ControllerNode controller(system.make_transport("controller"), config);
+  PlannerDouble planner(system.make_transport("planner"));
+  EventLog log(system.make_transport("log"));
+  auto& control_transport = system.make_transport("dashboard");
+  auto control = control_transport.writer<msg::ScenarioControl>();
+  system.set_clock(cell, system.transport("cell"));
+  system.add_node(controller, system.transport("controller"));
+  system.add_node(planner, system.transport("planner"));
+  system.add_node(log, system.transport("log"));
+  for (int i = 0; i < 2000; ++i) system.step();  // 2 s: PICK under way
+  ASSERT_FALSE(controller.attention().fixed_rate());
+  const auto before = controller.attention().state().state;
+  const double beta = controller.attention().params().give.beta;
+  std::int64_t id = 0;
+  auto send = [&](const std::string& argument) {
+    msg::ScenarioControl c;
+    c.command = msg::ScenarioCommand::SetParameter;
+    c.command_id = ++id;
+    c.argument = argument;
+    control.publish(c);
+    for (int i = 0; i < 30; ++i) system.step();
+  };
+  send("attention.fixed_rate=true");
+  EXPECT_TRUE(controller.attention().fixed_rate());
+  EXPECT_TRUE(log.has("parameter:applied attention.fixed_rate=true"));
+  EXPECT_EQ(controller.attention().state().state, before) << "the executive keeps its task";
+  send("attention.give.beta=0.25");
+  EXPECT_DOUBLE_EQ(controller.attention().params().give.beta, 0.25);
+  send("attention.give.beta=7");  // outside [0, 1]
+  EXPECT_TRUE(log.has("parameter:refused attention.give.beta=7: "));
+  EXPECT_DOUBLE_EQ(controller.attention().params().give.beta, 0.25);
+  send("attention.period_max=50");  // not live
+  EXPECT_TRUE(log.has("parameter:refused attention.period_max=50: attention.period_max cannot be changed while running"));
+  send("twin.gravity=-5");  // the twin's
+  EXPECT_FALSE(log.has("parameter:refused twin.gravity"));
+  EXPECT_NE(beta, 0.25);
+  // The run goes on: every attention tick is now a sensing of every behaviour.
+  const int ticks = log.attention_ticks;
+  for (int i = 0; i < 500; ++i) system.step();
+  EXPECT_GT(log.attention_ticks, ticks + 40);
+  for (int b = 0; b < msg::kBehaviourCount; ++b)
+    EXPECT_TRUE(controller.attention().state().behaviours[static_cast<std::size_t>(b)].activated) << "behaviour " << b;
+  system.shutdown();
+}

@@ -146,6 +146,10 @@ TEST(TwinNode, InvalidCommandsAreAnsweredNotFatal) {
   rig.steps(1);
   EXPECT_EQ(rig.probe.statuses.back().last_command_result, "");
   EXPECT_DOUBLE_EQ(rig.probe.clocks.back().real_time_factor, 2.5);
+  rig.probe.send(msg::ScenarioCommand::SetParameter, "clock.real_time_factor=0.5");
+  rig.steps(1);
+  EXPECT_EQ(rig.probe.statuses.back().last_command_result, "");
+  EXPECT_DOUBLE_EQ(rig.probe.clocks.back().real_time_factor, 0.5) << "a live edit of the speed applies at once";
 }
 
 TEST(TwinNode, InjectedEventsActOnTheHumanAndAreLogged) {

@@ -139,8 +139,12 @@ void TwinNode::handle(const msg::ScenarioControl& control) {
       break;
     }
     case C::SetParameter:
-      if (auto error = config_.set(control.argument)) result = "set parameter: " + *error;
-      break;  // twin.* values take effect at the next reset or load
+      if (auto error = config_.set(control.argument)) {
+        result = "set parameter: " + *error;
+      } else if (control.argument.rfind("clock.real_time_factor=", 0) == 0) {
+        real_time_factor_ = config_.number("clock.real_time_factor");  // at once, as SetSpeed
+      }
+      break;  // twin.* values take effect at the next reset or load; the controller applies its own
     case C::Stop:
       set_state("done");
       break;

@@ -104,6 +104,9 @@ class Executive {
   // AVOID's stop, if any, may give way to it (no human at contact).
   static bool backing_off(msg::ExecutiveState state, const BehaviourStates& behaviours, bool human_at_contact);
   const ExecutiveOutput& output() const { return out_; }
+  // A live parameter edit: the current task and its confirmation count are kept.
+  void set_params(const ExecutiveParams& params) { params_ = params; }
+  const ExecutiveParams& params() const { return params_; }
   void reset();
 
  private:
