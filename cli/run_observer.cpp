@@ -386,9 +386,12 @@ void RunObserver::on_facts(const msg::SpatialFacts& f) {
   if (contact && !in_contact_) {
     ++contacts_;
     contact_times_s_.push_back(static_cast<double>(f.stamp_ns) * 1e-9);
+    const auto& v = f.end_effector_velocity;
+    const double ee_speed = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (ee_speed >= 0.01) ++contacts_ee_moving_;
     if (print_events_)
-      std::fprintf(stderr, "%8.3f observer   ERROR    contact        a human touches the robot (true separation 0)\n",
-                   static_cast<double>(f.stamp_ns) * 1e-9);
+      std::fprintf(stderr, "%8.3f observer   ERROR    contact        a human touches the robot (end effector at %.3f m/s)\n",
+                   static_cast<double>(f.stamp_ns) * 1e-9, ee_speed);
   }
   in_contact_ = contact;
 #ifdef HEED_OBSERVER_SAFETY
@@ -556,6 +559,7 @@ std::string RunObserver::json() const {
            {"min_separation_m", min_separation_ < 1e8 ? json(min_separation_) : json(nullptr)},
            {"contacts", contacts_},
            {"contact_times_s", contact_times_s_},
+           {"contacts_ee_moving", contacts_ee_moving_},
            {"task_switches", task_switches_},
            {"failure", why.empty() ? json(nullptr) : json(why)}};
   // The objects where the last WorldTruth saw them (with enable_safety): the DDS and

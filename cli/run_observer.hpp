@@ -168,6 +168,9 @@ class RunObserver final : public Node {
   double handing_until_s_ = -1;  // a handover's touch is not a contact until then (on_facts)
   std::int64_t contacts_ = 0;
   std::vector<double> contact_times_s_;  // when each contact began (facts stamp), for replays
+  // Contacts that began while the end effector moved (measured, >= 1 cm/s): the robot
+  // moving into a person, as against a person moving into the robot at rest.
+  std::int64_t contacts_ee_moving_ = 0;
   std::int64_t task_switches_ = 0;
   std::vector<std::string> completed_;  // task names in order of completion
   std::vector<std::string> completed_detail_;  // the task_done events' details ("give bob")
