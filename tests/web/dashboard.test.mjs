@@ -8,9 +8,8 @@ import assert from 'node:assert/strict';
 import { mkdtempSync, rmSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { startSystem, requireWeb, artifacts, TOKEN, until } from './helpers.mjs';
+import { startSystem, artifacts, TOKEN, until, launchChromium } from './helpers.mjs';
 
-const { chromium } = requireWeb('playwright-core');
 
 let system, browser, context, page, userDir;
 const consoleErrors = [];
@@ -18,13 +17,7 @@ const consoleErrors = [];
 before(async () => {
   system = await startSystem(['--record-dir', artifacts]);
   userDir = mkdtempSync(path.join(os.tmpdir(), 'heed-chromium-'));
-  context = await chromium.launchPersistentContext(userDir, {
-    executablePath: '/usr/bin/chromium',
-    headless: true,
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync', '--no-first-run', '--enable-unsafe-swiftshader'],
-    viewport: { width: 1400, height: 1000 },
-  });
+  context = await launchChromium(userDir);
   page = context.pages()[0] ?? await context.newPage();
   page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
   page.on('pageerror', (e) => consoleErrors.push(String(e)));

@@ -89,3 +89,16 @@ export function schemaError(schema, value, at = '$') {
   if (schema.enum && !schema.enum.includes(value)) return `${at}: ${JSON.stringify(value)} not in enum`;
   return '';
 }
+
+// Debian's headless Chromium with the flags every browser test uses, in a fresh
+// user-data-dir (the caller removes it).
+export async function launchChromium(userDir) {
+  const { chromium } = requireWeb('playwright-core');
+  return chromium.launchPersistentContext(userDir, {
+    executablePath: '/usr/bin/chromium',
+    headless: true,
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync', '--no-first-run', '--enable-unsafe-swiftshader'],
+    viewport: { width: 1400, height: 1000 },
+  });
+}

@@ -13,9 +13,8 @@ import { mkdtempSync, rmSync } from 'node:fs';
 import net from 'node:net';
 import os from 'node:os';
 import path from 'node:path';
-import { requireWeb, artifacts, TOKEN, until, sleep } from './helpers.mjs';
+import { artifacts, TOKEN, until, sleep, launchChromium } from './helpers.mjs';
 
-const { chromium } = requireWeb('playwright-core');
 const HEED = process.env.HEED_BIN;
 
 let launcher, log = '', browser, context, page, userDir, url;
@@ -43,13 +42,7 @@ before(async () => {
     try { return (await fetch(`${url}/api/info`)).ok; } catch { return false; }
   }, 60000, 'the dashboard of heed run');
   userDir = mkdtempSync(path.join(os.tmpdir(), 'heed-chromium-'));
-  context = await chromium.launchPersistentContext(userDir, {
-    executablePath: '/usr/bin/chromium',
-    headless: true,
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync', '--no-first-run', '--enable-unsafe-swiftshader'],
-    viewport: { width: 1400, height: 1000 },
-  });
+  context = await launchChromium(userDir);
   page = context.pages()[0] ?? await context.newPage();
   page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
   page.on('pageerror', (e) => consoleErrors.push(String(e)));

@@ -7,9 +7,8 @@ import assert from 'node:assert/strict';
 import { mkdtempSync, rmSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { startSystem, requireWeb, artifacts, until } from './helpers.mjs';
+import { startSystem, artifacts, until, launchChromium } from './helpers.mjs';
 
-const { chromium } = requireWeb('playwright-core');
 
 let withMirror, without, context, userDir;
 const consoleErrors = [];
@@ -28,13 +27,7 @@ before(async () => {
   withMirror = await startSystem(['--mirror', '--autostart']);
   without = await startSystem(['--autostart']);
   userDir = mkdtempSync(path.join(os.tmpdir(), 'heed-chromium-'));
-  context = await chromium.launchPersistentContext(userDir, {
-    executablePath: '/usr/bin/chromium',
-    headless: true,
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync', '--no-first-run', '--enable-unsafe-swiftshader'],
-    viewport: { width: 1400, height: 1000 },
-  });
+  context = await launchChromium(userDir);
 });
 
 after(async () => {
