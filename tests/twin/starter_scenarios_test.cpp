@@ -64,15 +64,17 @@ TEST(StarterScenarios, PickAndGiveEndsInBobsHand) {
   EXPECT_EQ(played.holder, "bob/right") << joined(played.events);
 }
 
-// Disabled (issue 6, session 3): carol now stands 1.35 m out and waits with the box
-// held in front of her until the gripper is presented within her reach (RECEIVE's
-// pre-receive pose, controller_node.cpp); the scripted arm of receive-and-place.json
-// still presents at the old point, out of her reach. The real controller's run is
-// tested instead (scenario_receive_and_place_inproc). Re-enable with a new script.
-TEST(StarterScenarios, DISABLED_ReceiveAndPlaceTakesFromCarolAndPlaces) {
+// carol stands 1.35 m out and holds the box in front of her until the gripper is
+// presented within her reach; the script is the controller's own arm motion of this
+// scenario (pre-receive pose, retreat, place), so the twin alone plays the handover.
+TEST(StarterScenarios, ReceiveAndPlaceTakesFromCarolAndPlaces) {
   const auto played = play("receive-and-place");
-  bool handover = false;
-  for (const auto& e : played.events) handover = handover || e.rfind("handover", 0) == 0;
+  bool closed_on_hers = false, handover = false;
+  for (const auto& e : played.events) {
+    closed_on_hers = closed_on_hers || e == "grasp: robot closed on box1 held by carol/right";
+    handover = handover || (closed_on_hers && e.rfind("handover", 0) == 0);
+  }
+  EXPECT_TRUE(closed_on_hers) << joined(played.events);
   EXPECT_TRUE(handover) << joined(played.events);
   EXPECT_EQ(played.holder, "");
   EXPECT_TRUE(in_basket(played.box)) << played.box[0] << ", " << played.box[1] << ", " << played.box[2] << "\n"
