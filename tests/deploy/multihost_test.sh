@@ -19,36 +19,11 @@ DDS_XML="$ROOT/deploy/dds/unicast-peers.xml"
 DOMAIN=7
 DEADLINE_S="${HEED_MH_DEADLINE_S:-150}"
 PREFIX="hm$$"
-WORK="$(mktemp -d /tmp/heed-multihost.XXXXXX)"
 HOSTS=(twin perception controller planner tools)
-PIDS=()
-
-cleanup() {
-  for pid in "${PIDS[@]}"; do kill -TERM "$pid" 2>/dev/null; done
-  for _ in $(seq 50); do
-    alive=0
-    for pid in "${PIDS[@]}"; do kill -0 "$pid" 2>/dev/null && alive=1; done
-    [ $alive = 0 ] && break
-    sleep 0.1
-  done
-  for pid in "${PIDS[@]}"; do kill -KILL "$pid" 2>/dev/null; done
-  wait 2>/dev/null
-  "$CELL" down "$PREFIX"
-  rm -rf "$WORK"
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
-
-if [ "$(id -u)" != 0 ] || ! ip netns add "$PREFIX-probe" 2>/dev/null; then
-  echo "SKIP: ip netns needs root here"; exit 77
-fi
-ip netns del "$PREFIX-probe"
-
-fail() {
-  echo "FAIL: $*"
-  for f in "$WORK"/*.log; do echo "--- $(basename "$f") (last 25 lines)"; tail -25 "$f"; done
-  exit 1
-}
+source "$ROOT/tests/lib/harness.sh"
+harness_init multihost
+harness_teardown '"$CELL" down "$PREFIX"'
+harness_need_netns "$PREFIX-probe"
 
 "$CELL" up "$PREFIX" "${HOSTS[@]}" || fail "cannot create the namespaces"
 declare -A ADDR

@@ -30,25 +30,10 @@ DEADLINE_S="${HEED_NETEM_DEADLINE_S:-180}"
 BLACKOUT_S="${HEED_NETEM_BLACKOUT_S:-2}"
 PREFIX="hn$$"
 export HEED_NETNS_SUBNET="${HEED_NETNS_SUBNET:-10.78.$(( $$ % 200 + 20 ))}"
-WORK="$(mktemp -d /tmp/heed-netem.XXXXXX)"
 HOSTS=(twin perception controller planner tools)
-PIDS=()
-
-cleanup() {
-  for pid in "${PIDS[@]}"; do kill -TERM "$pid" 2>/dev/null; done
-  for _ in $(seq 50); do
-    alive=0
-    for pid in "${PIDS[@]}"; do kill -0 "$pid" 2>/dev/null && alive=1; done
-    [ $alive = 0 ] && break
-    sleep 0.1
-  done
-  for pid in "${PIDS[@]}"; do kill -KILL "$pid" 2>/dev/null; done
-  wait 2>/dev/null
-  "$CELL" down "$PREFIX"
-  rm -rf "$WORK"
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
+source "$ROOT/tests/lib/harness.sh"
+harness_init netem
+harness_teardown '"$CELL" down "$PREFIX"'
 
 if [ "$(id -u)" != 0 ] || ! ip netns add "$PREFIX-probe" 2>/dev/null; then
   echo "SKIP: ip netns needs root here"; exit 77
@@ -69,12 +54,6 @@ if [ -z "$MODE" ]; then
   echo "SKIP: neither tc netem (kernel module sch_netem) nor nft (package nftables) is available"
   exit 77
 fi
-
-fail() {
-  echo "FAIL: $*"
-  for f in "$WORK"/*.log; do echo "--- $(basename "$f") (last 25 lines)"; tail -25 "$f"; done
-  exit 1
-}
 
 "$CELL" up "$PREFIX" "${HOSTS[@]}" || fail "cannot create the namespaces"
 CTL_NS="$PREFIX-controller"

@@ -23,32 +23,12 @@ ROOT="${HEED_ROOT:-$(cd "$(dirname "$0")/../.." && pwd)}"
 HERE="$(cd "$(dirname "$0")" && pwd)"
 export HEED_WEB_DIR="${HEED_WEB_DIR:-$ROOT/web}"
 DOMAIN=$((30 + ($$ * 7 + 11) % 200))
-WORK="$(mktemp -d /tmp/heed-record-kill.XXXXXX)"
-PIDS=()
-
-cleanup() {
-  for pid in "${PIDS[@]}"; do kill -TERM "$pid" 2>/dev/null; done
-  for _ in $(seq 50); do
-    alive=0
-    for pid in "${PIDS[@]}"; do kill -0 "$pid" 2>/dev/null && alive=1; done
-    [ $alive = 0 ] && break
-    sleep 0.1
-  done
-  for pid in "${PIDS[@]}"; do kill -KILL "$pid" 2>/dev/null; done
-  wait 2>/dev/null
-  rm -rf "$WORK"
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
+source "$ROOT/tests/lib/harness.sh"
+harness_init record-kill
+HARNESS_LOG_LINES=15
 
 command -v node >/dev/null || { echo "SKIP: node is missing"; exit 77; }
 [ -d "$HEED_WEB_DIR/node_modules/@mcap/core" ] || { echo "SKIP: $HEED_WEB_DIR/node_modules/@mcap/core is missing (npm ci in web/)"; exit 77; }
-
-fail() {
-  echo "FAIL: $*"
-  for f in "$WORK"/*.log; do [ -f "$f" ] && { echo "--- $(basename "$f") (last 15 lines)"; tail -15 "$f"; }; done
-  exit 1
-}
 
 # The parameter file every process loads: the shipped one on this test's domain, web
 # on free ports.
