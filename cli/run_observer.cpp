@@ -88,6 +88,9 @@ struct RunObserver::Safety {
   double last_inside_s = 0;
   msg::HumanSkeleton skeleton;
   perception::HumanView view;
+  std::vector<geometry::Capsule> bodies;  // every human's true capsules, last WorldTruth
+  perception::HeldObject held;
+  bool holding = false;
 
   explicit Safety(const config::Config& c)
       : robot(model::RobotModel::load_default()),
@@ -106,6 +109,27 @@ struct RunObserver::Safety {
 
   double ee_speed(const msg::ArmVector& q, const msg::ArmVector& qd) const {
     return (kinematics.tcp_jacobian(to_joints(q)).topRows<3>() * to_joints(qd)).norm();
+  }
+
+  // The retreat rule (separation_monitor.hpp), checked on ground truth: the commanded
+  // motion at most the retreat speed (with 1 cm/s slack) and, over the next 20 ms at
+  // the commanded velocity, not shrinking the true separation to the human bodies of
+  // the last WorldTruth by more than 1 cm/s (the tracker's noise); the arm clear of
+  // them. Returns the rate at which the arm's own motion shrinks the separation (m/s,
+  // ≥ 0), or nullopt when the command is not such a motion away.
+  std::optional<double> moving_away(const msg::ArmVector& q, const msg::ArmVector& qd, double speed) {
+    constexpr double kHorizon = 0.02, kSpeedSlack = 0.01, kApproachSlack = 0.01;
+    const auto& p = monitor.parameters();
+    if (!p.retreat_enabled || bodies.empty() || speed > p.retreat_speed_mps + kSpeedSlack) return std::nullopt;
+    const model::JointVector q0 = to_joints(q);
+    const model::JointVector q1 = q0 + to_joints(qd) * kHorizon;
+    perception::HeldObject moved = held;
+    if (holding) moved.pose = kinematics.tcp_pose(q1) * kinematics.tcp_pose(q0).inverse() * held.pose;
+    const double d0 = body.distance(q0, bodies, holding ? &held : nullptr).distance;
+    const double d1 = body.distance(q1, bodies, holding ? &moved : nullptr).distance;
+    const double approach = std::max(0.0, (d0 - d1) / kHorizon);
+    if (d0 <= 0.0 || approach > kApproachSlack) return std::nullopt;
+    return approach;
   }
 };
 
@@ -143,8 +167,15 @@ void RunObserver::on_command(const msg::JointCommand& c) {
       safety_.max_stop_latency_s = std::max(safety_.max_stop_latency_s, t - s.demand_since_s);
     }
     if (t - s.demand_since_s > s.allowed_stop_s && speed > kStillSpeed) {
-      if (safety_.stop_violations++ == 0) safety_.first_stop_violation_s = t;
-      safety_.max_ee_speed_in_stop = std::max(safety_.max_ee_speed_in_stop, speed);
+      // Moving during the demand is allowed only away from every person (the retreat
+      // rule); anything else is a violation.
+      if (const auto approach = s.moving_away(c.position, c.velocity, speed)) {
+        ++safety_.retreat_commands;
+        safety_.max_retreat_approach_mps = std::max(safety_.max_retreat_approach_mps, *approach);
+      } else {
+        if (safety_.stop_violations++ == 0) safety_.first_stop_violation_s = t;
+        safety_.max_ee_speed_in_stop = std::max(safety_.max_ee_speed_in_stop, speed);
+      }
     }
   }
   // Ground truth reaction: the first still command after a crossing.
@@ -199,6 +230,9 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
       held.pose = geometry::to_eigen(o.pose);
       held_ptr = &held;
     }
+  s.held = held;
+  s.holding = held_ptr != nullptr;
+  s.bodies.clear();
   double separation = 1e9, approach = 0.0;
   for (const auto& h : w.humans) {
     s.skeleton.id = h.id;
@@ -207,6 +241,7 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
     s.skeleton.gaze = h.gaze;
     perception::view_from_skeleton(s.skeleton, s.view);
     if (s.view.body.empty()) continue;
+    s.bodies.insert(s.bodies.end(), s.view.body.begin(), s.view.body.end());
     separation = std::min(separation, s.body.distance(q, s.view.body, held_ptr).distance);
     const auto toward = [&](const msg::Vec3& p, const msg::Vec3& v) {
       const Eigen::Vector3d d = ee - geometry::to_eigen(p);
@@ -588,6 +623,8 @@ std::string RunObserver::json() const {
                      {"stop_demands", f.stop_demands},
                      {"protective_stop_events", f.protective_stop_events},
                      {"stop_violations", f.stop_violations},
+                     {"retreat_commands", f.retreat_commands},
+                     {"max_retreat_approach_mps", f.max_retreat_approach_mps},
                      {"max_ee_speed_in_stop_mps", f.max_ee_speed_in_stop},
                      {"max_stop_latency_s", f.max_stop_latency_s},
                      {"limit_violations", f.limit_violations},

@@ -71,7 +71,9 @@ struct SafetyFigures {
   double allowed_stop_s = 0;               // the allowance after a demand begins
   std::int64_t stop_demands = 0;           // rising edges of the recomputed demand
   std::int64_t protective_stop_events = 0; // the controller's own protective_stop events
-  std::int64_t stop_violations = 0;        // commands with EE speed > 0 past the allowance
+  std::int64_t stop_violations = 0;        // commands with EE speed > 0 past the allowance, not moving away
+  std::int64_t retreat_commands = 0;       // commands moving away during a demand (the retreat rule, allowed)
+  double max_retreat_approach_mps = 0;     // the fastest the arm's own motion shrank the true separation in them
   double first_stop_violation_s = -1;
   double max_ee_speed_in_stop = 0;         // m/s, commanded, past the allowance
   double max_stop_latency_s = 0;           // demand begun → commanded EE speed 0 (longest)

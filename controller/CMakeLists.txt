@@ -4,7 +4,7 @@
 file(GLOB_RECURSE HEED_CONTROLLER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 heed_library(NAME controller
   SOURCES ${HEED_CONTROLLER_SOURCES}
-  PUBLIC_DEPS heed::core)
+  PUBLIC_DEPS heed::core heed::perception)
 
 if(EXISTS ${CMAKE_SOURCE_DIR}/core/include/heed/core/dds_transport.hpp)
   heed_executable(NAME heed-controller SOURCES app/main.cpp DEPS heed::controller)

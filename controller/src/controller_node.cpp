@@ -16,6 +16,7 @@
 #include "heed/core/human_model.hpp"
 #include "heed/core/kinematics.hpp"
 #include "heed/core/robot_model.hpp"
+#include "heed/perception/human_view.hpp"
 
 namespace heed::controller {
 namespace {
@@ -82,6 +83,8 @@ constexpr double kGripperTimeout = 2.5;    // s for a grasp or release to show
 constexpr double kHandoverTimeout = 20.0;  // s a human may take to grasp or let go
 constexpr int kMaxFailures = 3;            // per task triple, then it is given up
 constexpr int kHandoverPlanRetries = 20;   // GIVE/RECEIVE: plans retried 0.5 s apart before the usual 3
+constexpr double kRestBlocked = 1.0;       // s a protective stop holds the way to rest before it is planned again
+constexpr int kMaxRestReplans = 3;         // then a next task goes first
 
 using geometry::to_eigen;
 using geometry::to_msg;
@@ -132,6 +135,7 @@ struct Task {
   std::int64_t request_id = 0;
   Eigen::Vector3d planned_hand = Eigen::Vector3d::Zero();  // where the handover point was when planned
   int plan_failures = 0;
+  int rest_replans = 0;  // MoveRest planned again because a person blocked the way
   bool active() const { return state != msg::ExecutiveState::Idle && index < steps.size(); }
   bool in_tail() const { return active() && steps[index].tail; }
 };
@@ -169,12 +173,14 @@ struct ControllerNode::Impl : StopListener {
   transport::Reader<msg::JointState> joints_reader;
   transport::Reader<msg::PlanResult> plan_reader;
   transport::Reader<msg::ScenarioControl> control_reader;
+  transport::Reader<msg::HumanSkeleton> skeleton_reader;  // the tracked bodies, for the retreat rule
 
   model::RobotModel robot;
   model::ArmKinematics kinematics;
   AttentionSystem attention;
   TrajectoryExecutor executor;
   SeparationMonitor separation;
+  RetreatCheck retreat;  // motion away from a person inside S_p (separation_monitor.hpp)
   double physics_step_s;
   double tick_s;
   double interaction_max_m;
@@ -195,6 +201,11 @@ struct ControllerNode::Impl : StopListener {
   bool avoid_stop = false;
   double separation_cap = 1.0;
   bool separation_stop = false;
+  bool separation_demand = false;  // the monitor demands a stop (separation_stop unless retreating)
+  bool retreating = false;         // moving away during that demand
+  double separation_demand_since_s = 0;
+  std::vector<perception::HumanView> bodies;  // the latest tracked skeleton of each human
+  std::vector<geometry::Capsule> human_parts;  // scratch: the tracked humans' capsules
   bool aborting = false;  // decelerating before a new task or a hold
   bool restart_step = false;  // after the deceleration, plan the current step again
   std::string last_released;  // the object the gripper let go of last
@@ -216,6 +227,7 @@ struct ControllerNode::Impl : StopListener {
         attention(AttentionSystem::from_config(c)),
         executor(AlphaLimits{c.number("motion.alpha_rate_max"), c.number("motion.alpha_accel_max")}),
         separation(SeparationParameters::from_config(c)),
+        retreat(robot, kinematics, SeparationParameters::from_config(c)),
         physics_step_s(c.number("clock.physics_step_s")),
         tick_s(c.number("clock.attention_tick_s")),
         interaction_max_m(c.number("spaces.interaction_max_m")),
@@ -244,6 +256,13 @@ struct ControllerNode::Impl : StopListener {
       if (s.command == msg::ScenarioCommand::Reset || s.command == msg::ScenarioCommand::Load)
         reset_requested = true;
       if (s.command == msg::ScenarioCommand::SetParameter) pending_parameters.push_back(s.argument);
+    });
+    skeleton_reader = t.reader<msg::HumanSkeleton>([this](const msg::HumanSkeleton& k) {
+      auto it = std::find_if(bodies.begin(), bodies.end(), [&](const perception::HumanView& v) { return v.id == k.id; });
+      if (it == bodies.end()) it = bodies.emplace(bodies.end());
+      if (k.tracked) perception::view_from_skeleton(k, *it);
+      it->id = k.id;
+      it->tracked = k.tracked;
     });
     attention.set_stop_listener(this);
     failsafe = std::make_unique<FailsafeMonitor>(t, FailsafeParameters::from_config(c));
@@ -364,20 +383,27 @@ struct ControllerNode::Impl : StopListener {
           for (const double along : {0.02, 0.0, -0.05, -0.10}) clearance = std::min(clearance, to_hand(p + approach * along));
           if (clearance < kReceiveClearance) continue;
           const auto pose = facing(p, approach);
-          const auto ik = kinematics.solve_pose(pose, to_eigen(q_command), options);
+          // Seeded from the rest posture: the same arm configuration however the arm
+          // stands (a RECEIVE may begin away from rest, rest_skipped), so the retreat and
+          // the PLACE that follow it start from the configuration they were made for.
+          auto ik = kinematics.solve_pose(pose, kinematics.rest_posture(), options);
+          if (!ik.converged) ik = kinematics.solve_pose(pose, to_eigen(q_command), options);
           if (ik.converged) return ReceivePose{pose, ik.q, clearance};
         }
     return std::nullopt;
   }
 
-  // A tcp pose the arm can reach, first of `candidates`, else the first one.
-  Eigen::Isometry3d first_reachable(const std::vector<Eigen::Isometry3d>& candidates) const {
+  // A tcp pose the arm can reach, first of `candidates` (after skipping `skip` reachable
+  // ones, cycling: a plan to the first failed), else the first one.
+  Eigen::Isometry3d first_reachable(const std::vector<Eigen::Isometry3d>& candidates, int skip = 0) const {
     model::IkOptions options;
     options.position_tolerance = 1e-3;
     options.orientation_tolerance = 1e-2;
+    std::vector<const Eigen::Isometry3d*> reachable;
     for (const auto& c : candidates)
-      if (kinematics.solve_pose(c, to_eigen(q_command), options).converged) return c;
-    return candidates.front();
+      if (kinematics.solve_pose(c, to_eigen(q_command), options).converged) reachable.push_back(&c);
+    if (reachable.empty()) return candidates.front();
+    return *reachable[static_cast<std::size_t>(skip) % reachable.size()];
   }
 
   // The tcp pose of the current task's MovePose step `index`, or the reason there is none.
@@ -445,7 +471,7 @@ struct ControllerNode::Impl : StopListener {
               const Eigen::Vector3d a = tcp.linear().col(2);
               candidates.insert(candidates.begin(), facing(at, Eigen::Vector3d(a.x(), a.y(), 0.0)));
             }
-            return first_reachable(candidates);
+            return first_reachable(candidates, task.plan_failures);
           }
           Eigen::Isometry3d up = tcp;
           up.translation() += Eigen::Vector3d(0, 0, kAbovePlace * 0.5);
@@ -508,6 +534,12 @@ struct ControllerNode::Impl : StopListener {
         // Once the hand holds the object the rest runs to its end: the executive sees
         // the gripper empty (GIVE no longer released) before the robot is done.
         task.steps = {{K::MovePose}, {K::WaitGrasped}, {K::Open, true}, {K::WaitTaken, true}, {K::MoveRest, true}};
+        // A hand already at the object (the person reached for it while the arm was
+        // stopped on its way, e.g. by the separation monitor) is taking it: wait for
+        // the grasp where the object is, as when the hand comes during the approach.
+        if (const auto* h = human(e.human);
+            h && (h->hands[0].distance_to_ee < kGraspedDistance || h->hands[1].distance_to_ee < kGraspedDistance))
+          task.index = 1;
         break;
       case msg::ExecutiveState::Receive:
         // The second MovePose of PICK (down onto the object) is the human's here:
@@ -523,6 +555,22 @@ struct ControllerNode::Impl : StopListener {
          std::string(plan_task_name(e.state)) + " human=" + e.human + " object=" + e.object +
              (e.reason_text().empty() ? "" : " (" + std::string(e.reason_text()) + ")"));
     begin_step();
+  }
+
+  // GIVE does not wait for PICK's retreat to the carry pose: the retreat would take
+  // the object away from the person who asked for it (and, with them standing at the
+  // table, the separation monitor holds it, with their hand reaching for the object).
+  // The pick is done once lifted; the arm stops and GIVE starts from there. Returns
+  // whether it yielded (the pick is then completed and the arm decelerates).
+  bool yield_tail_to(const ExecutiveOutput& next) {
+    if (!task.active() || task.state != msg::ExecutiveState::Pick || next.state != msg::ExecutiveState::Give ||
+        task.steps[task.index].kind != StepKind::MoveRest || !joints.gripper_holding)
+      return false;
+    figures.completed.push_back(std::string(plan_task_name(task.state)) + " " + task.object);
+    emit(msg::EventLevel::Info, "task_done", figures.completed.back() + " (lifted; GIVE starts from here)");
+    task = Task{};
+    aborting = true;
+    return true;
   }
 
   void fail_task(const std::string& why) {
@@ -614,7 +662,12 @@ struct ControllerNode::Impl : StopListener {
         model::IkOptions options;
         options.position_tolerance = 1e-3;
         options.orientation_tolerance = 1e-2;
-        const auto ik = kinematics.solve_pose(*pose, to_eigen(q_command), options);
+        // After a failed plan (e.g. a goal that collides), the IK is seeded from the rest
+        // posture: a task begun away from rest (rest_skipped) may otherwise land on an
+        // arm configuration that reaches the pose through the basket or the table.
+        const JointVector seed = task.plan_failures > 0 ? kinematics.rest_posture() : to_eigen(q_command);
+        auto ik = kinematics.solve_pose(*pose, seed, options);
+        if (!ik.converged && task.plan_failures > 0) ik = kinematics.solve_pose(*pose, to_eigen(q_command), options);
         const bool human_target = task.state == msg::ExecutiveState::Give || task.state == msg::ExecutiveState::Receive;
         if (!ik.converged && human_target && !step.tail) {
           // The hand is still out of the arm's reach (the human is walking up): wait
@@ -740,6 +793,29 @@ struct ControllerNode::Impl : StopListener {
             return;
           }
         }
+        if (step.kind == StepKind::MoveRest && separation_demand && !retreating && motion.at_rest &&
+            now_s - separation_demand_since_s >= kRestBlocked * (1 + task.rest_replans)) {
+          // A person stands in the way to rest: the monitor holds the arm, and no motion
+          // along the path is away from them. Plan the way to rest again from here (the
+          // planner's human cost sees where they stand now), a few times; then, if the
+          // executive has chosen the next task, the rest pose is not needed: the task
+          // ends here (MoveRest is every task's last step) and the next one plans from
+          // where the arm stands.
+          if (task.rest_replans < kMaxRestReplans) {
+            ++task.rest_replans;
+            emit(msg::EventLevel::Info, "rest_replan", "a person blocks the way to rest");
+            executor.clear(q_command);
+            begin_step();
+            return;
+          }
+          if (pending) {
+            emit(msg::EventLevel::Info, "rest_skipped",
+                 "a person blocks the way to rest; " + std::string(plan_task_name(pending->state)) + " follows");
+            executor.clear(q_command);
+            next_step();
+            return;
+          }
+        }
         if (motion.finished) {
           executor.clear(q_command);
           next_step();
@@ -852,6 +928,7 @@ struct ControllerNode::Impl : StopListener {
         pending = e;
         // A tail (lift, retreat) finishes first; any other motion decelerates first.
         if (!task.in_tail()) aborting = true;
+        else yield_tail_to(e);
         return;
       case Command::Abort:
       case Command::Hold:
@@ -885,12 +962,54 @@ struct ControllerNode::Impl : StopListener {
     const double robot_full = (jac.topRows<3>() * to_eigen(qd_full)).norm();
     SeparationInput in{min_separation, approach, robot_full, executor.alpha_s()};
     const auto out = separation.update(in);
-    if (out.protective_stop && !separation_stop)
+    if (out.protective_stop && !separation_demand)
       emit(msg::EventLevel::Warning, "protective_stop",
            "separation " + std::to_string(min_separation) + " m < protective distance " +
                std::to_string(out.protective_distance_m) + " m");
+    if (out.protective_stop && !separation_demand) separation_demand_since_s = now_s;
+    separation_demand = out.protective_stop;
     separation_stop = out.protective_stop;
     separation_cap = out.alpha_cap;
+    // Motion away during the demand (the retreat rule, separation_monitor.hpp): on
+    // along the trajectory, in α's direction, at a bounded speed, while every human
+    // part's separation grows.
+    const bool was_retreating = retreating;
+    retreating = false;
+    const double direction = attention.executive().alpha;
+    // Not on GIVE's or RECEIVE's way to the person: there the stop is the handover
+    // (docs/handover.md: the person closes the gap to the stopped arm).
+    const bool handover_approach = task.active() && !task.in_tail() &&
+                                   (task.state == msg::ExecutiveState::Give || task.state == msg::ExecutiveState::Receive);
+    if (out.protective_stop && !handover_approach && !executor.trajectory().empty() && !aborting && !avoid_stop &&
+        direction != 0.0) {
+      human_parts.clear();
+      for (const auto& h : facts.humans) {
+        if (!h.tracked) continue;
+        for (const auto& b : bodies)
+          if (b.id == h.id && b.tracked) human_parts.insert(human_parts.end(), b.body.begin(), b.body.end());
+      }
+      perception::HeldObject held;
+      const perception::HeldObject* held_ptr = nullptr;
+      if (joints.gripper_holding)
+        if (const auto* o = object(joints.held_object)) {
+          held.size = Eigen::Vector3d(0.05, 0.05, 0.1);  // the facts carry no size: a 10 cm object
+          held.pose = geometry::to_eigen(o->pose);
+          held_ptr = &held;
+        }
+      const auto verdict = retreat.check(executor.trajectory(), executor.tau(), direction, human_parts, held_ptr,
+                                         separation.protective_distance(in, 0.0));
+      if (verdict.allowed) {
+        retreating = true;
+        separation_stop = false;
+        separation_cap = verdict.alpha_cap;
+        if (!was_retreating) {
+          char detail[160];
+          std::snprintf(detail, sizeof detail, "moving away at most %.2f m/s: nearest part %.3f m, separation gain %.3f m",
+                        separation.parameters().retreat_speed_mps, verdict.nearest_m, verdict.worst_gain_m);
+          emit(msg::EventLevel::Info, "ssm_retreat", detail);
+        }
+      }
+    }
     if (separation_stop) ++figures.protective_stops;
     if (min_separation < 1e8) figures.min_separation_m = std::min(figures.min_separation_m, min_separation);
     for (const auto& h : facts.humans)
@@ -933,6 +1052,7 @@ struct ControllerNode::Impl : StopListener {
         continue;
       }
       separation = SeparationMonitor(SeparationParameters::from_config(next));
+      retreat = RetreatCheck(robot, kinematics, SeparationParameters::from_config(next));
       config = std::move(next);
       emit(msg::EventLevel::Info, "parameter", "applied " + edit);
     }
@@ -990,6 +1110,8 @@ struct ControllerNode::Impl : StopListener {
       start_task(next);
     } else if (pending && task.active() && !task.in_tail() && !aborting) {
       aborting = true;
+    } else if (pending && task.in_tail() && !aborting) {
+      yield_tail_to(*pending);
     }
     msg::JointCommand command;
     command.stamp_ns = clock.stamp_ns;

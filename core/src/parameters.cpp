@@ -100,6 +100,8 @@ constexpr ParamSpec kRegistry[] = {
   {"safety.ssm.sensor_uncertainty_m", Number, 0, 1, "m", "position uncertainty of the human"},
   {"safety.ssm.intrusion_m", Number, 0, 1, "m", "intrusion distance of ISO/TS 15066 (reach of a body part)"},
   {"safety.ssm.min_separation_m", Number, 0, 2, "m", "separation kept even when both are still"},
+  {"safety.ssm.retreat_enabled", Boolean, 0, 1, "", "during a protective stop, let the arm move away from every human part (docs/handover.md)", true},
+  {"safety.ssm.retreat_speed_mps", Number, 0, 2, "m/s", "end-effector speed bound of that motion away"},
 
   // --- sensors (perception) -----------------------------------------------------------
   {"sensors.skeleton.rate_hz", Number, 1, 1000, "Hz", "skeleton tracker rate (Kinect: about 30 Hz)"},

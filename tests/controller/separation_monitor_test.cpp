@@ -4,8 +4,13 @@
 
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 #include "heed/controller/separation_monitor.hpp"
 #include "heed/core/config.hpp"
+#include "heed/core/kinematics.hpp"
+#include "heed/core/robot_model.hpp"
+#include "heed/perception/body_distance.hpp"
 
 using namespace heed::controller;
 
@@ -19,6 +24,8 @@ SeparationParameters params() {
   p.intrusion_m = 0.1;
   p.min_separation_m = 0.05;
   p.alpha = {4.0, 40.0};
+  p.retreat_enabled = true;
+  p.retreat_speed_mps = 0.25;
   return p;
 }
 
@@ -110,4 +117,147 @@ TEST(SeparationMonitor, ParametersComeFromTheConfigurationFile) {
   EXPECT_TRUE(p.enabled);
   EXPECT_DOUBLE_EQ(p.tick_s, c.number("clock.attention_tick_s"));
   EXPECT_DOUBLE_EQ(p.alpha.rate_max, c.number("motion.alpha_rate_max"));
+}
+
+// --- Motion away from a person inside S_p (the retreat rule) --------------------------
+
+TEST(RetreatRule, APartInsideSpMayOnlyGetFarther) {
+  const double z_d = 0.05, s_p = 0.2;
+  // 0.15 m now, 0.16 m ahead after the tcp moved 0.05 m: the gain 0.01 must cover
+  // (Z_d / d)·|Δtcp| = 0.05 / 0.15 · 0.05 = 0.0167: refused; 0.17 m ahead passes.
+  const PartAhead slight[] = {{0.15, 0.16, 0.05}};
+  EXPECT_LT(retreat_margin(slight, s_p, z_d), 0.0);
+  const PartAhead away[] = {{0.15, 0.17, 0.05}};
+  EXPECT_GE(retreat_margin(away, s_p, z_d), 0.0);
+  const PartAhead nearer[] = {{0.15, 0.149, 0.01}};
+  EXPECT_LT(retreat_margin(nearer, s_p, z_d), 0.0);
+}
+
+TEST(RetreatRule, APartBeyondSpMayComeNoNearerThanSp) {
+  const double z_d = 0.05, s_p = 0.2;
+  const PartAhead to_sp[] = {{0.15, 0.20, 0.05}, {0.40, 0.21, 0.2}};
+  EXPECT_GE(retreat_margin(to_sp, s_p, z_d), 0.0);
+  const PartAhead inside[] = {{0.15, 0.20, 0.05}, {0.40, 0.19, 0.2}};
+  EXPECT_LT(retreat_margin(inside, s_p, z_d), 0.0);
+}
+
+TEST(RetreatRule, NoMotionWhileAPartIsWithinTheSensorUncertainty) {
+  const PartAhead touching[] = {{0.04, 0.30, 0.2}};
+  EXPECT_LT(retreat_margin(touching, 0.2, 0.05), 0.0);
+}
+
+namespace {
+// The arm at the scenarios' start posture, a forearm-like capsule 0.15 m beyond the
+// gripper, and straight tcp moves of 2 s from there (rest to rest).
+struct RetreatScene {
+  heed::model::RobotModel robot = heed::model::RobotModel::load_default();
+  heed::model::ArmKinematics kinematics{robot};
+  heed::model::JointVector q0;
+  Eigen::Isometry3d tcp0;
+  std::vector<heed::geometry::Capsule> human;
+
+  RetreatScene() {
+    q0 << 0.0, 0.5236, 0.0, 1.5708, 0.0, 1.0472, 0.0;
+    tcp0 = kinematics.tcp_pose(q0);
+    const Eigen::Vector3d radial = Eigen::Vector3d(tcp0.translation().x(), tcp0.translation().y(), 0).normalized();
+    heed::geometry::Capsule c;
+    c.radius = 0.04;
+    const Eigen::Vector3d axis = tcp0.translation() + radial * 0.22;
+    c.a = axis - Eigen::Vector3d(0, 0, 0.1);
+    c.b = axis + Eigen::Vector3d(0, 0, 0.1);
+    human.push_back(c);
+  }
+  Eigen::Vector3d radial() const {
+    return Eigen::Vector3d(tcp0.translation().x(), tcp0.translation().y(), 0).normalized();
+  }
+  // A rest-to-rest trajectory moving the tcp by `shift` (orientation kept).
+  SampledTrajectory move(const Eigen::Vector3d& shift) const {
+    Eigen::Isometry3d goal = tcp0;
+    goal.translation() += shift;
+    heed::model::IkOptions options;
+    options.position_tolerance = 1e-4;
+    const auto ik = kinematics.solve_pose(goal, q0, options);
+    EXPECT_TRUE(ik.converged);
+    std::vector<heed::msg::TrajectoryPoint> points;
+    const int n = 41;
+    const double duration = 2.0;
+    for (int i = 0; i < n; ++i) {
+      const double s = static_cast<double>(i) / (n - 1);
+      const double blend = s * s * s * (10 - 15 * s + 6 * s * s);  // min-jerk
+      const double dblend = 30 * s * s * (1 - s) * (1 - s) / duration;
+      const double ddblend = 60 * s * (1 - s) * (1 - 2 * s) / (duration * duration);
+      heed::msg::TrajectoryPoint p;
+      p.time = s * duration;
+      for (int j = 0; j < heed::model::kArmDof; ++j) {
+        const double dq = ik.q[j] - q0[j];
+        p.position[static_cast<std::size_t>(j)] = q0[j] + blend * dq;
+        p.velocity[static_cast<std::size_t>(j)] = dblend * dq;
+        p.acceleration[static_cast<std::size_t>(j)] = ddblend * dq;
+      }
+      points.push_back(p);
+    }
+    return *SampledTrajectory::from_points(points);
+  }
+};
+}  // namespace
+
+TEST(RetreatCheck, AStoppedArmMayRetreatFromAPersonInsideSpButNotAdvance) {
+  RetreatScene scene;
+  RetreatCheck check(scene.robot, scene.kinematics, params());
+  heed::perception::BodyDistance body(scene.robot, scene.kinematics);
+  const double now = body.distance(scene.q0, scene.human).distance;
+  const double s_p = 0.2;  // C + Z_d + min separation: the still arm's S_p
+  ASSERT_GT(now, 0.05) << "the part must be clear of the sensor uncertainty";
+  ASSERT_LT(now, s_p) << "the part must be inside S_p";
+
+  // τ = 0: the arm stands where the stop left it (the trajectory starts at rest).
+  const auto away = check.check(scene.move(-0.15 * scene.radial()), 0.0, 1.0, scene.human, nullptr, s_p);
+  EXPECT_TRUE(away.allowed) << "gain " << away.worst_gain_m;
+  const auto toward = check.check(scene.move(0.08 * scene.radial()), 0.0, 1.0, scene.human, nullptr, s_p);
+  EXPECT_FALSE(toward.allowed) << "gain " << toward.worst_gain_m;
+  // Half way along, moving at speed: the same.
+  const auto away_mid = check.check(scene.move(-0.15 * scene.radial()), 0.3, 1.0, scene.human, nullptr, s_p);
+  EXPECT_TRUE(away_mid.allowed);
+  EXPECT_FALSE(check.check(scene.move(0.08 * scene.radial()), 0.3, 1.0, scene.human, nullptr, s_p).allowed);
+  // Backing along a path that went toward the person is moving away.
+  EXPECT_TRUE(check.check(scene.move(0.08 * scene.radial()), 1.0, -1.0, scene.human, nullptr, s_p).allowed);
+  // Sideways (tangential) is not away: the part's direction is uncertain by asin(Z_d/d).
+  const Eigen::Vector3d side = Eigen::Vector3d::UnitZ().cross(scene.radial());
+  EXPECT_FALSE(check.check(scene.move(0.10 * side), 0.3, 1.0, scene.human, nullptr, s_p).allowed);
+  // The speed bound: the α cap keeps the end effector at or below retreat_speed_mps.
+  const auto traj = scene.move(-0.15 * scene.radial());
+  heed::msg::ArmVector q{}, qd{}, qdd{};
+  traj.evaluate(1.0, q, qd, qdd);  // the fastest point of a min-jerk move
+  heed::model::JointVector qj, qdj;
+  for (int j = 0; j < heed::model::kArmDof; ++j) {
+    qj[j] = q[static_cast<std::size_t>(j)];
+    qdj[j] = qd[static_cast<std::size_t>(j)];
+  }
+  const double full = (scene.kinematics.tcp_jacobian(qj).topRows<3>() * qdj).norm();
+  const auto mid = check.check(traj, 1.0, 1.0, scene.human, nullptr, s_p);
+  ASSERT_TRUE(mid.allowed);
+  EXPECT_LE(mid.alpha_cap * full, params().retreat_speed_mps + 1e-6);
+}
+
+TEST(RetreatCheck, NoRetreatWhenSwitchedOffOrWithoutAPerson) {
+  RetreatScene scene;
+  auto p = params();
+  p.retreat_enabled = false;
+  RetreatCheck off(scene.robot, scene.kinematics, p);
+  EXPECT_FALSE(off.check(scene.move(-0.15 * scene.radial()), 0.0, 1.0, scene.human, nullptr, 0.2).allowed);
+  RetreatCheck on(scene.robot, scene.kinematics, params());
+  EXPECT_FALSE(on.check(scene.move(-0.15 * scene.radial()), 0.0, 0.0, scene.human, nullptr, 0.2).allowed)
+      << "α = 0: nothing to move";
+}
+
+TEST(RetreatCheck, TheHeldObjectMovesWithTheGripper) {
+  // An object held 0.2 m beyond the tcp, toward the person, and within Z_d of them: no
+  // motion even though the gripper itself is far.
+  RetreatScene scene;
+  RetreatCheck check(scene.robot, scene.kinematics, params());
+  heed::perception::HeldObject held;
+  held.size = Eigen::Vector3d(0.05, 0.05, 0.1);
+  held.pose = Eigen::Isometry3d::Identity();
+  held.pose.translation() = scene.tcp0.translation() + scene.radial() * 0.16;
+  EXPECT_FALSE(check.check(scene.move(-0.15 * scene.radial()), 0.0, 1.0, scene.human, &held, 0.2).allowed);
 }
