@@ -17,6 +17,11 @@ foreach(module twin perception planner controller web)
     list(APPEND cli_defs HEED_HAVE_${up}=1)
   endif()
 endforeach()
+# Per-trial MCAP logs of heed eval (eval_mcap.cpp) use the web module's MCAP writer
+# (web/src/mcap.cpp: plain C++, no Beast in its header).
+if(TARGET heed_web)
+  list(APPEND cli_run_sources eval_mcap.cpp)
+endif()
 find_package(PNG REQUIRED)
 add_library(heed_cli_runs STATIC ${cli_run_sources})
 target_include_directories(heed_cli_runs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

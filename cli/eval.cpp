@@ -21,6 +21,9 @@
 
 #include <nlohmann/json.hpp>
 
+#ifdef HEED_HAVE_WEB
+#include "eval_mcap.hpp"
+#endif
 #include "eval_mirror.hpp"
 #include "eval_trace.hpp"
 #include "heed/core/inproc_system.hpp"
@@ -84,13 +87,31 @@ std::string mode_of(const TrialJob& job) { return job.fixed_rate ? "fixed" : "ad
   // The recorder must outlive the system's transports; the child leaves through
   // _Exit, so it is never destroyed (its rows are written first).
   TraceRecorder* recorder = nullptr;
-  in.attach = [&recorder](InprocSystem& system, RunObserver&, const config::Config&) {
+#ifdef HEED_HAVE_WEB
+  McapTrialRecorder* mcap = nullptr;
+  std::string mcap_error;
+#endif
+  in.attach = [&](InprocSystem& system, RunObserver&, const config::Config&) {
     auto& t = system.make_transport("trace");
     recorder = new TraceRecorder(t);
     system.add_node(*recorder, t);
+#ifdef HEED_HAVE_WEB
+    if (!paths.mcap.empty()) {
+      auto& m = system.make_transport("mcap");
+      McapTrialOptions mo;
+      mo.max_rate_hz = o.mcap_rate_hz;
+      mcap = new McapTrialRecorder(m, mo);
+      if (auto e = mcap->open(paths.mcap)) mcap_error = *e;
+      system.add_node(*mcap, m);
+    }
+#endif
   };
   const auto start = std::chrono::steady_clock::now();
   const int rc = run_inproc(in);
+#ifdef HEED_HAVE_WEB
+  if (mcap != nullptr && mcap_error.empty())
+    if (auto e = mcap->close()) mcap_error = *e;
+#endif
   const double wall = seconds_since(start);
   if (result.empty()) std::_Exit(rc == 0 ? 4 : rc);
   json out;
@@ -101,6 +122,12 @@ std::string mode_of(const TrialJob& job) { return job.fixed_rate ? "fixed" : "ad
   }
   out["wall_s"] = wall;
   out["trace_rows"] = recorder != nullptr ? recorder->rows().size() : 0;
+#ifdef HEED_HAVE_WEB
+  if (mcap != nullptr) {
+    out["mcap_messages"] = mcap_error.empty() ? mcap->messages() : 0;
+    if (!mcap_error.empty()) out["mcap_error"] = mcap_error;
+  }
+#endif
   {
     std::ofstream f(paths.run_json);
     f << out.dump(1) << "\n";
@@ -174,6 +201,7 @@ void read_outcome(TrialOutcome& o) {
       o.activations[static_cast<std::size_t>(b)] = r["activations"].value(names[b], std::int64_t{0});
   if (r.contains("min_separation_m") && r["min_separation_m"].is_number()) o.min_separation_m = r["min_separation_m"].get<double>();
   o.contacts = r.value("contacts", std::int64_t{0});
+  o.mcap_messages = r.value("mcap_messages", std::int64_t{0});
   o.task_switches = r.value("task_switches", std::int64_t{0});
   if (r.contains("tasks_completed")) o.tasks_completed = r["tasks_completed"].get<std::vector<std::string>>();
   if (r.contains("safety") && r["safety"].is_object()) {
@@ -226,6 +254,12 @@ void read_outcome(TrialOutcome& o) {
 
 std::vector<TrialOutcome> run_trials(const std::vector<TrialJob>& jobs, const RunnerOptions& o) {
   for (const char* dir : {"runs", "traces", "logs"}) fs::create_directories(o.out / dir);
+#ifdef HEED_HAVE_WEB
+  const bool mcap = o.mcap;
+  if (mcap) fs::create_directories(o.out / "mcap");
+#else
+  const bool mcap = false;
+#endif
   std::vector<TrialOutcome> outcomes(jobs.size());
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     auto& out = outcomes[i];
@@ -234,8 +268,10 @@ std::vector<TrialOutcome> run_trials(const std::vector<TrialJob>& jobs, const Ru
     out.run_json = o.out / "runs" / (stem + ".json");
     out.trace_csv = o.out / "traces" / (stem + ".csv");
     out.log = o.out / "logs" / (stem + ".log");
+    if (mcap) out.mcap = o.out / "mcap" / (stem + ".mcap");
     std::error_code ec;
     fs::remove(out.run_json, ec);
+    if (mcap) fs::remove(out.mcap, ec);
   }
   Progress progress(o.progress, o.label, o.done_before, o.total > 0 ? o.total : jobs.size() + o.done_before);
   std::map<pid_t, std::size_t> running;
@@ -285,6 +321,11 @@ std::vector<TrialOutcome> run_trials(const std::vector<TrialJob>& jobs, const Ru
     if (!out.crash.empty()) {
       out.success = false;
       out.failure = out.crash;
+    }
+    if (!out.mcap.empty() && out.success && o.mcap_failed_only) {
+      std::error_code ec;
+      fs::remove(out.mcap, ec);
+      out.mcap.clear();
     }
     progress.finished(out);
   }
@@ -369,6 +410,10 @@ constexpr const char* kUsage =
     "  --participants N   the first N of the five participants (paper; default 5)\n"
     "  --phases LIST      comma-separated subset of pick,give,place,receive (default all)\n"
     "  --no-baseline      skip the fixed-rate campaign\n"
+    "  --mcap MODE        MCAP log per run in DIR/mcap/: all, failed (kept only for the\n"
+    "                     runs that failed) or none (default: paper all, safety failed)\n"
+    "  --no-mcap          the same as --mcap none\n"
+    "  --mcap-rate HZ     the 1 kHz topics (joint state, commands) thinned to HZ (default 100)\n"
     "  --seeds N          runs of the safety sweep (default 1000)\n"
     "  --seed N           the campaign's seed (default 1)\n"
     "  --jobs N           runs at once (default 2)\n"
@@ -387,6 +432,8 @@ struct EvalArgs {
   std::string out, config_file;
   std::vector<std::string> sets;
   double timeout_s = 900;
+  std::string mcap;  // all | failed | none ("" = the campaign's default)
+  double mcap_rate_hz = 100;
   std::string command;
 };
 
@@ -456,6 +503,20 @@ std::optional<EvalArgs> parse_args(int argc, char** argv, std::string& error) {
         }
         a.phases.push_back(p);
       }
+    } else if (arg == "--mcap") {
+      auto v = value(i, "--mcap");
+      if (!v) return std::nullopt;
+      if (*v != "all" && *v != "failed" && *v != "none") {
+        error = "heed eval: --mcap: '" + *v + "': expected all, failed or none";
+        return std::nullopt;
+      }
+      a.mcap = *v;
+    } else if (arg == "--no-mcap") {
+      a.mcap = "none";
+    } else if (arg == "--mcap-rate") {
+      auto n = integer(i, "--mcap-rate", 0, 1000);
+      if (!n) return std::nullopt;
+      a.mcap_rate_hz = static_cast<double>(*n);
     } else if (arg == "--no-baseline") {
       a.baseline = false;
     } else if (arg == "--quiet") {
@@ -497,6 +558,9 @@ int eval_paper(const EvalArgs& a, const config::Config& config) {
   ro.progress = !a.quiet;
   ro.trial_timeout_s = a.timeout_s;
   ro.label = "heed eval paper";
+  ro.mcap = a.mcap != "none";
+  ro.mcap_failed_only = a.mcap == "failed";
+  ro.mcap_rate_hz = a.mcap_rate_hz;
   const auto start = std::chrono::steady_clock::now();
   auto outcomes = run_trials(all, ro);
   std::erase_if(outcomes, [](const TrialOutcome& o) { return o.crash == "not run (interrupted)"; });
@@ -575,6 +639,9 @@ int eval_safety(const EvalArgs& a, const config::Config& config) {
   ro.progress = !a.quiet;
   ro.trial_timeout_s = a.timeout_s;
   ro.label = "heed eval safety";
+  ro.mcap = a.mcap != "none";
+  ro.mcap_failed_only = a.mcap.empty() || a.mcap == "failed";
+  ro.mcap_rate_hz = a.mcap_rate_hz;
   const auto start = std::chrono::steady_clock::now();
   SafetyCampaign c;
   c.runs = run_trials(jobs, ro);

@@ -71,6 +71,8 @@ struct TrialOutcome {
   std::vector<std::string> tasks_completed;
   PhaseMeasure phase;
   std::filesystem::path run_json, trace_csv, log;
+  std::filesystem::path mcap;      // the run's MCAP log (empty when RunnerOptions::mcap is off)
+  std::int64_t mcap_messages = 0;  // messages in it (0: not written)
 };
 
 struct RunnerOptions {
@@ -79,6 +81,9 @@ struct RunnerOptions {
   int jobs = 2;
   bool progress = true;            // the progress bar on stderr
   double trial_timeout_s = 900;    // wall-clock guard per child
+  bool mcap = false;               // an MCAP log per run in out/mcap/ (eval_mcap.hpp)
+  bool mcap_failed_only = false;   // ... kept only for the runs that failed
+  double mcap_rate_hz = 100;       // thinning of the 1 kHz topics in it
   std::string label;               // shown beside the progress bar
   std::size_t done_before = 0, total = 0;  // for a bar across several batches
 };

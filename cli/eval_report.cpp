@@ -160,17 +160,27 @@ std::string html_escape(const std::string& s) {
   }
   return o;
 }
-// `code` spans to <code>.
+// `code` spans to <code>, [text](href) links (outside code) to <a>.
 std::string html_inline(const std::string& s) {
   std::string e = html_escape(s), o;
   bool in = false;
-  for (char c : e) {
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    const char c = e[i];
     if (c == '`') {
       o += in ? "</code>" : "<code>";
       in = !in;
-    } else {
-      o += c;
+      continue;
     }
+    if (c == '[' && !in) {
+      const auto close = e.find("](", i);
+      const auto end = close == std::string::npos ? close : e.find(')', close);
+      if (end != std::string::npos && e.find('[', i + 1) > close) {
+        o += "<a href=\"" + e.substr(close + 2, end - close - 2) + "\">" + e.substr(i + 1, close - i - 1) + "</a>";
+        i = end;
+        continue;
+      }
+    }
+    o += c;
   }
   if (in) o += "</code>";
   return o;
@@ -249,6 +259,45 @@ std::string replay_command(const TrialOutcome& o) {
   return c;
 }
 
+// The run's MCAP log relative to the report directory ("" when it has none).
+std::string mcap_rel(const TrialOutcome& o) {
+  if (o.mcap.empty()) return "";
+  std::error_code ec;
+  if (!fs::exists(o.mcap, ec)) return "";
+  return "mcap/" + o.mcap.filename().string();
+}
+// A Markdown link to it, with its message count ("–" when there is none).
+std::string mcap_link(const TrialOutcome& o) {
+  const auto rel = mcap_rel(o);
+  if (rel.empty()) return "–";
+  return "[" + o.mcap.filename().string() + "](" + rel + ") (" + std::to_string(o.mcap_messages) + " msgs)";
+}
+// The MCAP summary of a campaign: files, messages, bytes.
+json mcap_json(const std::vector<const TrialOutcome*>& runs) {
+  std::int64_t files = 0, messages = 0;
+  std::uintmax_t bytes = 0;
+  for (const auto* o : runs) {
+    const auto rel = mcap_rel(*o);
+    if (rel.empty()) continue;
+    ++files;
+    messages += o->mcap_messages;
+    std::error_code ec;
+    const auto n = fs::file_size(o->mcap, ec);
+    if (!ec) bytes += n;
+  }
+  return json{{"dir", "mcap"}, {"files", files}, {"messages", messages}, {"bytes", bytes}};
+}
+std::string mcap_paragraph(const json& m) {
+  if (m["files"].get<std::int64_t>() == 0) return "";
+  return "MCAP logs: " + std::to_string(m["files"].get<std::int64_t>()) + " file(s) in `mcap/` (" +
+         std::to_string(m["messages"].get<std::int64_t>()) + " messages, " +
+         fmt(static_cast<double>(m["bytes"].get<std::uintmax_t>()) / 1e6, 1) +
+         " MB), one per run: every heed topic but Clock, StepAck and Heartbeat, as JSON with its JSON Schema "
+         "(the web recorder's channels), stamped in simulated time; joint state and commands thinned to "
+         "`--mcap-rate` (default 100 Hz). Replay one into the dashboard with `heed web` running and "
+         "`heed replay mcap/<run>.mcap`, or open it in Foxglove.";
+}
+
 // --- the raw CSV ----------------------------------------------------------------------
 
 std::string trials_csv(const std::vector<const TrialOutcome*>& runs) {
@@ -258,7 +307,7 @@ std::string trials_csv(const std::vector<const TrialOutcome*>& runs) {
        "phase_ticks,dominant_rate,avoid_rate,attenuation,phase_time_s,min_separation_m,contacts,task_switches,"
        "stop_demands,protective_stop_events,ticks";
   for (const char* n : names) o << ",activations_" << n;
-  o << ",scenario\n";
+  o << ",scenario,mcap,mcap_messages\n";
   for (const auto* r : runs) {
     std::string why = r->failure;
     std::replace(why.begin(), why.end(), '"', '\'');
@@ -270,7 +319,7 @@ std::string trials_csv(const std::vector<const TrialOutcome*>& runs) {
       << (r->min_separation_m ? fmt(*r->min_separation_m, 4) : "") << "," << r->contacts << "," << r->task_switches
       << "," << r->stop_demands << "," << r->protective_stop_events << "," << r->ticks;
     for (auto a : r->activations) o << "," << a;
-    o << "," << r->job.scenario_path.string() << "\n";
+    o << "," << r->job.scenario_path.string() << "," << mcap_rel(*r) << "," << r->mcap_messages << "\n";
   }
   return o.str();
 }
@@ -584,9 +633,10 @@ std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
     } else {
       s.paragraphs.push_back(std::to_string(failed.size()) + " run(s) failed. Replay one with its command (from the "
                              "source tree, or with HEED_ROOT set).");
-      Table t{{"run", "mode", "seed", "why", "replay"}};
+      Table t{{"run", "mode", "seed", "why", "replay", "MCAP"}};
       for (const auto* o : failed)
-        t.rows.push_back({o->job.name, mode_name(*o), std::to_string(o->job.seed), o->failure, "`" + replay_command(*o) + "`"});
+        t.rows.push_back({o->job.name, mode_name(*o), std::to_string(o->job.seed), o->failure,
+                          "`" + replay_command(*o) + "`", mcap_link(*o)});
       s.table = t;
     }
     doc.push_back(s);
@@ -630,7 +680,21 @@ std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
     s.images.push_back({"alpha_distance.png", "The speed profile α_s against the human's distance to the robot, every run"});
     s.paragraphs.push_back("Raw data: `trials.csv` (one row per run), `runs/*.json` (each run's `heed run --json` "
                            "object), `traces/*.csv` (one row per attention tick), `logs/*.log` (each run's events), "
-                           "`scenarios/*.json` (each trial's scenario).");
+                           "`scenarios/*.json` (each trial's scenario), `mcap/*.mcap` (each run's topics).");
+    doc.push_back(s);
+  }
+  const json mcap = mcap_json(all);
+  {
+    Section s{"Runs"};
+    s.paragraphs.push_back("Every run with its result and its MCAP log.");
+    const auto para = mcap_paragraph(mcap);
+    if (!para.empty()) s.paragraphs.push_back(para);
+    Table t{{"run", "mode", "seed", "result", "min separation m", "contacts", "MCAP"}};
+    for (const auto* o : all)
+      t.rows.push_back({o->job.name, mode_name(*o), std::to_string(o->job.seed), o->success ? "ok" : "FAIL: " + o->failure,
+                        o->min_separation_m ? fmt(*o->min_separation_m, 3) : "–", std::to_string(o->contacts),
+                        mcap_link(*o)});
+    s.table = t;
     doc.push_back(s);
   }
 
@@ -644,7 +708,8 @@ std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
   auto phase_json = [](const PhaseSummary& p) {
     json failures = json::array();
     for (const auto* o : p.failures)
-      failures.push_back({{"run", o->job.name}, {"seed", o->job.seed}, {"why", o->failure}, {"replay", replay_command(*o)}});
+      failures.push_back({{"run", o->job.name}, {"seed", o->job.seed}, {"why", o->failure}, {"replay", replay_command(*o)},
+                          {"mcap", mcap_rel(*o)}});
     return json{{"trials", p.trials},
                 {"entered", p.entered},
                 {"succeeded", p.succeeded},
@@ -670,7 +735,8 @@ std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
                {"runs_per_minute", 60.0 * static_cast<double>(all.size()) / std::max(1e-9, c.wall_s)},
                {"simulated_s", sim},
                {"sim_s_per_wall_s_of_a_run", sim / std::max(1e-9, child_wall)},
-               {"phases", c.phases}};
+               {"phases", c.phases},
+               {"mcap", mcap}};
   json paper = json::object();
   for (const auto& p : kPaper)
     paper[p.phase] = {{"dominant_rate", {p.dominant, p.dominant_sd}},
@@ -692,8 +758,16 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
   for (const auto& o : c.runs) all.push_back(&o);
   std::vector<double> seps;
   std::int64_t contacts = 0, demands = 0, stop_events = 0;
-  std::size_t ok = 0, safety_bad = 0;
-  std::map<std::string, std::pair<int, int>> by_family;  // runs, successes
+  std::size_t ok = 0, safety_bad = 0, with_contact = 0, not_finished = 0, with_stop = 0;
+  struct Family {
+    int runs = 0, successes = 0, with_contact = 0;
+    std::int64_t contacts = 0, demands = 0;
+    double min_sep = std::nan("");
+  };
+  std::map<std::string, Family> by_family;
+  // Failures by reason: the reason with its numbers replaced by '#', so that runs
+  // failing the same way fall in one row.
+  std::map<std::string, int> by_reason;
   double sim = 0, child_wall = 0;
   for (const auto* o : all) {
     if (o->min_separation_m) seps.push_back(*o->min_separation_m);
@@ -702,9 +776,28 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
     stop_events += o->protective_stop_events;
     if (o->success) ++ok;
     if (o->safety_checked && !o->safety_ok) ++safety_bad;
+    if (o->contacts > 0) ++with_contact;
+    if (!o->crash.empty() || !o->ran) ++not_finished;
+    if (o->stop_demands > 0 || o->protective_stop_events > 0) ++with_stop;
     auto& f = by_family[o->job.participant];
-    ++f.first;
-    if (o->success) ++f.second;
+    ++f.runs;
+    if (o->success) ++f.successes;
+    if (o->contacts > 0) ++f.with_contact;
+    f.contacts += o->contacts;
+    f.demands += o->stop_demands;
+    if (o->min_separation_m)
+      f.min_sep = std::isfinite(f.min_sep) ? std::min(f.min_sep, *o->min_separation_m) : *o->min_separation_m;
+    if (!o->success) {
+      std::string why;
+      bool digits = false;
+      for (char ch : o->failure) {
+        const bool d = (ch >= '0' && ch <= '9') || (digits && ch == '.');
+        if (d && !digits) why += '#';
+        if (!d) why += ch;
+        digits = d;
+      }
+      ++by_reason[why];
+    }
     sim += o->sim_s;
     child_wall += o->wall_s;
   }
@@ -720,11 +813,14 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
     Table t{{"figure", "value"}};
     const Stat st = stat(seps);
     t.rows = {{"contacts (must be 0)", std::to_string(contacts)},
+              {"runs with a contact", std::to_string(with_contact)},
               {"runs whose safety invariants failed", std::to_string(safety_bad)},
+              {"runs that did not finish (crash, timeout)", std::to_string(not_finished)},
               {"success rate", fmt(100.0 * static_cast<double>(ok) / std::max<double>(1, static_cast<double>(all.size())), 1) +
                                    " % (" + std::to_string(ok) + "/" + std::to_string(all.size()) + ")"},
               {"protective stop demands (separation monitor)", std::to_string(demands)},
               {"protective stop events (controller)", std::to_string(stop_events)},
+              {"runs with a protective stop", std::to_string(with_stop)},
               {"minimum separation m: min", fmt(st.min, 3)},
               {"minimum separation m: 5th percentile", fmt(percentile(seps, 0.05), 3)},
               {"minimum separation m: median", fmt(percentile(seps, 0.5), 3)},
@@ -747,9 +843,25 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
   }
   {
     Section s{"By scenario family"};
-    Table t{{"family", "runs", "successes"}};
-    for (const auto& [family, f] : by_family) t.rows.push_back({family, std::to_string(f.first), std::to_string(f.second)});
+    Table t{{"family", "runs", "successes", "runs with a contact", "contacts", "stop demands", "min separation m"}};
+    for (const auto& [family, f] : by_family)
+      t.rows.push_back({family, std::to_string(f.runs), std::to_string(f.successes), std::to_string(f.with_contact),
+                        std::to_string(f.contacts), std::to_string(f.demands), fmt(f.min_sep, 3)});
     s.table = t;
+    doc.push_back(s);
+  }
+  {
+    Section s{"Failures by reason"};
+    if (by_reason.empty()) {
+      s.paragraphs.push_back("None.");
+    } else {
+      s.paragraphs.push_back("The failing runs grouped by their reason (numbers shown as #).");
+      std::vector<std::pair<std::string, int>> rows(by_reason.begin(), by_reason.end());
+      std::stable_sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+      Table t{{"reason", "runs"}};
+      for (const auto& [why, n] : rows) t.rows.push_back({why, std::to_string(n)});
+      s.table = t;
+    }
     doc.push_back(s);
   }
   {
@@ -760,11 +872,23 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
     if (failed.empty()) {
       s.paragraphs.push_back("None.");
     } else {
-      Table t{{"run", "seed", "why", "replay"}};
+      s.paragraphs.push_back(std::to_string(failed.size()) + " run(s) failed. Replay one with its command (from the "
+                             "source tree, or with HEED_ROOT set), or its MCAP log with `heed replay`.");
+      Table t{{"run", "seed", "why", "contacts", "min separation m", "replay", "MCAP"}};
       for (const auto* o : failed)
-        t.rows.push_back({o->job.name, std::to_string(o->job.seed), o->failure, "`" + replay_command(*o) + "`"});
+        t.rows.push_back({o->job.name, std::to_string(o->job.seed), o->failure, std::to_string(o->contacts),
+                          o->min_separation_m ? fmt(*o->min_separation_m, 3) : "–", "`" + replay_command(*o) + "`",
+                          mcap_link(*o)});
       s.table = t;
     }
+    doc.push_back(s);
+  }
+  const json mcap = mcap_json(all);
+  {
+    const auto para = mcap_paragraph(mcap);
+    Section s{"MCAP logs"};
+    s.paragraphs.push_back(para.empty() ? std::string("None written (`--mcap none`, or no run failed with `--mcap failed`).")
+                                        : para);
     doc.push_back(s);
   }
   if (!write_file(out / "report.md", markdown("heed: safety sweep", doc))) return "cannot write report.md";
@@ -772,7 +896,18 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
   if (!write_file(out / "trials.csv", trials_csv(all))) return "cannot write trials.csv";
   json failed = json::array();
   for (const auto* o : all)
-    if (!o->success) failed.push_back({{"run", o->job.name}, {"seed", o->job.seed}, {"why", o->failure}, {"replay", replay_command(*o)}});
+    if (!o->success)
+      failed.push_back({{"run", o->job.name}, {"seed", o->job.seed}, {"why", o->failure}, {"replay", replay_command(*o)},
+                        {"contacts", o->contacts},
+                        {"min_separation_m", o->min_separation_m ? json(*o->min_separation_m) : json(nullptr)},
+                        {"mcap", mcap_rel(*o)}});
+  json families = json::object();
+  for (const auto& [family, f] : by_family)
+    families[family] = {{"runs", f.runs}, {"successes", f.successes}, {"runs_with_contact", f.with_contact},
+                        {"contacts", f.contacts}, {"stop_demands", f.demands},
+                        {"min_separation_m", std::isfinite(f.min_sep) ? json(f.min_sep) : json(nullptr)}};
+  json reasons = json::object();
+  for (const auto& [why, n] : by_reason) reasons[why] = n;
   json summary{{"campaign", "safety"},
                {"runs", all.size()},
                {"seed", c.seed},
@@ -784,6 +919,15 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
                {"protective_stop_demands", demands},
                {"protective_stop_events", stop_events},
                {"min_separation_m", stat_json(stat(seps))},
+               {"min_separation_m_percentiles",
+                {{"p5", seps.empty() ? json(nullptr) : json(percentile(seps, 0.05))},
+                 {"p50", seps.empty() ? json(nullptr) : json(percentile(seps, 0.5))}}},
+               {"runs_with_contact", with_contact},
+               {"runs_not_finished", not_finished},
+               {"runs_with_protective_stop", with_stop},
+               {"families", families},
+               {"failures_by_reason", reasons},
+               {"mcap", mcap},
                {"failed_runs", failed}};
   if (!write_file(out / "summary.json", summary.dump(2) + "\n")) return "cannot write summary.json";
   return "";

@@ -21,6 +21,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -68,6 +69,7 @@ struct RunOptions {
   std::optional<long> seed;
   bool until_done = false;
   bool json = false;
+  bool mirror = false;  // --mirror (or twin.mirror.enabled): start heed-mirror beside the twin
   std::string record;
   std::string config_file;
   std::vector<std::string> sets;
@@ -88,6 +90,10 @@ const char* kUsage =
     "  --seed N             seed of the scenario and the sensor noise\n"
     "  --until-done         stop when the scenario ends; exit code 0 only on success\n"
     "  --json               print one JSON object with the run's figures at the end\n"
+    "  --mirror             start heed-mirror beside the twin (twin.mirror.enabled): it\n"
+    "                       follows the robot, predicts twin.mirror.horizon_s ahead and\n"
+    "                       publishes TwinDivergence (set twin.perturbation.level for a\n"
+    "                       sim twin whose dynamics differ from the mirror's model)\n"
     "  --record FILE.mcap   record every topic\n"
     "  --config FILE        parameter file (default config/heed.json)\n"
     "  --set KEY=VALUE      override one parameter (repeatable)\n"
@@ -127,6 +133,7 @@ std::optional<RunOptions> parse(int argc, char** argv, std::string& error) {
     else if (a == "--realtime") o.lockstep = false;
     else if (a == "--until-done") o.until_done = true;
     else if (a == "--json") o.json = true;
+    else if (a == "--mirror") o.mirror = true;
     else if (a == "--attention") {
       auto v = value("--attention");
       if (!v) return std::nullopt;
@@ -372,6 +379,23 @@ class ObservedRun {
   ObservedRun& operator=(const ObservedRun&) = delete;
 
   bool lockstep() const { return runner_ != nullptr; }
+  // Counts the mirror's TwinDivergence windows (read once finish() has returned).
+  void watch_divergence() {
+    divergence_ = transport_->reader<msg::TwinDivergence>([this](const msg::TwinDivergence& d) {
+      ++windows_;
+      joint_sum_ += d.max_joint_error;
+      ee_sum_ += d.end_effector_error;
+      joint_max_ = std::max(joint_max_, d.max_joint_error);
+      ee_max_ = std::max(ee_max_, d.end_effector_error);
+    });
+  }
+  // {"windows", "max_joint_error_rad": {mean, max}, "end_effector_error_m": {mean, max}}.
+  nlohmann::json divergence_json() const {
+    const double n = static_cast<double>(std::max<std::int64_t>(1, windows_));
+    return {{"windows", windows_},
+            {"max_joint_error_rad", {{"mean", joint_sum_ / n}, {"max", joint_max_}}},
+            {"end_effector_error_m", {{"mean", ee_sum_ / n}, {"max", ee_max_}}}};
+  }
   // Real time: deliver what arrived (the lock-step thread does this itself).
   void poll() {
     if (!lockstep()) transport_->poll();
@@ -411,6 +435,9 @@ class ObservedRun {
   std::unique_ptr<RunObserver> observer_;
   Adapter adapter_;
   transport::Reader<msg::Clock> clock_;
+  transport::Reader<msg::TwinDivergence> divergence_;
+  std::int64_t windows_ = 0;
+  double joint_sum_ = 0, ee_sum_ = 0, joint_max_ = 0, ee_max_ = 0;
   std::unique_ptr<NodeRunner> runner_;
   std::thread thread_;
   std::atomic<bool> done_{false};
@@ -457,6 +484,7 @@ int run_processes(const RunOptions& o, const config::Config& config) {
                                                     expectations_of(*loaded.scenario), loaded.scenario->duration_limit_s);
       observer->enable_safety(config);
       observed = std::make_unique<ObservedRun>(std::move(transport), std::move(observer), o.lockstep, config);
+      if (o.mirror) observed->watch_divergence();
     } catch (const std::exception& e) {
       std::fprintf(stderr, "heed run: cannot observe the run: %s\n", e.what());
     }
@@ -494,6 +522,17 @@ int run_processes(const RunOptions& o, const config::Config& config) {
     if (!exists(name)) continue;
     plan.push_back({name, std::string(name) == "planner" ? planner_args : common});
     lockstep_nodes.push_back(name);
+  }
+  // The mirror twin (issue 8's side-by-side runs): supervised like the others, and in
+  // lock step one of the barrier's nodes ("mirror": heed-mirror's transport name).
+  if (o.mirror) {
+    if (!exists("mirror")) {
+      std::fprintf(stderr, "heed run: --mirror (twin.mirror.enabled): %s/heed-mirror not found (build it first)\n",
+                   bin.c_str());
+      return 2;
+    }
+    plan.push_back({"mirror", common});
+    lockstep_nodes.push_back("mirror");
   }
   if (o.lockstep && observed && !lockstep_nodes.empty()) lockstep_nodes.push_back("observer");
   if (!exists("twin")) {
@@ -645,6 +684,7 @@ int run_processes(const RunOptions& o, const config::Config& config) {
     auto report = nlohmann::json::parse(observer.json(), nullptr, false);
     if (report.is_object()) {
       report["restarts"] = restarts_of;
+      if (o.mirror) report["mirror"] = observed->divergence_json();
       if (!gave_up.empty()) {
         report["success"] = false;
         const auto f = report["failure"];
@@ -688,6 +728,14 @@ int run_main(int argc, char** argv) {
     std::fprintf(stderr, "heed run: %s\n", e.what());
     return 2;
   }
+  RunOptions run = *options;
+  if (config.boolean("twin.mirror.enabled")) run.mirror = true;
+  if (run.mirror && run.inproc) {
+    std::fprintf(stderr, "heed run: --mirror (twin.mirror.enabled) needs --processes; in process, side-by-side runs "
+                         "are heed eval mirror\n");
+    if (options->mirror) return 2;
+    run.mirror = false;  // from the parameter file: the in-process run goes on without it
+  }
   if (options->inproc) {
     InprocRunOptions in;
     in.scenario = options->scenario;
@@ -698,7 +746,7 @@ int run_main(int argc, char** argv) {
     in.json = options->json;
     return run_inproc(in);
   }
-  return run_processes(*options, config);
+  return run_processes(run, config);
 }
 
 }  // namespace heed::cli

@@ -145,6 +145,7 @@ constexpr ParamSpec kRegistry[] = {
   {"twin.perturbation.latency_s", Number, 0, 0.5, "s", "per unit level: delay before a JointCommand or GripperCommand reaches the plant"},
   {"twin.perturbation.noise_rad", Number, 0, 0.5, "rad", "per unit level: std of the Gaussian noise on each reported joint position (velocity: this / physics step / 10)"},
   {"twin.mirror.horizon_s", Number, 0.002, 5, "s", "mirror twin: open-loop prediction horizon (one TwinDivergence per horizon)"},
+  {"twin.mirror.enabled", Boolean, 0, 1, "", "heed run --processes starts heed-mirror beside the twin (as --mirror)"},
 
   // --- transport ---------------------------------------------------------------------
   {"transport.domain_id", Integer, 0, 232, "", "DDS domain (one per robot cell)"},

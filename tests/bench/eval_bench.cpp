@@ -7,6 +7,8 @@
 //   bench_eval --benchmark_filter=Campaign   the 80-trial attentional campaign (slow)
 // Baseline beside them: BM_TrialSerialCampaignPart runs 4 trials one at a time, so
 // the two-job figure can be read against one job on the same machine.
+// The /mcap:1 variants write each trial's MCAP log (heed eval paper's default, out/mcap/),
+// the /mcap:0 ones do not (--no-mcap): the cost of the logs.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -28,7 +30,7 @@ fs::path scratch(const char* name) {
 }
 
 std::vector<cli::TrialOutcome> run(int participants, int trials, const std::vector<std::string>& phases, int jobs,
-                                   const fs::path& out) {
+                                   const fs::path& out, bool mcap = false) {
   std::string error;
   const auto todo = cli::paper_jobs(participants, trials, phases, 1, false, out, error);
   if (!error.empty()) std::fprintf(stderr, "%s\n", error.c_str());
@@ -37,6 +39,7 @@ std::vector<cli::TrialOutcome> run(int participants, int trials, const std::vect
   o.config = config::Config::load_default();
   o.jobs = jobs;
   o.progress = false;
+  o.mcap = mcap;
   return cli::run_trials(todo, o);
 }
 
@@ -44,7 +47,7 @@ void BM_InprocTrial(benchmark::State& state) {
   const auto out = scratch("trial");
   double sim = 0, wall = 0;
   for (auto _ : state) {
-    const auto r = run(1, 1, {"pick"}, 1, out);
+    const auto r = run(1, 1, {"pick"}, 1, out, state.range(0) != 0);
     sim += r.at(0).sim_s;
     wall += r.at(0).wall_s;
     if (!r.at(0).success) state.SkipWithError(("trial failed: " + r.at(0).failure).c_str());
@@ -53,16 +56,24 @@ void BM_InprocTrial(benchmark::State& state) {
   state.counters["sim_s"] = sim / static_cast<double>(state.iterations());
   fs::remove_all(out);
 }
-BENCHMARK(BM_InprocTrial)->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_InprocTrial)->ArgName("mcap")->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
 
 // `participants` × 4 phases × `trials` attentional trials, `jobs` at a time.
-void campaign(benchmark::State& state, int participants, int trials, int jobs) {
+void campaign(benchmark::State& state, int participants, int trials, int jobs, bool mcap = false) {
   const auto out = scratch("campaign");
   std::size_t runs = 0, failed = 0;
   double sim = 0, child_wall = 0;
   const auto start = std::chrono::steady_clock::now();
   for (auto _ : state) {
-    const auto r = run(participants, trials, {"pick", "give", "place", "receive"}, jobs, out);
+    const auto r = run(participants, trials, {"pick", "give", "place", "receive"}, jobs, out, mcap);
+    std::uintmax_t bytes = 0;
+    if (mcap)
+      for (const auto& o : r) {
+        std::error_code ec;
+        const auto n = fs::file_size(o.mcap, ec);
+        if (!ec) bytes += n;
+      }
+    state.counters["mcap_mb"] = static_cast<double>(bytes) / 1e6;
     runs += r.size();
     for (const auto& o : r) {
       failed += o.success ? 0 : 1;
@@ -79,8 +90,8 @@ void campaign(benchmark::State& state, int participants, int trials, int jobs) {
 }
 void BM_PaperCampaign(benchmark::State& state) { campaign(state, 5, 4, 2); }
 BENCHMARK(BM_PaperCampaign)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
-void BM_CampaignPartTwoJobs(benchmark::State& state) { campaign(state, 1, 1, 2); }
-BENCHMARK(BM_CampaignPartTwoJobs)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+void BM_CampaignPartTwoJobs(benchmark::State& state) { campaign(state, 1, 1, 2, state.range(0) != 0); }
+BENCHMARK(BM_CampaignPartTwoJobs)->ArgName("mcap")->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 void BM_TrialSerialCampaignPart(benchmark::State& state) { campaign(state, 1, 1, 1); }
 BENCHMARK(BM_TrialSerialCampaignPart)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 

@@ -3,7 +3,9 @@
 // its report directory is complete and its numbers are finite, every failure is
 // listed with its seed and a replay command, and the attentional mode activates the
 // behaviours less than the fixed-rate baseline on every phase that completes, with no
-// more failures and no contact.
+// more failures and no contact. Every run has its MCAP log (mcap/<run>.mcap, linked
+// from the report), readable with heed's reader and with @mcap/core, with the
+// channels a replay needs and messages on each.
 //
 // Phases whose attentional trial does not complete (give/receive while the
 // controller's handover is being finished) are left out of the comparison; the test
@@ -18,10 +20,15 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
+
+#ifdef HEED_HAVE_WEB
+#include "heed/web/mcap.hpp"
+#endif
 
 namespace {
 
@@ -36,6 +43,55 @@ std::string read(const fs::path& p) {
 }
 
 bool finite_or_null(const json& v) { return v.is_null() || (v.is_number() && std::isfinite(v.get<double>())); }
+
+#ifdef HEED_HAVE_WEB
+// The channels a replay of a trial needs (eval_mcap.hpp), each with messages.
+constexpr const char* kTrialChannels[] = {"heed/JointState",     "heed/WorldTruth", "heed/SpatialFacts",
+                                          "heed/AttentionState", "heed/Event",      "heed/ScenarioStatus",
+                                          "heed/HumanSkeleton"};
+
+void check_mcap_logs(const fs::path& out, const json& summary, const std::string& md) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(out / "mcap"))
+    if (e.path().extension() == ".mcap") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  EXPECT_EQ(files.size(), summary["runs"].get<std::size_t>()) << "one MCAP log per run";
+  EXPECT_EQ(summary["mcap"]["files"].get<std::size_t>(), files.size());
+  for (const auto& f : files) {
+    SCOPED_TRACE(f.filename().string());
+    EXPECT_NE(md.find("mcap/" + f.filename().string()), std::string::npos) << "linked from report.md";
+    heed::web::McapReader reader;
+    ASSERT_FALSE(reader.open(f).has_value());
+    std::map<std::string, int> per_topic;
+    while (auto m = reader.next()) ++per_topic[reader.channels().at(m->channel_id).topic];
+    EXPECT_TRUE(reader.complete()) << reader.stop_reason();
+    for (const char* ch : kTrialChannels) EXPECT_GT(per_topic[ch], 0) << ch;
+    EXPECT_EQ(per_topic.count("heed/Clock"), 0u);
+  }
+  // @mcap/core (the reader Foxglove's tools use), if it and the zstd command are there.
+  const std::string probe = "command -v node >/dev/null && command -v zstd >/dev/null && test -d " +
+                            std::string(HEED_WEB_DIR) + "/node_modules/@mcap/core";
+  if (std::system(probe.c_str()) != 0) {
+    std::printf("@mcap/core check skipped (no node, zstd or web/node_modules/@mcap/core)\n");
+    return;
+  }
+  std::string cmd = "HEED_WEB_DIR=" + std::string(HEED_WEB_DIR) + " node " + HEED_MCAP_READ_MJS;
+  for (const auto& f : files) cmd += " " + f.string();
+  cmd += " > " + (out / "mcap_read.jsonl").string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream lines(out / "mcap_read.jsonl");
+  std::size_t n = 0;
+  for (std::string line; std::getline(lines, line);) {
+    const json r = json::parse(line);
+    SCOPED_TRACE(r["file"].get<std::string>());
+    ++n;
+    EXPECT_EQ(r["error"].get<std::string>(), "");
+    EXPECT_GT(r["messages"].get<long>(), 0);
+    for (const char* ch : kTrialChannels) EXPECT_GT(r["per_topic"].value(ch, 0), 0) << ch;
+  }
+  EXPECT_EQ(n, files.size());
+}
+#endif
 
 TEST(EvalPaper, ShortCampaignReportAndAttentionAgainstFixedRate) {
   const fs::path out = fs::temp_directory_path() / ("heed-eval-test-" + std::to_string(::getpid()));
@@ -112,6 +168,9 @@ TEST(EvalPaper, ShortCampaignReportAndAttentionAgainstFixedRate) {
               list.empty() ? " none" : list.c_str());
   // Pick and place complete in process today; the comparison must cover them.
   EXPECT_GE(compared.size(), 2u);
+#ifdef HEED_HAVE_WEB
+  check_mcap_logs(out, s, md);
+#endif
   fs::remove_all(out);
 }
 

@@ -1,6 +1,8 @@
 // MCAP writer and streaming reader (see mcap.hpp). Little-endian throughout.
 #include "heed/web/mcap.hpp"
 
+#include <zstd.h>
+
 #include <algorithm>
 #include <array>
 
@@ -97,6 +99,7 @@ std::uint32_t crc32(std::string_view bytes, std::uint32_t crc) {
 std::optional<std::string> McapWriterOptions::validate() const {
   if (chunk_bytes < 1024) return "chunk_bytes = " + std::to_string(chunk_bytes) + ": must be >= 1024";
   if (chunk_duration_ns <= 0) return "chunk_duration_ns must be > 0";
+  if (!compression.empty() && compression != "zstd") return "compression = '" + compression + "': expected \"\" or zstd";
   return std::nullopt;
 }
 
@@ -198,9 +201,24 @@ void McapWriter::flush_chunk() {
   index.end_time = chunk_end_;
   index.chunk_offset = offset_;
   index.records_size = chunk_.size();
+  std::string packed;
+  if (options_.compression == "zstd") {
+    packed.resize(ZSTD_compressBound(chunk_.size()));
+    const auto n = ZSTD_compress(packed.data(), packed.size(), chunk_.data(), chunk_.size(), options_.zstd_level);
+    if (ZSTD_isError(n)) {
+      failed_ = true;
+      packed.clear();
+    } else {
+      packed.resize(n);
+    }
+  }
+  const bool compressed = !packed.empty();
+  index.compressed_size = compressed ? packed.size() : chunk_.size();
+  index.zstd = compressed;
   Bytes body;
   body.u64(static_cast<std::uint64_t>(chunk_start_)).u64(static_cast<std::uint64_t>(chunk_end_))
-      .u64(chunk_.size()).u32(crc32(chunk_)).str("").u64(chunk_.size()).raw(chunk_);
+      .u64(chunk_.size()).u32(crc32(chunk_)).str(compressed ? "zstd" : "").u64(index.compressed_size)
+      .raw(compressed ? packed : chunk_);
   const auto chunk_record = record(kChunk, body.s);
   index.chunk_length = chunk_record.size();
   emit(chunk_record);
@@ -256,7 +274,7 @@ std::optional<std::string> McapWriter::close() {
     Bytes b;
     b.u64(static_cast<std::uint64_t>(ci.start_time)).u64(static_cast<std::uint64_t>(ci.end_time))
         .u64(ci.chunk_offset).u64(ci.chunk_length).u32(static_cast<std::uint32_t>(mio.s.size())).raw(mio.s)
-        .u64(ci.message_index_length).str("").u64(ci.records_size).u64(ci.records_size);
+        .u64(ci.message_index_length).str(ci.zstd ? "zstd" : "").u64(ci.compressed_size).u64(ci.records_size);
     chunks += record(kChunkIndex, b.s);
   }
   group(kSchema, schemas);
@@ -375,9 +393,18 @@ void McapReader::handle(std::uint8_t opcode, std::string_view body, bool in_chun
       const auto uncompressed_size = c.le<std::uint64_t>();
       const auto crc = c.le<std::uint32_t>();
       const auto compression = c.str();
-      const auto records = c.bytes(static_cast<std::size_t>(c.le<std::uint64_t>()));
+      auto records = c.bytes(static_cast<std::size_t>(c.le<std::uint64_t>()));
       if (!c.ok) return stop("malformed chunk");
-      if (!compression.empty()) return stop("compressed chunks (" + compression + ") are not supported");
+      std::string unpacked;
+      if (compression == "zstd") {
+        if (uncompressed_size > (std::uint64_t{1} << 32)) return stop("zstd chunk too large");
+        unpacked.resize(static_cast<std::size_t>(uncompressed_size));
+        const auto n = ZSTD_decompress(unpacked.data(), unpacked.size(), records.data(), records.size());
+        if (ZSTD_isError(n) || n != unpacked.size()) return stop("zstd chunk does not decompress");
+        records = unpacked;
+      } else if (!compression.empty()) {
+        return stop("compressed chunks (" + compression + ") are not supported");
+      }
       if (records.size() != uncompressed_size) return stop("chunk size mismatch");
       if (crc != 0 && crc32(records) != crc) return stop("chunk CRC mismatch");
       Cursor r{records};

@@ -10,7 +10,8 @@
 // last complete chunk.
 //
 // The reader needs no summary: it walks the records in order, stops cleanly at the
-// first incomplete or corrupt record, and says why (`stop_reason`).
+// first incomplete or corrupt record, and says why (`stop_reason`). Chunks may be
+// zstd-compressed (McapWriterOptions::compression; heed eval's trial logs are).
 //
 //   McapWriter w;
 //   if (auto e = w.open("run.mcap")) return fail(*e);
@@ -36,6 +37,8 @@ struct McapWriterOptions {
   std::int64_t chunk_duration_ns = 500'000'000;    // ... or when it spans this much log time
   std::string profile;                             // MCAP profile ("" = none)
   std::string library = "heed-web";
+  std::string compression;                         // chunk compression: "" (none) or "zstd"
+  int zstd_level = 3;
 
   [[nodiscard]] std::optional<std::string> validate() const;
 };
@@ -98,6 +101,8 @@ class McapWriter {
     std::map<std::uint16_t, std::uint64_t> message_index_offsets;
     std::uint64_t message_index_length;
     std::uint64_t records_size;
+    std::uint64_t compressed_size;
+    bool zstd;
   };
   void emit(const std::string& bytes);
   void flush_chunk();
