@@ -985,8 +985,17 @@ struct ControllerNode::Impl : StopListener {
       human_parts.clear();
       for (const auto& h : facts.humans) {
         if (!h.tracked) continue;
-        for (const auto& b : bodies)
-          if (b.id == h.id && b.tracked) human_parts.insert(human_parts.end(), b.body.begin(), b.body.end());
+        for (const auto& b : bodies) {
+          if (b.id != h.id || !b.tracked) continue;
+          // The skeleton is measured the tracker's latency ago: moved with the pelvis to
+          // where perception predicts it (the facts' pelvis), as perception does for c_dist.
+          const Eigen::Vector3d shift = to_eigen(h.pelvis) - b.pelvis;
+          for (geometry::Capsule c : b.body) {
+            c.a += shift;
+            c.b += shift;
+            human_parts.push_back(c);
+          }
+        }
       }
       perception::HeldObject held;
       const perception::HeldObject* held_ptr = nullptr;
