@@ -294,8 +294,9 @@ std::string mcap_paragraph(const json& m) {
          fmt(static_cast<double>(m["bytes"].get<std::uintmax_t>()) / 1e6, 1) +
          " MB), one per run: every heed topic but Clock, StepAck and Heartbeat, as JSON with its JSON Schema "
          "(the web recorder's channels), stamped in simulated time; joint state and commands thinned to "
-         "`--mcap-rate` (default 100 Hz). Replay one into the dashboard with `heed web` running and "
-         "`heed replay mcap/<run>.mcap`, or open it in Foxglove.";
+         "`--mcap-rate` (default 100 Hz). Replay one into the dashboard with the dashboard process "
+         "running (`heed-web`) and `heed replay mcap/<run>.mcap` (at its simulated pace; `--speed X` for "
+         "faster), or open it in Foxglove.";
 }
 
 // --- the raw CSV ----------------------------------------------------------------------
