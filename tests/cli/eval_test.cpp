@@ -12,6 +12,7 @@
 // prints which ones, and the report says so too. Lock-step runs: the numbers do not
 // depend on the machine's load, only the wall time does (generous timeout).
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -171,6 +172,65 @@ TEST(EvalPaper, ShortCampaignReportAndAttentionAgainstFixedRate) {
 #ifdef HEED_HAVE_WEB
   check_mcap_logs(out, s, md);
 #endif
+  fs::remove_all(out);
+}
+
+// heed eval safety, short form (4 seeds: the first four starter scenarios with jittered
+// timelines): the report has every figure issue 8 asks for (contacts, minimum
+// separation distribution, protective stops, success rate, failures with seeds and a
+// replay command), the per-family and per-reason tables add up, and with the default
+// --mcap failed exactly the failed runs keep their MCAP log. Contacts and failures are
+// not asserted here (the 1,000-seed sweep measures them).
+TEST(EvalSafety, ShortSweepReportIsComplete) {
+  const fs::path out = fs::temp_directory_path() / ("heed-eval-safety-test-" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string cmd = std::string(HEED_BIN) + " eval safety --seeds 4 --seed 1 --jobs 2 --timeout 600 --quiet --out " +
+                          out.string() + " 2>&1";
+  std::printf("%s\n", cmd.c_str());
+  const int rc = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(rc) && (WEXITSTATUS(rc) == 0 || WEXITSTATUS(rc) == 1)) << rc;  // 1: a contact
+  const std::string md = read(out / "report.md");
+  for (const char* heading : {"## Sweep", "## Minimum separation distribution", "## By scenario family",
+                              "## Failures by reason", "## Failing seeds", "## MCAP logs"})
+    EXPECT_NE(md.find(heading), std::string::npos) << heading;
+  for (const char* row : {"contacts (must be 0)", "runs with a contact", "success rate", "protective stop demands",
+                          "runs with a protective stop", "minimum separation m: median"})
+    EXPECT_NE(md.find(row), std::string::npos) << row;
+  const json s = json::parse(read(out / "summary.json"));
+  ASSERT_EQ(s["runs"].get<int>(), 4);
+  EXPECT_EQ((rc == 0), s["contacts"].get<long>() == 0);
+  for (const char* k : {"mean", "std"}) EXPECT_TRUE(finite_or_null(s["min_separation_m"][k])) << k;
+  EXPECT_TRUE(finite_or_null(s["min_separation_m_percentiles"]["p50"]));
+  const int failed = 4 - s["successes"].get<int>();
+  ASSERT_EQ(s["failed_runs"].size(), static_cast<std::size_t>(failed));
+  int by_reason = 0, by_family = 0;
+  for (const auto& [why, n] : s["failures_by_reason"].items()) by_reason += n.get<int>();
+  for (const auto& [family, f] : s["families"].items()) by_family += f["runs"].get<int>();
+  EXPECT_EQ(by_reason, failed);
+  EXPECT_EQ(by_family, 4);
+  for (const auto& fr : s["failed_runs"]) {
+    EXPECT_NE(fr["replay"].get<std::string>().find("--seed " + std::to_string(fr["seed"].get<long>())), std::string::npos);
+    EXPECT_NE(md.find(fr["run"].get<std::string>()), std::string::npos);
+  }
+#ifdef HEED_HAVE_WEB
+  // --mcap failed (the sweep's default): the failed runs' logs only.
+  EXPECT_EQ(s["mcap"]["files"].get<int>(), failed);
+  for (const auto& fr : s["failed_runs"]) {
+    const auto rel = fr["mcap"].get<std::string>();
+    ASSERT_FALSE(rel.empty()) << fr["run"];
+    heed::web::McapReader reader;
+    ASSERT_FALSE(reader.open(out / rel).has_value()) << rel;
+    long n = 0;
+    while (reader.next()) ++n;
+    EXPECT_TRUE(reader.complete()) << rel << ": " << reader.stop_reason();
+    EXPECT_GT(n, 0) << rel;
+  }
+  std::size_t files = 0;
+  if (fs::exists(out / "mcap"))
+    for (const auto& e : fs::directory_iterator(out / "mcap")) files += e.path().extension() == ".mcap" ? 1 : 0;
+  EXPECT_EQ(files, static_cast<std::size_t>(failed));
+#endif
+  std::printf("%d of 4 runs failed, %ld contact(s)\n", failed, s["contacts"].get<long>());
   fs::remove_all(out);
 }
 
