@@ -178,14 +178,14 @@ option(HEED_SEED_CAMPAIGN "run every scenario over 20 seeds in ctest" ON)
 # pick-and-give, give-human-leaves, fast-intrusion, cluttered-table; and (issue 6's
 # rest of the suite) noisy-threshold, place-switched-to-give, look-away-during-give,
 # two-humans, abrupt-hands; receive-and-place (RECEIVE presents the open gripper outside
-# the protective distance, docs/handover.md). Not yet: receive-while-holding (19/20:
-# seed 1020's first PLACE does not complete; seen on other seeds before frank waited
-# at 2 m: PLACE's retreat to rest swings the stretched arm past the waiting person,
-# who takes the stopped gripper as presented and puts the box into it mid-PLACE).
+# the protective distance, docs/handover.md); receive-while-holding (seed 1020's PLACE
+# retreat to rest, stopped next to frank, now moves away from him: the monitor's
+# motion-away rule, docs/handover.md; and a gripper stopped on its way is not taken
+# as presented).
 set(HEED_CAMPAIGN_VERIFIED)
 foreach(scenario pick-and-place pick-and-give give-human-leaves fast-intrusion cluttered-table
                  noisy-threshold place-switched-to-give look-away-during-give two-humans abrupt-hands
-                 receive-and-place)
+                 receive-and-place receive-while-holding)
   list(APPEND HEED_CAMPAIGN_VERIFIED ${scenario}_1001_1010 ${scenario}_1011_1020)
 endforeach()
 if(HEED_SEED_CAMPAIGN)
