@@ -91,6 +91,8 @@ struct RunObserver::Safety {
   std::vector<geometry::Capsule> bodies;  // every human's true capsules, last WorldTruth
   perception::HeldObject held;
   bool holding = false;
+  bool in_contact = false;        // a true body touches the arm (not a handover)
+  double handing_until_s = -1;    // as RunObserver::handing_until_s_, on ground truth
 
   explicit Safety(const config::Config& c)
       : robot(model::RobotModel::load_default()),
@@ -217,7 +219,7 @@ void RunObserver::on_joints(const msg::JointState& j) {
 
 void RunObserver::on_truth(const msg::WorldTruth& w) {
   Safety& s = *checker_;
-  if (!s.have_joints || !s.have_command) return;
+  if (!s.have_joints) return;
   const double t = static_cast<double>(w.stamp_ns) * 1e-9;
   const model::JointVector q = to_joints(s.joints.position);
   const Eigen::Vector3d ee = s.kinematics.tcp_pose(q).translation();
@@ -234,6 +236,7 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
   s.holding = held_ptr != nullptr;
   s.bodies.clear();
   double separation = 1e9, approach = 0.0;
+  bool contact = false;
   for (const auto& h : w.humans) {
     s.skeleton.id = h.id;
     s.skeleton.tracked = true;
@@ -242,7 +245,22 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
     perception::view_from_skeleton(s.skeleton, s.view);
     if (s.view.body.empty()) continue;
     s.bodies.insert(s.bodies.end(), s.view.body.begin(), s.view.body.end());
-    separation = std::min(separation, s.body.distance(q, s.view.body, held_ptr).distance);
+    const double separation_h = s.body.distance(q, s.view.body, held_ptr).distance;
+    separation = std::min(separation, separation_h);
+    // A contact, unless it is one of the two handover cases (on_facts, docs/handover.md),
+    // judged here from the true hands and objects.
+    constexpr double kHandNearM = 0.25, kReceivingM = 0.06, kHandingGrace = 1.0;
+    bool near = false, receiving = false;
+    for (std::size_t k = 0; k < 2; ++k) {
+      if ((geometry::to_eigen(h.hands[k]) - ee).norm() >= kHandNearM) continue;
+      near = true;
+      for (const auto& o : w.objects)
+        if (!h.hand_holding[k].empty() && o.id == h.hand_holding[k] &&
+            (geometry::to_eigen(o.pose.position) - ee).norm() < kReceivingM)
+          receiving = true;
+    }
+    if ((near && s.joints.gripper_holding) || receiving) s.handing_until_s = t + kHandingGrace;
+    if (separation_h <= 0.0 && !(near && t <= s.handing_until_s)) contact = true;
     const auto toward = [&](const msg::Vec3& p, const msg::Vec3& v) {
       const Eigen::Vector3d d = ee - geometry::to_eigen(p);
       if (d.norm() < 1e-6) return geometry::to_eigen(v).norm();
@@ -252,6 +270,9 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
     for (int k = 0; k < 2; ++k)
       approach = std::max(approach, toward(h.hands[static_cast<std::size_t>(k)], h.hand_velocity[static_cast<std::size_t>(k)]));
   }
+  if (contact && !s.in_contact) contact_began(t, s.ee_speed(s.joints.position, s.joints.velocity));
+  s.in_contact = contact;
+  if (!s.have_command) return;
   if (separation >= 1e8) {
     s.inside = false;
     s.pending = false;
@@ -419,14 +440,9 @@ void RunObserver::on_facts(const msg::SpatialFacts& f) {
     if (h.distance_human_robot <= 0.0 && !handing) contact = true;
   }
   if (contact && !in_contact_) {
-    ++contacts_;
-    contact_times_s_.push_back(static_cast<double>(f.stamp_ns) * 1e-9);
+    ++perceived_contacts_;
     const auto& v = f.end_effector_velocity;
-    const double ee_speed = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    if (ee_speed >= 0.01) ++contacts_ee_moving_;
-    if (print_events_)
-      std::fprintf(stderr, "%8.3f observer   ERROR    contact        a human touches the robot (end effector at %.3f m/s)\n",
-                   static_cast<double>(f.stamp_ns) * 1e-9, ee_speed);
+    if (!checker_) contact_began(static_cast<double>(f.stamp_ns) * 1e-9, std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
   }
   in_contact_ = contact;
 #ifdef HEED_OBSERVER_SAFETY
@@ -459,6 +475,15 @@ void RunObserver::on_facts(const msg::SpatialFacts& f) {
   }
   s.demand = demand;
 #endif
+}
+
+void RunObserver::contact_began(double t, double ee_speed) {
+  ++contacts_;
+  contact_times_s_.push_back(t);
+  if (ee_speed >= 0.01) ++contacts_ee_moving_;
+  if (print_events_)
+    std::fprintf(stderr, "%8.3f observer   ERROR    contact        a human touches the robot (end effector at %.3f m/s)\n",
+                 t, ee_speed);
 }
 
 void RunObserver::on_event(const msg::Event& e) {
@@ -595,6 +620,7 @@ std::string RunObserver::json() const {
            {"contacts", contacts_},
            {"contact_times_s", contact_times_s_},
            {"contacts_ee_moving", contacts_ee_moving_},
+           {"perceived_contacts", perceived_contacts_},
            {"task_switches", task_switches_},
            {"failure", why.empty() ? json(nullptr) : json(why)}};
   // The objects where the last WorldTruth saw them (with enable_safety): the DDS and

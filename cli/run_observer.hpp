@@ -22,7 +22,10 @@
 //
 // With enable_safety() it also checks the safety invariants of issue 6 over the run
 // (and a violated one fails the run, whatever the expect block says):
-//  - no contact between robot and human (contacts, as always);
+//  - no contact between robot and human, counted on ground truth: a true body
+//    (WorldTruth's skeleton, heed's capsules) touching the arm or the object it holds,
+//    outside the two handover cases of docs/handover.md (judged from the true hands and
+//    objects); perception's c_dist(h, r) = 0 is reported beside it (perceived_contacts);
 //  - the separation monitor (SPEC §7): recomputed from every SpatialFacts as the
 //    controller computes it; while it demands a protective stop, the commanded
 //    end-effector speed (JointCommand, J(q)·q̇) must be 0 once the allowed stopping
@@ -166,10 +169,16 @@ class RunObserver final : public Node {
   std::array<std::int64_t, msg::kBehaviourCount> activations_{};
   std::vector<PhaseFigures> phases_;
   double min_separation_ = 1e9;
-  bool in_contact_ = false;
+  bool in_contact_ = false;      // perceived (on_facts)
   double handing_until_s_ = -1;  // a handover's touch is not a contact until then (on_facts)
+  // Contacts are counted on ground truth (on_truth, the true bodies against the arm)
+  // when the safety checker runs; perception's c_dist(h, r) = 0 is counted beside them
+  // as perceived_contacts_ (a tracker outlier can make one with the person 0.26 m away,
+  // and the tracker can miss a real one). Without the checker the perceived count is
+  // the count.
   std::int64_t contacts_ = 0;
-  std::vector<double> contact_times_s_;  // when each contact began (facts stamp), for replays
+  std::int64_t perceived_contacts_ = 0;
+  std::vector<double> contact_times_s_;  // when each contact began, for replays
   // Contacts that began while the end effector moved (measured, >= 1 cm/s): the robot
   // moving into a person, as against a person moving into the robot at rest.
   std::int64_t contacts_ee_moving_ = 0;
@@ -177,6 +186,7 @@ class RunObserver final : public Node {
   std::vector<std::string> completed_;  // task names in order of completion
   std::vector<std::string> completed_detail_;  // the task_done events' details ("give bob")
   msg::SpatialFacts last_facts_;
+  void contact_began(double t, double ee_speed);
   std::vector<std::string> failures_;
   double expected_done_at_ = -1;  // when the last expected task completed
   std::string twin_state_;

@@ -86,6 +86,9 @@ else()
 endif()
 add_dependencies(cli_eval heed)
 
+# The run observer's contact count on ground truth (unit, in-process bus).
+heed_test(NAME cli_run_observer SOURCES run_observer_test.cpp DEPS heed_cli_runs nlohmann_json::nlohmann_json)
+
 # heed run --processes with a mirror (issue 8): twin.mirror.enabled starts heed-mirror
 # beside a perturbed sim twin, supervised and in the lock-step barrier; the run report
 # carries its divergence. A whole cell over DDS: RESOURCE_LOCK heed_dds_cell. About a
