@@ -560,12 +560,19 @@ struct ControllerNode::Impl : StopListener {
   // GIVE does not wait for PICK's retreat to the carry pose: the retreat would take
   // the object away from the person who asked for it (and, with them standing at the
   // table, the separation monitor holds it, with their hand reaching for the object).
-  // The pick is done once lifted; the arm stops and GIVE starts from there. Returns
-  // whether it yielded (the pick is then completed and the arm decelerates).
+  // The pick is done once lifted; the arm stops and GIVE starts from there. A hand of
+  // that person already at the object during the lift is a take too (the monitor
+  // holds the arm while it is there, so the lift would never end). Returns whether it
+  // yielded (the pick is then completed and the arm decelerates).
   bool yield_tail_to(const ExecutiveOutput& next) {
     if (!task.active() || task.state != msg::ExecutiveState::Pick || next.state != msg::ExecutiveState::Give ||
-        task.steps[task.index].kind != StepKind::MoveRest || !joints.gripper_holding)
+        !joints.gripper_holding)
       return false;
+    const StepKind kind = task.steps[task.index].kind;
+    const auto* h = human(next.human);
+    const bool taking =
+        h && (h->hands[0].distance_to_ee < kGraspedDistance || h->hands[1].distance_to_ee < kGraspedDistance);
+    if (kind != StepKind::MoveRest && !(kind == StepKind::MovePose && taking)) return false;
     figures.completed.push_back(std::string(plan_task_name(task.state)) + " " + task.object);
     emit(msg::EventLevel::Info, "task_done", figures.completed.back() + " (lifted; GIVE starts from here)");
     task = Task{};

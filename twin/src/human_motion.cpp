@@ -29,6 +29,18 @@ constexpr double kPresentedSpeed = 0.03;  // m/s
 constexpr double kPresentedStill = 0.3;   // s
 constexpr double kPresentedReachMargin = 0.05;  // m beyond the stretched arm
 constexpr double kPresentedNear = 0.62;         // m, horizontal from the pelvis
+// The tcp speed a person judges "still" by is what they can see: how far the tcp is
+// from where it was over the last kTcpSpeedFilter s or so (an exponentially smoothed
+// position), so the few-millimetre jolt and ringing of an arm that a hand touches
+// does not make the hand jump back (per 1 ms step it reads as 0.5 m/s and more). A
+// steady motion at v still reads as v.
+constexpr double kTcpSpeedFilter = 0.05;  // s, time constant
+// An offer is put only into a gripper that is presented for it: open, its approach
+// within about 50 deg of the horizontal direction toward the person (the pre-receive
+// pose faces them, controller_node.cpp); an arm stopped on its way, its gripper
+// pointing down or away, is not asking for the object.
+constexpr double kPresentedFacing = 0.65;  // cos of the angle, approach · toward the person
+constexpr double kPresentedOpen = 0.08;    // m gripper opening (fully open: 0.1)
 // The grasp point of a top grasp: this far below the object's top (the controller's).
 constexpr double kGripperDepth = 0.03;  // m
 // ... and the person stops the object this much lower: the fingers of the hand under
@@ -313,6 +325,15 @@ bool HumanMotion::robot_presents(int h, const HumanWorldView& world) const {
                                                            : world.robot_tcp;
   if (state_.hand_mode[h] == HandMode::Take && !world.robot_held_object) return false;
   if (state_.hand_mode[h] == HandMode::Offer && (world.robot_held_object || holding_[h].empty())) return false;
+  if (state_.hand_mode[h] == HandMode::Offer && !handing_[h]) {
+    if (world.gripper_opening >= 0 && world.gripper_opening < kPresentedOpen) return false;
+    if (world.robot_tcp_approach) {
+      Vec3 toward = sub(state_.pelvis, world.robot_tcp);
+      toward[2] = 0;
+      toward = normalized(toward, Vec3{0, 0, 0});
+      if (dot(*world.robot_tcp_approach, toward) < kPresentedFacing) return false;
+    }
+  }
   // Once handing over, a hand keeps going while the robot stays nearly still.
   const bool still = handing_[h] ? tcp_speed_ < 4 * kPresentedSpeed
                                  : tcp_still_since_ >= 0 && state_time_ - tcp_still_since_ >= kPresentedStill;
@@ -342,7 +363,10 @@ void HumanMotion::step(double t, double dt, const HumanWorldView& world) {
   }
   // The robot's tcp speed, for hands that wait to be presented to.
   if (dt > 0) {
-    tcp_speed_ = norm(sub(world.robot_tcp, last_tcp_)) / dt;
+    if (!have_tcp_) smoothed_tcp_ = world.robot_tcp;
+    have_tcp_ = true;
+    smoothed_tcp_ = add(smoothed_tcp_, scale(sub(world.robot_tcp, smoothed_tcp_), std::min(1.0, dt / kTcpSpeedFilter)));
+    tcp_speed_ = norm(sub(world.robot_tcp, smoothed_tcp_)) / kTcpSpeedFilter;
     last_tcp_ = world.robot_tcp;
     if (tcp_speed_ < kPresentedSpeed) {
       if (tcp_still_since_ < 0) tcp_still_since_ = t;

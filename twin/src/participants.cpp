@@ -36,6 +36,11 @@ using Rng = std::mt19937_64;
 constexpr double kPi = std::numbers::pi;
 constexpr double kFloorZ = -0.72;  // the starter scenarios' floor (the table top at z = 0)
 constexpr double kReceiveStandBack = 0.2;  // m further out for a receive trial (see participant_scenario)
+// The turn toward the robot comes just after the walk ends: a turn that fires while
+// the last millisecond of the walk remains is overwritten by the walk's heading (the
+// person then stands facing where they came from, up to 30 deg off the robot, and
+// the object the robot holds out is beyond their reach).
+constexpr double kTurnAfterArrival = 0.1;  // s
 
 struct Action {
   double t;
@@ -256,7 +261,7 @@ ParticipantScenario participant_scenario(const Participant& who, TrialPhase phas
     const double bearing = uniform(rng, -0.8, 0.8);
     const Point stand = at_bearing(std::max(1.2, normal(rng, h.watch_distance, 0.2)), bearing);
     const double arrive = walk_in(tl, rng, h, start, stand, t_start);
-    tl.add(arrive, {{"action", "turn"}, {"yaw", round3(yaw_to_robot(stand))}});
+    tl.add(arrive + kTurnAfterArrival, {{"action", "turn"}, {"yaw", round3(yaw_to_robot(stand))}});
     const double leave = arrive + std::max(3.0, normal(rng, h.stay_s, 0.25 * h.stay_s));
     if (phase == TrialPhase::Pick) {
       const json base = chance(rng, h.attention) ? json{{"action", "look_at"}, {"target", "robot"}}
@@ -287,7 +292,7 @@ ParticipantScenario participant_scenario(const Participant& who, TrialPhase phas
     const Point stand{std::sqrt(range * range - lateral * lateral), lateral};
     if (phase == TrialPhase::Receive) tl.add(0.0, {{"action", "hold"}, {"hand", "right"}, {"object", "box1"}});
     const double arrive = walk_in(tl, rng, h, start, stand, t_start);
-    tl.add(arrive, {{"action", "turn"}, {"yaw", round3(yaw_to_robot(stand))}});
+    tl.add(arrive + kTurnAfterArrival, {{"action", "turn"}, {"yaw", round3(yaw_to_robot(stand))}});
     const double act = arrive + std::max(0.1, normal(rng, h.reaction_s, 0.3 * h.reaction_s));
     const double give_up = act + std::max(10.0, normal(rng, h.patience_s, 5.0));
     json rest;

@@ -298,7 +298,14 @@ void Simulation::step() {
   apply_arm_command();
 
   HumanWorldView view;
-  view.robot_tcp = physics_->tcp_pose().position;
+  const msg::Pose tcp = physics_->tcp_pose();
+  view.robot_tcp = tcp.position;
+  {
+    const auto& q = tcp.orientation;  // x, y, z, w: the tcp's z axis is the approach
+    view.robot_tcp_approach = msg::Vec3{2 * (q[0] * q[2] + q[3] * q[1]), 2 * (q[1] * q[2] - q[3] * q[0]),
+                                        1 - 2 * (q[0] * q[0] + q[1] * q[1])};
+  }
+  view.gripper_opening = physics_->gripper_opening();
   if (robot_object_ >= 0) view.robot_held_object = physics_->object_pose(robot_object_).position;
   view.object_position = [this](std::string_view id) -> std::optional<msg::Vec3> {
     const int index = physics_->object_index(id);

@@ -59,6 +59,10 @@ struct HumanPoseState {
 // The world as the human model needs to see it each step.
 struct HumanWorldView {
   Vec3 robot_tcp{0, 0, 0};
+  // The gripper's approach (tcp z, unit) and opening (m), when known: an offer is
+  // put only into an open gripper that faces the person (a presented one).
+  std::optional<Vec3> robot_tcp_approach;
+  double gripper_opening = -1.0;
   std::optional<Vec3> robot_held_object;  // centre of the object the gripper holds
   // Centre of an object by id (nullopt if unknown).
   std::function<std::optional<Vec3>(std::string_view)> object_position;
@@ -146,7 +150,9 @@ class HumanMotion {
   std::array<bool, 2> presented_mode_{false, false};  // take/offer wait for the robot
   std::array<bool, 2> handing_{false, false};         // ... and the robot has presented
   Vec3 last_tcp_{0, 0, 0};
-  double tcp_speed_ = 1e9;  // m/s of the robot's tcp over the last step
+  bool have_tcp_ = false;
+  Vec3 smoothed_tcp_{0, 0, 0};  // the tcp low-pass filtered (kTcpSpeedFilter)
+  double tcp_speed_ = 1e9;      // m/s of the robot's tcp as a person sees it: tcp - smoothed, over the filter's time
   double tcp_still_since_ = -1.0;
   double state_time_ = 0.0;  // t of the current step
   bool condition_met(const HumanAction& action, const HumanWorldView& world) const;
