@@ -186,13 +186,17 @@ void RunObserver::on_command(const msg::JointCommand& c) {
     safety_.reactions_s.push_back(t - s.crossed_at_s);
     safety_.reaction_times_s.push_back(s.crossed_at_s);
   }
-  // Joint limits, commanded (no tolerance: the executor must keep within them).
+  // Joint limits, commanded: the executor must keep within them, to within floating-
+  // point rounding (kCommandTolerance: a trajectory that ends on a limit, as IK leaves
+  // it, was seen 2e-9 rad past it in two-humans seed 459258523 of the safety sweep;
+  // a microradian is far below any joint encoder's resolution).
+  constexpr double kCommandTolerance = 1e-6;
   if (c.mode == msg::JointCommandMode::Stop) return;
   for (int i = 0; i < model::kArmDof; ++i) {
     const double q = c.position[static_cast<std::size_t>(i)], qd = c.velocity[static_cast<std::size_t>(i)];
     const double pos_excess = std::max(q - s.upper[i], s.lower[i] - q);
     const double vel_excess = std::abs(qd) - s.velocity_max[i];
-    if (pos_excess > 1e-9 || vel_excess > 1e-9) {
+    if (pos_excess > kCommandTolerance || vel_excess > kCommandTolerance) {
       if (safety_.limit_violations++ == 0)
         safety_.first_limit_violation = "commanded joint " + std::to_string(i + 1) + " at " + std::to_string(t) +
                                         " s: q " + std::to_string(q) + " rad, q' " + std::to_string(qd) + " rad/s";
