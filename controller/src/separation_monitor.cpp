@@ -21,6 +21,7 @@ SeparationParameters SeparationParameters::from_config(const config::Config& c) 
   p.alpha = AlphaLimits{c.number("motion.alpha_rate_max"), c.number("motion.alpha_accel_max")};
   p.retreat_enabled = c.boolean("safety.ssm.retreat_enabled");
   p.retreat_speed_mps = c.number("safety.ssm.retreat_speed_mps");
+  p.human_speed_min_mps = c.number("safety.ssm.human_speed_min_mps");
   return p;
 }
 
@@ -52,7 +53,7 @@ StopProfile stop_profile(double alpha, const AlphaLimits& limits) {
 double SeparationMonitor::protective_distance(const SeparationInput& in, double alpha) const {
   const double reaction = p_.reaction_time_s + p_.tick_s;
   const auto stop = stop_profile(alpha, p_.alpha);
-  const double v_h = std::max(0.0, in.human_speed_toward);
+  const double v_h = std::max({0.0, in.human_speed_toward, p_.human_speed_min_mps});
   const double v_r = std::max(0.0, in.robot_speed_full) * alpha;
   // The robot keeps moving at v_r during the reaction time, then covers
   // tau_advance seconds of its path (at full-speed velocity) while stopping.

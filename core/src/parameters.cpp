@@ -102,6 +102,7 @@ constexpr ParamSpec kRegistry[] = {
   {"safety.ssm.min_separation_m", Number, 0, 2, "m", "separation kept even when both are still"},
   {"safety.ssm.retreat_enabled", Boolean, 0, 1, "", "during a protective stop, let the arm move away from every human part (docs/handover.md)", true},
   {"safety.ssm.retreat_speed_mps", Number, 0, 2, "m/s", "end-effector speed bound of that motion away"},
+  {"safety.ssm.human_speed_min_mps", Number, 0, 3, "m/s", "least human approach speed S_p assumes (ISO/TS 15066's default 1.6; 0: the measured speed alone)"},
 
   // --- sensors (perception) -----------------------------------------------------------
   {"sensors.skeleton.rate_hz", Number, 1, 1000, "Hz", "skeleton tracker rate (Kinect: about 30 Hz)"},

@@ -72,6 +72,22 @@ TEST(SeparationMonitor, ProtectiveDistanceAddsTheIsoTerms) {
   EXPECT_NEAR(stop.time_s, 0.35, 1e-9);
 }
 
+TEST(SeparationMonitor, AssumedHumanSpeedIsTheLeastApproachSpeed) {
+  // With ISO/TS 15066's constant 1.6 m/s, a still human counts as approaching at it;
+  // a faster measured approach still counts at its own speed.
+  auto p = params();
+  p.human_speed_min_mps = 1.6;
+  SeparationMonitor iso(p), measured(params());
+  const SeparationInput still{10.0, 0.0, 1.0, 1.0}, fast{10.0, 2.0, 1.0, 1.0};
+  EXPECT_NEAR(iso.protective_distance(still, 1.0), measured.protective_distance({10.0, 1.6, 1.0, 1.0}, 1.0), 1e-12);
+  EXPECT_NEAR(iso.protective_distance(fast, 1.0), measured.protective_distance(fast, 1.0), 1e-12);
+  // Stopped, 0.3 m from a still person: measured speed lets it start, 1.6 m/s does not
+  // (S_p at rest = 1.6 · 0.11 + 0.2 = 0.376 m).
+  EXPECT_FALSE(measured.update({0.3, 0.0, 1.0, 0.0}).protective_stop);
+  EXPECT_TRUE(iso.update({0.3, 0.0, 1.0, 0.0}).protective_stop);
+  EXPECT_NEAR(iso.protective_distance({0.3, 0.0, 1.0, 0.0}, 0.0), 1.6 * 0.11 + 0.2, 1e-12);
+}
+
 TEST(SeparationMonitor, ApproachingHumanSlowsTheArmBeforeStoppingIt) {
   SeparationMonitor m(params());
   double previous = 1.0;

@@ -46,6 +46,10 @@ struct SeparationParameters {
   AlphaLimits alpha{4.0, 40.0};        // the executor's α_s bounds: they set T_s, S_s
   bool retreat_enabled = true;         // motion away from a person inside S_p (RetreatCheck)
   double retreat_speed_mps = 0.25;     // its end-effector speed bound
+  // The least approach speed v_h that S_p assumes, whatever the tracker measures.
+  // ISO/TS 15066 uses a constant 1.6 m/s; heed's default 0 uses the measured speed
+  // (the paper's tracked humans), which lags an abrupt reach: see docs/handover.md.
+  double human_speed_min_mps = 0.0;
 
   static SeparationParameters from_config(const config::Config& config);
 };
