@@ -30,7 +30,9 @@ if(HEED_FUZZ)
     ${CMAKE_SOURCE_DIR}/web/src/mcap.cpp
     ${CMAKE_SOURCE_DIR}/web/src/replay.cpp)
   target_include_directories(heed_fuzz_inputs PUBLIC ${CMAKE_SOURCE_DIR}/twin/include ${CMAKE_SOURCE_DIR}/web/include)
-  target_link_libraries(heed_fuzz_inputs PUBLIC heed::core PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+  find_library(HEED_ZSTD_LIBRARY zstd REQUIRED)  # web/src/mcap.cpp's compressed chunks
+  target_link_libraries(heed_fuzz_inputs PUBLIC heed::core PRIVATE nlohmann_json::nlohmann_json Threads::Threads
+    ${HEED_ZSTD_LIBRARY})
   foreach(t scenario command mcap)
     set(HEED_FUZZ_LINK_${t} heed_fuzz_inputs nlohmann_json::nlohmann_json)
   endforeach()
