@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "heed/core/message_json.hpp"
+#include "heed/web/topic_readers.hpp"
 #include "heed/web/mcap.hpp"
 
 namespace heed::cli {
@@ -14,21 +15,9 @@ namespace {
 
 using transport::Topic;
 
-struct ReaderHolderBase {
-  virtual ~ReaderHolderBase() = default;
-};
-template <class T> struct ReaderHolder final : ReaderHolderBase {
-  explicit ReaderHolder(transport::Reader<T> r) : reader(std::move(r)) {}
-  transport::Reader<T> reader;
-};
-
-template <class T> std::int64_t stamp_of(const T& sample) {
-  if constexpr (requires { sample.stamp_ns; }) {
-    return sample.stamp_ns;
-  } else {
-    return 0;
-  }
-}
+using web::ReaderHolder;
+using web::ReaderHolderBase;
+using web::stamp_of;
 
 }  // namespace
 

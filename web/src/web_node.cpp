@@ -1,5 +1,6 @@
 // WebNode (see web_node.hpp).
 #include "heed/web/web_node.hpp"
+#include "heed/web/topic_readers.hpp"
 
 #include <array>
 #include <chrono>
@@ -27,21 +28,6 @@ std::int64_t wall_ns() {
       .count();
 }
 
-struct ReaderHolderBase {
-  virtual ~ReaderHolderBase() = default;
-};
-template <class T> struct ReaderHolder final : ReaderHolderBase {
-  explicit ReaderHolder(transport::Reader<T> r) : reader(std::move(r)) {}
-  transport::Reader<T> reader;
-};
-
-template <class T> std::int64_t stamp_of(const T& sample) {
-  if constexpr (requires { sample.stamp_ns; }) {
-    return sample.stamp_ns;
-  } else {
-    return 0;
-  }
-}
 
 std::string event_json(std::int64_t stamp, std::string kind, std::string detail,
                        msg::EventLevel level = msg::EventLevel::Info) {
