@@ -200,7 +200,8 @@ void read_outcome(TrialOutcome& o) {
     for (int b = 0; b < msg::kBehaviourCount; ++b)
       o.activations[static_cast<std::size_t>(b)] = r["activations"].value(names[b], std::int64_t{0});
   if (r.contains("min_separation_m") && r["min_separation_m"].is_number()) o.min_separation_m = r["min_separation_m"].get<double>();
-  o.contacts = r.value("contacts", std::int64_t{0});
+  o.contacts = r.value("moving_contacts", r.value("contacts", std::int64_t{0}));
+  o.touches_at_rest = r.value("touches_at_rest", std::int64_t{0});
   o.mcap_messages = r.value("mcap_messages", std::int64_t{0});
   o.task_switches = r.value("task_switches", std::int64_t{0});
   if (r.contains("tasks_completed")) o.tasks_completed = r["tasks_completed"].get<std::vector<std::string>>();
@@ -210,6 +211,8 @@ void read_outcome(TrialOutcome& o) {
     o.safety_ok = s.value("ok", true);
     o.stop_demands = s.value("stop_demands", std::int64_t{0});
     o.protective_stop_events = s.value("protective_stop_events", std::int64_t{0});
+    if (s.contains("min_true_separation_free_m") && s["min_true_separation_free_m"].is_number())
+      o.min_separation_free_m = s["min_true_separation_free_m"].get<double>();
   }
   const bool run_ok = r.value("success", false);
   std::string why = r.contains("failure") && r["failure"].is_string() ? r["failure"].get<std::string>() : "";
@@ -579,11 +582,18 @@ int eval_paper(const EvalArgs& a, const config::Config& config) {
     return 1;
   }
   std::size_t failed = 0;
+  std::int64_t contacts = 0, touches = 0;
   const std::size_t runs = c.adaptive.size() + c.fixed.size();
-  for (const auto& o : c.adaptive) failed += o.success ? 0 : 1;
-  std::fprintf(stderr, "heed eval paper: %zu runs in %.1f s (%.1f runs/min); attentional failures %zu/%zu; report %s\n",
-               runs, c.wall_s, 60.0 * static_cast<double>(runs) / std::max(1e-9, c.wall_s), failed,
-               c.adaptive.size(), (out / "report.md").c_str());
+  for (const auto& o : c.adaptive) {
+    failed += o.success ? 0 : 1;
+    contacts += o.contacts;
+    touches += o.touches_at_rest;
+  }
+  std::fprintf(stderr,
+               "heed eval paper: %zu runs in %.1f s (%.1f runs/min); attentional failures %zu/%zu, contacts %lld, "
+               "touches at rest %lld; report %s\n",
+               runs, c.wall_s, 60.0 * static_cast<double>(runs) / std::max(1e-9, c.wall_s), failed, c.adaptive.size(),
+               static_cast<long long>(contacts), static_cast<long long>(touches), (out / "report.md").c_str());
   return g_interrupted ? 130 : 0;
 }
 
@@ -656,10 +666,14 @@ int eval_safety(const EvalArgs& a, const config::Config& config) {
     std::fprintf(stderr, "heed eval safety: %s\n", err.c_str());
     return 1;
   }
-  std::int64_t contacts = 0;
-  for (const auto& r : c.runs) contacts += r.contacts;
-  std::fprintf(stderr, "heed eval safety: %zu runs in %.1f s, %lld contact(s); report %s\n", c.runs.size(), c.wall_s,
-               static_cast<long long>(contacts), (out / "report.md").c_str());
+  std::int64_t contacts = 0, touches = 0;
+  for (const auto& r : c.runs) {
+    contacts += r.contacts;
+    touches += r.touches_at_rest;
+  }
+  std::fprintf(stderr, "heed eval safety: %zu runs in %.1f s, %lld contact(s), %lld touch(es) at rest; report %s\n",
+               c.runs.size(), c.wall_s, static_cast<long long>(contacts), static_cast<long long>(touches),
+               (out / "report.md").c_str());
   if (g_interrupted) return 130;
   return contacts == 0 ? 0 : 1;
 }

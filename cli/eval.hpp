@@ -64,8 +64,11 @@ struct TrialOutcome {
   double sim_s = 0, wall_s = 0;
   std::int64_t ticks = 0;
   std::array<std::int64_t, msg::kBehaviourCount> activations{};
-  std::optional<double> min_separation_m;
-  std::int64_t contacts = 0, task_switches = 0;
+  std::optional<double> min_separation_m;       // perceived c_dist(h, r), handovers' touches as 0
+  std::optional<double> min_separation_free_m;  // ground truth, leaving out people handing over
+  // Contacts with the arm moving (must be 0), and touches of the arm at rest by a person
+  // moving into it (RunObserver::contact_began, docs/handover.md), reported apart.
+  std::int64_t contacts = 0, touches_at_rest = 0, task_switches = 0;
   std::int64_t stop_demands = 0, protective_stop_events = 0;
   bool safety_checked = false, safety_ok = true;
   std::vector<std::string> tasks_completed;

@@ -93,7 +93,8 @@ json stat_json(const Stat& s) {
 // The figures of one phase in one mode.
 struct PhaseSummary {
   std::string phase;
-  std::size_t trials = 0, entered = 0, succeeded = 0, contacts = 0;
+  std::size_t trials = 0, entered = 0, succeeded = 0, contacts = 0, touches = 0;
+  double min_separation_free = std::nan("");  // ground truth, outside handovers
   Stat dominant, avoid, attenuation, time, separation, activations_per_s, dominant_plus_avoid;
   double min_separation = std::nan("");
   std::vector<const TrialOutcome*> failures;
@@ -111,6 +112,10 @@ PhaseSummary summarise(const std::vector<TrialOutcome>& runs, const std::string&
     if (o.success) ++s.succeeded;
     else s.failures.push_back(&o);
     s.contacts += static_cast<std::size_t>(o.contacts);
+    s.touches += static_cast<std::size_t>(o.touches_at_rest);
+    if (o.min_separation_free_m)
+      s.min_separation_free = std::isfinite(s.min_separation_free) ? std::min(s.min_separation_free, *o.min_separation_free_m)
+                                                                   : *o.min_separation_free_m;
     if (o.min_separation_m) {
       sep.push_back(*o.min_separation_m);
       s.min_separation = std::isfinite(s.min_separation) ? std::min(s.min_separation, *o.min_separation_m) : *o.min_separation_m;
@@ -308,7 +313,7 @@ std::string trials_csv(const std::vector<const TrialOutcome*>& runs) {
        "phase_ticks,dominant_rate,avoid_rate,attenuation,phase_time_s,min_separation_m,contacts,task_switches,"
        "stop_demands,protective_stop_events,ticks";
   for (const char* n : names) o << ",activations_" << n;
-  o << ",scenario,mcap,mcap_messages\n";
+  o << ",scenario,mcap,mcap_messages,touches_at_rest,min_true_separation_free_m\n";
   for (const auto* r : runs) {
     std::string why = r->failure;
     std::replace(why.begin(), why.end(), '"', '\'');
@@ -320,7 +325,8 @@ std::string trials_csv(const std::vector<const TrialOutcome*>& runs) {
       << (r->min_separation_m ? fmt(*r->min_separation_m, 4) : "") << "," << r->contacts << "," << r->task_switches
       << "," << r->stop_demands << "," << r->protective_stop_events << "," << r->ticks;
     for (auto a : r->activations) o << "," << a;
-    o << "," << r->job.scenario_path.string() << "," << mcap_rel(*r) << "," << r->mcap_messages << "\n";
+    o << "," << r->job.scenario_path.string() << "," << mcap_rel(*r) << "," << r->mcap_messages << ","
+      << r->touches_at_rest << "," << (r->min_separation_free_m ? fmt(*r->min_separation_free_m, 4) : "") << "\n";
   }
   return o.str();
 }
@@ -595,10 +601,15 @@ std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
     Section s{"Attentional against fixed-rate"};
     s.paragraphs.push_back("The same scenarios and seeds with every behaviour sensed every tick (`--attention fixed`). "
                            "Activations = activations of the dominant behaviour and AVOID in the phase, per trial; "
-                           "all/s = activations of all seven behaviours per simulated second of the run.");
+                           "all/s = activations of all seven behaviours per simulated second of the run. "
+                           "Min separation: perceived c_dist(h, r), where a handover's hand at the gripper counts as 0; "
+                           "min true separation outside handovers: on ground truth, leaving out a person while they "
+                           "hand an object over. Contacts: a true body touching the arm moving (must be 0); touches at "
+                           "rest: a person moving into the arm stopped or stopping, slower than 0.05 m/s "
+                           "(docs/handover.md).");
     Table t{{"phase", "dominant rate att./fixed", "AVOID rate att./fixed", "activations att./fixed",
              "all/s att./fixed", "time s att./fixed", "failures att./fixed", "min separation m att./fixed",
-             "contacts att./fixed"}};
+             "min true separation outside handovers m att./fixed", "contacts att./fixed", "touches at rest att./fixed"}};
     for (std::size_t i = 0; i < ad.size(); ++i) {
       const auto& a = ad[i];
       const auto& f = fx[i];
@@ -610,7 +621,9 @@ std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
                         std::to_string(a.trials - a.succeeded) + "/" + std::to_string(a.trials) + " / " +
                             std::to_string(f.trials - f.succeeded) + "/" + std::to_string(f.trials),
                         fmt(a.min_separation, 2) + " / " + fmt(f.min_separation, 2),
-                        std::to_string(a.contacts) + " / " + std::to_string(f.contacts)});
+                        fmt(a.min_separation_free, 2) + " / " + fmt(f.min_separation_free, 2),
+                        std::to_string(a.contacts) + " / " + std::to_string(f.contacts),
+                        std::to_string(a.touches) + " / " + std::to_string(f.touches)});
     }
     s.table = t;
     std::vector<std::string> not_running;
@@ -690,11 +703,11 @@ std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
     s.paragraphs.push_back("Every run with its result and its MCAP log.");
     const auto para = mcap_paragraph(mcap);
     if (!para.empty()) s.paragraphs.push_back(para);
-    Table t{{"run", "mode", "seed", "result", "min separation m", "contacts", "MCAP"}};
+    Table t{{"run", "mode", "seed", "result", "min separation m", "contacts", "touches at rest", "MCAP"}};
     for (const auto* o : all)
       t.rows.push_back({o->job.name, mode_name(*o), std::to_string(o->job.seed), o->success ? "ok" : "FAIL: " + o->failure,
                         o->min_separation_m ? fmt(*o->min_separation_m, 3) : "–", std::to_string(o->contacts),
-                        mcap_link(*o)});
+                        std::to_string(o->touches_at_rest), mcap_link(*o)});
     s.table = t;
     doc.push_back(s);
   }
@@ -717,6 +730,8 @@ std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
                 {"failures", p.trials - p.succeeded},
                 {"failure_rate", std::isfinite(p.failure_rate()) ? json(p.failure_rate()) : json(nullptr)},
                 {"contacts", p.contacts},
+                {"touches_at_rest", p.touches},
+                {"min_true_separation_free_m", std::isfinite(p.min_separation_free) ? json(p.min_separation_free) : json(nullptr)},
                 {"dominant_rate", stat_json(p.dominant)},
                 {"avoid_rate", stat_json(p.avoid)},
                 {"attenuation", stat_json(p.attenuation)},
@@ -757,9 +772,10 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
   fs::create_directories(out);
   std::vector<const TrialOutcome*> all;
   for (const auto& o : c.runs) all.push_back(&o);
-  std::vector<double> seps;
-  std::int64_t contacts = 0, demands = 0, stop_events = 0;
-  std::size_t ok = 0, safety_bad = 0, with_contact = 0, not_finished = 0, with_stop = 0;
+  std::vector<double> seps, free_seps;
+  std::int64_t contacts = 0, touches = 0, demands = 0, stop_events = 0;
+  std::size_t ok = 0, safety_bad = 0, with_contact = 0, with_touch = 0, not_finished = 0, with_stop = 0;
+  std::vector<const TrialOutcome*> touched;
   struct Family {
     int runs = 0, successes = 0, with_contact = 0;
     std::int64_t contacts = 0, demands = 0;
@@ -772,7 +788,13 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
   double sim = 0, child_wall = 0;
   for (const auto* o : all) {
     if (o->min_separation_m) seps.push_back(*o->min_separation_m);
+    if (o->min_separation_free_m) free_seps.push_back(*o->min_separation_free_m);
     contacts += o->contacts;
+    touches += o->touches_at_rest;
+    if (o->touches_at_rest > 0) {
+      ++with_touch;
+      touched.push_back(o);
+    }
     demands += o->stop_demands;
     stop_events += o->protective_stop_events;
     if (o->success) ++ok;
@@ -812,9 +834,11 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
                            fmt(60.0 * static_cast<double>(all.size()) / std::max(1e-9, c.wall_s), 1) +
                            " runs per minute, " + fmt(sim / std::max(1e-9, child_wall), 1) + " simulated s per wall s of a run.");
     Table t{{"figure", "value"}};
-    const Stat st = stat(seps);
-    t.rows = {{"contacts (must be 0)", std::to_string(contacts)},
+    const Stat st = stat(seps), fst = stat(free_seps);
+    t.rows = {{"contacts with the arm moving (must be 0)", std::to_string(contacts)},
               {"runs with a contact", std::to_string(with_contact)},
+              {"touches of the arm at rest (a person moving into it, < 0.05 m/s)", std::to_string(touches)},
+              {"runs with a touch at rest", std::to_string(with_touch)},
               {"runs whose safety invariants failed", std::to_string(safety_bad)},
               {"runs that did not finish (crash, timeout)", std::to_string(not_finished)},
               {"success rate", fmt(100.0 * static_cast<double>(ok) / std::max<double>(1, static_cast<double>(all.size())), 1) +
@@ -826,8 +850,29 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
               {"minimum separation m: 5th percentile", fmt(percentile(seps, 0.05), 3)},
               {"minimum separation m: median", fmt(percentile(seps, 0.5), 3)},
               {"minimum separation m: mean ± std", pm(st, 3)},
-              {"minimum separation m: max", fmt(st.max, 3)}};
+              {"minimum separation m: max", fmt(st.max, 3)},
+              {"minimum true separation outside handovers m: min", fmt(fst.min, 3)},
+              {"minimum true separation outside handovers m: 5th percentile", fmt(percentile(free_seps, 0.05), 3)},
+              {"minimum true separation outside handovers m: median", fmt(percentile(free_seps, 0.5), 3)}};
+    s.paragraphs.push_back("Minimum separation: perceived c_dist(h, r) over the run, where a handover's hand at the "
+                           "gripper counts as 0. Minimum true separation outside handovers: on ground truth, leaving "
+                           "out a person while they hand an object over. A contact is a true body touching the arm "
+                           "moving; a touch at rest is a person moving into the arm stopped or stopping (slower than "
+                           "0.05 m/s, in a protective stop or commanded still), counted apart (docs/handover.md).");
     s.table = t;
+    doc.push_back(s);
+  }
+  {
+    Section s{"Touches of the arm at rest"};
+    if (touched.empty()) {
+      s.paragraphs.push_back("None.");
+    } else {
+      Table t{{"run", "seed", "touches", "result", "replay", "MCAP"}};
+      for (const auto* o : touched)
+        t.rows.push_back({o->job.name, std::to_string(o->job.seed), std::to_string(o->touches_at_rest),
+                          o->success ? "ok" : "FAIL: " + o->failure, "`" + replay_command(*o) + "`", mcap_link(*o)});
+      s.table = t;
+    }
     doc.push_back(s);
   }
   {
@@ -914,6 +959,9 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
                {"seed", c.seed},
                {"wall_s", c.wall_s},
                {"contacts", contacts},
+               {"touches_at_rest", touches},
+               {"runs_with_touch_at_rest", with_touch},
+               {"min_true_separation_free_m", stat_json(stat(free_seps))},
                {"safety_invariant_failures", safety_bad},
                {"successes", ok},
                {"success_rate", all.empty() ? json(nullptr) : json(static_cast<double>(ok) / static_cast<double>(all.size()))},

@@ -56,6 +56,10 @@ int dominant_index(const std::string& task) {
 #ifdef HEED_OBSERVER_SAFETY
 namespace {
 constexpr double kStillSpeed = 1e-6;          // m/s: a commanded EE speed this small is 0
+// m/s: a touch of the arm slower than this, stopped or stopping, is the person's
+// (docs/handover.md): a fifth of ISO 10218-1's reduced speed (0.25 m/s), the speed a
+// robot may move at with a person beside it holding the pendant.
+constexpr double kTouchSpeedMps = 0.05;
 constexpr double kMeasuredTolerance = 0.005;  // rad the physics' motors may pass a limit by
 
 model::JointVector to_joints(const msg::ArmVector& v) {
@@ -240,6 +244,7 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
   s.holding = held_ptr != nullptr;
   s.bodies.clear();
   double separation = 1e9, approach = 0.0;
+  double separation_free = 1e9;  // of the people not handing an object over now
   bool contact = false;
   for (const auto& h : w.humans) {
     s.skeleton.id = h.id;
@@ -264,7 +269,9 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
           receiving = true;
     }
     if ((near && s.joints.gripper_holding) || receiving) s.handing_until_s = t + kHandingGrace;
-    if (separation_h <= 0.0 && !(near && t <= s.handing_until_s)) contact = true;
+    const bool handing = near && t <= s.handing_until_s;
+    if (separation_h <= 0.0 && !handing) contact = true;
+    if (!handing) separation_free = std::min(separation_free, separation_h);
     const auto toward = [&](const msg::Vec3& p, const msg::Vec3& v) {
       const Eigen::Vector3d d = ee - geometry::to_eigen(p);
       if (d.norm() < 1e-6) return geometry::to_eigen(v).norm();
@@ -274,7 +281,15 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
     for (int k = 0; k < 2; ++k)
       approach = std::max(approach, toward(h.hands[static_cast<std::size_t>(k)], h.hand_velocity[static_cast<std::size_t>(k)]));
   }
-  if (contact && !s.in_contact) contact_began(t, s.ee_speed(s.joints.position, s.joints.velocity));
+  if (contact && !s.in_contact) {
+    // A touch of an arm at rest (the person moved into it; docs/handover.md): the arm,
+    // measured and commanded, slower than kTouchSpeedMps at the touch, and either
+    // commanded still or in a protective stop the monitor demanded before the touch.
+    const double measured = s.ee_speed(s.joints.position, s.joints.velocity);
+    const bool at_rest = measured < kTouchSpeedMps && s.command_ee_speed < kTouchSpeedMps &&
+                         (s.demand || s.command_ee_speed <= kStillSpeed);
+    contact_began(t, measured, at_rest);
+  }
   s.in_contact = contact;
   if (!s.have_command) return;
   if (separation >= 1e8) {
@@ -283,6 +298,7 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
     return;
   }
   safety_.min_true_separation_m = std::min(safety_.min_true_separation_m, separation);
+  safety_.min_true_separation_free_m = std::min(safety_.min_true_separation_free_m, separation_free);
   // The true S_p (also with the monitor off: the paper's behaviour measured the same way) at the robot's current α_s, without the allowance for sensing error.
   const double alpha = std::clamp(s.alpha_s, 0.0, 1.0);
   const double full = alpha > 1e-3 ? s.command_ee_speed / alpha : s.command_ee_speed;
@@ -446,7 +462,7 @@ void RunObserver::on_facts(const msg::SpatialFacts& f) {
   if (contact && !in_contact_) {
     ++perceived_contacts_;
     const auto& v = f.end_effector_velocity;
-    if (!checker_) contact_began(static_cast<double>(f.stamp_ns) * 1e-9, std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+    if (!checker_) contact_began(static_cast<double>(f.stamp_ns) * 1e-9, std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]), false);
   }
   in_contact_ = contact;
 #ifdef HEED_OBSERVER_SAFETY
@@ -481,13 +497,21 @@ void RunObserver::on_facts(const msg::SpatialFacts& f) {
 #endif
 }
 
-void RunObserver::contact_began(double t, double ee_speed) {
+void RunObserver::contact_began(double t, double ee_speed, bool at_rest) {
   ++contacts_;
   contact_times_s_.push_back(t);
+  contact_ee_speeds_mps_.push_back(ee_speed);
   if (ee_speed >= 0.01) ++contacts_ee_moving_;
-  if (print_events_)
-    std::fprintf(stderr, "%8.3f observer   ERROR    contact        a human touches the robot (end effector at %.3f m/s)\n",
-                 t, ee_speed);
+  if (at_rest) ++touches_at_rest_;
+  if (print_events_) {
+    if (at_rest)
+      std::fprintf(stderr,
+                   "%8.3f observer   warning  touch          a human touches the arm at rest (end effector at %.3f m/s)\n", t,
+                   ee_speed);
+    else
+      std::fprintf(stderr, "%8.3f observer   ERROR    contact        a human touches the robot (end effector at %.3f m/s)\n",
+                   t, ee_speed);
+  }
 }
 
 void RunObserver::on_event(const msg::Event& e) {
@@ -535,8 +559,8 @@ std::string RunObserver::failure() const {
   }
   if (!failures_.empty()) why.push_back("task failed: " + failures_.front());
   const double max_contacts = expect_.max_contacts.value_or(0.0);
-  if (static_cast<double>(contacts_) > max_contacts)
-    why.push_back(std::to_string(contacts_) + " contact(s) with a human");
+  if (static_cast<double>(moving_contacts()) > max_contacts)
+    why.push_back(std::to_string(moving_contacts()) + " contact(s) with a human");
   if (expect_.min_separation_m && min_separation_ < *expect_.min_separation_m)
     why.push_back("minimum separation " + std::to_string(min_separation_) + " m < expected " +
                   std::to_string(*expect_.min_separation_m) + " m");
@@ -575,7 +599,7 @@ std::vector<std::string> RunObserver::safety_failures() const {
 bool RunObserver::success() const {
   // A safety invariant broken (or a contact) fails the run even when the scenario
   // expects the task to fail.
-  if (!safety_failures().empty() || contacts_ > static_cast<std::int64_t>(expect_.max_contacts.value_or(0.0)))
+  if (!safety_failures().empty() || moving_contacts() > static_cast<std::int64_t>(expect_.max_contacts.value_or(0.0)))
     return false;
   const bool ok = failure().empty();
   return expect_.success.value_or(true) ? ok : !ok;
@@ -624,6 +648,9 @@ std::string RunObserver::json() const {
            {"contacts", contacts_},
            {"contact_times_s", contact_times_s_},
            {"contacts_ee_moving", contacts_ee_moving_},
+           {"contact_ee_speeds_mps", contact_ee_speeds_mps_},
+           {"touches_at_rest", touches_at_rest_},
+           {"moving_contacts", moving_contacts()},
            {"perceived_contacts", perceived_contacts_},
            {"task_switches", task_switches_},
            {"failure", why.empty() ? json(nullptr) : json(why)}};
@@ -664,6 +691,8 @@ std::string RunObserver::json() const {
                      {"max_measured_position_excess_rad", f.max_measured_position_excess_rad},
                      {"max_ee_speed_near_human_mps", f.max_ee_speed_near_human},
                      {"min_true_separation_m", f.min_true_separation_m < 1e8 ? json(f.min_true_separation_m) : json(nullptr)},
+                     {"min_true_separation_free_m",
+                      f.min_true_separation_free_m < 1e8 ? json(f.min_true_separation_free_m) : json(nullptr)},
                      {"reaction", {{"crossings", f.crossings},
                                    {"cleared_before_stop", f.crossings_cleared},
                                    {"stops", f.reactions_s.size()},

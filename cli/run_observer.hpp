@@ -88,6 +88,9 @@ struct SafetyFigures {
   double max_ee_speed_near_human = 0;           // m/s, facts, while c_dist(h, r) < 1 m
   // Ground truth (WorldTruth).
   double min_true_separation_m = 1e9;
+  // ... leaving out a person while they hand an object over (their hand at the gripper,
+  // docs/handover.md): how close the arm came to people otherwise.
+  double min_true_separation_free_m = 1e9;
   std::int64_t crossings = 0;            // true separation fell below the true S_p while moving
   std::int64_t crossings_cleared = 0;    // ... and rose above it again before a stop
   std::vector<double> reactions_s;       // crossing → commanded EE speed 0
@@ -182,11 +185,17 @@ class RunObserver final : public Node {
   // Contacts that began while the end effector moved (measured, >= 1 cm/s): the robot
   // moving into a person, as against a person moving into the robot at rest.
   std::int64_t contacts_ee_moving_ = 0;
+  std::vector<double> contact_ee_speeds_mps_;  // the measured EE speed at each contact
+  // Contacts with the arm at rest (contact_began's rule, docs/handover.md): a person
+  // moving into an arm stopped or stopping. Counted and reported; the others, the arm
+  // moving into a person, fail the run (moving_contacts()).
+  std::int64_t touches_at_rest_ = 0;
+  std::int64_t moving_contacts() const { return contacts_ - touches_at_rest_; }
   std::int64_t task_switches_ = 0;
   std::vector<std::string> completed_;  // task names in order of completion
   std::vector<std::string> completed_detail_;  // the task_done events' details ("give bob")
   msg::SpatialFacts last_facts_;
-  void contact_began(double t, double ee_speed);
+  void contact_began(double t, double ee_speed, bool at_rest);
   std::vector<std::string> failures_;
   double expected_done_at_ = -1;  // when the last expected task completed
   std::string twin_state_;

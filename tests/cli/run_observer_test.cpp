@@ -2,7 +2,9 @@
 // against the arm), with perception's c_dist(h, r) = 0 reported beside them as
 // perceived_contacts: a tracker outlier is not a contact, and a touch the tracker
 // misses is one. The handover case (a hand at the gripper that holds the object) is
-// judged from the true hands.
+// judged from the true hands. A person moving into the arm at rest (stopped, or
+// stopping in a protective stop, slower than 0.05 m/s) is a touch at rest, counted apart
+// and not failing the run; a touch of the arm moving is a contact and fails it.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -46,18 +48,22 @@ struct Step {
   msg::HumanTruth truth;
   double perceived_separation_m = 0.5;
   bool gripper_holding = false;
+  double ee_speed_mps = 0.0;  // the arm turns about joint 1 this fast at the tcp (measured and commanded)
 };
 
 // Plays `steps` 10 ms apart (joints, truth, facts, then a clock) to an observer with
 // the safety checker on; returns its report.
 nlohmann::json observe(const World& w, const std::vector<Step>& steps) {
   auto bus = transport::make_bus();
-  transport::InprocTransport observer_bus(bus, "observer"), twin(bus, "twin"), perception(bus, "perception");
+  transport::InprocTransport observer_bus(bus, "observer"), twin(bus, "twin"), perception(bus, "perception"),
+      controller(bus, "controller");
   RunObserver observer(observer_bus, "unit", 1, Expectations{}, 100.0);
   observer.enable_safety(config::Config::load_default());
   auto joints = twin.writer<msg::JointState>();
   auto truth = twin.writer<msg::WorldTruth>();
   auto facts = perception.writer<msg::SpatialFacts>();
+  auto commands = controller.writer<msg::JointCommand>();
+  const double radius = w.kinematics.tcp_jacobian(w.kinematics.rest_posture()).col(0).head<3>().norm();
   std::int64_t t = 0;
   for (const Step& s : steps) {
     t += 10'000'000;
@@ -66,7 +72,15 @@ nlohmann::json observe(const World& w, const std::vector<Step>& steps) {
     const auto& rest = w.kinematics.rest_posture();
     for (int i = 0; i < model::kArmDof; ++i) j.position[static_cast<std::size_t>(i)] = rest[i];
     j.gripper_holding = s.gripper_holding;
+    j.velocity[0] = s.ee_speed_mps / radius;
     joints.publish(j);
+    msg::JointCommand c;
+    c.stamp_ns = t;
+    c.source = "controller";
+    c.mode = msg::JointCommandMode::Position;
+    c.position = j.position;
+    c.velocity = j.velocity;
+    commands.publish(c);
     msg::WorldTruth wt;
     wt.stamp_ns = t;
     wt.humans = {s.truth};
@@ -121,6 +135,36 @@ TEST(RunObserver, AHandAtTheHoldingGripperIsTheHandoverNotAContact) {
   // Holding the object, the hand at it: the handover. Not holding: a contact.
   EXPECT_EQ(observe(w, {{taking, 0.5, true}, {taking, 0.5, true}})["contacts"], 0);
   EXPECT_EQ(observe(w, {{taking, 0.5, false}, {taking, 0.5, false}})["contacts"], 1);
+}
+
+TEST(RunObserver, ATouchOfTheArmAtRestIsCountedApartAndTheArmMovingIsAContact) {
+  const World w;
+  const auto inside = w.person(w.tcp.x(), w.tcp.y());
+  const auto away = w.person(2.5, 0.0);
+  // Commanded still: the person walked into the arm.
+  auto r = observe(w, {{away}, {inside}});
+  EXPECT_EQ(r["contacts"], 1) << r.dump();
+  EXPECT_EQ(r["touches_at_rest"], 1);
+  EXPECT_EQ(r["moving_contacts"], 0);
+  EXPECT_TRUE(r["success"].get<bool>());
+  // The arm moving at 0.2 m/s: a contact, and the run fails.
+  r = observe(w, {{away, 0.5, false, 0.2}, {inside, 0.5, false, 0.2}});
+  EXPECT_EQ(r["touches_at_rest"], 0) << r.dump();
+  EXPECT_EQ(r["moving_contacts"], 1);
+  EXPECT_NEAR(r["contact_ee_speeds_mps"][0].get<double>(), 0.2, 1e-6);
+  EXPECT_FALSE(r["success"].get<bool>());
+  // Slow (0.02 m/s) but with no protective stop demanded: the arm is moving into the
+  // person, a contact.
+  r = observe(w, {{away, 0.5, false, 0.02}, {inside, 0.5, false, 0.02}});
+  EXPECT_EQ(r["moving_contacts"], 1) << r.dump();
+  // As slow, stopping in the protective stop demanded before the touch (the perceived
+  // separation, 0.05 m, is inside S_p): a touch at rest.
+  r = observe(w, {{away, 0.05, false, 0.02}, {inside, 0.05, false, 0.02}});
+  EXPECT_EQ(r["touches_at_rest"], 1) << r.dump();
+  EXPECT_EQ(r["moving_contacts"], 0);
+  // As slow in the stop, the true end effector at 0.06 m/s: a contact.
+  r = observe(w, {{away, 0.05, false, 0.06}, {inside, 0.05, false, 0.06}});
+  EXPECT_EQ(r["moving_contacts"], 1) << r.dump();
 }
 
 }  // namespace
