@@ -161,7 +161,8 @@ TEST(EvalPaper, ShortCampaignReportAndAttentionAgainstFixedRate) {
     EXPECT_LT(a_av, f_av);
     EXPECT_LT(a["activations_per_s"]["mean"].get<double>(), f["activations_per_s"]["mean"].get<double>());
     EXPECT_LE(a["failures"].get<int>(), f["failures"].get<int>());
-    EXPECT_EQ(a["contacts"].get<int>(), 0);
+    EXPECT_EQ(a["contacts"].get<int>(), 0);  // with the arm moving; touches at rest are counted apart
+    EXPECT_GE(a["touches_at_rest"].get<int>(), 0);
   }
   std::string list;
   for (const auto& p : left_out) list += " " + p;
@@ -193,12 +194,17 @@ TEST(EvalSafety, ShortSweepReportIsComplete) {
   for (const char* heading : {"## Sweep", "## Minimum separation distribution", "## By scenario family",
                               "## Failures by reason", "## Failing seeds", "## MCAP logs"})
     EXPECT_NE(md.find(heading), std::string::npos) << heading;
-  for (const char* row : {"contacts (must be 0)", "runs with a contact", "success rate", "protective stop demands",
-                          "runs with a protective stop", "minimum separation m: median"})
+  for (const char* row : {"contacts with the arm moving (must be 0)", "runs with a contact",
+                          "touches of the arm at rest", "success rate", "protective stop demands",
+                          "runs with a protective stop", "minimum separation m: median",
+                          "minimum true separation outside handovers m: median"})
     EXPECT_NE(md.find(row), std::string::npos) << row;
   const json s = json::parse(read(out / "summary.json"));
   ASSERT_EQ(s["runs"].get<int>(), 4);
   EXPECT_EQ((rc == 0), s["contacts"].get<long>() == 0);
+  EXPECT_GE(s["touches_at_rest"].get<long>(), 0);
+  EXPECT_TRUE(finite_or_null(s["min_true_separation_free_m"]["mean"]));
+  EXPECT_NE(md.find("## Touches of the arm at rest"), std::string::npos);
   for (const char* k : {"mean", "std"}) EXPECT_TRUE(finite_or_null(s["min_separation_m"][k])) << k;
   EXPECT_TRUE(finite_or_null(s["min_separation_m_percentiles"]["p50"]));
   const int failed = 4 - s["successes"].get<int>();

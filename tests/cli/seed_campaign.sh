@@ -23,11 +23,14 @@ const r = JSON.parse(process.argv[1]);
 const s = r.safety || {};
 const rx = (s.reaction && s.reaction.reactions_s) || [];
 console.log((r.success ? "ok  " : "FAIL") + " tasks=" + r.tasks_completed.join(",") + " sim=" + r.duration_s.toFixed(1) +
-  "s switches=" + r.task_switches + " contacts=" + r.contacts + " min_sep=" + (r.min_separation_m ?? "-") +
+  "s switches=" + r.task_switches + " contacts=" + r.contacts + " touches_at_rest=" + (r.touches_at_rest ?? 0) + " min_sep=" + (r.min_separation_m ?? "-") +
   " stops=" + (s.stop_demands ?? "-") + " stop_violations=" + (s.stop_violations ?? "-") +
   " limit_violations=" + (s.limit_violations ?? "-") + " reactions=" + JSON.stringify(rx.map(x => +x.toFixed(3))) +
   (r.success ? "" : " why=" + r.failure));
-process.exit(r.success ? 0 : 1);
+// Stricter than the run: the scenario suite allows no touch at all, not even of the
+// arm at rest (r.contacts counts both; touches_at_rest the person moving into it).
+if (r.success && r.contacts > 0) console.log("FAIL a touch of the arm at rest: " + r.touches_at_rest);
+process.exit(r.success && r.contacts === 0 ? 0 : 1);
 ' "$out" 2>&1)"; ok=$?
   [ $rc -eq 0 ] || ok=1
   echo "seed $seed ($((SECONDS - t0)) s wall, exit $rc): $line"
