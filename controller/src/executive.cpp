@@ -103,6 +103,7 @@ void Executive::reset() {
   confirmations_ = 0;
   old_fresh_ = new_fresh_ = false;
   just_given_.clear();
+  given_unoffered_steps_ = 0;
   just_received_.clear();
 }
 
@@ -176,7 +177,13 @@ const ExecutiveOutput& Executive::step(const BehaviourStates& b, bool holding, b
   // Handover memory: forget once the object is placed / no longer seen as offered.
   if (!holding) just_received_.clear();
   const auto& receive = of(b, BehaviourId::Receive);
-  if (!just_given_.empty() && receive.activated && receive.target_object != just_given_) just_given_.clear();
+  if (!just_given_.empty()) {
+    if (receive.released && receive.target_object == just_given_)
+      given_unoffered_steps_ = 0;
+    else if ((receive.activated && !receive.target_object.empty() && receive.target_object != just_given_) ||
+             ++given_unoffered_steps_ >= kForgetGivenSteps)
+      just_given_.clear();  // another object offered, or none for a while
+  }
 
   if (out_.state == ExecutiveState::Idle) {
     select_from_idle(b, holding, Command::StartTask, Command::None);
@@ -187,7 +194,10 @@ const ExecutiveOutput& Executive::step(const BehaviourStates& b, bool holding, b
     const auto& dominant = of(b, d);
     const bool done = (d == BehaviourId::Pick || d == BehaviourId::Receive) ? holding : !holding;
     if (done) {
-      if (d == BehaviourId::Give) just_given_.assign(out_.object);
+      if (d == BehaviourId::Give) {
+        just_given_.assign(out_.object);
+        given_unoffered_steps_ = 0;
+      }
       if (d == BehaviourId::Receive) just_received_.assign(out_.object);
       out_.ended = TaskOutcome::Done;
       set_reason("%.*s done", label_size, label.data());

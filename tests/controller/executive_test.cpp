@@ -328,17 +328,36 @@ TEST(Executive, DoesNotTakeBackWhatItJustGave) {
   States s;
   s.release(BehaviourId::Give, 3, -2, "alice", "cup", 1);
   ASSERT_EQ(e.step(s.b, true).state, ExecutiveState::Give);
-  // Alice took the cup; RECEIVE (after its next sensing) sees her holding it, reachable.
-  s.unrelease(BehaviourId::Give).activated(false);
+  // Alice took the cup. RECEIVE's first sensing after it comes before perception has
+  // put the cup in her hand: no offer (seen in heed eval paper p4-give-t4, where the
+  // memory was then forgotten and the robot took the box straight back).
+  s.unrelease(BehaviourId::Give);
   EXPECT_EQ(e.step(s.b, false).state, ExecutiveState::Idle);
-  s.activated(true).release(BehaviourId::Receive, 2, -2, "alice", "cup", 1);
-  for (int t = 0; t < 20; ++t) EXPECT_EQ(e.step(s.b, false).state, ExecutiveState::Idle) << "tick " << t;
-  // She lowers the hand (RECEIVE no longer sees an offer), then offers the cup again.
   s.unrelease(BehaviourId::Receive);
   s[BehaviourId::Receive].target_object.clear();
   EXPECT_EQ(e.step(s.b, false).state, ExecutiveState::Idle);
+  // Then RECEIVE sees her holding it, reachable: not taken back.
+  s.release(BehaviourId::Receive, 2, -2, "alice", "cup", 1);
+  for (int t = 0; t < 2 * Executive::kForgetGivenSteps; ++t)
+    ASSERT_EQ(e.step(s.b, false).state, ExecutiveState::Idle) << "tick " << t;
+  // She lowers the hand (RECEIVE no longer sees an offer) for 1 s, then offers the cup
+  // again.
+  s.unrelease(BehaviourId::Receive);
+  s[BehaviourId::Receive].target_object.clear();
+  for (int t = 0; t < Executive::kForgetGivenSteps; ++t) EXPECT_EQ(e.step(s.b, false).state, ExecutiveState::Idle);
   s.release(BehaviourId::Receive, 2, -2, "alice", "cup", 1);
   EXPECT_EQ(e.step(s.b, false).state, ExecutiveState::Receive) << "a new offer";
+}
+
+TEST(Executive, ForgetsWhatItGaveWhenAnotherObjectIsOffered) {
+  Executive e({3, 3});
+  States s;
+  s.release(BehaviourId::Give, 3, -2, "alice", "cup", 1);
+  ASSERT_EQ(e.step(s.b, true).state, ExecutiveState::Give);
+  s.unrelease(BehaviourId::Give).release(BehaviourId::Receive, 2, -2, "alice", "cup", 1);
+  EXPECT_EQ(e.step(s.b, false).state, ExecutiveState::Idle);
+  s.release(BehaviourId::Receive, 2, -2, "bob", "book", 0);
+  EXPECT_EQ(e.step(s.b, false).state, ExecutiveState::Receive) << "bob's book is not what it gave";
 }
 
 TEST(Executive, PlacesWhatItReceivedInsteadOfGivingItBack) {

@@ -109,6 +109,12 @@ class Executive {
   const ExecutiveParams& params() const { return params_; }
   void reset();
 
+  // What the robot just gave is not taken back until RECEIVE has seen no offer of it
+  // for this many steps (the person lowered the hand; 1 s at the 10 ms attention tick),
+  // or sees another object offered; not at the first sensing without an offer, which
+  // comes right after the handover, before perception puts the object in the hand.
+  static constexpr int kForgetGivenSteps = 100;
+
  private:
   void select_from_idle(const BehaviourStates& b, bool holding, Command if_found, Command if_none);
   void enter(msg::ExecutiveState state, const msg::BehaviourState& dominant);
@@ -120,6 +126,8 @@ class Executive {
 
   int confirmations_ = 0;
   std::string just_given_;     // object handed to a human by the last GIVE
+  // Steps since RECEIVE last saw just_given_ offered (kForgetGivenSteps).
+  int given_unoffered_steps_ = 0;
   std::string just_received_;  // object taken from a human by the last RECEIVE
   bool old_fresh_ = false;
   bool new_fresh_ = false;
