@@ -42,6 +42,27 @@ double run(HumanMotion& motion, double t, double seconds, const HumanWorldView& 
   return t;
 }
 
+TEST(ParticipantHandover, ATurnDuringAWalkIsDoneOnArrival) {
+  // A turn that fires while the person walks was overwritten by the walk's heading: the
+  // person arrived facing along the walk, not the turn's yaw.
+  HumanAction walk;
+  walk.kind = ActionKind::WalkTo;
+  walk.target_xy = {1.2, 1.0};
+  walk.speed = 1.0;
+  HumanSpec spec = standing_person(walk);
+  HumanAction turn;
+  turn.kind = ActionKind::Turn;
+  turn.t = 0.5;  // the walk takes 1 s
+  turn.yaw = -M_PI / 2;
+  spec.timeline.push_back(turn);
+  HumanMotion motion(spec, kFloorZ);
+  const HumanWorldView world;
+  run(motion, 0.0, 0.9, world);
+  EXPECT_NEAR(motion.state().yaw, M_PI / 2, 0.05) << "walking: facing where it goes";
+  run(motion, 0.9, 2.0, world);
+  EXPECT_NEAR(motion.state().yaw, -M_PI / 2, 1e-3) << "arrived: the turn's yaw";
+}
+
 TEST(ParticipantHandover, ParticipantsFaceTheRobotOnceTheyHaveWalkedIn) {
   // The turn toward the robot came at the computed arrival time, a millisecond before
   // the walk ended, and the walk's heading overwrote it: p4's give trial 1 of the

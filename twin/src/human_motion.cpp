@@ -189,9 +189,13 @@ void HumanMotion::start_action(const HumanAction& a, double t) {
       walk_speed_ = a.speed;
       walking_ = true;
       leaving_ = a.kind == ActionKind::Leave;
+      yaw_after_walk_.reset();
       break;
     case ActionKind::Turn:
-      target_yaw_ = a.yaw;
+      // A walker faces where it goes: a turn that comes during a walk is done on
+      // arrival (the walk's heading had overwritten it).
+      if (walking_) yaw_after_walk_ = a.yaw;
+      else target_yaw_ = a.yaw;
       break;
     case ActionKind::LookAt:
       gaze_target_ = a.target;
@@ -399,6 +403,8 @@ void HumanMotion::step(double t, double dt, const HumanWorldView& world) {
       state_.pelvis[1] = walk_target_[1];
       walking_ = false;
       if (leaving_) state_.present = false;
+      if (yaw_after_walk_) target_yaw_ = *yaw_after_walk_;
+      yaw_after_walk_.reset();
     } else {
       state_.pelvis[0] += dx / distance * travel;
       state_.pelvis[1] += dy / distance * travel;

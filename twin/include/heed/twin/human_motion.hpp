@@ -138,6 +138,7 @@ class HumanMotion {
   bool walking_ = false;
   bool leaving_ = false;
   double target_yaw_ = 0.0;
+  std::optional<double> yaw_after_walk_;  // a turn that came during a walk, done on arrival
   std::optional<LookTarget> gaze_target_;
   std::optional<double> gaze_yaw_;  // look_away
   std::array<LookTarget, 2> reach_target_{};
