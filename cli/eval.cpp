@@ -243,12 +243,38 @@ void read_outcome(TrialOutcome& o) {
     p.time_s = last_end - first;
   }
   p.completed = std::find(o.tasks_completed.begin(), o.tasks_completed.end(), o.job.phase) != o.tasks_completed.end();
+  // A handover phase completes only with the twin's handover: the controller's GIVE
+  // (RECEIVE) ends when its gripper opens (closes), which an object dropped (or a
+  // grasp of nothing) would also end.
+  if (p.completed && (o.job.phase == "give" || o.job.phase == "receive")) {
+    bool handed = false;
+    if (r.contains("events") && r["events"].is_array())
+      for (const auto& e : r["events"]) {
+        if (e.value("kind", "") != "handover" || e.value("source", "") != "twin") continue;
+        const std::string detail = e.value("detail", "");
+        const bool to_robot = detail.size() >= 13 && detail.compare(detail.size() - 13, 13, " to the robot") == 0;
+        if (o.job.phase == "give" ? detail.rfind("robot gave ", 0) == 0 : to_robot) handed = true;
+      }
+    if (!handed) {
+      p.completed = false;
+      if (why.empty()) why = o.job.phase + " done by the controller, but no handover in the twin";
+    }
+  }
   o.success = run_ok && (o.job.phase.empty() || p.completed) && o.contacts == 0;
   if (!o.success) {
     if (why.empty() && !o.job.phase.empty() && !p.completed)
       why = p.entered ? o.job.phase + " selected but not completed" : o.job.phase + " never selected";
     if (why.empty() && o.contacts > 0) why = std::to_string(o.contacts) + " contact(s)";
     if (why.empty()) why = "failed";
+    // A person who gave up waiting and walked out (participants.cpp: patience) before
+    // the phase completed: said first, and counted apart in the reports.
+    if (!o.job.phase.empty() && !p.completed && r.contains("humans_left") && !r["humans_left"].empty()) {
+      const auto& left = r["humans_left"][0];
+      o.person_left = true;
+      char at[32];
+      std::snprintf(at, sizeof at, "%.1f", left.value("t_s", 0.0));
+      why = left.value("id", std::string("a person")) + " left at " + at + " s; " + why;
+    }
     o.failure = why;
   }
 }

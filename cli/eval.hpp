@@ -61,6 +61,7 @@ struct TrialOutcome {
   std::string crash;          // why not (signal, timeout, exit code)
   bool success = false;       // the run met its expect block and the phase completed
   std::string failure;        // "" on success
+  bool person_left = false;   // failed, and a person walked out before the phase completed (gave up)
   double sim_s = 0, wall_s = 0;
   std::int64_t ticks = 0;
   std::array<std::int64_t, msg::kBehaviourCount> activations{};

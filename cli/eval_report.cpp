@@ -93,7 +93,7 @@ json stat_json(const Stat& s) {
 // The figures of one phase in one mode.
 struct PhaseSummary {
   std::string phase;
-  std::size_t trials = 0, entered = 0, succeeded = 0, contacts = 0, touches = 0;
+  std::size_t trials = 0, entered = 0, succeeded = 0, contacts = 0, touches = 0, left = 0;
   double min_separation_free = std::nan("");  // ground truth, outside handovers
   Stat dominant, avoid, attenuation, time, separation, activations_per_s, dominant_plus_avoid;
   double min_separation = std::nan("");
@@ -111,6 +111,7 @@ PhaseSummary summarise(const std::vector<TrialOutcome>& runs, const std::string&
     ++s.trials;
     if (o.success) ++s.succeeded;
     else s.failures.push_back(&o);
+    if (o.person_left) ++s.left;
     s.contacts += static_cast<std::size_t>(o.contacts);
     s.touches += static_cast<std::size_t>(o.touches_at_rest);
     if (o.min_separation_free_m)
@@ -587,13 +588,16 @@ std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
     Section s{"Table 4: time and failures"};
     s.paragraphs.push_back("Time: from the task's first selection to the end of its last segment (s), over the trials "
                            "that entered the phase. Failures: trials whose phase did not complete, or whose run failed "
-                           "its expectations (contact, task failure, time limit), as a share of all trials. The paper's "
+                           "its expectations (contact, task failure, time limit), as a share of all trials; a person "
+                           "who waited out their patience and walked out before the phase completed counts as a "
+                           "failure, as in the paper, and is also counted apart. The paper's "
                            "Table 4 values are not legible in the stored text of the paper, so they are not repeated here.");
-    Table t{{"phase", "trials", "time s (heed)", "failures (heed)"}};
+    Table t{{"phase", "trials", "time s (heed)", "failures (heed)", "of which the person gave up and left"}};
     for (const auto& p : ad)
       t.rows.push_back({p.phase, std::to_string(p.trials), pm(p.time, 1),
                         fmt(100.0 * p.failure_rate(), 0) + " % (" + std::to_string(p.trials - p.succeeded) + "/" +
-                            std::to_string(p.trials) + ")"});
+                            std::to_string(p.trials) + ")",
+                        std::to_string(p.left)});
     s.table = t;
     doc.push_back(s);
   }
@@ -731,6 +735,7 @@ std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
                 {"failure_rate", std::isfinite(p.failure_rate()) ? json(p.failure_rate()) : json(nullptr)},
                 {"contacts", p.contacts},
                 {"touches_at_rest", p.touches},
+                {"failures_person_left", p.left},
                 {"min_true_separation_free_m", std::isfinite(p.min_separation_free) ? json(p.min_separation_free) : json(nullptr)},
                 {"dominant_rate", stat_json(p.dominant)},
                 {"avoid_rate", stat_json(p.avoid)},

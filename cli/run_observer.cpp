@@ -242,6 +242,12 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
     }
   s.held = held;
   s.holding = held_ptr != nullptr;
+  // Who walked out since the last sample (the twin leaves a person who left out).
+  for (const auto& id : present_)
+    if (std::none_of(w.humans.begin(), w.humans.end(), [&](const msg::HumanTruth& h) { return h.id == id; }))
+      left_.emplace_back(id, t);
+  present_.clear();
+  for (const auto& h : w.humans) present_.push_back(h.id);
   s.bodies.clear();
   double separation = 1e9, approach = 0.0;
   double separation_free = 1e9;  // of the people not handing an object over now
@@ -654,6 +660,9 @@ std::string RunObserver::json() const {
            {"perceived_contacts", perceived_contacts_},
            {"task_switches", task_switches_},
            {"failure", why.empty() ? json(nullptr) : json(why)}};
+  json left = json::array();
+  for (const auto& [id, t] : left_) left.push_back({{"id", id}, {"t_s", t}});
+  out["humans_left"] = left;
   // The objects where the last WorldTruth saw them (with enable_safety): the DDS and
   // in-process runs of one seed are compared on them (tests/cli/dds_vs_inproc_test).
   json objects = json::array();

@@ -191,6 +191,9 @@ class RunObserver final : public Node {
   // moving into a person, fail the run (moving_contacts()).
   std::int64_t touches_at_rest_ = 0;
   std::int64_t moving_contacts() const { return contacts_ - touches_at_rest_; }
+  // People who were in WorldTruth and are no longer (they walked out), with when.
+  std::vector<std::string> present_;
+  std::vector<std::pair<std::string, double>> left_;
   std::int64_t task_switches_ = 0;
   std::vector<std::string> completed_;  // task names in order of completion
   std::vector<std::string> completed_detail_;  // the task_done events' details ("give bob")

@@ -86,6 +86,9 @@ else()
 endif()
 add_dependencies(cli_eval heed)
 
+# How heed eval reads a run's result: handovers, touches at rest, people who left (unit).
+heed_test(NAME cli_eval_outcome SOURCES eval_outcome_test.cpp DEPS heed_cli_runs nlohmann_json::nlohmann_json)
+
 # The run observer's contact count on ground truth (unit, in-process bus).
 heed_test(NAME cli_run_observer SOURCES run_observer_test.cpp DEPS heed_cli_runs nlohmann_json::nlohmann_json)
 

@@ -36,10 +36,10 @@ using Rng = std::mt19937_64;
 constexpr double kPi = std::numbers::pi;
 constexpr double kFloorZ = -0.72;  // the starter scenarios' floor (the table top at z = 0)
 constexpr double kReceiveStandBack = 0.2;  // m further out for a receive trial (see participant_scenario)
-// The turn toward the robot comes just after the walk ends: a turn that fires while
-// the last millisecond of the walk remains is overwritten by the walk's heading (the
-// person then stands facing where they came from, up to 30 deg off the robot, and
-// the object the robot holds out is beyond their reach).
+// The turn toward the robot comes just after the walk ends. (A turn that fired while
+// the last millisecond of the walk remained was overwritten by the walk's heading, and
+// the person stood up to 30 deg off the robot; HumanMotion now does such a turn on
+// arrival, and the 0.1 s stays so that the generated timelines stay the same.)
 constexpr double kTurnAfterArrival = 0.1;  // s
 
 struct Action {
