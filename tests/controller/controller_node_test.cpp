@@ -45,19 +45,36 @@ struct EventLog final : Node {
   double max_alpha_s = 0;
 };
 
+// The controller with the cell's doubles and an event log, wired on one in-process
+// system (the cell owns the clock).
+struct Rig {
+  config::Config config = config::Config::load_default();
+  InprocSystem system;
+  FakeCell cell{system.make_transport("cell")};
+  controller::ControllerNode controller{system.make_transport("controller"), config};
+  PlannerDouble planner{system.make_transport("planner")};
+  EventLog log{system.make_transport("log")};
+  Rig() {
+    system.set_clock(cell, system.transport("cell"));
+    system.add_node(controller, system.transport("controller"));
+    system.add_node(planner, system.transport("planner"));
+    system.add_node(log, system.transport("log"));
+  }
+  struct Parts {
+    InprocSystem& system;
+    FakeCell& cell;
+    controller::ControllerNode& controller;
+    PlannerDouble& planner;
+    EventLog& log;
+  };
+  Parts parts() { return {system, cell, controller, planner, log}; }
+};
+
 }  // namespace
 
 TEST(ControllerNode, PicksTheObjectThenPlacesItInTheBasket) {
-  const auto config = config::Config::load_default();
-  InprocSystem system;
-  FakeCell cell(system.make_transport("cell"));
-  controller::ControllerNode controller(system.make_transport("controller"), config);
-  PlannerDouble planner(system.make_transport("planner"));
-  EventLog log(system.make_transport("log"));
-  system.set_clock(cell, system.transport("cell"));
-  system.add_node(controller, system.transport("controller"));
-  system.add_node(planner, system.transport("planner"));
-  system.add_node(log, system.transport("log"));
+  Rig rig;
+  auto [system, cell, controller, planner, log] = rig.parts();
 
   // The paper's PICK slows the arm as it nears the object (α_pk = p_pk / p_max):
   // the whole pick and place takes about a minute of simulated time.
@@ -91,18 +108,10 @@ TEST(ControllerNode, PicksTheObjectThenPlacesItInTheBasket) {
 // non-live one is refused with the reason and changes nothing; other modules' keys
 // are left to them.
 TEST(ControllerNode, AppliesLiveParameterEditsAndRefusesBadOnes) {
-  const auto config = config::Config::load_default();
-  InprocSystem system;
-  FakeCell cell(system.make_transport("cell"));
-  controller::ControllerNode controller(system.make_transport("controller"), config);
-  PlannerDouble planner(system.make_transport("planner"));
-  EventLog log(system.make_transport("log"));
+  Rig rig;
+  auto [system, cell, controller, planner, log] = rig.parts();
   auto& control_transport = system.make_transport("dashboard");
   auto control = control_transport.writer<msg::ScenarioControl>();
-  system.set_clock(cell, system.transport("cell"));
-  system.add_node(controller, system.transport("controller"));
-  system.add_node(planner, system.transport("planner"));
-  system.add_node(log, system.transport("log"));
   for (int i = 0; i < 2000; ++i) system.step();  // 2 s: PICK under way
   ASSERT_FALSE(controller.attention().fixed_rate());
   const auto before = controller.attention().state().state;
