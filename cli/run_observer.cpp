@@ -96,6 +96,7 @@ struct RunObserver::Safety {
   perception::HeldObject held;
   bool holding = false;
   bool in_contact = false;        // a true body touches the arm (not a handover)
+  double free_ee_speed = 0;       // measured EE speed at the last WorldTruth without a touch
   double handing_until_s = -1;    // as RunObserver::handing_until_s_, on ground truth
 
   explicit Safety(const config::Config& c)
@@ -288,14 +289,17 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
       approach = std::max(approach, toward(h.hands[static_cast<std::size_t>(k)], h.hand_velocity[static_cast<std::size_t>(k)]));
   }
   if (contact && !s.in_contact) {
-    // A touch of an arm at rest (the person moved into it; docs/handover.md): the arm,
-    // measured and commanded, slower than kTouchSpeedMps at the touch, and either
-    // commanded still or in a protective stop the monitor demanded before the touch.
-    const double measured = s.ee_speed(s.joints.position, s.joints.velocity);
+    // A touch of an arm at rest (the person moved into it; docs/handover.md): the arm
+    // slower than kTouchSpeedMps as commanded and as measured just before the touch (the
+    // twin's kinematic body shoves the arm it meets, up to 2 m/s, which is the person's
+    // motion, not the robot's), and either commanded still or in a protective stop the
+    // monitor demanded before the touch.
+    const double measured = s.free_ee_speed;
     const bool at_rest = measured < kTouchSpeedMps && s.command_ee_speed < kTouchSpeedMps &&
                          (s.demand || s.command_ee_speed <= kStillSpeed);
     contact_began(t, measured, at_rest);
   }
+  if (!contact) s.free_ee_speed = s.ee_speed(s.joints.position, s.joints.velocity);
   s.in_contact = contact;
   if (!s.have_command) return;
   if (separation >= 1e8) {

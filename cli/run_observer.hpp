@@ -185,7 +185,7 @@ class RunObserver final : public Node {
   // Contacts that began while the end effector moved (measured, >= 1 cm/s): the robot
   // moving into a person, as against a person moving into the robot at rest.
   std::int64_t contacts_ee_moving_ = 0;
-  std::vector<double> contact_ee_speeds_mps_;  // the measured EE speed at each contact
+  std::vector<double> contact_ee_speeds_mps_;  // the measured EE speed just before each contact
   // Contacts with the arm at rest (contact_began's rule, docs/handover.md): a person
   // moving into an arm stopped or stopping. Counted and reported; the others, the arm
   // moving into a person, fail the run (moving_contacts()).
