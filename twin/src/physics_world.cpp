@@ -385,7 +385,12 @@ void PhysicsWorld::Impl::build_humans(int count) {
       info.m_startWorldTransform.setIdentity();
       info.m_startWorldTransform.setOrigin(btVector3(1000, 1000, -1000));
       segment = std::make_unique<btRigidBody>(info);
-      segment->setCollisionFlags(segment->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+      // Kinematic, and without contact response: a touch is found (and counted) but
+      // pushes nothing. A kinematic body of unbounded force shoved the arm it met, up
+      // to 2.5 m/s at the tcp, far beyond what a hand does to a stiff position-
+      // controlled arm, and the person's own push read as the robot moving.
+      segment->setCollisionFlags(segment->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT |
+                                 btCollisionObject::CF_NO_CONTACT_RESPONSE);
       segment->setActivationState(DISABLE_DEACTIVATION);
       world.addRigidBody(segment.get(), kGroupHuman, kGroupRobot);
     }
@@ -535,13 +540,17 @@ void PhysicsWorld::set_object_kinematic(int index, bool kinematic, const msg::Ve
   w.removeRigidBody(body);
   if (kinematic) {
     if (impl_->grasped == index) detach_from_gripper();
-    body->setCollisionFlags(body->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+    // In a hand, posed from outside: touches the robot without contact response, as the
+    // person's body does (an object of unbounded force shoved the gripper it met).
+    body->setCollisionFlags(body->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT |
+                            btCollisionObject::CF_NO_CONTACT_RESPONSE);
     body->setMassProps(0, btVector3(0, 0, 0));
     body->setLinearVelocity(btVector3(0, 0, 0));
     body->setAngularVelocity(btVector3(0, 0, 0));
     w.addRigidBody(body, kGroupObject, kGroupRobot);  // in a hand: only the robot touches it
   } else {
-    body->setCollisionFlags(body->getCollisionFlags() & ~btCollisionObject::CF_KINEMATIC_OBJECT);
+    body->setCollisionFlags(body->getCollisionFlags() &
+                            ~(btCollisionObject::CF_KINEMATIC_OBJECT | btCollisionObject::CF_NO_CONTACT_RESPONSE));
     btVector3 inertia;
     body->getCollisionShape()->calculateLocalInertia(btScalar(o.spec.mass), inertia);
     body->setMassProps(btScalar(o.spec.mass), inertia);

@@ -7,10 +7,11 @@
 // (position and velocity targets, gains and max force from twin.motor.*), the two
 // prismatic fingers by velocity motors, every joint within its URDF limits. Tables and
 // baskets are static boxes; objects are dynamic boxes and cylinders; human body
-// segments are kinematic capsules posed from outside each step. Human bodies collide
-// with the robot only (a contact is a safety event, counted by
-// robot_human_contacts()); they pass through objects, so a hand under an object it
-// is about to take does not push it out of the gripper.
+// segments are kinematic capsules posed from outside each step. Human bodies touch
+// the robot only (a contact is a safety event, counted by robot_human_contacts()),
+// without contact response: a person's animated body of unbounded force would shove
+// the arm (it did, up to 2.5 m/s), so it pushes nothing. They pass through objects, so
+// a hand under an object it is about to take does not push it out of the gripper.
 //
 // Grasping is physical: `finger_contact_object()` reports an object both fingers
 // touch; `attach_to_gripper()` then fixes it to the hand with a
