@@ -83,6 +83,7 @@ constexpr double kGripperTimeout = 2.5;    // s for a grasp or release to show
 constexpr double kHandoverTimeout = 20.0;  // s a human may take to grasp or let go
 constexpr int kMaxFailures = 3;            // per task triple, then it is given up
 constexpr int kHandoverPlanRetries = 20;   // GIVE/RECEIVE: plans retried 0.5 s apart before the usual 3
+constexpr double kPersonAtArmM = 0.05;     // c_dist(h, r) below which a colliding start is a person's touch
 constexpr double kRestBlocked = 1.0;       // s a protective stop holds the way to rest before it is planned again
 constexpr int kMaxRestReplans = 3;         // then a next task goes first
 
@@ -732,7 +733,11 @@ struct ControllerNode::Impl : StopListener {
             emit(msg::EventLevel::Warning, "plan_failed",
                  std::string(plan_task_name(task.state)) + " step " + std::to_string(task.index) + ": " + r.reason);
             const bool handover = task.state == msg::ExecutiveState::Give || task.state == msg::ExecutiveState::Receive;
-            if (handover && task.plan_failures < kHandoverPlanRetries) {
+            // Any task: a start that collides because a person touches the arm (a hand
+            // reaching for the object PICK has just lifted, heed eval paper p3-give-t3)
+            // is waited out the same way; the person draws back, or GIVE takes over.
+            const bool person_at_arm = r.status == msg::PlanStatus::StartInCollision && person_within(kPersonAtArmM);
+            if ((handover || person_at_arm) && task.plan_failures < kHandoverPlanRetries) {
               // Next to a person the start or the goal may touch their hand for a
               // moment (a hand that has just taken or given the object): wait for it
               // to draw back, then plan again.
@@ -741,7 +746,7 @@ struct ControllerNode::Impl : StopListener {
               task.phase_start_s = now_s;
               return;
             }
-            if (++task.plan_failures > 2 + (handover ? kHandoverPlanRetries : 0))
+            if (++task.plan_failures > 2 + (handover || person_at_arm ? kHandoverPlanRetries : 0))
               return fail_task("planning failed: " + r.reason);
             begin_step();  // try again from where we are
             return;
@@ -948,6 +953,12 @@ struct ControllerNode::Impl : StopListener {
         }
         return;
     }
+  }
+
+  // Whether a tracked person is within `d` of the robot (c_dist(h, r), the facts).
+  bool person_within(double d) const {
+    return std::any_of(facts.humans.begin(), facts.humans.end(),
+                       [&](const msg::HumanFacts& h) { return h.tracked && h.distance_human_robot < d; });
   }
 
   void update_separation() {

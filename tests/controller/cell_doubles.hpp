@@ -83,6 +83,18 @@ class FakeCell final : public ClockSource {
       basket.distance_to_gripper = (tcp - Eigen::Vector3d(0.0, 0.5, 0.1)).norm();
       basket.robot_reach_cost = 0.2;
       f.targets.push_back(basket);
+      if (person_at_m > 0) {  // a person beside the table, this far from the arm
+        msg::HumanFacts h;
+        h.id = "pat";
+        h.tracked = true;
+        h.pelvis = {1.0, -0.6, 0.2};
+        h.distance_human_robot = person_at_m;
+        h.distance_robot_pelvis = 1.0;
+        h.hands[0].position = h.hands[1].position = {1.0, -0.6, 0.0};
+        h.hands[0].distance_to_ee = h.hands[1].distance_to_ee = 1.0;
+        h.hands[0].reach_cost = h.hands[1].reach_cost = 1.0;
+        f.humans.push_back(h);
+      }
       facts_.publish(f);
     }
     msg::Clock c;
@@ -95,6 +107,7 @@ class FakeCell final : public ClockSource {
   }
 
   bool holding() const { return state_.gripper_holding; }
+  double person_at_m = -1;  // > 0: the facts have a person this far from the arm (c_dist)
   std::vector<msg::GripperAction> gripper_actions;
   bool object_in_basket = false;
 
@@ -141,6 +154,13 @@ class PlannerDouble final : public Node {
         results_.publish(out);
         continue;
       }
+      if (refuse_starts > 0) {  // a person touches the arm: its start collides
+        --refuse_starts;
+        out.status = msg::PlanStatus::StartInCollision;
+        out.reason = "start collides";
+        results_.publish(out);
+        continue;
+      }
       double span = 0;
       for (int j = 0; j < 7; ++j) span = std::max(span, std::abs(r.goals[0][j] - r.start[j]));
       const double T = std::max(0.3, span / 0.6 * 1.875);
@@ -166,6 +186,7 @@ class PlannerDouble final : public Node {
     queue_.clear();
   }
   int answered = 0;
+  int refuse_starts = 0;           // the next requests answered StartInCollision
   bool heartbeats = false;         // publish a Heartbeat about every 0.05 s
   std::string state = "running";  // what its heartbeat says
 

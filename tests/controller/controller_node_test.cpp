@@ -103,6 +103,30 @@ TEST(ControllerNode, PicksTheObjectThenPlacesItInTheBasket) {
   system.shutdown();
 }
 
+// A start that collides because a person touches the arm (a hand at the object PICK
+// lifts) is waited out, plans retried 0.5 s apart (six refusals: 3 s); with nobody at
+// the arm the usual three quick retries fail the task.
+TEST(ControllerNode, WaitsOutAStartThatCollidesWithAPersonAtTheArm) {
+  for (const bool person : {true, false}) {
+    Rig rig;
+    auto [system, cell, controller, planner, log] = rig.parts();
+    // From the start: PICK's first plan is refused six times.
+    const int before = planner.answered;
+    cell.person_at_m = person ? 0.02 : 1.5;
+    planner.refuse_starts = 6;
+    for (int i = 0; i < 6000 && planner.answered < before + 7; ++i) system.step();
+    std::string all;
+    for (const auto& e : log.events) all += e + "\n";
+    if (person) {
+      EXPECT_FALSE(log.has("task_failed")) << all;
+      EXPECT_GE(planner.answered, before + 7) << "planned again after the six refusals\n" << all;
+    } else {
+      EXPECT_TRUE(log.has("task_failed:pick box1: planning failed: start collides")) << all;
+    }
+    system.shutdown();
+  }
+}
+
 // A live parameter edit (the dashboard's SetParameter, forwarded as ScenarioControl):
 // the controller applies its own keys at the next step and says so; a bad or
 // non-live one is refused with the reason and changes nothing; other modules' keys
