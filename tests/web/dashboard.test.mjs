@@ -60,7 +60,10 @@ test('a command with the token starts the scenario and the timelines move', asyn
   await until(() => page.evaluate(() => window.heed.status?.state === 'running'), 5000, 'running');
   assert.match(await page.textContent('[data-testid=scenario-status]'), /running/);
   const first = await page.evaluate(() => window.heed.attention.summary());
-  await until(() => page.evaluate(() => window.heed.ticks > 150), 10000, 'ticks');
+  // 150 ticks more than when `first` was taken (the count may already be past 150: the
+  // test read the timeline again at once and saw it unmoved, on a busy machine in CI).
+  const ticks0 = await page.evaluate(() => window.heed.ticks);
+  await until(() => page.evaluate((t0) => window.heed.ticks > t0 + 150, ticks0), 10000, 'ticks');
   const second = await page.evaluate(() => window.heed.attention.summary());
   assert.equal(second.length, 7);
   assert.ok(second[0].lastTime > (first[0].lastTime ?? -1), `the timeline advanced (${JSON.stringify(first[0])} -> ${JSON.stringify(second[0])})`);
