@@ -251,9 +251,8 @@ void read_outcome(TrialOutcome& o) {
     if (r.contains("events") && r["events"].is_array())
       for (const auto& e : r["events"]) {
         if (e.value("kind", "") != "handover" || e.value("source", "") != "twin") continue;
-        const std::string detail = e.value("detail", "");
-        const bool to_robot = detail.size() >= 13 && detail.compare(detail.size() - 13, 13, " to the robot") == 0;
-        if (o.job.phase == "give" ? detail.rfind("robot gave ", 0) == 0 : to_robot) handed = true;
+        const std::string detail = e.value("detail", "");  // twin/src/simulation.cpp's handover events
+        if (o.job.phase == "give" ? detail.starts_with("robot gave ") : detail.ends_with(" to the robot")) handed = true;
       }
     if (!handed) {
       p.completed = false;

@@ -66,6 +66,14 @@ Stat stat(const std::vector<double>& v) {
   s.max = *std::max_element(v.begin(), v.end());
   return s;
 }
+// What the separation and contact figures of both reports mean.
+constexpr const char* kSeparationAndContacts =
+    "Minimum separation: perceived c_dist(h, r) over the run, where a handover's hand at the gripper counts as 0. "
+    "Minimum true separation outside handovers: on ground truth, leaving out a person while they hand an object "
+    "over. A contact is a true body touching the arm moving (must be 0); a touch at rest is a person moving into "
+    "the arm stopped or stopping (slower than 0.05 m/s, in a protective stop or commanded still), counted apart "
+    "(docs/handover.md).";
+
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
@@ -115,11 +123,10 @@ PhaseSummary summarise(const std::vector<TrialOutcome>& runs, const std::string&
     s.contacts += static_cast<std::size_t>(o.contacts);
     s.touches += static_cast<std::size_t>(o.touches_at_rest);
     if (o.min_separation_free_m)
-      s.min_separation_free = std::isfinite(s.min_separation_free) ? std::min(s.min_separation_free, *o.min_separation_free_m)
-                                                                   : *o.min_separation_free_m;
+      s.min_separation_free = std::fmin(s.min_separation_free, *o.min_separation_free_m);  // NaN: none yet
     if (o.min_separation_m) {
       sep.push_back(*o.min_separation_m);
-      s.min_separation = std::isfinite(s.min_separation) ? std::min(s.min_separation, *o.min_separation_m) : *o.min_separation_m;
+      s.min_separation = std::fmin(s.min_separation, *o.min_separation_m);
     }
     if (!o.phase.entered) continue;
     ++s.entered;
@@ -605,12 +612,8 @@ std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
     Section s{"Attentional against fixed-rate"};
     s.paragraphs.push_back("The same scenarios and seeds with every behaviour sensed every tick (`--attention fixed`). "
                            "Activations = activations of the dominant behaviour and AVOID in the phase, per trial; "
-                           "all/s = activations of all seven behaviours per simulated second of the run. "
-                           "Min separation: perceived c_dist(h, r), where a handover's hand at the gripper counts as 0; "
-                           "min true separation outside handovers: on ground truth, leaving out a person while they "
-                           "hand an object over. Contacts: a true body touching the arm moving (must be 0); touches at "
-                           "rest: a person moving into the arm stopped or stopping, slower than 0.05 m/s "
-                           "(docs/handover.md).");
+                           "all/s = activations of all seven behaviours per simulated second of the run.");
+    s.paragraphs.push_back(kSeparationAndContacts);
     Table t{{"phase", "dominant rate att./fixed", "AVOID rate att./fixed", "activations att./fixed",
              "all/s att./fixed", "time s att./fixed", "failures att./fixed", "min separation m att./fixed",
              "min true separation outside handovers m att./fixed", "contacts att./fixed", "touches at rest att./fixed"}};
@@ -814,7 +817,7 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
     f.contacts += o->contacts;
     f.demands += o->stop_demands;
     if (o->min_separation_m)
-      f.min_sep = std::isfinite(f.min_sep) ? std::min(f.min_sep, *o->min_separation_m) : *o->min_separation_m;
+      f.min_sep = std::fmin(f.min_sep, *o->min_separation_m);  // NaN: none yet
     if (!o->success) {
       std::string why;
       bool digits = false;
@@ -859,11 +862,7 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
               {"minimum true separation outside handovers m: min", fmt(fst.min, 3)},
               {"minimum true separation outside handovers m: 5th percentile", fmt(percentile(free_seps, 0.05), 3)},
               {"minimum true separation outside handovers m: median", fmt(percentile(free_seps, 0.5), 3)}};
-    s.paragraphs.push_back("Minimum separation: perceived c_dist(h, r) over the run, where a handover's hand at the "
-                           "gripper counts as 0. Minimum true separation outside handovers: on ground truth, leaving "
-                           "out a person while they hand an object over. A contact is a true body touching the arm "
-                           "moving; a touch at rest is a person moving into the arm stopped or stopping (slower than "
-                           "0.05 m/s, in a protective stop or commanded still), counted apart (docs/handover.md).");
+    s.paragraphs.push_back(kSeparationAndContacts);
     s.table = t;
     doc.push_back(s);
   }

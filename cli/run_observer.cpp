@@ -243,12 +243,18 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
     }
   s.held = held;
   s.holding = held_ptr != nullptr;
-  // Who walked out since the last sample (the twin leaves a person who left out).
-  for (const auto& id : present_)
-    if (std::none_of(w.humans.begin(), w.humans.end(), [&](const msg::HumanTruth& h) { return h.id == id; }))
-      left_.emplace_back(id, t);
-  present_.clear();
-  for (const auto& h : w.humans) present_.push_back(h.id);
+  // Who walked out since the last sample (the twin leaves a person who left out); the
+  // list is rebuilt only when it changed, not at every sample.
+  const bool same = present_.size() == w.humans.size() &&
+                    std::equal(present_.begin(), present_.end(), w.humans.begin(),
+                               [](const std::string& id, const msg::HumanTruth& h) { return id == h.id; });
+  if (!same) {
+    for (const auto& id : present_)
+      if (std::none_of(w.humans.begin(), w.humans.end(), [&](const msg::HumanTruth& h) { return h.id == id; }))
+        left_.emplace_back(id, t);
+    present_.clear();
+    for (const auto& h : w.humans) present_.push_back(h.id);
+  }
   s.bodies.clear();
   double separation = 1e9, approach = 0.0;
   double separation_free = 1e9;  // of the people not handing an object over now
