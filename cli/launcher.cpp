@@ -41,18 +41,19 @@
 #include "cli.hpp"
 #include "heed/core/config.hpp"
 #include "heed/core/node_runner.hpp"
-#include "inproc_run.hpp"
-#include "run_observer.hpp"
-#ifdef HEED_HAVE_DDS
+#include "heed/eval/inproc_run.hpp"
+#include "heed/eval/run_observer.hpp"
 #include "heed/core/dds_transport.hpp"
-#endif
-#ifdef HEED_HAVE_TWIN
 #include "heed/twin/scenario.hpp"
-#endif
 
 extern char** environ;
 
 namespace heed::cli {
+
+using eval::expectations_of;
+using eval::InprocRunOptions;
+using eval::run_inproc;
+using eval::RunObserver;
 namespace {
 
 namespace fs = std::filesystem;
@@ -449,10 +450,8 @@ int run_processes(const RunOptions& o, const config::Config& config) {
   // The run's seed: --seed, else the scenario's (as heed run --inproc), so that every
   // process gets the same one.
   std::optional<long> seed = o.seed;
-#ifdef HEED_HAVE_TWIN
   if (!seed)
     if (const auto loaded = twin::load_scenario(o.scenario); loaded.ok()) seed = loaded.scenario->seed;
-#endif
   std::vector<std::string> common;
   if (!o.config_file.empty()) common.insert(common.end(), {"--config", o.config_file});
   for (const auto& s : o.sets) common.insert(common.end(), {"--set", s});
@@ -469,7 +468,6 @@ int run_processes(const RunOptions& o, const config::Config& config) {
   std::unique_ptr<ObservedRun> observed;
   const auto make_observer = [&] {
     observed.reset();
-#if defined(HEED_HAVE_DDS) && defined(HEED_HAVE_TWIN)
     if (!o.json && !o.until_done) return;
     const auto loaded = twin::load_scenario(o.scenario);
     if (!loaded.ok()) return;
@@ -488,7 +486,6 @@ int run_processes(const RunOptions& o, const config::Config& config) {
     } catch (const std::exception& e) {
       std::fprintf(stderr, "heed run: cannot observe the run: %s\n", e.what());
     }
-#endif
   };
   make_observer();
 

@@ -6,19 +6,9 @@
 #include <string_view>
 
 #include "cli.hpp"
-#include "eval.hpp"
-#ifdef HEED_HAVE_TOPIC
-#include "commands.hpp"
-#endif
-#ifdef HEED_HAVE_PLANNER
-#include "heed/planner/commands.hpp"
-#endif
-#ifdef HEED_HAVE_PERCEPTION
 #include "heed/perception/commands.hpp"
-#endif
-#ifdef HEED_HAVE_WEB
+#include "heed/planner/commands.hpp"
 #include "heed/web/replay.hpp"
-#endif
 
 namespace {
 
@@ -28,41 +18,15 @@ struct Subcommand {
   int (*run)(int argc, char** argv);  // argv[0] is the subcommand's name
 };
 
-[[maybe_unused]] int not_built(const char* what, const char* issue) {
-  std::fprintf(stderr, "heed %s: not available in this build yet (%s)\n", what, issue);
-  return 2;
-}
-
-#ifdef HEED_HAVE_TOPIC
-int topic(int argc, char** argv) { return topic_main(argc, argv); }
-#else
-int topic(int, char**) { return not_built("topic", "the DDS transport is not built"); }
-#endif
-#ifdef HEED_HAVE_PLANNER
-int trajectory(int argc, char** argv) { return heed::planner::trajectory_main(argc, argv); }
-#else
-int trajectory(int, char**) { return not_built("trajectory", "planner, issue 5"); }
-#endif
-#ifdef HEED_HAVE_PERCEPTION
-int costmaps(int argc, char** argv) { return heed::perception::costmaps_main(argc, argv); }
-#else
-int costmaps(int, char**) { return not_built("costmaps", "perception, issue 3"); }
-#endif
-#ifdef HEED_HAVE_WEB
-int replay(int argc, char** argv) { return heed::web::replay_main(argc, argv); }
-#else
-int replay(int, char**) { return not_built("replay", "web, issue 7"); }
-#endif
-int eval(int argc, char** argv) { return heed::cli::eval_main(argc, argv); }
 
 const Subcommand kSubcommands[] = {
     {"run", "run a scenario: starts every process, the dashboard, supervises them", heed::cli::run_main},
-    {"topic", "look at a running system: list | echo NAME | hz NAME", topic},
+    {"topic", "look at a running system: list | echo NAME | hz NAME", heed::cli::topic_main},
     {"config", "the parameter file: show | schema | check FILE", heed::cli::config_main},
-    {"costmaps", "build the costmap grids, write PNG slices: build | show", costmaps},
-    {"trajectory", "the soft-motion trajectory generator on its own", trajectory},
-    {"eval", "evaluation campaigns: paper | safety | mirror", eval},
-    {"replay", "play an MCAP recording back", replay},
+    {"costmaps", "build the costmap grids, write PNG slices: build | show", heed::perception::costmaps_main},
+    {"trajectory", "the soft-motion trajectory generator on its own", heed::planner::trajectory_main},
+    {"eval", "evaluation campaigns: paper | safety | mirror", heed::cli::eval_main},
+    {"replay", "play an MCAP recording back", heed::web::replay_main},
 };
 
 void usage(std::FILE* out) {

@@ -25,7 +25,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "commands.hpp"
+#include "cli.hpp"
 #include "heed/core/config.hpp"
 #include "heed/core/dds_transport.hpp"
 #include "heed/core/message_json.hpp"
@@ -305,6 +305,8 @@ int hz(const Options& o) {
 
 }  // namespace
 
+namespace heed::cli {
+
 int topic_main(int argc, char** argv) {
   Options o;
   const std::string_view first = argc > 1 ? argv[1] : "";
@@ -331,3 +333,5 @@ int topic_main(int argc, char** argv) {
   usage(stderr);
   return 2;
 }
+
+}  // namespace heed::cli

@@ -6,6 +6,4 @@ heed_library(NAME controller
   SOURCES ${HEED_CONTROLLER_SOURCES}
   PUBLIC_DEPS heed::core heed::perception)
 
-if(EXISTS ${CMAKE_SOURCE_DIR}/core/include/heed/core/dds_transport.hpp)
-  heed_executable(NAME heed-controller SOURCES app/main.cpp DEPS heed::controller)
-endif()
+heed_executable(NAME heed-controller SOURCES app/main.cpp DEPS heed::controller)

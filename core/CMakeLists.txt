@@ -12,6 +12,4 @@ heed_library(NAME core
   PRIVATE_DEPS urdfdom::urdfdom_model)
 target_compile_definitions(heed_core PRIVATE HEED_SOURCE_ROOT="${HEED_SOURCE_ROOT}")
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds.cmake)
-  include(${CMAKE_CURRENT_SOURCE_DIR}/dds.cmake)
-endif()
+include(${CMAKE_CURRENT_SOURCE_DIR}/dds.cmake)

@@ -11,4 +11,3 @@ target_link_libraries(heed_msg_idl PRIVATE heed_msg_idl_sources PUBLIC CycloneDD
 target_include_directories(heed_msg_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 set_target_properties(heed_msg_idl PROPERTIES POSITION_INDEPENDENT_CODE ON LINKER_LANGUAGE C)
 target_link_libraries(heed_core PRIVATE heed_msg_idl CycloneDDS::ddsc)
-target_compile_definitions(heed_core PUBLIC HEED_HAVE_DDS=1)

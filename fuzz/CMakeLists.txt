@@ -2,7 +2,7 @@
 #   scenario  twin::parse_scenario          scenario files
 #   config    config::Config::parse / set   the parameter file, live edits
 #   command   web::validate_request         dashboard WebSocket text frames
-#   mcap      web::McapReader + web::replay recordings given to `heed replay`
+#   mcap      mcap::Reader + web::replay recordings given to `heed replay`
 # Two builds of each target:
 #   - fuzz_regression_<t> (every build with tests, any compiler): replays the seed
 #     corpus fuzz/corpus/<t>/ and every saved crash fuzz/regressions/<t>/ as a ctest;
@@ -27,10 +27,11 @@ if(HEED_FUZZ)
   add_library(heed_fuzz_inputs STATIC
     ${CMAKE_SOURCE_DIR}/twin/src/scenario.cpp
     ${CMAKE_SOURCE_DIR}/web/src/commands.cpp
-    ${CMAKE_SOURCE_DIR}/web/src/mcap.cpp
+    ${CMAKE_SOURCE_DIR}/mcap/src/mcap.cpp
     ${CMAKE_SOURCE_DIR}/web/src/replay.cpp)
-  target_include_directories(heed_fuzz_inputs PUBLIC ${CMAKE_SOURCE_DIR}/twin/include ${CMAKE_SOURCE_DIR}/web/include)
-  find_library(HEED_ZSTD_LIBRARY zstd REQUIRED)  # web/src/mcap.cpp's compressed chunks
+  target_include_directories(heed_fuzz_inputs PUBLIC ${CMAKE_SOURCE_DIR}/twin/include ${CMAKE_SOURCE_DIR}/web/include
+    ${CMAKE_SOURCE_DIR}/mcap/include)
+  find_library(HEED_ZSTD_LIBRARY zstd REQUIRED)  # mcap/src/mcap.cpp's compressed chunks
   target_link_libraries(heed_fuzz_inputs PUBLIC heed::core PRIVATE nlohmann_json::nlohmann_json Threads::Threads
     ${HEED_ZSTD_LIBRARY})
   foreach(t scenario command mcap)
@@ -41,10 +42,6 @@ endif()
 
 foreach(t scenario config command mcap)
   set(deps ${HEED_FUZZ_DEPS_${t}})
-  list(GET deps 0 lib)
-  if(NOT TARGET ${lib})
-    continue()
-  endif()
   set(src ${CMAKE_CURRENT_SOURCE_DIR}/${t}_fuzzer.cpp)
   if(HEED_BUILD_TESTS)
     heed_executable(NAME fuzz_regression_${t} SOURCES ${src} ${CMAKE_CURRENT_SOURCE_DIR}/regression_main.cpp

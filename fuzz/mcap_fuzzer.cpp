@@ -10,7 +10,7 @@
 
 #include "fuzz_target.hpp"
 #include "heed/core/inproc_transport.hpp"
-#include "heed/web/mcap.hpp"
+#include "heed/mcap/mcap.hpp"
 #include "heed/web/replay.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -23,7 +23,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   // The plain reader, every message.
   {
-    heed::web::McapReader reader;
+    heed::mcap::Reader reader;
     if (!reader.open(file)) {
       while (reader.next()) {
       }

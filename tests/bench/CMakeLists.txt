@@ -1,12 +1,10 @@
 # Benchmarks: one Google Benchmark program per *_bench.cpp, named bench_<stem>,
-# linked against every heed library that exists. Results go in BENCHMARKS.md.
+# linked against every heed library. Results go in BENCHMARKS.md.
 find_package(benchmark REQUIRED)
 file(GLOB benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
 set(libs)
-foreach(module core twin perception planner controller web)
-  if(TARGET heed_${module})
-    list(APPEND libs heed::${module})
-  endif()
+foreach(module core mcap twin perception planner controller web eval)
+  list(APPEND libs heed::${module})
 endforeach()
 foreach(src ${benches})
   get_filename_component(stem ${src} NAME_WE)
@@ -15,6 +13,4 @@ foreach(src ${benches})
   target_link_libraries(bench_${stem} PRIVATE ${libs} benchmark::benchmark)
   heed_warnings(bench_${stem})
 endforeach()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake)
-  include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake)
-endif()
+include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake)

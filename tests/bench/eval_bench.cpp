@@ -16,7 +16,7 @@
 #include <filesystem>
 #include <unistd.h>
 
-#include "eval.hpp"
+#include "heed/eval/campaign.hpp"
 
 namespace {
 
@@ -29,18 +29,18 @@ fs::path scratch(const char* name) {
   return p;
 }
 
-std::vector<cli::TrialOutcome> run(int participants, int trials, const std::vector<std::string>& phases, int jobs,
+std::vector<eval::TrialOutcome> run(int participants, int trials, const std::vector<std::string>& phases, int jobs,
                                    const fs::path& out, bool mcap = false) {
   std::string error;
-  const auto todo = cli::paper_jobs(participants, trials, phases, 1, false, out, error);
+  const auto todo = eval::paper_jobs(participants, trials, phases, 1, false, out, error);
   if (!error.empty()) std::fprintf(stderr, "%s\n", error.c_str());
-  cli::RunnerOptions o;
+  eval::RunnerOptions o;
   o.out = out;
   o.config = config::Config::load_default();
   o.jobs = jobs;
   o.progress = false;
   o.mcap = mcap;
-  return cli::run_trials(todo, o);
+  return eval::run_trials(todo, o);
 }
 
 void BM_InprocTrial(benchmark::State& state) {

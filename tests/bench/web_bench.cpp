@@ -35,7 +35,7 @@
 #include "heed/core/config.hpp"
 #include "heed/core/inproc_transport.hpp"
 #include "heed/core/message_json.hpp"
-#include "heed/web/mcap.hpp"
+#include "heed/mcap/mcap.hpp"
 #include "heed/web/server.hpp"
 #include "heed/web/web_node.hpp"
 
@@ -214,7 +214,7 @@ template <> msg::WorldTruth sample_message() { return sample_world(0.5); }
 
 template <class T> void BM_RecordMessages(benchmark::State& state) {
   const auto file = std::filesystem::temp_directory_path() / "heed_web_bench.mcap";
-  web::McapWriter writer;
+  mcap::Writer writer;
   if (writer.open(file)) return;
   const auto topic = transport::TopicOf<T>::value;
   const auto channel = writer.add_channel(writer.add_schema(std::string(msg::schema_name(topic)), "jsonschema",

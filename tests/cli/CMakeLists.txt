@@ -60,47 +60,21 @@ endforeach()
 # Fail-safe and supervision (issue 9): kill -9 each process of a real-time
 # processes-mode pick-and-place in turn; failsafe_probe measures the time to a safe
 # stop per fault over DDS. Its own DDS domain; about a minute of wall time.
-if(TARGET heed_core AND EXISTS ${CMAKE_SOURCE_DIR}/core/include/heed/core/dds_transport.hpp)
-  add_executable(failsafe_probe ${CMAKE_CURRENT_SOURCE_DIR}/failsafe_probe.cpp)
-  target_link_libraries(failsafe_probe PRIVATE heed::core)
-  heed_warnings(failsafe_probe)
-  add_test(NAME cli_failsafe_kill
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/failsafe_kill_test.sh $<TARGET_FILE:heed> $<TARGET_FILE:failsafe_probe>)
-  set_tests_properties(cli_failsafe_kill PROPERTIES TIMEOUT 240 LABELS "integration;failsafe"
-    RESOURCE_LOCK heed_dds_cell ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
-endif()
-
-# heed eval paper, short form (one participant, one trial per phase, both attention
-# modes): the report is complete and the attentional mode beats the fixed-rate one.
-# Each run's MCAP log (mcap/<run>.mcap) is read back with heed's reader and, when node,
-# web/node_modules/@mcap/core and the zstd command are there, with @mcap/core too.
-if(TARGET heed_web)
-  heed_test(NAME cli_eval SOURCES eval_test.cpp DEPS nlohmann_json::nlohmann_json heed::web LABELS integration TIMEOUT 900)
-  target_compile_definitions(cli_eval PRIVATE HEED_BIN="$<TARGET_FILE:heed>" HEED_HAVE_WEB=1
-    HEED_MCAP_READ_MJS="${CMAKE_CURRENT_SOURCE_DIR}/mcap_read.mjs" HEED_WEB_DIR="${CMAKE_SOURCE_DIR}/web")
-  # The per-trial MCAP recorder on an in-process bus (unit test, deterministic).
-  heed_test(NAME cli_eval_mcap SOURCES eval_mcap_test.cpp DEPS heed_cli_runs nlohmann_json::nlohmann_json)
-else()
-  heed_test(NAME cli_eval SOURCES eval_test.cpp DEPS nlohmann_json::nlohmann_json LABELS integration TIMEOUT 900)
-  target_compile_definitions(cli_eval PRIVATE HEED_BIN="$<TARGET_FILE:heed>")
-endif()
-add_dependencies(cli_eval heed)
-
-# How heed eval reads a run's result: handovers, touches at rest, people who left (unit).
-heed_test(NAME cli_eval_outcome SOURCES eval_outcome_test.cpp DEPS heed_cli_runs nlohmann_json::nlohmann_json)
-
-# The run observer's contact count on ground truth (unit, in-process bus).
-heed_test(NAME cli_run_observer SOURCES run_observer_test.cpp DEPS heed_cli_runs nlohmann_json::nlohmann_json)
+add_executable(failsafe_probe ${CMAKE_CURRENT_SOURCE_DIR}/failsafe_probe.cpp)
+target_link_libraries(failsafe_probe PRIVATE heed::core)
+heed_warnings(failsafe_probe)
+add_test(NAME cli_failsafe_kill
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/failsafe_kill_test.sh $<TARGET_FILE:heed> $<TARGET_FILE:failsafe_probe>)
+set_tests_properties(cli_failsafe_kill PROPERTIES TIMEOUT 240 LABELS "integration;failsafe"
+  RESOURCE_LOCK heed_dds_cell ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
 # heed run --processes with a mirror (issue 8): twin.mirror.enabled starts heed-mirror
 # beside a perturbed sim twin, supervised and in the lock-step barrier; the run report
 # carries its divergence. A whole cell over DDS: RESOURCE_LOCK heed_dds_cell. About a
 # minute of wall time on a busy machine.
-if(TARGET heed_core AND EXISTS ${CMAKE_SOURCE_DIR}/core/include/heed/core/dds_transport.hpp AND TARGET heed-mirror)
-  add_test(NAME cli_launcher_mirror COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/launcher_mirror_test.sh $<TARGET_FILE:heed>)
-  set_tests_properties(cli_launcher_mirror PROPERTIES TIMEOUT 600 LABELS "integration;dds"
-    RESOURCE_LOCK heed_dds_cell ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
-endif()
+add_test(NAME cli_launcher_mirror COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/launcher_mirror_test.sh $<TARGET_FILE:heed>)
+set_tests_properties(cli_launcher_mirror PROPERTIES TIMEOUT 600 LABELS "integration;dds"
+  RESOURCE_LOCK heed_dds_cell ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
 # heed eval mirror, short form (issue 8): levels 0 and 1 over 5 s of pick-and-give,
 # each a sim twin with a mirror twin beside it; the report is complete and the
@@ -134,7 +108,7 @@ add_test(NAME scenario_noisy_threshold_inproc
 set_tests_properties(scenario_noisy_threshold_inproc PROPERTIES TIMEOUT 300 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 # The rest of issue 6's scenario suite (the run report's per-phase figures:
-# cli/run_observer.hpp). place-switched-to-give: PLACE is switched to GIVE when a
+# heed/eval/run_observer.hpp). place-switched-to-give: PLACE is switched to GIVE when a
 # person walks in and asks (one switch, K_new_old and N_confirm), the handover completes.
 add_test(NAME scenario_place_switched_to_give_inproc
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/safety_scenario_test.sh $<TARGET_FILE:heed> place-switched-to-give pick,give

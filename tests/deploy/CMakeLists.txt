@@ -8,19 +8,16 @@ add_test(NAME deploy_dds_security
 set_tests_properties(deploy_dds_security PROPERTIES TIMEOUT 150 LABELS "integration;deploy"
   SKIP_RETURN_CODE 77 ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
-if(TARGET heed AND TARGET heed-twin AND TARGET heed-perception AND TARGET heed-controller
-   AND TARGET heed-planner)
-  add_test(NAME deploy_multihost_pick_and_place
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multihost_test.sh $<TARGET_FILE_DIR:heed-twin>)
-  set_tests_properties(deploy_multihost_pick_and_place PROPERTIES TIMEOUT 300
-    LABELS "integration;deploy" SKIP_RETURN_CODE 77 ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
-  # Degraded links: the same cell with the controller's link lossy, then blacked out
-  # (netem_test.sh: tc netem, or nftables where the kernel has no sch_netem).
-  add_test(NAME deploy_netem_degraded
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netem_test.sh $<TARGET_FILE_DIR:heed-twin>)
-  set_tests_properties(deploy_netem_degraded PROPERTIES TIMEOUT 300
-    LABELS "integration;deploy" SKIP_RETURN_CODE 77 ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
-  # Two real-time cells of five processes at once would starve each other on 2 cores.
-  set_tests_properties(deploy_multihost_pick_and_place deploy_netem_degraded PROPERTIES
-    RESOURCE_LOCK heed_netns_cell)
-endif()
+add_test(NAME deploy_multihost_pick_and_place
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multihost_test.sh $<TARGET_FILE_DIR:heed-twin>)
+set_tests_properties(deploy_multihost_pick_and_place PROPERTIES TIMEOUT 300
+  LABELS "integration;deploy" SKIP_RETURN_CODE 77 ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+# Degraded links: the same cell with the controller's link lossy, then blacked out
+# (netem_test.sh: tc netem, or nftables where the kernel has no sch_netem).
+add_test(NAME deploy_netem_degraded
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netem_test.sh $<TARGET_FILE_DIR:heed-twin>)
+set_tests_properties(deploy_netem_degraded PROPERTIES TIMEOUT 300
+  LABELS "integration;deploy" SKIP_RETURN_CODE 77 ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+# Two real-time cells of five processes at once would starve each other on 2 cores.
+set_tests_properties(deploy_multihost_pick_and_place deploy_netem_degraded PROPERTIES
+  RESOURCE_LOCK heed_netns_cell)

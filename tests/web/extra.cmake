@@ -32,9 +32,7 @@ endif()
 # The recorder as a process: no message lost under load, a file readable to its last
 # chunk after kill -9 (record_kill_test.sh; reads with @mcap/core through node).
 heed_executable(NAME web_record_probe SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/record_probe.cpp DEPS heed::core)
-if(TARGET heed-twin AND TARGET heed-web)
-  add_test(NAME web_record_kill
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record_kill_test.sh $<TARGET_FILE_DIR:heed-web> $<TARGET_FILE:web_record_probe>)
-  set_tests_properties(web_record_kill PROPERTIES TIMEOUT 300 LABELS "integration;web"
-    RESOURCE_LOCK heed_dds_cell SKIP_RETURN_CODE 77 ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR};HEED_WEB_DIR=${HEED_WEB_DIR}")
-endif()
+add_test(NAME web_record_kill
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record_kill_test.sh $<TARGET_FILE_DIR:heed-web> $<TARGET_FILE:web_record_probe>)
+set_tests_properties(web_record_kill PROPERTIES TIMEOUT 300 LABELS "integration;web"
+  RESOURCE_LOCK heed_dds_cell SKIP_RETURN_CODE 77 ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR};HEED_WEB_DIR=${HEED_WEB_DIR}")

@@ -13,7 +13,7 @@
 #include "heed/core/config.hpp"
 #include "heed/core/dds_transport.hpp"
 #include "heed/core/message_json.hpp"
-#include "heed/web/mcap.hpp"
+#include "heed/mcap/mcap.hpp"
 
 namespace heed::web {
 namespace {
@@ -52,7 +52,7 @@ ReplayResult replay(const std::filesystem::path& file, transport::Transport& tra
   std::array<std::unique_ptr<JsonPublisher>, transport::kTopicCount> publishers;
   auto stopped = [&] { return (stop && *stop) || g_replay_signalled; };
   do {
-    McapReader reader;
+    mcap::Reader reader;
     if (auto e = reader.open(file)) {
       result.error = *e;
       return result;

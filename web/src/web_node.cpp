@@ -1,6 +1,6 @@
 // WebNode (see web_node.hpp).
 #include "heed/web/web_node.hpp"
-#include "heed/web/topic_readers.hpp"
+#include "heed/core/topic_readers.hpp"
 
 #include <array>
 #include <chrono>
@@ -12,13 +12,16 @@
 
 #include "heed/core/config.hpp"
 #include "heed/core/message_json.hpp"
-#include "heed/web/mcap.hpp"
+#include "heed/mcap/mcap.hpp"
 #include "heed/web/scene.hpp"
 
 namespace heed::web {
 
 using nlohmann::json;
 using transport::Topic;
+using transport::ReaderHolder;
+using transport::ReaderHolderBase;
+using transport::stamp_of;
 
 namespace {
 
@@ -95,7 +98,7 @@ struct WebNode::Impl {
   // the tick where it happens, and that sample can be overwritten by a newer one
   // before a frame is built, so every attention frame carries it as `last_switch`.
   json last_switch;
-  McapWriter recorder;
+  mcap::Writer recorder;
   std::array<std::uint16_t, transport::kTopicCount> record_channel{};
   std::atomic<std::int64_t> recorded{0};
 

@@ -4,7 +4,7 @@
 //
 // This is the shared home of tests/controller/png_plot.hpp + png_font.hpp (the
 // attention docs' figures), the same code in namespace heed::png, so that the
-// evaluation reports (cli/eval_report.cpp) draw with it too.
+// evaluation reports (eval/src/report.cpp) draw with it too.
 #pragma once
 
 #include <png.h>

@@ -11,9 +11,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "eval.hpp"
+#include "heed/eval/campaign.hpp"
 
-namespace heed::cli {
+namespace heed::eval {
 namespace {
 
 namespace fs = std::filesystem;
@@ -86,4 +86,4 @@ TEST(EvalOutcome, APersonWhoLeftBeforeThePhaseCompletedIsSaidFirst) {
 }
 
 }  // namespace
-}  // namespace heed::cli
+}  // namespace heed::eval

@@ -1,4 +1,4 @@
-#include "eval_mcap.hpp"
+#include "heed/eval/mcap_trial_recorder.hpp"
 
 #include <algorithm>
 #include <array>
@@ -7,17 +7,17 @@
 #include <nlohmann/json.hpp>
 
 #include "heed/core/message_json.hpp"
-#include "heed/web/topic_readers.hpp"
-#include "heed/web/mcap.hpp"
+#include "heed/core/topic_readers.hpp"
+#include "heed/mcap/mcap.hpp"
 
-namespace heed::cli {
+namespace heed::eval {
 namespace {
 
 using transport::Topic;
 
-using web::ReaderHolder;
-using web::ReaderHolderBase;
-using web::stamp_of;
+using transport::ReaderHolder;
+using transport::ReaderHolderBase;
+using transport::stamp_of;
 
 }  // namespace
 
@@ -33,7 +33,7 @@ std::vector<Topic> mcap_trial_topics() {
 
 struct McapTrialRecorder::Impl {
   McapTrialOptions options;
-  web::McapWriter writer;
+  mcap::Writer writer;
   std::vector<std::unique_ptr<ReaderHolderBase>> readers;
   std::array<std::uint16_t, transport::kTopicCount> channel{};
   std::array<std::int64_t, transport::kTopicCount> last_kept{};  // sim ns of the last kept sample
@@ -83,7 +83,7 @@ McapTrialRecorder::~McapTrialRecorder() {
 void McapTrialRecorder::on_clock(const msg::Clock& clock) { impl_->now_ns = std::max(impl_->now_ns, clock.stamp_ns); }
 
 std::optional<std::string> McapTrialRecorder::open(const std::filesystem::path& file) {
-  web::McapWriterOptions o;
+  mcap::WriterOptions o;
   o.library = "heed-eval";
   o.chunk_bytes = 1024 * 1024;
   o.chunk_duration_ns = 5'000'000'000;  // simulated time: few, large chunks
@@ -101,4 +101,4 @@ std::optional<std::string> McapTrialRecorder::close() {
 
 std::int64_t McapTrialRecorder::messages() const { return impl_->writer.message_count(); }
 
-}  // namespace heed::cli
+}  // namespace heed::eval

@@ -17,7 +17,7 @@
 #include "heed/core/node.hpp"
 #include "heed/core/transport.hpp"
 
-namespace heed::cli {
+namespace heed::eval {
 
 struct TraceRow {
   double t_s = 0;
@@ -50,4 +50,4 @@ class TraceRecorder final : public Node {
 // Reads a trace CSV written by write_csv (for the report); empty on error.
 std::vector<TraceRow> read_trace_csv(const std::string& path);
 
-}  // namespace heed::cli
+}  // namespace heed::eval

@@ -1,6 +1,6 @@
 // heed eval paper | safety | mirror: the campaigns, their runner and the command line
-// (eval.hpp says what each is; eval_report.cpp writes the reports).
-#include "eval.hpp"
+// (eval.hpp says what each is; report.cpp writes the reports).
+#include "heed/eval/campaign.hpp"
 
 #include <fcntl.h>
 #include <sys/wait.h>
@@ -21,24 +21,18 @@
 
 #include <nlohmann/json.hpp>
 
-#ifdef HEED_HAVE_WEB
-#include "eval_mcap.hpp"
-#endif
-#include "eval_mirror.hpp"
-#include "eval_trace.hpp"
+#include "heed/eval/mcap_trial_recorder.hpp"
+#include "heed/eval/mirror_campaign.hpp"
+#include "heed/eval/trace_recorder.hpp"
 #include "heed/core/inproc_system.hpp"
-#include "inproc_run.hpp"
-#include "run_observer.hpp"
+#include "heed/eval/inproc_run.hpp"
+#include "heed/eval/run_observer.hpp"
 
-#ifdef HEED_HAVE_PERCEPTION
 #include "heed/perception/costmaps.hpp"
-#endif
-#ifdef HEED_HAVE_TWIN
 #include "heed/twin/participants.hpp"
 #include "heed/twin/scenario.hpp"
-#endif
 
-namespace heed::cli {
+namespace heed::eval {
 namespace {
 
 using json = nlohmann::json;
@@ -87,15 +81,12 @@ std::string mode_of(const TrialJob& job) { return job.fixed_rate ? "fixed" : "ad
   // The recorder must outlive the system's transports; the child leaves through
   // _Exit, so it is never destroyed (its rows are written first).
   TraceRecorder* recorder = nullptr;
-#ifdef HEED_HAVE_WEB
   McapTrialRecorder* mcap = nullptr;
   std::string mcap_error;
-#endif
   in.attach = [&](InprocSystem& system, RunObserver&, const config::Config&) {
     auto& t = system.make_transport("trace");
     recorder = new TraceRecorder(t);
     system.add_node(*recorder, t);
-#ifdef HEED_HAVE_WEB
     if (!paths.mcap.empty()) {
       auto& m = system.make_transport("mcap");
       McapTrialOptions mo;
@@ -104,14 +95,11 @@ std::string mode_of(const TrialJob& job) { return job.fixed_rate ? "fixed" : "ad
       if (auto e = mcap->open(paths.mcap)) mcap_error = *e;
       system.add_node(*mcap, m);
     }
-#endif
   };
   const auto start = std::chrono::steady_clock::now();
   const int rc = run_inproc(in);
-#ifdef HEED_HAVE_WEB
   if (mcap != nullptr && mcap_error.empty())
     if (auto e = mcap->close()) mcap_error = *e;
-#endif
   const double wall = seconds_since(start);
   if (result.empty()) std::_Exit(rc == 0 ? 4 : rc);
   json out;
@@ -122,12 +110,10 @@ std::string mode_of(const TrialJob& job) { return job.fixed_rate ? "fixed" : "ad
   }
   out["wall_s"] = wall;
   out["trace_rows"] = recorder != nullptr ? recorder->rows().size() : 0;
-#ifdef HEED_HAVE_WEB
   if (mcap != nullptr) {
     out["mcap_messages"] = mcap_error.empty() ? mcap->messages() : 0;
     if (!mcap_error.empty()) out["mcap_error"] = mcap_error;
   }
-#endif
   {
     std::ofstream f(paths.run_json);
     f << out.dump(1) << "\n";
@@ -282,12 +268,8 @@ void read_outcome(TrialOutcome& o) {
 
 std::vector<TrialOutcome> run_trials(const std::vector<TrialJob>& jobs, const RunnerOptions& o) {
   for (const char* dir : {"runs", "traces", "logs"}) fs::create_directories(o.out / dir);
-#ifdef HEED_HAVE_WEB
   const bool mcap = o.mcap;
   if (mcap) fs::create_directories(o.out / "mcap");
-#else
-  const bool mcap = false;
-#endif
   std::vector<TrialOutcome> outcomes(jobs.size());
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     auto& out = outcomes[i];
@@ -366,7 +348,6 @@ std::vector<TrialOutcome> run_trials(const std::vector<TrialJob>& jobs, const Ru
   return outcomes;
 }
 
-#ifdef HEED_HAVE_TWIN
 namespace {
 twin::TrialPhase phase_of(const std::string& name) {
   for (const auto p : twin::kTrialPhases)
@@ -414,164 +395,22 @@ std::vector<TrialJob> paper_jobs(int participants, int trials, const std::vector
       }
   return all;
 }
-#endif
-
-// --- the command line ----------------------------------------------------------
 
 namespace {
-
-constexpr const char* kUsage =
-    "usage: heed eval paper  [--trials N] [--participants N] [--phases LIST] [--no-baseline] [options]\n"
-    "       heed eval safety --seeds N [options]\n"
-    "       heed eval mirror [--levels LIST] [--scenario NAME] [--duration S] (heed eval mirror --help)\n"
-    "\n"
-    "paper:  the paper's second experiment (sect. 3.2.2) with five simulated participants,\n"
-    "        N trials each per phase (pick, give, place, receive), attentional and fixed-rate;\n"
-    "        writes report.md, report.html, trials.csv, summary.json, PNG plots, per-run\n"
-    "        traces, logs and scenarios into --out.\n"
-    "safety: N randomised seeds over every scenario (starter scenarios with jittered\n"
-    "        timelines, and participant trials): contacts, minimum separation, protective\n"
-    "        stops, success rate, the seeds of every failure with the command to replay it.\n"
-    "\n"
-    "options:\n"
-    "  --trials N         trials per participant and phase (paper; default 4)\n"
-    "  --participants N   the first N of the five participants (paper; default 5)\n"
-    "  --phases LIST      comma-separated subset of pick,give,place,receive (default all)\n"
-    "  --no-baseline      skip the fixed-rate campaign\n"
-    "  --mcap MODE        MCAP log per run in DIR/mcap/: all, failed (kept only for the\n"
-    "                     runs that failed) or none (default: paper all, safety failed)\n"
-    "  --no-mcap          the same as --mcap none\n"
-    "  --mcap-rate HZ     the 1 kHz topics (joint state, commands) thinned to HZ (default 100)\n"
-    "  --seeds N          runs of the safety sweep (default 1000)\n"
-    "  --seed N           the campaign's seed (default 1)\n"
-    "  --jobs N           runs at once (default 2)\n"
-    "  --out DIR          report directory (default eval-paper / eval-safety)\n"
-    "  --config FILE      parameter file (default config/heed.json)\n"
-    "  --set KEY=VALUE    override a parameter (repeatable)\n"
-    "  --timeout S        wall-clock limit of one run (default 900)\n"
-    "  --quiet            no progress bar\n";
-
-struct EvalArgs {
-  std::string what;
-  int trials = 4, participants = 5, seeds = 1000, jobs = 2;
-  std::uint64_t seed = 1;
-  std::vector<std::string> phases{"pick", "give", "place", "receive"};
-  bool baseline = true, quiet = false;
-  std::string out, config_file;
-  std::vector<std::string> sets;
-  double timeout_s = 900;
-  std::string mcap;  // all | failed | none ("" = the campaign's default)
-  double mcap_rate_hz = 100;
-  std::string command;
-};
-
-std::optional<EvalArgs> parse_args(int argc, char** argv, std::string& error) {
-  EvalArgs a;
-  for (int i = 0; i < argc; ++i) a.command += (i ? " " : "heed ") + std::string(argv[i]);
-  if (argc < 2) {
-    error = "heed eval: which campaign? paper | safety | mirror";
-    return std::nullopt;
-  }
-  a.what = argv[1];
-  auto value = [&](int& i, const char* flag) -> std::optional<std::string> {
-    if (i + 1 >= argc) {
-      error = std::string("heed eval: ") + flag + " needs a value";
-      return std::nullopt;
-    }
-    return std::string(argv[++i]);
-  };
-  auto integer = [&](int& i, const char* flag, long lo, long hi) -> std::optional<long> {
-    auto v = value(i, flag);
-    if (!v) return std::nullopt;
-    char* end = nullptr;
-    const long n = std::strtol(v->c_str(), &end, 10);
-    if (end == v->c_str() || *end != '\0' || n < lo || n > hi) {
-      error = "heed eval: " + std::string(flag) + " = '" + *v + "': expected an integer in [" + std::to_string(lo) +
-              ", " + std::to_string(hi) + "]";
-      return std::nullopt;
-    }
-    return n;
-  };
-  for (int i = 2; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--trials") {
-      auto n = integer(i, "--trials", 1, 1000);
-      if (!n) return std::nullopt;
-      a.trials = static_cast<int>(*n);
-    } else if (arg == "--participants") {
-      auto n = integer(i, "--participants", 1, 5);
-      if (!n) return std::nullopt;
-      a.participants = static_cast<int>(*n);
-    } else if (arg == "--seeds") {
-      auto n = integer(i, "--seeds", 1, 1000000);
-      if (!n) return std::nullopt;
-      a.seeds = static_cast<int>(*n);
-    } else if (arg == "--seed") {
-      auto n = integer(i, "--seed", 0, 2147483647);
-      if (!n) return std::nullopt;
-      a.seed = static_cast<std::uint64_t>(*n);
-    } else if (arg == "--jobs") {
-      auto n = integer(i, "--jobs", 1, 64);
-      if (!n) return std::nullopt;
-      a.jobs = static_cast<int>(*n);
-    } else if (arg == "--timeout") {
-      auto n = integer(i, "--timeout", 1, 86400);
-      if (!n) return std::nullopt;
-      a.timeout_s = static_cast<double>(*n);
-    } else if (arg == "--phases") {
-      auto v = value(i, "--phases");
-      if (!v) return std::nullopt;
-      a.phases.clear();
-      std::stringstream ss(*v);
-      std::string p;
-      while (std::getline(ss, p, ',')) {
-        if (p != "pick" && p != "give" && p != "place" && p != "receive") {
-          error = "heed eval: --phases: '" + p + "': expected pick, give, place or receive";
-          return std::nullopt;
-        }
-        a.phases.push_back(p);
-      }
-    } else if (arg == "--mcap") {
-      auto v = value(i, "--mcap");
-      if (!v) return std::nullopt;
-      if (*v != "all" && *v != "failed" && *v != "none") {
-        error = "heed eval: --mcap: '" + *v + "': expected all, failed or none";
-        return std::nullopt;
-      }
-      a.mcap = *v;
-    } else if (arg == "--no-mcap") {
-      a.mcap = "none";
-    } else if (arg == "--mcap-rate") {
-      auto n = integer(i, "--mcap-rate", 0, 1000);
-      if (!n) return std::nullopt;
-      a.mcap_rate_hz = static_cast<double>(*n);
-    } else if (arg == "--no-baseline") {
-      a.baseline = false;
-    } else if (arg == "--quiet") {
-      a.quiet = true;
-    } else if (arg == "--out") {
-      auto v = value(i, "--out");
-      if (!v) return std::nullopt;
-      a.out = *v;
-    } else if (arg == "--config") {
-      auto v = value(i, "--config");
-      if (!v) return std::nullopt;
-      a.config_file = *v;
-    } else if (arg == "--set") {
-      auto v = value(i, "--set");
-      if (!v) return std::nullopt;
-      a.sets.push_back(*v);
-    } else {
-      error = "heed eval: unknown option '" + arg + "'";
-      return std::nullopt;
-    }
-  }
-  if (a.out.empty()) a.out = "eval-" + a.what;
-  return a;
+// The reach grids are built once here if they are missing or stale, so that the runs
+// (several at a time) only load them.
+std::optional<std::string> prepare_costmaps(const config::Config& config) {
+  auto maps = perception::Costmaps::load(config, {});
+  if (!maps.costmaps) return maps.message;
+  return std::nullopt;
 }
+}  // namespace
 
-#ifdef HEED_HAVE_TWIN
-int eval_paper(const EvalArgs& a, const config::Config& config) {
+int run_paper_campaign(const CampaignOptions& a, const config::Config& config) {
+  if (auto err = prepare_costmaps(config)) {
+    std::fprintf(stderr, "heed eval: costmaps: %s\n", err->c_str());
+    return 1;
+  }
   const fs::path out = a.out;
   std::string error;
   const auto all = paper_jobs(a.participants, a.trials, a.phases, a.seed, a.baseline, out, error);
@@ -622,7 +461,11 @@ int eval_paper(const EvalArgs& a, const config::Config& config) {
   return g_interrupted ? 130 : 0;
 }
 
-int eval_safety(const EvalArgs& a, const config::Config& config) {
+int run_safety_campaign(const CampaignOptions& a, const config::Config& config) {
+  if (auto err = prepare_costmaps(config)) {
+    std::fprintf(stderr, "heed eval: costmaps: %s\n", err->c_str());
+    return 1;
+  }
   const fs::path out = a.out;
   fs::create_directories(out / "scenarios");
   const auto starters = twin::list_scenarios();
@@ -702,58 +545,5 @@ int eval_safety(const EvalArgs& a, const config::Config& config) {
   if (g_interrupted) return 130;
   return contacts == 0 ? 0 : 1;
 }
-#endif
 
-}  // namespace
-
-int eval_main(int argc, char** argv) {
-  if (argc >= 2 && std::strcmp(argv[1], "mirror") == 0) return eval_mirror_main(argc, argv);
-  for (int i = 1; i < argc; ++i)
-    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-  std::string error;
-  const auto args = parse_args(argc, argv, error);
-  if (!args) {
-    std::fprintf(stderr, "%s\n\n%s", error.c_str(), kUsage);
-    return 2;
-  }
-  config::Config config;
-  try {
-    config = args->config_file.empty() ? config::Config::load_default() : config::Config::load(args->config_file);
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "heed eval: %s\n", e.what());
-    return 2;
-  }
-  for (const auto& s : args->sets)
-    if (auto err = config.set(s)) {
-      std::fprintf(stderr, "heed eval: --set %s: %s\n", s.c_str(), err->c_str());
-      return 2;
-    }
-#ifdef HEED_HAVE_PERCEPTION
-  // Build the reach grids once here if they are missing or stale, so that the runs
-  // (two at a time) only load them.
-  if (args->what == "paper" || args->what == "safety") {
-    auto maps = perception::Costmaps::load(config, {});
-    if (!maps.costmaps) {
-      std::fprintf(stderr, "heed eval: costmaps: %s\n", maps.message.c_str());
-      return 1;
-    }
-  }
-#endif
-#ifdef HEED_HAVE_TWIN
-  if (args->what == "paper") return eval_paper(*args, config);
-  if (args->what == "safety") return eval_safety(*args, config);
-#endif
-#ifndef HEED_HAVE_TWIN
-  if (args->what == "paper" || args->what == "safety") {
-    std::fprintf(stderr, "heed eval %s: this build lacks the twin\n", args->what.c_str());
-    return 2;
-  }
-#endif
-  std::fprintf(stderr, "heed eval: unknown campaign '%s'\n\n%s", args->what.c_str(), kUsage);
-  return 2;
-}
-
-}  // namespace heed::cli
+}  // namespace heed::eval

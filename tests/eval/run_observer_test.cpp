@@ -16,9 +16,9 @@
 #include "heed/core/kinematics.hpp"
 #include "heed/core/robot_model.hpp"
 #include "heed/perception/body_distance.hpp"
-#include "run_observer.hpp"
+#include "heed/eval/run_observer.hpp"
 
-namespace heed::cli {
+namespace heed::eval {
 namespace {
 
 struct World {
@@ -168,4 +168,4 @@ TEST(RunObserver, ATouchOfTheArmAtRestIsCountedApartAndTheArmMovingIsAContact) {
 }
 
 }  // namespace
-}  // namespace heed::cli
+}  // namespace heed::eval

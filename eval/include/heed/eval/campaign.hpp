@@ -4,13 +4,13 @@
 //       the paper's second experiment (§3.2.2) with simulated participants
 //       (twin/participants.hpp): for each participant, phase and trial a scenario,
 //       run in process in lock-step, in the attentional mode and again in the
-//       fixed-rate baseline; writes the report directory (eval_report.cpp).
+//       fixed-rate baseline; writes the report directory (eval/src/report.cpp).
 //   heed eval safety --seeds N [--out DIR]
 //       randomised seeds over every scenario: contacts, separation, stops, success,
 //       the seeds that failed.
 //
 // Runs execute in child processes (fork), `--jobs` at a time (default 2, the
-// machine's cores): each child is one InprocSystem running cli/inproc_run.cpp's
+// machine's cores): each child is one InprocSystem running eval/src/inproc_run.cpp's
 // run_inproc, so a run is exactly `heed run FILE --inproc --lockstep --until-done`
 // (replayable with that command and its seed), a crash or hang of one trial is a
 // failed trial and not a failed campaign, and process-wide state (OMPL's seed) does
@@ -27,9 +27,7 @@
 #include "heed/core/config.hpp"
 #include "heed/core/messages.hpp"
 
-namespace heed::cli {
-
-int eval_main(int argc, char** argv);  // argv[0] is "eval"
+namespace heed::eval {
 
 // One run of a campaign.
 struct TrialJob {
@@ -85,7 +83,7 @@ struct RunnerOptions {
   int jobs = 2;
   bool progress = true;            // the progress bar on stderr
   double trial_timeout_s = 900;    // wall-clock guard per child
-  bool mcap = false;               // an MCAP log per run in out/mcap/ (eval_mcap.hpp)
+  bool mcap = false;               // an MCAP log per run in out/mcap/ (mcap_trial_recorder.hpp)
   bool mcap_failed_only = false;   // ... kept only for the runs that failed
   double mcap_rate_hz = 100;       // thinning of the 1 kHz topics in it
   std::string label;               // shown beside the progress bar
@@ -107,7 +105,7 @@ std::vector<TrialJob> paper_jobs(int participants, int trials, const std::vector
 // Reads a child's result file (runs/<name>.<mode>.json) into `outcome`.
 void read_outcome(TrialOutcome& outcome);
 
-// The report of `heed eval paper` (eval_report.cpp).
+// The report of `heed eval paper` (eval/src/report.cpp).
 struct PaperCampaign {
   int participants = 5, trials = 4;
   std::uint64_t seed = 0;
@@ -131,4 +129,26 @@ struct SafetyCampaign {
 };
 std::string write_safety_report(const std::filesystem::path& out, const SafetyCampaign& campaign);
 
-}  // namespace heed::cli
+// What `heed eval paper` and `heed eval safety` are asked to do (the command line's
+// options, cli/eval_command.cpp).
+struct CampaignOptions {
+  int trials = 4, participants = 5;  // paper
+  std::vector<std::string> phases{"pick", "give", "place", "receive"};
+  bool baseline = true;              // paper: the fixed-rate runs beside
+  int seeds = 1000;                  // safety: runs of the sweep
+  std::uint64_t seed = 1;            // the campaign's seed
+  int jobs = 2;
+  bool quiet = false;                // no progress bar
+  std::string out;                   // the report directory
+  double timeout_s = 900;            // wall-clock limit of one run
+  std::string mcap;                  // all | failed | none ("" = the campaign's default)
+  double mcap_rate_hz = 100;
+  std::string command;               // how it was started, for the report
+};
+
+// Run a campaign and write its report; the exit code of `heed eval` (0 ok, 1 a
+// failure or a contact, 130 interrupted).
+int run_paper_campaign(const CampaignOptions& options, const config::Config& config);
+int run_safety_campaign(const CampaignOptions& options, const config::Config& config);
+
+}  // namespace heed::eval

@@ -8,14 +8,14 @@
 
 #include "heed/core/transport.hpp"
 
-namespace heed::web {
+namespace heed::transport {
 
 struct ReaderHolderBase {
   virtual ~ReaderHolderBase() = default;
 };
 template <class T> struct ReaderHolder final : ReaderHolderBase {
-  explicit ReaderHolder(transport::Reader<T> r) : reader(std::move(r)) {}
-  transport::Reader<T> reader;
+  explicit ReaderHolder(Reader<T> r) : reader(std::move(r)) {}
+  Reader<T> reader;
 };
 
 template <class T> std::int64_t stamp_of(const T& sample) {
@@ -26,4 +26,4 @@ template <class T> std::int64_t stamp_of(const T& sample) {
   }
 }
 
-}  // namespace heed::web
+}  // namespace heed::transport

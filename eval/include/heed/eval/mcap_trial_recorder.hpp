@@ -27,7 +27,7 @@
 #include "heed/core/node.hpp"
 #include "heed/core/transport.hpp"
 
-namespace heed::cli {
+namespace heed::eval {
 
 struct McapTrialOptions {
   double max_rate_hz = 100;  // thinning of the 1 kHz topics; 0 = keep every sample
@@ -59,4 +59,4 @@ class McapTrialRecorder final : public Node {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace heed::cli
+}  // namespace heed::eval

@@ -6,9 +6,9 @@
 #include <fstream>
 #include <random>
 
-#include "heed/web/mcap.hpp"
+#include "heed/mcap/mcap.hpp"
 
-using namespace heed::web;
+using namespace heed;
 
 namespace {
 
@@ -18,14 +18,14 @@ std::filesystem::path temp_file(const std::string& name) {
 
 struct Written {
   std::filesystem::path file;
-  std::vector<McapMessage> messages;
+  std::vector<mcap::Message> messages;
   std::int64_t chunks = 0;
 };
 
 Written write_sample(const std::string& name, int count) {
   Written w{temp_file(name), {}, 0};
-  McapWriter writer;
-  McapWriterOptions options;
+  mcap::Writer writer;
+  mcap::WriterOptions options;
   options.chunk_bytes = 4096;
   EXPECT_FALSE(writer.open(w.file, options).has_value());
   const auto s1 = writer.add_schema("heed::msg::Event", "jsonschema", R"({"type":"object"})");
@@ -33,7 +33,7 @@ Written write_sample(const std::string& name, int count) {
   const auto c1 = writer.add_channel(s1, "heed/Event", "json");
   const auto c2 = writer.add_channel(s2, "heed/Clock", "json", {{"rate", "1000"}});
   for (int i = 0; i < count; ++i) {
-    McapMessage m;
+    mcap::Message m;
     m.channel_id = i % 3 == 0 ? c1 : c2;
     m.log_time = 1'000'000'000LL + i * 1'000'000LL;
     m.publish_time = i;
@@ -46,8 +46,8 @@ Written write_sample(const std::string& name, int count) {
   return w;
 }
 
-std::vector<McapMessage> read_all(const std::filesystem::path& file, McapReader& reader) {
-  std::vector<McapMessage> out;
+std::vector<mcap::Message> read_all(const std::filesystem::path& file, mcap::Reader& reader) {
+  std::vector<mcap::Message> out;
   if (reader.open(file)) return out;
   while (auto m = reader.next()) out.push_back(std::move(*m));
   return out;
@@ -55,12 +55,12 @@ std::vector<McapMessage> read_all(const std::filesystem::path& file, McapReader&
 
 }  // namespace
 
-TEST(Mcap, CrcMatchesTheStandardCheckValue) { EXPECT_EQ(crc32("123456789"), 0xCBF43926u); }
+TEST(Mcap, CrcMatchesTheStandardCheckValue) { EXPECT_EQ(mcap::crc32("123456789"), 0xCBF43926u); }
 
 TEST(Mcap, WrittenFileReadsBackCompletely) {
   const auto w = write_sample("full.mcap", 2000);
   EXPECT_GT(w.chunks, 10);
-  McapReader reader;
+  mcap::Reader reader;
   const auto got = read_all(w.file, reader);
   EXPECT_TRUE(reader.complete()) << reader.stop_reason();
   EXPECT_EQ(reader.stop_reason(), "");
@@ -102,14 +102,14 @@ TEST(Mcap, TruncatedFileReadsUpToTheLastCompleteChunk) {
       std::ofstream out(cut_file, std::ios::binary | std::ios::trunc);
       out.write(bytes.data(), static_cast<std::streamsize>(cut));
     }
-    McapReader reader;
+    mcap::Reader reader;
     const auto open_error = reader.open(cut_file);
     if (cut < 8) {
       EXPECT_TRUE(open_error.has_value());
       continue;
     }
     ASSERT_FALSE(open_error.has_value()) << *open_error;
-    std::vector<McapMessage> got;
+    std::vector<mcap::Message> got;
     while (auto m = reader.next()) got.push_back(std::move(*m));
     // A prefix of what was written, growing with the cut, whole chunks only.
     ASSERT_LE(got.size(), w.messages.size());
@@ -125,7 +125,7 @@ TEST(Mcap, TruncatedFileReadsUpToTheLastCompleteChunk) {
     std::ofstream out(cut_file, std::ios::binary | std::ios::trunc);
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size() - 5));
   }
-  McapReader reader;
+  mcap::Reader reader;
   std::size_t n = 0;
   ASSERT_FALSE(reader.open(cut_file).has_value());
   while (reader.next()) ++n;
@@ -138,7 +138,7 @@ TEST(Mcap, TruncatedFileReadsUpToTheLastCompleteChunk) {
 TEST(Mcap, NotAnMcapFileIsRefused) {
   const auto file = temp_file("bad.mcap");
   std::ofstream(file) << "hello, this is not mcap";
-  McapReader reader;
+  mcap::Reader reader;
   const auto e = reader.open(file);
   ASSERT_TRUE(e.has_value());
   EXPECT_NE(e->find("bad magic"), std::string::npos);

@@ -11,7 +11,7 @@ namespace heed {
 class InprocSystem;
 }
 
-namespace heed::cli {
+namespace heed::eval {
 
 class RunObserver;
 
@@ -22,7 +22,7 @@ struct InprocRunOptions {
   bool realtime = false;
   bool until_done = false;
   bool json = false;
-  // For callers that drive many runs (heed eval, cli/eval.cpp): called once the
+  // For callers that drive many runs (heed eval, eval/src/campaign.cpp): called once the
   // cell's nodes and the observer are on the system, before the first step (to add
   // nodes of their own, or switch the observer's safety checks on); the observer's
   // JSON written here instead of printed; the event log on stderr off.
@@ -33,13 +33,11 @@ struct InprocRunOptions {
 
 int run_inproc(const InprocRunOptions& options);
 
-#ifdef HEED_HAVE_TWIN
-}  // namespace heed::cli
+}  // namespace heed::eval
 namespace heed::twin { struct Scenario; }
-namespace heed::cli {
+namespace heed::eval {
 struct Expectations;
 // The scenario's expect block as the observer's expectations.
 Expectations expectations_of(const twin::Scenario& scenario);
-#endif
 
-}  // namespace heed::cli
+}  // namespace heed::eval

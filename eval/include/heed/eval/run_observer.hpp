@@ -55,7 +55,7 @@ namespace heed::config {
 class Config;
 }
 
-namespace heed::cli {
+namespace heed::eval {
 
 struct Expectations {
   std::vector<std::string> tasks;  // completed tasks in order, e.g. {"pick", "give"}
@@ -225,4 +225,4 @@ class RunObserver final : public Node {
   transport::Reader<msg::WorldTruth> truth_;
 };
 
-}  // namespace heed::cli
+}  // namespace heed::eval

@@ -27,9 +27,7 @@
 
 #include <nlohmann/json.hpp>
 
-#ifdef HEED_HAVE_WEB
-#include "heed/web/mcap.hpp"
-#endif
+#include "heed/mcap/mcap.hpp"
 
 namespace {
 
@@ -45,8 +43,7 @@ std::string read(const fs::path& p) {
 
 bool finite_or_null(const json& v) { return v.is_null() || (v.is_number() && std::isfinite(v.get<double>())); }
 
-#ifdef HEED_HAVE_WEB
-// The channels a replay of a trial needs (eval_mcap.hpp), each with messages.
+// The channels a replay of a trial needs (mcap_trial_recorder.hpp), each with messages.
 constexpr const char* kTrialChannels[] = {"heed/JointState",     "heed/WorldTruth", "heed/SpatialFacts",
                                           "heed/AttentionState", "heed/Event",      "heed/ScenarioStatus",
                                           "heed/HumanSkeleton"};
@@ -61,7 +58,7 @@ void check_mcap_logs(const fs::path& out, const json& summary, const std::string
   for (const auto& f : files) {
     SCOPED_TRACE(f.filename().string());
     EXPECT_NE(md.find("mcap/" + f.filename().string()), std::string::npos) << "linked from report.md";
-    heed::web::McapReader reader;
+    heed::mcap::Reader reader;
     ASSERT_FALSE(reader.open(f).has_value());
     std::map<std::string, int> per_topic;
     while (auto m = reader.next()) ++per_topic[reader.channels().at(m->channel_id).topic];
@@ -92,7 +89,6 @@ void check_mcap_logs(const fs::path& out, const json& summary, const std::string
   }
   EXPECT_EQ(n, files.size());
 }
-#endif
 
 TEST(EvalPaper, ShortCampaignReportAndAttentionAgainstFixedRate) {
   const fs::path out = fs::temp_directory_path() / ("heed-eval-test-" + std::to_string(::getpid()));
@@ -170,9 +166,7 @@ TEST(EvalPaper, ShortCampaignReportAndAttentionAgainstFixedRate) {
               list.empty() ? " none" : list.c_str());
   // Pick and place complete in process today; the comparison must cover them.
   EXPECT_GE(compared.size(), 2u);
-#ifdef HEED_HAVE_WEB
   check_mcap_logs(out, s, md);
-#endif
   fs::remove_all(out);
 }
 
@@ -218,13 +212,12 @@ TEST(EvalSafety, ShortSweepReportIsComplete) {
     EXPECT_NE(fr["replay"].get<std::string>().find("--seed " + std::to_string(fr["seed"].get<long>())), std::string::npos);
     EXPECT_NE(md.find(fr["run"].get<std::string>()), std::string::npos);
   }
-#ifdef HEED_HAVE_WEB
   // --mcap failed (the sweep's default): the failed runs' logs only.
   EXPECT_EQ(s["mcap"]["files"].get<int>(), failed);
   for (const auto& fr : s["failed_runs"]) {
     const auto rel = fr["mcap"].get<std::string>();
     ASSERT_FALSE(rel.empty()) << fr["run"];
-    heed::web::McapReader reader;
+    heed::mcap::Reader reader;
     ASSERT_FALSE(reader.open(out / rel).has_value()) << rel;
     long n = 0;
     while (reader.next()) ++n;
@@ -235,7 +228,6 @@ TEST(EvalSafety, ShortSweepReportIsComplete) {
   if (fs::exists(out / "mcap"))
     for (const auto& e : fs::directory_iterator(out / "mcap")) files += e.path().extension() == ".mcap" ? 1 : 0;
   EXPECT_EQ(files, static_cast<std::size_t>(failed));
-#endif
   std::printf("%d of 4 runs failed, %ld contact(s)\n", failed, s["contacts"].get<long>());
   fs::remove_all(out);
 }

@@ -1,4 +1,4 @@
-// McapTrialRecorder (cli/eval_mcap.hpp), the per-trial MCAP log of heed eval: on an
+// McapTrialRecorder (heed/eval/mcap_trial_recorder.hpp), the per-trial MCAP log of heed eval: on an
 // in-process bus, one simulated second of 1 kHz JointState and Clock, 100 Hz
 // AttentionState and one unstamped Event are recorded; read back with heed's MCAP
 // reader (zstd chunks), the file has the expected channels (no Clock), JointState
@@ -14,9 +14,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "eval_mcap.hpp"
+#include "heed/eval/mcap_trial_recorder.hpp"
 #include "heed/core/inproc_transport.hpp"
-#include "heed/web/mcap.hpp"
+#include "heed/mcap/mcap.hpp"
 
 namespace {
 
@@ -33,7 +33,7 @@ struct Read {
 
 Read read_back(const fs::path& file) {
   Read r;
-  web::McapReader reader;
+  mcap::Reader reader;
   if (auto e = reader.open(file)) {
     r.stop_reason = *e;
     return r;
@@ -54,7 +54,7 @@ Read read_back(const fs::path& file) {
 
 // Publishes one simulated second: Clock and JointState every 1 ms, AttentionState
 // every 10 ms, an Event without a stamp at 500 ms.
-void publish_second(transport::Transport& pub, transport::Transport& rec, cli::McapTrialRecorder& recorder) {
+void publish_second(transport::Transport& pub, transport::Transport& rec, eval::McapTrialRecorder& recorder) {
   auto clock = pub.writer<msg::Clock>();
   auto joints = pub.writer<msg::JointState>();
   auto attention = pub.writer<msg::AttentionState>();
@@ -91,10 +91,10 @@ TEST(McapTrialRecorder, RecordsTheTrialTopicsThinnedAndReadable) {
   const fs::path file = fs::temp_directory_path() / ("heed-eval-mcap-" + std::to_string(::getpid()) + ".mcap");
   auto bus = transport::make_bus();
   transport::InprocTransport pub(bus, "pub"), rec(bus, "rec");
-  cli::McapTrialOptions options;
+  eval::McapTrialOptions options;
   options.max_rate_hz = 100;
   {
-    cli::McapTrialRecorder recorder(rec, options);
+    eval::McapTrialRecorder recorder(rec, options);
     ASSERT_FALSE(recorder.open(file).has_value());
     publish_second(pub, rec, recorder);
     EXPECT_FALSE(recorder.close().has_value());
@@ -120,10 +120,10 @@ TEST(McapTrialRecorder, KeepsEverySampleWithoutThinning) {
   const fs::path file = fs::temp_directory_path() / ("heed-eval-mcap-all-" + std::to_string(::getpid()) + ".mcap");
   auto bus = transport::make_bus();
   transport::InprocTransport pub(bus, "pub"), rec(bus, "rec");
-  cli::McapTrialOptions options;
+  eval::McapTrialOptions options;
   options.max_rate_hz = 0;
   {
-    cli::McapTrialRecorder recorder(rec, options);
+    eval::McapTrialRecorder recorder(rec, options);
     ASSERT_FALSE(recorder.open(file).has_value());
     publish_second(pub, rec, recorder);
     EXPECT_FALSE(recorder.close().has_value());

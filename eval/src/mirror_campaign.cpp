@@ -1,5 +1,5 @@
-// heed eval mirror (see eval_mirror.hpp).
-#include "eval_mirror.hpp"
+// heed eval mirror (see heed/eval/mirror_campaign.hpp).
+#include "heed/eval/mirror_campaign.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -17,126 +17,18 @@
 
 #include "heed/core/config.hpp"
 #include "heed/core/inproc_system.hpp"
-#include "inproc_run.hpp"
-#include "run_observer.hpp"
+#include "heed/eval/inproc_run.hpp"
+#include "heed/eval/run_observer.hpp"
 
-#ifdef HEED_HAVE_TWIN
 #include "heed/core/robot_model.hpp"
 #include "heed/twin/mirror.hpp"
 #include "heed/twin/scenario.hpp"
-#endif
 
-namespace heed::cli {
+namespace heed::eval {
 namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
-
-constexpr const char* kUsage =
-    "usage: heed eval mirror [--levels LIST] [--scenario NAME|FILE] [--seed N] [--duration S]\n"
-    "                        [--out DIR] [--config FILE] [--set KEY=VALUE] [--quiet]\n"
-    "\n"
-    "Side-by-side runs: for each perturbation level L, the scenario in process and in lock\n"
-    "step, its sim twin playing the robot with twin.perturbation.level = L (link masses,\n"
-    "joint friction, command latency, sensor noise: twin.perturbation.*), beside a mirror\n"
-    "twin with the unperturbed model that predicts each next twin.mirror.horizon_s open\n"
-    "loop. Reports the divergence per level: joint error, end-effector error, error of\n"
-    "the predicted minimum separation (mean, p95, max over the 100 ms windows).\n"
-    "\n"
-    "options:\n"
-    "  --levels LIST      comma-separated perturbation levels (default 0,0.5,1,2)\n"
-    "  --scenario NAME    scenario name or file (default pick-and-give)\n"
-    "  --seed N           the runs' seed (default the scenario's)\n"
-    "  --duration S       end each run after S simulated seconds (default the scenario's limit)\n"
-    "  --out DIR          report directory (default eval-mirror)\n"
-    "  --config FILE      parameter file (default config/heed.json)\n"
-    "  --set KEY=VALUE    override a parameter (repeatable)\n"
-    "  --quiet            no line per run on stderr\n"
-    "\n"
-    "writes DIR/mirror.md, DIR/mirror.csv (one row per level), DIR/divergence.csv (one row\n"
-    "per window), DIR/runs/L.json (each run's observer result).\n";
-
-struct Args {
-  std::vector<double> levels{0.0, 0.5, 1.0, 2.0};
-  std::string scenario = "pick-and-give";
-  std::optional<long> seed;
-  std::optional<double> duration_s;
-  std::string out = "eval-mirror", config_file;
-  std::vector<std::string> sets;
-  bool quiet = false;
-  std::string command;
-};
-
-std::optional<double> number(const std::string& s) {
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || end == s.c_str() || *end != '\0' || !(v == v)) return std::nullopt;
-  return v;
-}
-
-std::optional<Args> parse(int argc, char** argv, std::string& error) {
-  Args a;
-  for (int i = 0; i < argc; ++i) a.command += (i ? " " : "heed ") + std::string(argv[i]);
-  for (int i = 2; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&]() -> std::optional<std::string> {
-      if (i + 1 >= argc) {
-        error = "heed eval mirror: " + arg + " needs a value";
-        return std::nullopt;
-      }
-      return std::string(argv[++i]);
-    };
-    if (arg == "--quiet") {
-      a.quiet = true;
-      continue;
-    }
-    const auto v = value();
-    if (!v) return std::nullopt;
-    if (arg == "--levels") {
-      a.levels.clear();
-      std::stringstream s(*v);
-      std::string item;
-      while (std::getline(s, item, ',')) {
-        const auto level = number(item);
-        if (!level || *level < 0 || *level > 100) {
-          error = "heed eval mirror: --levels: '" + item + "' is not a level in [0, 100]";
-          return std::nullopt;
-        }
-        a.levels.push_back(*level);
-      }
-      if (a.levels.empty()) {
-        error = "heed eval mirror: --levels needs at least one level";
-        return std::nullopt;
-      }
-    } else if (arg == "--scenario") {
-      a.scenario = *v;
-    } else if (arg == "--seed") {
-      const auto n = number(*v);
-      if (!n || *n < 0 || *n != static_cast<double>(static_cast<long>(*n))) {
-        error = "heed eval mirror: --seed '" + *v + "': expected a non-negative integer";
-        return std::nullopt;
-      }
-      a.seed = static_cast<long>(*n);
-    } else if (arg == "--duration") {
-      const auto n = number(*v);
-      if (!n || *n <= 0) {
-        error = "heed eval mirror: --duration '" + *v + "': expected seconds > 0";
-        return std::nullopt;
-      }
-      a.duration_s = *n;
-    } else if (arg == "--out") {
-      a.out = *v;
-    } else if (arg == "--config") {
-      a.config_file = *v;
-    } else if (arg == "--set") {
-      a.sets.push_back(*v);
-    } else {
-      error = "heed eval mirror: unknown option " + arg;
-      return std::nullopt;
-    }
-  }
-  return a;
-}
 
 std::string fixed(double v, int digits) {
   char b[64];
@@ -144,7 +36,6 @@ std::string fixed(double v, int digits) {
   return b;
 }
 
-#ifdef HEED_HAVE_TWIN
 struct LevelResult {
   double level = 0;
   twin::Perturbation perturbation;
@@ -166,7 +57,7 @@ bool write_text(const fs::path& path, const std::string& text) {
 
 std::string level_name(double level) { return fixed(level, 2); }
 
-std::string markdown(const Args& a, const std::vector<LevelResult>& results, long seed, double wall_s) {
+std::string markdown(const MirrorCampaignOptions& a, const std::vector<LevelResult>& results, long seed, double wall_s) {
   std::ostringstream md;
   md << "# heed eval mirror: side-by-side runs\n\n";
   md << "Scenario `" << a.scenario << "`, seed " << seed << ", " << results.size()
@@ -223,7 +114,7 @@ std::string csv_windows(const std::vector<LevelResult>& results) {
 }
 
 // The scenario as a file, its duration limit cut to `duration_s` if given.
-std::optional<fs::path> scenario_file(const Args& a, const fs::path& out, std::string& error) {
+std::optional<fs::path> scenario_file(const MirrorCampaignOptions& a, const fs::path& out, std::string& error) {
   auto loaded = twin::load_scenario(a.scenario);
   if (!loaded.ok()) {
     error = loaded.error;
@@ -247,36 +138,11 @@ std::optional<fs::path> scenario_file(const Args& a, const fs::path& out, std::s
   }
   return path;
 }
-#endif
 
 }  // namespace
 
-int eval_mirror_main(int argc, char** argv) {
-  for (int i = 2; i < argc; ++i)
-    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
+int run_mirror_campaign(const MirrorCampaignOptions& a, const config::Config& config) {
   std::string error;
-  const auto args = parse(argc, argv, error);
-  if (!args) {
-    std::fprintf(stderr, "%s\n\n%s", error.c_str(), kUsage);
-    return 2;
-  }
-#ifdef HEED_HAVE_TWIN
-  const Args& a = *args;
-  config::Config config;
-  try {
-    config = a.config_file.empty() ? config::Config::load_default() : config::Config::load(a.config_file);
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "heed eval mirror: %s\n", e.what());
-    return 2;
-  }
-  for (const auto& s : a.sets)
-    if (auto err = config.set(s)) {
-      std::fprintf(stderr, "heed eval mirror: --set %s: %s\n", s.c_str(), err->c_str());
-      return 2;
-    }
   const fs::path out = a.out;
   const auto path = scenario_file(a, out, error);
   if (!path) {
@@ -359,10 +225,6 @@ int eval_mirror_main(int argc, char** argv) {
       return 1;
     }
   return 0;
-#else
-  std::fprintf(stderr, "heed eval mirror: this build lacks the twin\n");
-  return 2;
-#endif
 }
 
-}  // namespace heed::cli
+}  // namespace heed::eval

@@ -11,9 +11,9 @@
 //
 // The reader needs no summary: it walks the records in order, stops cleanly at the
 // first incomplete or corrupt record, and says why (`stop_reason`). Chunks may be
-// zstd-compressed (McapWriterOptions::compression; heed eval's trial logs are).
+// zstd-compressed (WriterOptions::compression; heed eval's trial logs are).
 //
-//   McapWriter w;
+//   Writer w;
 //   if (auto e = w.open("run.mcap")) return fail(*e);
 //   auto s = w.add_schema("heed::msg::Event", "jsonschema", schema_text);
 //   auto c = w.add_channel(s, "heed/Event", "json");
@@ -30,27 +30,27 @@
 #include <string_view>
 #include <vector>
 
-namespace heed::web {
+namespace heed::mcap {
 
-struct McapWriterOptions {
+struct WriterOptions {
   std::size_t chunk_bytes = 512 * 1024;            // a chunk is written when this full
   std::int64_t chunk_duration_ns = 500'000'000;    // ... or when it spans this much log time
   std::string profile;                             // MCAP profile ("" = none)
-  std::string library = "heed-web";
+  std::string library = "heed";                    // the writing library, in the header
   std::string compression;                         // chunk compression: "" (none) or "zstd"
   int zstd_level = 3;
 
   [[nodiscard]] std::optional<std::string> validate() const;
 };
 
-struct McapSchema {
+struct Schema {
   std::uint16_t id = 0;
   std::string name;
   std::string encoding;
   std::string data;
 };
 
-struct McapChannel {
+struct Channel {
   std::uint16_t id = 0;
   std::uint16_t schema_id = 0;
   std::string topic;
@@ -58,7 +58,7 @@ struct McapChannel {
   std::map<std::string, std::string> metadata;
 };
 
-struct McapMessage {
+struct Message {
   std::uint16_t channel_id = 0;
   std::uint32_t sequence = 0;
   std::int64_t log_time = 0;
@@ -66,15 +66,15 @@ struct McapMessage {
   std::string data;
 };
 
-class McapWriter {
+class Writer {
  public:
-  McapWriter() = default;
-  ~McapWriter();  // closes if still open (errors are lost: call close() to see them)
-  McapWriter(const McapWriter&) = delete;
-  McapWriter& operator=(const McapWriter&) = delete;
+  Writer() = default;
+  ~Writer();  // closes if still open (errors are lost: call close() to see them)
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
 
   [[nodiscard]] std::optional<std::string> open(const std::filesystem::path& file,
-                                                McapWriterOptions options = {});
+                                                WriterOptions options = {});
   bool is_open() const { return out_.is_open(); }
   const std::filesystem::path& path() const { return path_; }
 
@@ -107,13 +107,13 @@ class McapWriter {
   void emit(const std::string& bytes);
   void flush_chunk();
 
-  McapWriterOptions options_;
+  WriterOptions options_;
   std::filesystem::path path_;
   std::ofstream out_;
   std::uint64_t offset_ = 0;
   std::uint32_t data_crc_ = 0;  // running CRC state of the data section
-  std::vector<McapSchema> schemas_;
-  std::vector<McapChannel> channels_;
+  std::vector<Schema> schemas_;
+  std::vector<Channel> channels_;
   std::map<std::uint16_t, std::uint32_t> sequence_;
   std::map<std::uint16_t, std::uint64_t> channel_counts_;
   std::string chunk_;
@@ -126,14 +126,14 @@ class McapWriter {
 };
 
 // Streaming reader: messages in file order, chunks unpacked as they come.
-class McapReader {
+class Reader {
  public:
   [[nodiscard]] std::optional<std::string> open(const std::filesystem::path& file);
   // The next message, or nullopt at the end of the data (clean or not: see below).
-  std::optional<McapMessage> next();
+  std::optional<Message> next();
 
-  const std::map<std::uint16_t, McapSchema>& schemas() const { return schemas_; }
-  const std::map<std::uint16_t, McapChannel>& channels() const { return channels_; }
+  const std::map<std::uint16_t, Schema>& schemas() const { return schemas_; }
+  const std::map<std::uint16_t, Channel>& channels() const { return channels_; }
   // True once Data End was read (the file was closed by its writer).
   bool complete() const { return complete_; }
   // Why reading stopped before Data End ("" while reading or after a clean end).
@@ -146,9 +146,9 @@ class McapReader {
 
   std::ifstream in_;
   std::uint64_t remaining_ = 0;
-  std::map<std::uint16_t, McapSchema> schemas_;
-  std::map<std::uint16_t, McapChannel> channels_;
-  std::vector<McapMessage> pending_;
+  std::map<std::uint16_t, Schema> schemas_;
+  std::map<std::uint16_t, Channel> channels_;
+  std::vector<Message> pending_;
   std::size_t pending_next_ = 0;
   bool done_ = false;
   bool complete_ = false;
@@ -158,4 +158,4 @@ class McapReader {
 // CRC-32 (IEEE, as zlib) of `bytes`, continuing from `crc` (0 to start).
 std::uint32_t crc32(std::string_view bytes, std::uint32_t crc = 0);
 
-}  // namespace heed::web
+}  // namespace heed::mcap

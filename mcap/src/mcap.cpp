@@ -1,12 +1,12 @@
 // MCAP writer and streaming reader (see mcap.hpp). Little-endian throughout.
-#include "heed/web/mcap.hpp"
+#include "heed/mcap/mcap.hpp"
 
 #include <zstd.h>
 
 #include <algorithm>
 #include <array>
 
-namespace heed::web {
+namespace heed::mcap {
 namespace {
 
 constexpr std::string_view kMagic{"\x89MCAP0\r\n", 8};
@@ -49,13 +49,13 @@ std::string record(std::uint8_t opcode, const std::string& body) {
   return std::move(b.s);
 }
 
-std::string schema_record(const McapSchema& s) {
+std::string schema_record(const Schema& s) {
   Bytes b;
   b.u16(s.id).str(s.name).str(s.encoding).str(s.data);
   return record(kSchema, b.s);
 }
 
-std::string channel_record(const McapChannel& c) {
+std::string channel_record(const Channel& c) {
   Bytes meta;
   for (const auto& [k, v] : c.metadata) meta.str(k).str(v);
   Bytes b;
@@ -96,7 +96,7 @@ std::uint32_t crc32(std::string_view bytes, std::uint32_t crc) {
   return ~crc;
 }
 
-std::optional<std::string> McapWriterOptions::validate() const {
+std::optional<std::string> WriterOptions::validate() const {
   if (chunk_bytes < 1024) return "chunk_bytes = " + std::to_string(chunk_bytes) + ": must be >= 1024";
   if (chunk_duration_ns <= 0) return "chunk_duration_ns must be > 0";
   if (!compression.empty() && compression != "zstd") return "compression = '" + compression + "': expected \"\" or zstd";
@@ -105,11 +105,11 @@ std::optional<std::string> McapWriterOptions::validate() const {
 
 // --- writer ------------------------------------------------------------------------
 
-McapWriter::~McapWriter() {
+Writer::~Writer() {
   if (out_.is_open()) (void)close();
 }
 
-std::optional<std::string> McapWriter::open(const std::filesystem::path& file, McapWriterOptions options) {
+std::optional<std::string> Writer::open(const std::filesystem::path& file, WriterOptions options) {
   if (out_.is_open()) return "already open: " + path_.string();
   if (auto e = options.validate()) return e;
   options_ = std::move(options);
@@ -136,15 +136,15 @@ std::optional<std::string> McapWriter::open(const std::filesystem::path& file, M
   return std::nullopt;
 }
 
-void McapWriter::emit(const std::string& bytes) {
+void Writer::emit(const std::string& bytes) {
   out_.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   if (!out_) failed_ = true;
   offset_ += bytes.size();
   data_crc_ = crc32(bytes, data_crc_);
 }
 
-std::uint16_t McapWriter::add_schema(std::string name, std::string encoding, std::string data) {
-  McapSchema s{static_cast<std::uint16_t>(schemas_.size() + 1), std::move(name), std::move(encoding),
+std::uint16_t Writer::add_schema(std::string name, std::string encoding, std::string data) {
+  Schema s{static_cast<std::uint16_t>(schemas_.size() + 1), std::move(name), std::move(encoding),
                std::move(data)};
   if (out_.is_open()) {
     emit(schema_record(s));
@@ -154,10 +154,10 @@ std::uint16_t McapWriter::add_schema(std::string name, std::string encoding, std
   return schemas_.back().id;
 }
 
-std::uint16_t McapWriter::add_channel(std::uint16_t schema_id, std::string topic,
+std::uint16_t Writer::add_channel(std::uint16_t schema_id, std::string topic,
                                       std::string message_encoding,
                                       std::map<std::string, std::string> metadata) {
-  McapChannel c{static_cast<std::uint16_t>(channels_.size() + 1), schema_id, std::move(topic),
+  Channel c{static_cast<std::uint16_t>(channels_.size() + 1), schema_id, std::move(topic),
                 std::move(message_encoding), std::move(metadata)};
   if (out_.is_open()) {
     emit(channel_record(c));
@@ -167,7 +167,7 @@ std::uint16_t McapWriter::add_channel(std::uint16_t schema_id, std::string topic
   return channels_.back().id;
 }
 
-bool McapWriter::write(std::uint16_t channel_id, std::int64_t log_time, std::int64_t publish_time,
+bool Writer::write(std::uint16_t channel_id, std::int64_t log_time, std::int64_t publish_time,
                        std::string_view data) {
   if (!out_.is_open() || channel_id == 0 || channel_id > channels_.size()) return false;
   if (chunk_.empty()) {
@@ -190,11 +190,11 @@ bool McapWriter::write(std::uint16_t channel_id, std::int64_t log_time, std::int
   return !failed_;
 }
 
-void McapWriter::flush() {
+void Writer::flush() {
   if (out_.is_open()) flush_chunk();
 }
 
-void McapWriter::flush_chunk() {
+void Writer::flush_chunk() {
   if (chunk_.empty()) return;
   ChunkIndex index{};
   index.start_time = chunk_start_;
@@ -239,7 +239,7 @@ void McapWriter::flush_chunk() {
   out_.flush();
 }
 
-std::optional<std::string> McapWriter::close() {
+std::optional<std::string> Writer::close() {
   if (!out_.is_open()) return "not open";
   flush_chunk();
   Bytes data_end;
@@ -299,7 +299,7 @@ std::optional<std::string> McapWriter::close() {
 
 // --- reader ------------------------------------------------------------------------
 
-std::optional<std::string> McapReader::open(const std::filesystem::path& file) {
+std::optional<std::string> Reader::open(const std::filesystem::path& file) {
   in_.open(file, std::ios::binary);
   if (!in_) return "cannot open " + file.string();
   std::error_code ec;
@@ -312,12 +312,12 @@ std::optional<std::string> McapReader::open(const std::filesystem::path& file) {
   return std::nullopt;
 }
 
-void McapReader::stop(std::string reason) {
+void Reader::stop(std::string reason) {
   done_ = true;
   if (stop_reason_.empty()) stop_reason_ = std::move(reason);
 }
 
-bool McapReader::read_record(std::uint8_t& opcode, std::string& body) {
+bool Reader::read_record(std::uint8_t& opcode, std::string& body) {
   if (remaining_ == 0) {
     stop("file ends without Data End (truncated)");
     return false;
@@ -347,11 +347,11 @@ bool McapReader::read_record(std::uint8_t& opcode, std::string& body) {
   return true;
 }
 
-void McapReader::handle(std::uint8_t opcode, std::string_view body, bool in_chunk) {
+void Reader::handle(std::uint8_t opcode, std::string_view body, bool in_chunk) {
   Cursor c{body};
   switch (opcode) {
     case kSchema: {
-      McapSchema s;
+      Schema s;
       s.id = c.le<std::uint16_t>();
       s.name = c.str();
       s.encoding = c.str();
@@ -360,7 +360,7 @@ void McapReader::handle(std::uint8_t opcode, std::string_view body, bool in_chun
       break;
     }
     case kChannel: {
-      McapChannel ch;
+      Channel ch;
       ch.id = c.le<std::uint16_t>();
       ch.schema_id = c.le<std::uint16_t>();
       ch.topic = c.str();
@@ -375,7 +375,7 @@ void McapReader::handle(std::uint8_t opcode, std::string_view body, bool in_chun
       break;
     }
     case kMessage: {
-      McapMessage m;
+      Message m;
       m.channel_id = c.le<std::uint16_t>();
       m.sequence = c.le<std::uint32_t>();
       m.log_time = static_cast<std::int64_t>(c.le<std::uint64_t>());
@@ -427,7 +427,7 @@ void McapReader::handle(std::uint8_t opcode, std::string_view body, bool in_chun
   if (!c.ok && opcode != kMessage) stop("malformed record (opcode " + std::to_string(opcode) + ")");
 }
 
-std::optional<McapMessage> McapReader::next() {
+std::optional<Message> Reader::next() {
   while (true) {
     if (pending_next_ < pending_.size()) return std::move(pending_[pending_next_++]);
     pending_.clear();
@@ -440,4 +440,4 @@ std::optional<McapMessage> McapReader::next() {
   }
 }
 
-}  // namespace heed::web
+}  // namespace heed::mcap

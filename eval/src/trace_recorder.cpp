@@ -1,11 +1,11 @@
-#include "eval_trace.hpp"
+#include "heed/eval/trace_recorder.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <cstdlib>
 
-namespace heed::cli {
+namespace heed::eval {
 namespace {
 const char* kNames[msg::kBehaviourCount] = {"search", "track", "avoid", "pick", "place", "give", "receive"};
 }
@@ -92,4 +92,4 @@ std::vector<TraceRow> read_trace_csv(const std::string& path) {
   return rows;
 }
 
-}  // namespace heed::cli
+}  // namespace heed::eval

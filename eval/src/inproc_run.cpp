@@ -2,7 +2,7 @@
 // transport, stepped in lock-step (InprocSystem): the fast, deterministic path for
 // tests, evaluations and debugging. With --realtime it paces the steps to the wall
 // clock; with --lockstep it runs as fast as the machine allows.
-#include "inproc_run.hpp"
+#include "heed/eval/inproc_run.hpp"
 
 #include <atomic>
 #include <chrono>
@@ -12,28 +12,18 @@
 #include <thread>
 
 #include "heed/core/inproc_system.hpp"
-#include "run_observer.hpp"
+#include "heed/eval/run_observer.hpp"
 
-#ifdef HEED_HAVE_TWIN
 #include "heed/twin/scenario.hpp"
 #include "heed/twin/twin_node.hpp"
-#endif
-#ifdef HEED_HAVE_PERCEPTION
 #include "heed/perception/costmaps.hpp"
 #include "heed/perception/perception_node.hpp"
-#endif
-#ifdef HEED_HAVE_CONTROLLER
 #include "heed/controller/controller_node.hpp"
-#endif
-#if defined(HEED_HAVE_PLANNER) && __has_include("heed/planner/planner_node.hpp")
 #include "heed/core/robot_model.hpp"
 #include "heed/planner/planner_node.hpp"
-#define HEED_HAVE_PLANNER_NODE 1
-#endif
 
-namespace heed::cli {
+namespace heed::eval {
 
-#ifdef HEED_HAVE_TWIN
 namespace {
 std::atomic<int> g_inproc_signal{0};
 void on_inproc_signal(int sig) { g_inproc_signal = sig; }
@@ -52,11 +42,8 @@ Expectations expectations_of(const twin::Scenario& scenario) {
   if (auto it = s.find("max_protective_stops"); it != s.end()) e.max_protective_stops = it->second;
   return e;
 }
-#endif
 
 int run_inproc(const InprocRunOptions& o) {
-#if defined(HEED_HAVE_TWIN) && defined(HEED_HAVE_PERCEPTION) && defined(HEED_HAVE_CONTROLLER) && \
-    defined(HEED_HAVE_PLANNER_NODE)
   const auto loaded = twin::load_scenario(o.scenario);
   if (!loaded.ok()) {
     std::fprintf(stderr, "heed run: %s\n", loaded.error.c_str());
@@ -124,11 +111,6 @@ int run_inproc(const InprocRunOptions& o) {
                  observer.now_s(), observer.failure().empty() ? "" : ": ", observer.failure().c_str());
   if (g_inproc_signal) return 130;
   return observer.success() ? 0 : 1;
-#else
-  (void)o;
-  std::fprintf(stderr, "heed run --inproc: this build lacks a node (twin, perception, planner, controller)\n");
-  return 2;
-#endif
 }
 
-}  // namespace heed::cli
+}  // namespace heed::eval

@@ -1,4 +1,4 @@
-#include "run_observer.hpp"
+#include "heed/eval/run_observer.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,6 @@
 
 #include "heed/core/config.hpp"
 
-#if defined(HEED_HAVE_CONTROLLER) && defined(HEED_HAVE_PERCEPTION)
 #define HEED_OBSERVER_SAFETY 1
 #include "heed/controller/separation_monitor.hpp"
 #include "heed/core/geometry.hpp"
@@ -16,9 +15,8 @@
 #include "heed/core/robot_model.hpp"
 #include "heed/perception/body_distance.hpp"
 #include "heed/perception/human_view.hpp"
-#endif
 
-namespace heed::cli {
+namespace heed::eval {
 namespace {
 
 const char* task_name(msg::ExecutiveState s) {
@@ -723,4 +721,4 @@ std::string RunObserver::json() const {
   return out.dump(2);
 }
 
-}  // namespace heed::cli
+}  // namespace heed::eval

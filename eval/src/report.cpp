@@ -20,11 +20,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "eval.hpp"
-#include "eval_trace.hpp"
+#include "heed/eval/campaign.hpp"
+#include "heed/eval/trace_recorder.hpp"
 #include "heed/core/png_canvas.hpp"
 
-namespace heed::cli {
+namespace heed::eval {
 namespace {
 
 using json = nlohmann::json;
@@ -986,4 +986,4 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
   return "";
 }
 
-}  // namespace heed::cli
+}  // namespace heed::eval
