@@ -103,30 +103,4 @@ bool Behaviour::tick(const msg::SpatialFacts& facts, bool fixed_rate) {
   return true;
 }
 
-std::string_view behaviour_name(msg::BehaviourId id) {
-  switch (id) {
-    case msg::BehaviourId::Search: return "search";
-    case msg::BehaviourId::Track: return "track";
-    case msg::BehaviourId::Avoid: return "avoid";
-    case msg::BehaviourId::Pick: return "pick";
-    case msg::BehaviourId::Place: return "place";
-    case msg::BehaviourId::Give: return "give";
-    case msg::BehaviourId::Receive: return "receive";
-  }
-  return "?";
-}
-
-std::string_view behaviour_label(msg::BehaviourId id) {
-  switch (id) {
-    case msg::BehaviourId::Search: return "SEARCH";
-    case msg::BehaviourId::Track: return "TRACK";
-    case msg::BehaviourId::Avoid: return "AVOID";
-    case msg::BehaviourId::Pick: return "PICK";
-    case msg::BehaviourId::Place: return "PLACE";
-    case msg::BehaviourId::Give: return "GIVE";
-    case msg::BehaviourId::Receive: return "RECEIVE";
-  }
-  return "?";
-}
-
 }  // namespace heed::controller

@@ -48,38 +48,6 @@ std::string_view outcome_name(TaskOutcome outcome) {
   return "?";
 }
 
-msg::ExecutiveState state_of(BehaviourId task) {
-  switch (task) {
-    case BehaviourId::Pick: return ExecutiveState::Pick;
-    case BehaviourId::Place: return ExecutiveState::Place;
-    case BehaviourId::Give: return ExecutiveState::Give;
-    case BehaviourId::Receive: return ExecutiveState::Receive;
-    default: return ExecutiveState::Idle;
-  }
-}
-
-BehaviourId dominant_of(ExecutiveState state) {
-  switch (state) {
-    case ExecutiveState::Pick: return BehaviourId::Pick;
-    case ExecutiveState::Place: return BehaviourId::Place;
-    case ExecutiveState::Give: return BehaviourId::Give;
-    case ExecutiveState::Receive: return BehaviourId::Receive;
-    case ExecutiveState::Idle: break;
-  }
-  return BehaviourId::Search;
-}
-
-std::string_view state_name(ExecutiveState state) {
-  switch (state) {
-    case ExecutiveState::Idle: return "idle";
-    case ExecutiveState::Pick: return "pick";
-    case ExecutiveState::Place: return "place";
-    case ExecutiveState::Give: return "give";
-    case ExecutiveState::Receive: return "receive";
-  }
-  return "?";
-}
-
 Executive::Executive(ExecutiveParams params) : params_(params) {
   out_.human.reserve(kIdCapacity);
   out_.object.reserve(kIdCapacity);

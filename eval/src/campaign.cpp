@@ -1,5 +1,6 @@
 // heed eval paper | safety | mirror: the campaigns, their runner and the command line
 // (eval.hpp says what each is; report.cpp writes the reports).
+#include "files.hpp"
 #include "heed/eval/campaign.hpp"
 
 #include <fcntl.h>
@@ -181,10 +182,10 @@ void read_outcome(TrialOutcome& o) {
   o.sim_s = r.value("duration_s", 0.0);
   o.wall_s = r.value("wall_s", 0.0);
   o.ticks = r.value("ticks", std::int64_t{0});
-  const char* names[msg::kBehaviourCount] = {"search", "track", "avoid", "pick", "place", "give", "receive"};
   if (r.contains("activations"))
     for (int b = 0; b < msg::kBehaviourCount; ++b)
-      o.activations[static_cast<std::size_t>(b)] = r["activations"].value(names[b], std::int64_t{0});
+      o.activations[static_cast<std::size_t>(b)] =
+          r["activations"].value(std::string(msg::behaviour_name(static_cast<msg::BehaviourId>(b))), std::int64_t{0});
   if (r.contains("min_separation_m") && r["min_separation_m"].is_number()) o.min_separation_m = r["min_separation_m"].get<double>();
   o.contacts = r.value("moving_contacts", r.value("contacts", std::int64_t{0}));
   o.touches_at_rest = r.value("touches_at_rest", std::int64_t{0});
@@ -355,11 +356,6 @@ twin::TrialPhase phase_of(const std::string& name) {
   return twin::TrialPhase::Pick;
 }
 
-bool write_text(const fs::path& path, const std::string& text) {
-  std::ofstream f(path);
-  f << text;
-  return static_cast<bool>(f);
-}
 }  // namespace
 
 std::vector<TrialJob> paper_jobs(int participants, int trials, const std::vector<std::string>& phases,

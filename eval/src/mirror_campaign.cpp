@@ -1,4 +1,5 @@
 // heed eval mirror (see heed/eval/mirror_campaign.hpp).
+#include "files.hpp"
 #include "heed/eval/mirror_campaign.hpp"
 
 #include <algorithm>
@@ -46,14 +47,6 @@ struct LevelResult {
   double sim_s = 0, wall_s = 0;
   std::int64_t model_steps = 0;
 };
-
-bool write_text(const fs::path& path, const std::string& text) {
-  std::error_code ec;
-  fs::create_directories(path.parent_path(), ec);
-  std::ofstream f(path);
-  f << text;
-  return static_cast<bool>(f);
-}
 
 std::string level_name(double level) { return fixed(level, 2); }
 
@@ -198,7 +191,9 @@ int run_mirror_campaign(const MirrorCampaignOptions& a, const config::Config& co
       r.success = j.value("success", false);
       if (j.contains("failure") && j["failure"].is_string()) r.failure = j["failure"].get<std::string>();
       if (j.contains("duration_s") && j["duration_s"].is_number()) r.sim_s = j["duration_s"].get<double>();
-      write_text(out / "runs" / (level_name(level) + ".json"), j.dump(2) + "\n");
+      const auto run_file = out / "runs" / (level_name(level) + ".json");
+      if (!write_text(run_file, j.dump(2) + "\n"))
+        std::fprintf(stderr, "heed eval mirror: cannot write %s\n", run_file.c_str());
     } else {
       r.failure = "no result (exit " + std::to_string(rc) + ")";
     }

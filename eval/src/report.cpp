@@ -20,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "files.hpp"
 #include "heed/eval/campaign.hpp"
 #include "heed/eval/trace_recorder.hpp"
 #include "heed/core/png_canvas.hpp"
@@ -256,12 +257,6 @@ std::string html(const std::string& title, const std::vector<Section>& sections)
   return o.str();
 }
 
-bool write_file(const fs::path& path, const std::string& text) {
-  std::ofstream f(path);
-  f << text;
-  return static_cast<bool>(f);
-}
-
 std::string mode_name(const TrialOutcome& o) { return o.job.fixed_rate ? "fixed" : "adaptive"; }
 
 std::string replay_command(const TrialOutcome& o) {
@@ -315,12 +310,11 @@ std::string mcap_paragraph(const json& m) {
 // --- the raw CSV ----------------------------------------------------------------------
 
 std::string trials_csv(const std::vector<const TrialOutcome*>& runs) {
-  const char* names[msg::kBehaviourCount] = {"search", "track", "avoid", "pick", "place", "give", "receive"};
   std::ostringstream o;
   o << "name,participant,phase,trial,mode,seed,success,failure,sim_s,wall_s,phase_entered,phase_completed,"
        "phase_ticks,dominant_rate,avoid_rate,attenuation,phase_time_s,min_separation_m,contacts,task_switches,"
        "stop_demands,protective_stop_events,ticks";
-  for (const char* n : names) o << ",activations_" << n;
+  for (int b = 0; b < msg::kBehaviourCount; ++b) o << ",activations_" << msg::behaviour_name(static_cast<msg::BehaviourId>(b));
   o << ",scenario,mcap,mcap_messages,touches_at_rest,min_true_separation_free_m\n";
   for (const auto* r : runs) {
     std::string why = r->failure;
@@ -524,12 +518,11 @@ bool plot_alpha_distance(const fs::path& file, const std::vector<std::vector<Tra
   return c.write_png(file.string());
 }
 
+// The index of a task's dominant behaviour (SPEC §4), −1 for a phase that is no task.
 int dominant_index(const std::string& phase) {
-  if (phase == "pick") return 3;
-  if (phase == "place") return 4;
-  if (phase == "give") return 5;
-  if (phase == "receive") return 6;
-  return -1;
+  const auto state = msg::state_from_name(phase);
+  if (!state || *state == msg::ExecutiveState::Idle) return -1;
+  return static_cast<int>(msg::dominant_of(*state));
 }
 
 }  // namespace
@@ -719,11 +712,11 @@ std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
     doc.push_back(s);
   }
 
-  if (!write_file(out / "report.md", markdown("heed: the paper's attentional HRI experiment in simulation", doc)))
+  if (!write_text(out / "report.md", markdown("heed: the paper's attentional HRI experiment in simulation", doc)))
     return "cannot write report.md";
-  if (!write_file(out / "report.html", html("heed: the paper's attentional HRI experiment in simulation", doc)))
+  if (!write_text(out / "report.html", html("heed: the paper's attentional HRI experiment in simulation", doc)))
     return "cannot write report.html";
-  if (!write_file(out / "trials.csv", trials_csv(all))) return "cannot write trials.csv";
+  if (!write_text(out / "trials.csv", trials_csv(all))) return "cannot write trials.csv";
 
   // summary.json: what tests and scripts read.
   auto phase_json = [](const PhaseSummary& p) {
@@ -772,7 +765,7 @@ std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
   for (const auto& p : fx) jf[p.phase] = phase_json(p);
   summary["adaptive"] = ja;
   if (baseline) summary["fixed"] = jf;
-  if (!write_file(out / "summary.json", summary.dump(2) + "\n")) return "cannot write summary.json";
+  if (!write_text(out / "summary.json", summary.dump(2) + "\n")) return "cannot write summary.json";
   return err;
 }
 
@@ -941,9 +934,9 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
                                         : para);
     doc.push_back(s);
   }
-  if (!write_file(out / "report.md", markdown("heed: safety sweep", doc))) return "cannot write report.md";
-  if (!write_file(out / "report.html", html("heed: safety sweep", doc))) return "cannot write report.html";
-  if (!write_file(out / "trials.csv", trials_csv(all))) return "cannot write trials.csv";
+  if (!write_text(out / "report.md", markdown("heed: safety sweep", doc))) return "cannot write report.md";
+  if (!write_text(out / "report.html", html("heed: safety sweep", doc))) return "cannot write report.html";
+  if (!write_text(out / "trials.csv", trials_csv(all))) return "cannot write trials.csv";
   json failed = json::array();
   for (const auto* o : all)
     if (!o->success)
@@ -982,7 +975,7 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
                {"failures_by_reason", reasons},
                {"mcap", mcap},
                {"failed_runs", failed}};
-  if (!write_file(out / "summary.json", summary.dump(2) + "\n")) return "cannot write summary.json";
+  if (!write_text(out / "summary.json", summary.dump(2) + "\n")) return "cannot write summary.json";
   return "";
 }
 

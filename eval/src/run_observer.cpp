@@ -19,17 +19,6 @@
 namespace heed::eval {
 namespace {
 
-const char* task_name(msg::ExecutiveState s) {
-  switch (s) {
-    case msg::ExecutiveState::Pick: return "pick";
-    case msg::ExecutiveState::Place: return "place";
-    case msg::ExecutiveState::Give: return "give";
-    case msg::ExecutiveState::Receive: return "receive";
-    default: return "idle";
-  }
-}
-
-const char* kBehaviourNames[msg::kBehaviourCount] = {"search", "track", "avoid", "pick", "place", "give", "receive"};
 
 // The canonical handling order of one step's samples (run_observer.hpp): the writer's
 // rank (as InprocSystem steps the nodes: perception, planner, controller; the twin's
@@ -43,10 +32,11 @@ int source_rank(const std::string& source) {
 }
 enum TopicRank : int { kEventRank = 0, kFactsRank, kAttentionRank, kCommandRank, kStatusRank, kJointsRank, kTruthRank };
 
+// The index of a task's dominant behaviour (SPEC §4), −1 for idle.
 int dominant_index(const std::string& task) {
-  for (int i = 3; i < msg::kBehaviourCount; ++i)
-    if (task == kBehaviourNames[i]) return i;
-  return -1;
+  const auto state = msg::state_from_name(task);
+  if (!state || *state == msg::ExecutiveState::Idle) return -1;
+  return static_cast<int>(msg::dominant_of(*state));
 }
 
 }  // namespace
@@ -393,7 +383,7 @@ void RunObserver::on_attention(const msg::AttentionState& s) {
 #ifdef HEED_OBSERVER_SAFETY
   if (checker_) checker_->alpha_s = s.alpha_s;
 #endif
-  const std::string task = task_name(s.state);
+  const std::string task(msg::state_name(s.state));
   if (phases_.empty() || phases_.back().task != task || phases_.back().human != s.task_human ||
       phases_.back().object != s.task_object) {
     if (!phases_.empty() && phases_.back().outcome == "running") phases_.back().outcome = "done";
@@ -622,7 +612,7 @@ bool RunObserver::success() const {
 std::string RunObserver::json() const {
   using nlohmann::json;
   json activations = json::object();
-  for (int b = 0; b < msg::kBehaviourCount; ++b) activations[kBehaviourNames[b]] = activations_[static_cast<std::size_t>(b)];
+  for (int b = 0; b < msg::kBehaviourCount; ++b) activations[std::string(msg::behaviour_name(static_cast<msg::BehaviourId>(b)))] = activations_[static_cast<std::size_t>(b)];
   json phases = json::array();
   for (const auto& p : phases_) {
     if (p.task == "idle") continue;

@@ -6,9 +6,6 @@
 #include <cstdlib>
 
 namespace heed::eval {
-namespace {
-const char* kNames[msg::kBehaviourCount] = {"search", "track", "avoid", "pick", "place", "give", "receive"};
-}
 
 TraceRecorder::TraceRecorder(transport::Transport& t) {
   rows_.reserve(20000);
@@ -42,7 +39,10 @@ bool TraceRecorder::write_csv(const std::string& path) const {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (f == nullptr) return false;
   std::fprintf(f, "t_s,state,alpha,alpha_s,tau");
-  for (const char* n : kNames) std::fprintf(f, ",%s_period,%s_activated,%s_released", n, n, n);
+  for (int b = 0; b < msg::kBehaviourCount; ++b) {
+    const char* n = msg::behaviour_name(static_cast<msg::BehaviourId>(b)).data();
+    std::fprintf(f, ",%s_period,%s_activated,%s_released", n, n, n);
+  }
   std::fprintf(f, ",pelvis_distance_m,body_distance_m,visibility,ee_speed_mps\n");
   for (const auto& r : rows_) {
     std::fprintf(f, "%.3f,%d,%.4f,%.4f,%.4f", r.t_s, r.state, r.alpha, r.alpha_s, r.tau);

@@ -115,7 +115,7 @@ void print_side_by_side(const char* title, heed::test::PickAndGiveOptions option
     const auto id = static_cast<BehaviourId>(b);
     const auto a = adaptive.per_behaviour[static_cast<std::size_t>(b)];
     const auto f = fixed.per_behaviour[static_cast<std::size_t>(b)];
-    std::printf("  %-9s %12lld %10.3f   %12lld %10.3f\n", heed::controller::behaviour_name(id).data(),
+    std::printf("  %-9s %12lld %10.3f   %12lld %10.3f\n", heed::msg::behaviour_name(id).data(),
                 static_cast<long long>(a), static_cast<double>(a) / static_cast<double>(adaptive.ticks),
                 static_cast<long long>(f), static_cast<double>(f) / static_cast<double>(fixed.ticks));
   }
@@ -129,7 +129,7 @@ void print_side_by_side(const char* title, heed::test::PickAndGiveOptions option
   for (std::size_t i = 0; i < n; ++i) {
     const auto& a = adaptive.phases[i];
     const auto& f = fixed.phases[i];
-    std::printf("  %-8s %6lld   %6.3f %6.3f %6.3f   %6.3f %6.3f %6.3f%s\n", heed::controller::state_name(a.task).data(),
+    std::printf("  %-8s %6lld   %6.3f %6.3f %6.3f   %6.3f %6.3f %6.3f%s\n", heed::msg::state_name(a.task).data(),
                 static_cast<long long>(a.ticks), a.dominant_activation_rate(), a.activation_rate(BehaviourId::Avoid),
                 a.velocity_attenuation(), f.dominant_activation_rate(), f.activation_rate(BehaviourId::Avoid),
                 f.velocity_attenuation(), a.task == f.task && a.ticks == f.ticks ? "" : "  (phases differ)");

@@ -118,7 +118,7 @@ TEST(AttentionProperties, PeriodsInRangeAlphaBoundedAndBelowAvoidOnRandomScenes)
         case msg::ExecutiveState::Idle: break;
       }
       if (s.state != msg::ExecutiveState::Idle) {
-        ASSERT_TRUE(s.behaviours[static_cast<std::size_t>(controller::dominant_of(s.state))].released)
+        ASSERT_TRUE(s.behaviours[static_cast<std::size_t>(msg::dominant_of(s.state))].released)
             << "tick " << t;
       }
     }

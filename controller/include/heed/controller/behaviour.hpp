@@ -127,9 +127,4 @@ class Behaviour : public AttentionalBehaviour {
   int last_hand_ = -1;
 };
 
-// The lowercase name used in JSON, CSV and logs ("search", "track", ...).
-std::string_view behaviour_name(msg::BehaviourId id);
-// The upper-case name used in reasons ("SEARCH", ...).
-std::string_view behaviour_label(msg::BehaviourId id);
-
 }  // namespace heed::controller

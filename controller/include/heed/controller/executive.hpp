@@ -86,11 +86,6 @@ struct ExecutiveOutput {
   std::string_view reason_text() const { return reason.data(); }
 };
 
-// Task behaviour ↔ executive state.
-msg::ExecutiveState state_of(msg::BehaviourId task);
-msg::BehaviourId dominant_of(msg::ExecutiveState state);  // undefined for Idle
-std::string_view state_name(msg::ExecutiveState state);   // "idle", "pick", ...
-
 class Executive {
  public:
   explicit Executive(ExecutiveParams params);

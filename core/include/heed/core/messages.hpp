@@ -15,7 +15,9 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace heed::msg {
@@ -225,6 +227,18 @@ enum class BehaviourId : std::uint8_t {
 enum class ExecutiveState : std::uint8_t {
   Idle = 0, Pick = 1, Place = 2, Give = 3, Receive = 4
 };
+
+// The one spelling of the behaviours and tasks in JSON, CSV, logs and reports
+// ("search", "track", ..., "idle", "pick", ...), and in reasons ("SEARCH", ...).
+std::string_view behaviour_name(BehaviourId id);
+std::string_view behaviour_label(BehaviourId id);
+std::string_view state_name(ExecutiveState state);
+// By name ("pick"); nullopt for a name that is none.
+std::optional<BehaviourId> behaviour_from_name(std::string_view name);
+std::optional<ExecutiveState> state_from_name(std::string_view name);
+// Task behaviour ↔ executive state: the dominant behaviour of a task (SPEC §4).
+ExecutiveState state_of(BehaviourId task);      // Idle for a behaviour that is no task
+BehaviourId dominant_of(ExecutiveState state);  // Search for Idle, which has none
 
 struct BehaviourState {
   std::int32_t period = 10;      // p_b, ticks
