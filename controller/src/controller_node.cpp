@@ -203,6 +203,8 @@ struct ControllerNode::Impl : StopListener {
   double separation_cap = 1.0;
   bool separation_stop = false;
   bool separation_demand = false;  // the monitor demands a stop (separation_stop unless retreating)
+  SeparationOutput separation_verdict;  // the monitor's last answer, published in AttentionState
+  double separation_verdict_m = 1e9;    // ... and the separation it judged
   bool retreating = false;         // moving away during that demand
   double separation_demand_since_s = 0;
   std::vector<perception::HumanView> bodies;  // the latest tracked skeleton of each human
@@ -986,6 +988,8 @@ struct ControllerNode::Impl : StopListener {
                std::to_string(out.protective_distance_m) + " m");
     if (out.protective_stop && !separation_demand) separation_demand_since_s = now_s;
     separation_demand = out.protective_stop;
+    separation_verdict = out;
+    separation_verdict_m = min_separation;
     separation_stop = out.protective_stop;
     separation_cap = out.alpha_cap;
     // Motion away during the demand (the retreat rule, separation_monitor.hpp): on
@@ -1057,6 +1061,10 @@ struct ControllerNode::Impl : StopListener {
     published.alpha_s = executor.alpha_s();
     published.tau = executor.tau();
     published.progress = last_motion.progress;
+    published.protective_stop = separation_verdict.protective_stop;
+    published.separation_m = separation_verdict_m;
+    published.protective_distance_m = separation_verdict.protective_distance_m;
+    published.stop_time_s = separation_verdict.stop_time_s;
     attention_state.publish(published);
   }
 

@@ -118,7 +118,7 @@ HEED_DESCRIBE(BehaviourState, F(period), F(counter), F(activated), F(released), 
               F(alpha), F(target_human), F(target_object), F(target_hand));
 HEED_DESCRIBE(AttentionState, F(stamp_ns), F(tick), F(behaviours), F(state), F(task_human),
               F(task_object), F(switch_reason), F(alpha), F(alpha_s), F(tau), F(progress),
-              F(fixed_rate));
+              F(fixed_rate), F(protective_stop), F(separation_m), F(protective_distance_m), F(stop_time_s));
 HEED_DESCRIBE(PlanRequest, F(stamp_ns), F(request_id), F(task), F(start), F(goals), F(target),
               F(object), F(human), F(humans), F(use_cost));
 HEED_DESCRIBE(TrajectoryPoint, F(time), F(position), F(velocity), F(acceleration));

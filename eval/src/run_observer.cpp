@@ -8,11 +8,10 @@
 
 #include "heed/core/config.hpp"
 
-#define HEED_OBSERVER_SAFETY 1
-#include "heed/controller/separation_monitor.hpp"
 #include "heed/core/geometry.hpp"
 #include "heed/core/kinematics.hpp"
 #include "heed/core/robot_model.hpp"
+#include "heed/eval/iso_ts_15066.hpp"
 #include "heed/perception/body_distance.hpp"
 #include "heed/perception/human_view.hpp"
 
@@ -32,6 +31,17 @@ int source_rank(const std::string& source) {
 }
 enum TopicRank : int { kEventRank = 0, kFactsRank, kAttentionRank, kCommandRank, kStatusRank, kJointsRank, kTruthRank };
 
+// A handover (SPEC §4 GIVE/RECEIVE, docs/handover.md) is under way while a hand is
+// within kHandNearM of the end effector and the gripper holds an object or a hand puts
+// one into it (within kReceivingM of the tcp); the touch of that hand is the task, not
+// a contact. The facts lag the sensing, so once the gripper has let go of (or taken)
+// the object it still counts for kHandingGrace s: `until_s` keeps that deadline.
+constexpr double kHandNearM = 0.25, kReceivingM = 0.06, kHandingGrace = 1.0;
+bool handover_under_way(double& until_s, double now_s, bool hand_near, bool gripper_holding, bool receiving) {
+  if ((hand_near && gripper_holding) || receiving) until_s = now_s + kHandingGrace;
+  return hand_near && now_s <= until_s;
+}
+
 // The index of a task's dominant behaviour (SPEC §4), −1 for idle.
 int dominant_index(const std::string& task) {
   const auto state = msg::state_from_name(task);
@@ -41,7 +51,6 @@ int dominant_index(const std::string& task) {
 
 }  // namespace
 
-#ifdef HEED_OBSERVER_SAFETY
 namespace {
 constexpr double kStillSpeed = 1e-6;          // m/s: a commanded EE speed this small is 0
 // m/s: a touch of the arm slower than this, stopped or stopping, is the person's
@@ -55,12 +64,33 @@ model::JointVector to_joints(const msg::ArmVector& v) {
   for (int i = 0; i < model::kArmDof; ++i) q[i] = v[static_cast<std::size_t>(i)];
   return q;
 }
+
+// The separation monitor's parameters as the judge reads them from the file.
+struct SsmParameters {
+  bool enabled = true;
+  double reaction_time_s = 0, tick_s = 0, intrusion_m = 0, sensor_uncertainty_m = 0, min_separation_m = 0;
+  double rate_max = 0, accel_max = 0, human_speed_min_mps = 0;
+  bool retreat_enabled = true;
+  double retreat_speed_mps = 0;
+  explicit SsmParameters(const config::Config& c)
+      : enabled(c.boolean("safety.ssm.enabled")),
+        reaction_time_s(c.number("safety.ssm.reaction_time_s")),
+        tick_s(c.number("clock.attention_tick_s")),
+        intrusion_m(c.number("safety.ssm.intrusion_m")),
+        sensor_uncertainty_m(c.number("safety.ssm.sensor_uncertainty_m")),
+        min_separation_m(c.number("safety.ssm.min_separation_m")),
+        rate_max(c.number("motion.alpha_rate_max")),
+        accel_max(c.number("motion.alpha_accel_max")),
+        human_speed_min_mps(c.number("safety.ssm.human_speed_min_mps")),
+        retreat_enabled(c.boolean("safety.ssm.retreat_enabled")),
+        retreat_speed_mps(c.number("safety.ssm.retreat_speed_mps")) {}
+};
 }  // namespace
 
 struct RunObserver::Safety {
   model::RobotModel robot;
   model::ArmKinematics kinematics;
-  controller::SeparationMonitor monitor;
+  SsmParameters ssm;
   perception::BodyDistance body;
   model::JointVector lower, upper, velocity_max;
   double allowed_stop_s;
@@ -90,16 +120,16 @@ struct RunObserver::Safety {
   explicit Safety(const config::Config& c)
       : robot(model::RobotModel::load_default()),
         kinematics(robot),
-        monitor(controller::SeparationParameters::from_config(c)),
+        ssm(c),
         body(robot, kinematics),
         lower(robot.lower_limits()),
         upper(robot.upper_limits()),
         velocity_max(robot.velocity_limits()) {
-    // One attention tick to see the demand, then the α_s filter's longest stop: from
-    // full speed while still accelerating at the rate bound (two physics steps slack).
-    const auto& a = monitor.parameters().alpha;
-    allowed_stop_s = monitor.parameters().tick_s + a.rate_max / a.accel_max +
-                     controller::stop_profile(1.0, a).time_s + 2 * c.number("clock.physics_step_s");
+    // One attention tick for the command to follow the demand, then the speed scale's
+    // longest stop: from full speed while still accelerating at the rate bound (two
+    // physics steps slack).
+    allowed_stop_s = ssm.tick_s + ssm.rate_max / ssm.accel_max + iso::stop(1.0, ssm.rate_max, ssm.accel_max).time_s +
+                     2 * c.number("clock.physics_step_s");
   }
 
   double ee_speed(const msg::ArmVector& q, const msg::ArmVector& qd) const {
@@ -114,8 +144,7 @@ struct RunObserver::Safety {
   // ≥ 0), or nullopt when the command is not such a motion away.
   std::optional<double> moving_away(const msg::ArmVector& q, const msg::ArmVector& qd, double speed) {
     constexpr double kHorizon = 0.02, kSpeedSlack = 0.01, kApproachSlack = 0.01;
-    const auto& p = monitor.parameters();
-    if (!p.retreat_enabled || bodies.empty() || speed > p.retreat_speed_mps + kSpeedSlack) return std::nullopt;
+    if (!ssm.retreat_enabled || bodies.empty() || speed > ssm.retreat_speed_mps + kSpeedSlack) return std::nullopt;
     const model::JointVector q0 = to_joints(q);
     const model::JointVector q1 = q0 + to_joints(qd) * kHorizon;
     perception::HeldObject moved = held;
@@ -133,7 +162,7 @@ RunObserver::~RunObserver() = default;
 void RunObserver::enable_safety(const config::Config& config) {
   checker_ = std::make_unique<Safety>(config);
   safety_.checked = true;
-  safety_.ssm_enabled = checker_->monitor.parameters().enabled;
+  safety_.ssm_enabled = checker_->ssm.enabled;
   safety_.allowed_stop_s = checker_->allowed_stop_s;
   commands_ = transport_.reader<msg::JointCommand>([this](const msg::JointCommand& c) {
     defer(source_rank(c.source) + kCommandRank, [this, c] { on_command(c); });
@@ -257,9 +286,8 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
     s.bodies.insert(s.bodies.end(), s.view.body.begin(), s.view.body.end());
     const double separation_h = s.body.distance(q, s.view.body, held_ptr).distance;
     separation = std::min(separation, separation_h);
-    // A contact, unless it is one of the two handover cases (on_facts, docs/handover.md),
-    // judged here from the true hands and objects.
-    constexpr double kHandNearM = 0.25, kReceivingM = 0.06, kHandingGrace = 1.0;
+    // A contact, unless it is one of the two handover cases (docs/handover.md), judged
+    // here from the true hands and objects.
     bool near = false, receiving = false;
     for (std::size_t k = 0; k < 2; ++k) {
       if ((geometry::to_eigen(h.hands[k]) - ee).norm() >= kHandNearM) continue;
@@ -269,18 +297,14 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
             (geometry::to_eigen(o.pose.position) - ee).norm() < kReceivingM)
           receiving = true;
     }
-    if ((near && s.joints.gripper_holding) || receiving) s.handing_until_s = t + kHandingGrace;
-    const bool handing = near && t <= s.handing_until_s;
+    const bool handing = handover_under_way(s.handing_until_s, t, near, s.joints.gripper_holding, receiving);
     if (separation_h <= 0.0 && !handing) contact = true;
     if (!handing) separation_free = std::min(separation_free, separation_h);
     const auto toward = [&](const msg::Vec3& p, const msg::Vec3& v) {
-      const Eigen::Vector3d d = ee - geometry::to_eigen(p);
-      if (d.norm() < 1e-6) return geometry::to_eigen(v).norm();
-      return std::max(0.0, geometry::to_eigen(v).dot(d.normalized()));
+      return iso::speed_toward(geometry::to_eigen(p), geometry::to_eigen(v), ee);
     };
     approach = std::max(approach, toward(h.pelvis.position, h.pelvis_velocity));
-    for (int k = 0; k < 2; ++k)
-      approach = std::max(approach, toward(h.hands[static_cast<std::size_t>(k)], h.hand_velocity[static_cast<std::size_t>(k)]));
+    for (std::size_t k = 0; k < 2; ++k) approach = std::max(approach, toward(h.hands[k], h.hand_velocity[k]));
   }
   if (contact && !s.in_contact) {
     // A touch of an arm at rest (the person moved into it; docs/handover.md): the arm
@@ -303,11 +327,19 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
   }
   safety_.min_true_separation_m = std::min(safety_.min_true_separation_m, separation);
   safety_.min_true_separation_free_m = std::min(safety_.min_true_separation_free_m, separation_free);
-  // The true S_p (also with the monitor off: the paper's behaviour measured the same way) at the robot's current α_s, without the allowance for sensing error.
+  // The true S_p (also with the monitor off: the paper's behaviour measured the same
+  // way) at the robot's current α_s, without the allowance for sensing error Z_d.
   const double alpha = std::clamp(s.alpha_s, 0.0, 1.0);
-  const double full = alpha > 1e-3 ? s.command_ee_speed / alpha : s.command_ee_speed;
-  const controller::SeparationInput in{separation, approach, full, alpha};
-  const double protective = s.monitor.protective_distance(in, alpha) - s.monitor.parameters().sensor_uncertainty_m;
+  iso::SeparationTerms terms;
+  terms.human_speed_mps = std::max(approach, s.ssm.human_speed_min_mps);
+  terms.robot_full_speed_mps = alpha > 1e-3 ? s.command_ee_speed / alpha : s.command_ee_speed;
+  terms.scale = alpha;
+  terms.reaction_time_s = s.ssm.reaction_time_s + s.ssm.tick_s;
+  terms.rate_max = s.ssm.rate_max;
+  terms.accel_max = s.ssm.accel_max;
+  terms.intrusion_m = s.ssm.intrusion_m;
+  terms.robot_uncertainty_m = s.ssm.min_separation_m;
+  const double protective = iso::protective_separation(terms);
   const bool inside = separation < protective;
   // An episode starts at a crossing while the arm moves and ends at the first still
   // command; one that stays outside again for kClearedAfter without a stop is cleared
@@ -324,14 +356,6 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
   }
   s.inside = inside;
 }
-#else
-struct RunObserver::Safety {};
-RunObserver::~RunObserver() = default;
-void RunObserver::enable_safety(const config::Config&) {}
-void RunObserver::on_command(const msg::JointCommand&) {}
-void RunObserver::on_joints(const msg::JointState&) {}
-void RunObserver::on_truth(const msg::WorldTruth&) {}
-#endif
 
 RunObserver::RunObserver(transport::Transport& t, std::string scenario, long seed, Expectations expect,
                          double duration_limit_s)
@@ -380,9 +404,19 @@ void RunObserver::on_attention(const msg::AttentionState& s) {
   const double t = static_cast<double>(s.stamp_ns) * 1e-9;
   now_s_ = std::max(now_s_, t);
   ++ticks_;
-#ifdef HEED_OBSERVER_SAFETY
-  if (checker_) checker_->alpha_s = s.alpha_s;
-#endif
+  if (checker_) {
+    // The protective stop the controller's separation monitor demands (its published
+    // verdict); the judge times the commanded stop against it.
+    Safety& c = *checker_;
+    c.alpha_s = s.alpha_s;
+    const bool demand = safety_.ssm_enabled && s.protective_stop;
+    if (demand && !c.demand) {
+      ++safety_.stop_demands;
+      c.demand_since_s = t;
+      c.stopped_since_demand = c.have_command && c.command_ee_speed <= kStillSpeed;
+    }
+    c.demand = demand;
+  }
   const std::string task(msg::state_name(s.state));
   if (phases_.empty() || phases_.back().task != task || phases_.back().human != s.task_human ||
       phases_.back().object != s.task_object) {
@@ -443,24 +477,19 @@ void RunObserver::on_facts(const msg::SpatialFacts& f) {
     // robot's geometry in c_dist(h, r)) touching the hand that takes or gives it is
     // the task, not a contact. (While a hand is that close, a touch of the gripper
     // by it is not told apart from the handover here.)
-    // The gripper has just let go (or taken) of it: the facts lag the sensing, so the
-    // touch counts as the handover for kHandingGrace s more.
-    constexpr double kHandingGrace = 1.0;
     const double now = static_cast<double>(f.stamp_ns) * 1e-9;
     const bool near = std::any_of(h.hands.begin(), h.hands.end(),
-                                  [](const msg::HandFacts& k) { return k.distance_to_ee < 0.25; });
-    if (near && f.gripper == msg::GripperState::Holding) handing_until_s_ = now + kHandingGrace;
+                                  [](const msg::HandFacts& k) { return k.distance_to_ee < kHandNearM; });
     // RECEIVE (docs/handover.md): the hand putting its object into the open, stopped
     // gripper touches the fingers while the object is within kReceivingM of the tcp.
-    constexpr double kReceivingM = 0.06;
     const bool receiving = std::any_of(h.hands.begin(), h.hands.end(), [&](const msg::HandFacts& k) {
-      if (k.holding.empty() || k.distance_to_ee >= 0.25) return false;
+      if (k.holding.empty() || k.distance_to_ee >= kHandNearM) return false;
       for (const auto& o : f.objects)
         if (o.id == k.holding) return o.distance_to_gripper < kReceivingM;
       return false;
     });
-    if (receiving) handing_until_s_ = now + kHandingGrace;
-    const bool handing = near && now <= handing_until_s_;
+    const bool handing =
+        handover_under_way(handing_until_s_, now, near, f.gripper == msg::GripperState::Holding, receiving);
     if (h.distance_human_robot <= 0.0 && !handing) contact = true;
   }
   if (contact && !in_contact_) {
@@ -469,36 +498,11 @@ void RunObserver::on_facts(const msg::SpatialFacts& f) {
     if (!checker_) contact_began(static_cast<double>(f.stamp_ns) * 1e-9, std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]), false);
   }
   in_contact_ = contact;
-#ifdef HEED_OBSERVER_SAFETY
   if (!checker_) return;
-  // The monitor's demand as the controller computes it from these facts.
-  Safety& s = *checker_;
-  const double t = static_cast<double>(f.stamp_ns) * 1e-9;
-  double separation = 1e9, approach = 0.0;
-  const Eigen::Vector3d ee = geometry::to_eigen(f.end_effector);
-  for (const auto& h : f.humans) {
-    if (!h.tracked) continue;
-    separation = std::min(separation, h.distance_human_robot);
-    const auto toward = [&](const msg::Vec3& p, const msg::Vec3& v) {
-      const Eigen::Vector3d d = ee - geometry::to_eigen(p);
-      if (d.norm() < 1e-6) return geometry::to_eigen(v).norm();
-      return std::max(0.0, geometry::to_eigen(v).dot(d.normalized()));
-    };
-    approach = std::max(approach, toward(h.pelvis, h.pelvis_velocity));
-    for (const auto& hand : h.hands) approach = std::max(approach, toward(hand.position, hand.velocity));
-    if (h.distance_human_robot < 1.0)
+  for (const auto& h : f.humans)
+    if (h.tracked && h.distance_human_robot < 1.0)
       safety_.max_ee_speed_near_human =
           std::max(safety_.max_ee_speed_near_human, geometry::to_eigen(f.end_effector_velocity).norm());
-  }
-  const controller::SeparationInput in{separation, approach, 0.0, 0.0};
-  const bool demand = safety_.ssm_enabled && separation < 1e8 && s.monitor.protective_distance(in, 0.0) > separation;
-  if (demand && !s.demand) {
-    ++safety_.stop_demands;
-    s.demand_since_s = t;
-    s.stopped_since_demand = s.have_command && s.command_ee_speed <= kStillSpeed;
-  }
-  s.demand = demand;
-#endif
 }
 
 void RunObserver::contact_began(double t, double ee_speed, bool at_rest) {

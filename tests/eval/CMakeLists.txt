@@ -20,3 +20,7 @@ heed_test(NAME eval_outcome SOURCES outcome_test.cpp DEPS heed::eval nlohmann_js
 # The run observer's contact count on ground truth (unit, in-process bus).
 heed_test(NAME eval_run_observer SOURCES run_observer_test.cpp DEPS heed::eval heed::perception
   nlohmann_json::nlohmann_json)
+
+# The judge's ISO/TS 15066 formulas: worked examples, and agreement with the
+# controller's separately written monitor (the test links both; the observer only its own).
+heed_test(NAME eval_iso_ts_15066 SOURCES iso_ts_15066_test.cpp DEPS heed::eval heed::controller)

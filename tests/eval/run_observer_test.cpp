@@ -49,6 +49,7 @@ struct Step {
   double perceived_separation_m = 0.5;
   bool gripper_holding = false;
   double ee_speed_mps = 0.0;  // the arm turns about joint 1 this fast at the tcp (measured and commanded)
+  bool stop_demanded = false;  // the controller's separation monitor demands a protective stop
 };
 
 // Plays `steps` 10 ms apart (joints, truth, facts, then a clock) to an observer with
@@ -63,6 +64,7 @@ nlohmann::json observe(const World& w, const std::vector<Step>& steps) {
   auto truth = twin.writer<msg::WorldTruth>();
   auto facts = perception.writer<msg::SpatialFacts>();
   auto commands = controller.writer<msg::JointCommand>();
+  auto attention = controller.writer<msg::AttentionState>();
   const double radius = w.kinematics.tcp_jacobian(w.kinematics.rest_posture()).col(0).head<3>().norm();
   std::int64_t t = 0;
   for (const Step& s : steps) {
@@ -74,6 +76,11 @@ nlohmann::json observe(const World& w, const std::vector<Step>& steps) {
     j.gripper_holding = s.gripper_holding;
     j.velocity[0] = s.ee_speed_mps / radius;
     joints.publish(j);
+    msg::AttentionState a;
+    a.stamp_ns = t;
+    a.protective_stop = s.stop_demanded;
+    a.separation_m = s.perceived_separation_m;
+    attention.publish(a);
     msg::JointCommand c;
     c.stamp_ns = t;
     c.source = "controller";
@@ -157,13 +164,13 @@ TEST(RunObserver, ATouchOfTheArmAtRestIsCountedApartAndTheArmMovingIsAContact) {
   // person, a contact.
   r = observe(w, {{away, 0.5, false, 0.02}, {inside, 0.5, false, 0.02}});
   EXPECT_EQ(r["moving_contacts"], 1) << r.dump();
-  // As slow, stopping in the protective stop demanded before the touch (the perceived
-  // separation, 0.05 m, is inside S_p): a touch at rest.
-  r = observe(w, {{away, 0.05, false, 0.02}, {inside, 0.05, false, 0.02}});
+  // As slow, stopping in the protective stop the controller demanded before the touch:
+  // a touch at rest.
+  r = observe(w, {{away, 0.05, false, 0.02, true}, {inside, 0.05, false, 0.02, true}});
   EXPECT_EQ(r["touches_at_rest"], 1) << r.dump();
   EXPECT_EQ(r["moving_contacts"], 0);
   // As slow in the stop, the true end effector at 0.06 m/s: a contact.
-  r = observe(w, {{away, 0.05, false, 0.06}, {inside, 0.05, false, 0.06}});
+  r = observe(w, {{away, 0.05, false, 0.06, true}, {inside, 0.05, false, 0.06, true}});
   EXPECT_EQ(r["moving_contacts"], 1) << r.dump();
 }
 

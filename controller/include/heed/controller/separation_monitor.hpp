@@ -72,6 +72,7 @@ struct SeparationInput {
 struct SeparationOutput {
   double alpha_cap = 1.0;            // largest α the separation allows; 0 = stop
   double protective_distance_m = 0;  // S_p at the current speed
+  double stop_time_s = 0;            // T_r + T_s that S_p assumes at the current speed
   bool protective_stop = false;
 };
 

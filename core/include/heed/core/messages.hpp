@@ -266,6 +266,11 @@ struct AttentionState {
   double tau = 0.0;          // trajectory time parameter, s
   double progress = 0.0;     // fraction of the current trajectory done, [0, 1]
   bool fixed_rate = false;   // the baseline mode (every behaviour every tick)
+  // The separation monitor (SPEC §7), as the controller judged it this tick.
+  bool protective_stop = false;        // it demands a protective stop
+  double separation_m = 1e9;           // the separation it judged (c_dist(h, r)); 1e9 = nobody
+  double protective_distance_m = 0.0;  // its S_p at the current speed
+  double stop_time_s = 0.0;            // the reaction and stopping time S_p assumes (T_r + T_s)
 };
 
 // --- planning -------------------------------------------------------------------

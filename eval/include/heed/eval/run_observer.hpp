@@ -8,8 +8,8 @@
 // It only reads topics (AttentionState, SpatialFacts, Event, ScenarioStatus), so the
 // same observer measures an in-process run and a multi-process run over DDS.
 //
-// Determinism (issue 6: a lock-step DDS run and an in-process run of one seed give
-// the same report). The samples that arrive between two Clocks are buffered and
+// Determinism (a lock-step DDS run and an in-process run of one seed give the same
+// report). The samples that arrive between two Clocks are buffered and
 // handled at the next on_clock() in one canonical order: by writer (perception,
 // planner, controller, twin, others), then by topic (Event, SpatialFacts,
 // AttentionState, JointCommand, ScenarioStatus, JointState, WorldTruth), then in
@@ -20,24 +20,26 @@
 // later reports the same. flush() handles what is buffered (a real-time run whose
 // clock stopped).
 //
-// With enable_safety() it also checks the safety invariants of issue 6 over the run
-// (and a violated one fails the run, whatever the expect block says):
+// The observer is the judge of the controller: it shares no logic with it. With
+// enable_safety() it checks the safety invariants over the run (and a violated one
+// fails the run, whatever the expect block says):
 //  - no contact between robot and human, counted on ground truth: a true body
 //    (WorldTruth's skeleton, heed's capsules) touching the arm or the object it holds,
 //    outside the two handover cases of docs/handover.md (judged from the true hands and
 //    objects); perception's c_dist(h, r) = 0 is reported beside it (perceived_contacts);
-//  - the separation monitor (SPEC §7): recomputed from every SpatialFacts as the
-//    controller computes it; while it demands a protective stop, the commanded
+//  - the protective stop the controller's separation monitor demands (SPEC §7; its
+//    verdict is published in AttentionState): while it is demanded, the commanded
 //    end-effector speed (JointCommand, J(q)·q̇) must be 0 once the allowed stopping
-//    time (one attention tick + the α_s filter's longest stop from full speed) has
-//    passed since the demand began;
+//    time (one attention tick + the speed scale's longest stop from full speed) has
+//    passed since the demand began, unless the arm moves away from every person;
 //  - joint limits of the URDF (RobotModel): commanded positions and velocities, and
 //    measured positions (JointState, 0.005 rad tolerance for the physics' motors);
 // and it measures the reaction on ground truth (WorldTruth): from the sample where a
-// human's true separation falls below the protective separation distance computed
-// from true quantities (the same formula without the sensor uncertainty Z_d, at the
-// robot's current α_s), while the arm is commanded to move, to the first command
-// with zero end-effector speed.
+// human's true separation falls below the protective separation distance, computed
+// with the judge's own implementation of ISO/TS 15066 (heed/eval/iso_ts_15066.hpp)
+// from true quantities (without the sensor uncertainty Z_d, at the robot's current
+// α_s), while the arm is commanded to move, to the first command with zero
+// end-effector speed.
 #pragma once
 
 #include <array>
@@ -106,7 +108,7 @@ struct PhaseFigures {
   std::array<std::int64_t, msg::kBehaviourCount> activations{};
   double attenuation_sum = 0;
   std::string outcome = "running";  // done | switched | aborted | failed | running
-  // Issue 6 scenario figures (look-away-during-give, abrupt-hands):
+  // Scenario figures (look-away-during-give, abrupt-hands):
   double tau_backoff_s = 0;   // τ lost moving back along the trajectory (α_s < 0), summed
   double alpha_min = 1.0;     // the executive's α (−1 backs off)
   int dominant_period_min = 1 << 30, dominant_period_max = -1;  // over its activations
