@@ -741,6 +741,7 @@ int run_main(int argc, char** argv) {
     in.realtime = !options->lockstep;
     in.until_done = options->until_done;
     in.json = options->json;
+    in.record = options->record;
     return run_inproc(in);
   }
   return run_processes(run, config);

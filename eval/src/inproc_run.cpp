@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "heed/core/inproc_system.hpp"
+#include "heed/eval/mcap_trial_recorder.hpp"
 #include "heed/eval/run_observer.hpp"
 
 #include "heed/twin/scenario.hpp"
@@ -56,6 +57,18 @@ int run_inproc(const InprocRunOptions& o) {
     std::fprintf(stderr, "heed run: %s\n", err->c_str());
     return 2;
   }
+  InprocSystem system;
+  // The recording first, so that a file that cannot be made stops the run before it starts.
+  std::unique_ptr<McapTrialRecorder> recorder;
+  if (!o.record.empty()) {
+    McapTrialOptions record_options;
+    record_options.max_rate_hz = o.record_rate_hz;
+    recorder = std::make_unique<McapTrialRecorder>(system.make_transport("recorder"), record_options);
+    if (auto err = recorder->open(o.record)) {
+      std::fprintf(stderr, "heed run: --record %s: %s\n", o.record.c_str(), err->c_str());
+      return 2;
+    }
+  }
   auto costmaps = perception::Costmaps::load(config, {});
   if (!costmaps.costmaps) {
     std::fprintf(stderr, "heed run: costmaps: %s\n", costmaps.message.c_str());
@@ -63,7 +76,6 @@ int run_inproc(const InprocRunOptions& o) {
   }
   std::shared_ptr<const perception::Costmaps> shared_costmaps(std::move(costmaps.costmaps));
 
-  InprocSystem system;
   twin::TwinNodeOptions twin_options;
   twin_options.mode = msg::ClockMode::LockStep;
   twin_options.seed = seed;
@@ -86,6 +98,7 @@ int run_inproc(const InprocRunOptions& o) {
   system.add_node(planner, system.transport("planner"));
   system.add_node(controller, system.transport("controller"));
   system.add_node(observer, system.transport("observer"));
+  if (recorder) system.add_node(*recorder, system.transport("recorder"));
   if (o.attach) o.attach(system, observer, config);
 
   std::signal(SIGINT, on_inproc_signal);
@@ -104,6 +117,15 @@ int run_inproc(const InprocRunOptions& o) {
     }
   }
   system.shutdown();
+  if (recorder) {
+    if (auto err = recorder->close()) {
+      std::fprintf(stderr, "heed run: --record %s: %s\n", o.record.c_str(), err->c_str());
+      return 1;
+    }
+    if (!o.json)
+      std::fprintf(stderr, "heed run: recorded %lld messages to %s\n", static_cast<long long>(recorder->messages()),
+                   o.record.c_str());
+  }
   if (o.result_json != nullptr) *o.result_json = observer.json();
   if (o.json) std::printf("%s\n", observer.json().c_str());
   else

@@ -22,6 +22,10 @@ struct InprocRunOptions {
   bool realtime = false;
   bool until_done = false;
   bool json = false;
+  // Every topic of the run into this MCAP file (heed/eval/mcap_trial_recorder.hpp),
+  // the 1 kHz topics thinned to record_rate_hz (0: every sample); "" records nothing.
+  std::string record;
+  double record_rate_hz = 0;
   // For callers that drive many runs (heed eval, eval/src/campaign.cpp): called once the
   // cell's nodes and the observer are on the system, before the first step (to add
   // nodes of their own, or switch the observer's safety checks on); the observer's
