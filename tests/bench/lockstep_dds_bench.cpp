@@ -7,7 +7,7 @@
 //
 //   bench_lockstep_dds                                    both, once each
 //   bench_lockstep_dds --benchmark_filter=Dds             only the DDS run
-//   HEED_BENCH_SEED=3 bench_lockstep_dds                  another seed (default 1)
+//   HEED_TEST_SEED=3 bench_lockstep_dds                   another seed (default 1)
 #include <benchmark/benchmark.h>
 
 #include <array>
@@ -20,6 +20,7 @@
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
+#include "../lib/test_seed.hpp"
 
 namespace {
 
@@ -32,8 +33,8 @@ std::string heed_binary() {
 }
 
 std::string seed() {
-  const char* s = std::getenv("HEED_BENCH_SEED");
-  return s && *s ? s : "1";
+  static const std::string s = std::to_string(heed::test::seed(1, "bench_lockstep_dds"));
+  return s;
 }
 
 struct Run {

@@ -11,7 +11,7 @@
 //   BM_ReactionPaperMode   baseline: safety.ssm.enabled=false (the paper's AVOID only)
 // Counters (simulated seconds): median_s, max_s over every measured stop of every
 // seed; stops, crossings (stops + crossings cleared before a stop), seeds, failed_runs
-// (runs not successful), contacts. HEED_REACTION_SEEDS (default 20) sets the count,
+// (runs not successful), contacts. HEED_TEST_COUNT (default 20) sets the count,
 // seeds 1001.. as the campaign's.
 #include <benchmark/benchmark.h>
 
@@ -23,6 +23,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include "../lib/test_seed.hpp"
 
 namespace {
 
@@ -30,10 +31,7 @@ std::filesystem::path heed_binary() {
   return std::filesystem::read_symlink("/proc/self/exe").parent_path() / "heed";
 }
 
-int seed_count() {
-  const char* env = std::getenv("HEED_REACTION_SEEDS");
-  return env && *env ? std::max(1, std::atoi(env)) : 20;
-}
+int seed_count() { return heed::test::count(20); }
 
 struct Figures {
   std::vector<double> reactions;

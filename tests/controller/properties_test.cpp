@@ -2,8 +2,8 @@
 // evolving, with occasional jumps) scenes: periods always in range, α_b and α in
 // [−1, 1], α ≤ α_AVOID, AVOID's stop gives α = 0, the executive's state agrees with the
 // gripper and its dominant behaviour is released.
-//   HEED_SEED=<n>            reproduce a run (the seed is printed)
-//   HEED_PROPERTY_COUNT=<n>  number of random scenes (default 40, 400 ticks each)
+//   HEED_TEST_SEED=<n>   reproduce a run (the seed is printed)
+//   HEED_TEST_COUNT=<n>  number of random scenes (default 40, 400 ticks each)
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -12,20 +12,12 @@
 
 #include "heed/controller/attention_system.hpp"
 #include "scene.hpp"
+#include "../lib/test_seed.hpp"
 
 using namespace heed;
 
 namespace {
 
-std::uint64_t seed_from_env() {
-  if (const char* s = std::getenv("HEED_SEED")) return std::strtoull(s, nullptr, 10);
-  return std::random_device{}();
-}
-
-int count_from_env(int fallback) {
-  if (const char* s = std::getenv("HEED_PROPERTY_COUNT")) return std::max(1, std::atoi(s));
-  return fallback;
-}
 
 struct RandomScene {
   std::mt19937_64 rng;
@@ -75,16 +67,15 @@ struct RandomScene {
 }  // namespace
 
 TEST(AttentionProperties, PeriodsInRangeAlphaBoundedAndBelowAvoidOnRandomScenes) {
-  const std::uint64_t seed = seed_from_env();
-  const int scenes = count_from_env(40);
-  std::cout << "AttentionProperties seed: " << seed << " (HEED_SEED=" << seed << " to reproduce), scenes: " << scenes
-            << std::endl;
+  const std::uint64_t seed = heed::test::seed(std::random_device{}(), "AttentionProperties");
+  const int scenes = heed::test::count(40);
+  std::cout << "scenes: " << scenes << std::endl;
   RecordProperty("seed", std::to_string(seed));
   const auto params = test::project_params();
   const auto exec = controller::ExecutiveParams::from_config(test::project_config());
   for (int scene = 0; scene < scenes; ++scene) {
     const std::uint64_t scene_seed = seed + static_cast<std::uint64_t>(scene);
-    SCOPED_TRACE("HEED_SEED=" + std::to_string(seed) + ", scene " + std::to_string(scene));
+    SCOPED_TRACE("HEED_TEST_SEED=" + std::to_string(seed) + ", scene " + std::to_string(scene));
     RandomScene random(scene_seed);
     auto p = params;
     p.fixed_rate = scene % 5 == 4;

@@ -8,6 +8,7 @@
 #include <random>
 
 #include <gtest/gtest.h>
+#include "../lib/test_seed.hpp"
 
 namespace {
 
@@ -52,8 +53,7 @@ TEST(Geometry, SegmentSegmentDistanceCases) {
 }
 
 TEST(Geometry, SegmentSegmentDistanceMatchesSampling) {
-  const std::uint32_t seed = std::getenv("HEED_TEST_SEED") ? static_cast<std::uint32_t>(std::atoi(std::getenv("HEED_TEST_SEED"))) : 7u;
-  std::cout << "seed " << seed << " (HEED_TEST_SEED)\n";
+  const auto seed = static_cast<std::uint32_t>(heed::test::seed(7, "Geometry.SegmentSegmentDistanceMatchesSampling"));
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   auto rv = [&] { return V(u(rng), u(rng), u(rng)); };

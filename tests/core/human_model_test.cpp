@@ -10,6 +10,7 @@
 #include <set>
 
 #include <gtest/gtest.h>
+#include "../lib/test_seed.hpp"
 
 namespace {
 
@@ -17,15 +18,10 @@ using namespace heed::model;
 using V = Eigen::Vector3d;
 constexpr double kDeg = M_PI / 180.0;
 
-std::uint32_t test_seed() {
-  if (const char* s = std::getenv("HEED_TEST_SEED")) return static_cast<std::uint32_t>(std::strtoul(s, nullptr, 10));
-  return 1750u;
-}
 
 class Human : public ::testing::Test {
  protected:
-  Human() : seed_(test_seed()), rng_(seed_) {
-    std::cout << "seed " << seed_ << " (HEED_TEST_SEED)\n";
+  Human() : seed_(static_cast<std::uint32_t>(heed::test::seed(1750, "Human"))), rng_(seed_) {
     RecordProperty("seed", std::to_string(seed_));
   }
   HumanArmVector random_arm(double fraction = 1.0) {

@@ -9,6 +9,7 @@
 #include <random>
 
 #include <gtest/gtest.h>
+#include "../lib/test_seed.hpp"
 
 namespace {
 
@@ -21,19 +22,15 @@ constexpr double kDeg = M_PI / 180.0;
 constexpr double kStretched = 0.31 + 0.40 + 0.39 + 0.078 + 0.100;
 constexpr double kShoulder = 0.31;
 
-std::uint32_t test_seed() {
-  if (const char* s = std::getenv("HEED_TEST_SEED")) return static_cast<std::uint32_t>(std::strtoul(s, nullptr, 10));
-  return 20140601u;
-}
-int test_count(int fallback) {
-  if (const char* s = std::getenv("HEED_TEST_COUNT")) return std::atoi(s);
-  return fallback;
-}
+int test_count(int fallback) { return heed::test::count(fallback); }
 
 class Kinematics : public ::testing::Test {
  protected:
-  Kinematics() : model_(RobotModel::load_default()), kin_(model_), seed_(test_seed()), rng_(seed_) {
-    std::cout << "seed " << seed_ << " (HEED_TEST_SEED)\n";
+  Kinematics()
+      : model_(RobotModel::load_default()),
+        kin_(model_),
+        seed_(static_cast<std::uint32_t>(heed::test::seed(20140601, "Kinematics"))),
+        rng_(seed_) {
     RecordProperty("seed", std::to_string(seed_));
   }
   JointVector random_q(double fraction = 1.0) {

@@ -10,6 +10,7 @@
 
 #include "heed/planner/path_planner.hpp"
 #include "planner_scene.hpp"
+#include "../lib/test_seed.hpp"
 
 namespace heed::planner {
 namespace {
@@ -17,10 +18,8 @@ namespace {
 using model::JointVector;
 using namespace testing;
 
-int seeds() {
-  if (const char* s = std::getenv("HEED_TEST_COUNT")) return std::max(1, std::atoi(s) / 20);
-  return 10;
-}
+// HEED_TEST_COUNT counts cases as the other randomised tests do: 20 cases a planning seed.
+int seeds() { return std::max(1, heed::test::count(200) / 20); }
 
 class PathPlannerTest : public ::testing::Test {
  protected:

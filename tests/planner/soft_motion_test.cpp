@@ -13,19 +13,18 @@
 #include <random>
 
 #include "heed/planner/soft_motion.hpp"
+#include "../lib/test_seed.hpp"
 
 namespace heed::planner {
 namespace {
 
-unsigned test_seed() {
-  if (const char* s = std::getenv("HEED_TEST_SEED")) return static_cast<unsigned>(std::strtoul(s, nullptr, 10));
-  return static_cast<unsigned>(std::chrono::steady_clock::now().time_since_epoch().count() & 0x7fffffff);
+// A new seed each run unless HEED_TEST_SEED replays one; the seed is printed.
+unsigned test_seed(const char* who) {
+  return static_cast<unsigned>(heed::test::seed(
+      static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count() & 0x7fffffff), who));
 }
 
-int test_count() {
-  if (const char* s = std::getenv("HEED_TEST_COUNT")) return std::max(1, std::atoi(s));
-  return 200;
-}
+int test_count() { return heed::test::count(200); }
 
 struct RandomCase {
   SoftMotionInput input;
@@ -103,9 +102,9 @@ void expect_within_limits(const SoftMotionInput& in, const SoftMotionTrajectory&
 }
 
 TEST(SoftMotion, EveryRandomTrajectoryRespectsVelocityAccelerationAndJerkOnEveryJoint) {
-  const unsigned seed = test_seed();
+  const unsigned seed = test_seed("SoftMotion.EveryRandomTrajectoryRespectsVelocityAccelerationAndJerkOnEveryJoint");
   const int count = test_count();
-  std::printf("seed %u, %d trajectories (HEED_TEST_SEED, HEED_TEST_COUNT)\n", seed, count);
+  std::printf("%d trajectories (HEED_TEST_COUNT)\n", count);
   std::mt19937 rng(seed);
   std::uniform_int_distribution<int> vias(0, 6);
   std::uniform_int_distribution<int> dofs(1, 7);
@@ -119,8 +118,7 @@ TEST(SoftMotion, EveryRandomTrajectoryRespectsVelocityAccelerationAndJerkOnEvery
 }
 
 TEST(SoftMotion, StartsAndEndsAtRestExactlyAtTheRequestedStates) {
-  const unsigned seed = test_seed();
-  std::printf("seed %u\n", seed);
+  const unsigned seed = test_seed("SoftMotion");
   std::mt19937 rng(seed);
   for (int c = 0; c < test_count(); ++c) {
     const auto in = random_input(rng, 7, c % 5, false);
@@ -140,8 +138,7 @@ TEST(SoftMotion, StartsAndEndsAtRestExactlyAtTheRequestedStates) {
 }
 
 TEST(SoftMotion, AllJointsStartTogetherAndReachTheGoalTogether) {
-  const unsigned seed = test_seed();
-  std::printf("seed %u\n", seed);
+  const unsigned seed = test_seed("SoftMotion");
   std::mt19937 rng(seed);
   for (int c = 0; c < test_count(); ++c) {
     const auto in = random_input(rng, 7, 0, c % 2 == 0);
@@ -165,8 +162,7 @@ TEST(SoftMotion, AllJointsStartTogetherAndReachTheGoalTogether) {
 }
 
 TEST(SoftMotion, PassesNearEveryViaPointAndThroughTheOnesWhereItStops) {
-  const unsigned seed = test_seed();
-  std::printf("seed %u\n", seed);
+  const unsigned seed = test_seed("SoftMotion");
   std::mt19937 rng(seed);
   for (int c = 0; c < test_count(); ++c) {
     auto in = random_input(rng, 7, 4, false);
@@ -201,8 +197,7 @@ TEST(SoftMotion, PassesNearEveryViaPointAndThroughTheOnesWhereItStops) {
 }
 
 TEST(SoftMotion, BlendingIsFasterThanStoppingAtEveryViaPoint) {
-  const unsigned seed = test_seed();
-  std::printf("seed %u\n", seed);
+  const unsigned seed = test_seed("SoftMotion");
   std::mt19937 rng(seed);
   double blended_total = 0.0;
   double stopped_total = 0.0;
@@ -271,8 +266,7 @@ TEST(SoftMotion, TimeScaledEvaluationAppliesTheChainRule) {
 }
 
 TEST(SoftMotion, SingleAxisRestToRestIsTheTimeOptimalDoubleS) {
-  const unsigned seed = test_seed();
-  std::printf("seed %u\n", seed);
+  const unsigned seed = test_seed("SoftMotion");
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> distance(-3.0, 3.0);
   std::uniform_real_distribution<double> vel(0.1, 3.0), acc(0.2, 20.0), jrk(1.0, 500.0);
@@ -293,8 +287,7 @@ TEST(SoftMotion, SingleAxisRestToRestIsTheTimeOptimalDoubleS) {
 }
 
 TEST(SoftMotion, SevenJointRestToRestIsWithinFivePercentOfTheSlowestJointsOptimum) {
-  const unsigned seed = test_seed();
-  std::printf("seed %u\n", seed);
+  const unsigned seed = test_seed("SoftMotion");
   std::mt19937 rng(seed);
   double worst = 0.0;
   for (int c = 0; c < test_count(); ++c) {
@@ -390,8 +383,7 @@ TEST(SoftMotion, AViaPointWhoseBlendCollidesBecomesAStop) {
 }
 
 TEST(SoftMotion, EveryBlendCollidingFollowsThePathExactly) {
-  const unsigned seed = test_seed();
-  std::printf("seed %u\n", seed);
+  const unsigned seed = test_seed("SoftMotion");
   std::mt19937 rng(seed);
   for (int c = 0; c < std::max(1, test_count() / 10); ++c) {
     auto in = random_input(rng, 3, 3, true);
