@@ -1,34 +1,28 @@
 // The controller: the attention tick (10 ms), the task phases, and the 1 ms
-// trajectory execution with time scaling, joined into one node (SPEC §4–§7).
+// trajectory execution with time scaling, joined into one node (SPEC §4–§7). The node
+// is the wiring; the logic is in its units: AttentionSystem (attention_system.hpp),
+// TaskSequencer (task_sequencer.hpp: the task phases, grasp and handover geometry),
+// SeparationMonitor and RetreatCheck (separation_monitor.hpp), TrajectoryExecutor
+// (trajectory_executor.hpp) and FailsafeMonitor (failsafe_monitor.hpp).
 //
 // Every Clock step (1 ms) the node:
-//   1. on an attention tick: runs the AttentionSystem on the latest SpatialFacts
+//   1. hands the fail-safe's news (a stop lifted, a restarted planner) to the
+//      sequencer;
+//   2. on an attention tick: runs the AttentionSystem on the latest SpatialFacts
 //      (AVOID's stop reaches the executor before the executive decides: the
-//      StopListener), the speed and separation monitor, then acts on the
-//      executive's command (start, replan, abort, hold) and advances the current
+//      StopListener), the speed and separation monitor, then the sequencer with the
+//      executive's command (start, replan, abort, hold), which advances the current
 //      task's phases (plan requests, gripper commands, waiting for the human);
-//   2. steps the trajectory executor with α = min(α_executive, α_separation) and
-//      publishes the JointCommand.
+//   3. steps the trajectory executor with α = min(α_executive, α_separation) (0 while
+//      the sequencer decelerates), tells the sequencer, and publishes the JointCommand.
 // It publishes AttentionState every attention tick (with α_s, τ and progress from
-// the executor), PlanRequest, GripperCommand and Event (task starts, switches,
-// grasps, releases, failures, protective stops).
+// the executor), and what the sequencer asks for: PlanRequest, GripperCommand and
+// Event (task starts, switches, grasps, releases, failures); its own Events are the
+// protective stops, the retreats and the parameter edits.
 //
-// Task phases (SPEC §4):
-//   PICK    open, pre-grasp above the object, straight down, close (until the
-//           gripper holds), lift, carry posture
-//   PLACE   above the target, down, open (until released), up, rest posture
-//   GIVE    present the object in front of the human (0.55 m from the pelvis toward
-//           the robot, 1.15 m above the floor; replanned when the person moves),
-//           hold still, open when a hand has grasped it (it stays at the object),
-//           rest posture
-//   RECEIVE open, the open gripper above and in front of the offered object, hold
-//           still until the human has put the object into it, close and wait
-//           until the human lets go, back up (then PLACE)
 // The separation monitor (SPEC §7) never lets the arm move toward a hand nearer than
 // the protective separation distance, so the human closes the last gap of a handover
-// to a stopped robot (controller_node.cpp, kHandoverForward).
-// The steps after the grasp or release (lift, carry, rest) finish before the next
-// task starts: the arm never leaves a half-finished motion.
+// to a stopped robot (task_geometry.hpp).
 //
 // Not thread-safe: the node runs in its runner's thread.
 #pragma once
