@@ -12,7 +12,7 @@ set_tests_properties(scenario_pick_and_place_inproc PROPERTIES TIMEOUT 300 LABEL
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
 # The handovers end to end in process (issue 6): the robot presents, the person
-# closes the last gap to the stopped arm (controller_node.cpp), no contact except the
+# closes the last gap to the stopped arm (task_geometry.hpp), no contact except the
 # handed object in the hand. About 15 s wall each on an idle machine.
 add_test(NAME scenario_pick_and_give_inproc
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenario_test.sh $<TARGET_FILE:heed> pick-and-give pick,give)

@@ -4,9 +4,11 @@
 //
 // Each scenario is a function of the parameters that returns the failed
 // expectations (empty: the behaviour is as specified at the default parameters).
-// The phase tests run them with the defaults of config/heed.json; the sensitivity
-// test shifts every task.* parameter it covers by ±20 % (an integer by at least 1)
-// and checks that some expectation then fails.
+// The phase tests run them with the defaults of config/heed.json. The sensitivity
+// test shifts every registered task.* parameter by -20 % and by +20 % (an integer by
+// at least 1) and checks that some scenario's expectations then fail; one +20 % shift
+// is left out because no behaviour can tell it (task.give.pull_max_m: 0.24 m gives
+// the same pull candidates, 0 to 0.20 m in 0.05 m steps, as 0.20 m).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -610,6 +612,10 @@ Failures receive_low_offer_near_the_body(const TaskParameters& p) {
 Failures receive_high_offer_near_the_body(const TaskParameters& p) {
   return receive_presents_at(p, {-0.25, -0.25, 0.10}, {0.38, -0.25, 0.6275}, 0.0);
 }
+// Held out at arm's length, low and to the side: the person's reach decides.
+Failures receive_offer_at_arms_length(const TaskParameters& p) {
+  return receive_presents_at(p, {-0.50, -0.30, -0.20}, {0.46, -0.30, 0.4275}, 0.0);
+}
 
 // RECEIVE presents only to a person who has stopped walking (pelvis below 0.15 m/s).
 Failures receive_waits_for_a_standing_person(const TaskParameters& p, double speed, bool presents) {
@@ -741,6 +747,7 @@ const Scenario kScenarios[] = {
     {"receive_high_offer", receive_high_offer},
     {"receive_low_offer_near_the_body", receive_low_offer_near_the_body},
     {"receive_high_offer_near_the_body", receive_high_offer_near_the_body},
+    {"receive_offer_at_arms_length", receive_offer_at_arms_length},
     {"rest_blocked_is_replanned", rest_blocked_is_replanned},
 };
 
@@ -820,8 +827,7 @@ const std::vector<Shift>& covered() {
       {"task.receive.grasp_above_hand_m", scale_of(&TaskParameters::receive_grasp_above_hand_m)},
       {"task.receive.near_m", scale_of(&TaskParameters::receive_near_m)},
       {"task.receive.pitch_rad", scale_of(&TaskParameters::receive_pitch_rad)},
-      // No offer found where 6 cm instead of 5 changes the chosen candidate; 4 cm does.
-      {"task.receive.reach_margin_m", scale_of(&TaskParameters::receive_reach_margin_m), false},
+      {"task.receive.reach_margin_m", scale_of(&TaskParameters::receive_reach_margin_m)},
   };
   return shifts;
 }
