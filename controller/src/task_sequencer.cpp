@@ -17,16 +17,6 @@ using model::JointVector;
 
 double yaw_of(const msg::Quat& q) { return geometry::yaw_of(geometry::to_eigen(q)); }
 
-const char* plan_task_name(msg::ExecutiveState s) {
-  switch (s) {
-    case msg::ExecutiveState::Pick: return "pick";
-    case msg::ExecutiveState::Place: return "place";
-    case msg::ExecutiveState::Give: return "give";
-    case msg::ExecutiveState::Receive: return "receive";
-    default: return "idle";
-  }
-}
-
 msg::PlanTask plan_task(msg::ExecutiveState s) {
   switch (s) {
     case msg::ExecutiveState::Pick: return msg::PlanTask::Pick;
@@ -274,7 +264,7 @@ void TaskSequencer::clear_executor() { out_->executor_commands.push_back({Execut
 // --- starting, advancing and ending tasks ----------------------------------------
 
 int& TaskSequencer::failures_of(const ExecutiveOutput& e) {
-  const std::string key = std::string(plan_task_name(e.state)) + " " + e.human + " " + e.object;
+  const std::string key = std::string(msg::state_name(e.state)) + " " + e.human + " " + e.object;
   for (auto& [k, n] : failure_counts_)
     if (k == key) return n;
   failure_counts_.emplace_back(key, 0);
@@ -364,7 +354,7 @@ void TaskSequencer::start_task(const ExecutiveOutput& e) {
     default: task_.state = msg::ExecutiveState::Idle; return;
   }
   emit(msg::EventLevel::Info, "task_start",
-       std::string(plan_task_name(e.state)) + " human=" + e.human + " object=" + e.object +
+       std::string(msg::state_name(e.state)) + " human=" + e.human + " object=" + e.object +
            (e.reason_text().empty() ? "" : " (" + std::string(e.reason_text()) + ")"));
   begin_step();
 }
@@ -383,7 +373,7 @@ bool TaskSequencer::yield_tail_to(const ExecutiveOutput& next) {
   const StepKind kind = task_.steps[task_.index].kind;
   const bool taking = hand_at_object(human(next.human));
   if (kind != StepKind::MoveRest && !(kind == StepKind::MovePose && taking)) return false;
-  out_->completed.push_back(std::string(plan_task_name(task_.state)) + " " + task_.object);
+  out_->completed.push_back(std::string(msg::state_name(task_.state)) + " " + task_.object);
   emit(msg::EventLevel::Info, "task_done", out_->completed.back() + " (lifted; GIVE starts from here)");
   task_ = Task{};
   aborting_ = true;
@@ -391,7 +381,7 @@ bool TaskSequencer::yield_tail_to(const ExecutiveOutput& next) {
 }
 
 void TaskSequencer::fail_task(const std::string& why) {
-  const std::string what = std::string(plan_task_name(task_.state)) + " " + task_.object + ": " + why;
+  const std::string what = std::string(msg::state_name(task_.state)) + " " + task_.object + ": " + why;
   emit(msg::EventLevel::Error, "task_failed", what);
   out_->failures.push_back(what);
   ExecutiveOutput e;
@@ -405,7 +395,7 @@ void TaskSequencer::fail_task(const std::string& why) {
 void TaskSequencer::next_step() {
   ++task_.index;
   if (task_.index >= task_.steps.size()) {
-    out_->completed.push_back(std::string(plan_task_name(task_.state)) + " " +
+    out_->completed.push_back(std::string(msg::state_name(task_.state)) + " " +
                               (handover(task_.state) ? task_.human : task_.object));
     emit(msg::EventLevel::Info, "task_done", out_->completed.back());
     task_ = Task{};
@@ -537,7 +527,7 @@ void TaskSequencer::advance_task(const ExecutorOutput& motion, const TaskSeparat
         plan_result_.reset();
         if (r.status != msg::PlanStatus::Ok) {
           emit(msg::EventLevel::Warning, "plan_failed",
-               std::string(plan_task_name(task_.state)) + " step " + std::to_string(task_.index) + ": " + r.reason);
+               std::string(msg::state_name(task_.state)) + " step " + std::to_string(task_.index) + ": " + r.reason);
           const bool with_human = handover(task_.state);
           // Any task: a start that collides because a person touches the arm (a hand
           // reaching for the object PICK has just lifted, heed eval paper p3-give-t3)
@@ -563,7 +553,7 @@ void TaskSequencer::advance_task(const ExecutorOutput& motion, const TaskSeparat
         {
           char detail[160];
           std::snprintf(detail, sizeof detail, "%s step %zu: %.2f s trajectory, planned in %.3f s",
-                        plan_task_name(task_.state), task_.index, r.duration_s, r.planning_time_s);
+                        msg::state_name(task_.state).data(), task_.index, r.duration_s, r.planning_time_s);
           emit(msg::EventLevel::Info, "plan", detail);
         }
         out_->executor_commands.push_back({ExecutorCommand::Kind::Load, std::move(*trajectory)});
@@ -627,7 +617,7 @@ void TaskSequencer::advance_task(const ExecutorOutput& motion, const TaskSeparat
         }
         if (pending_) {
           emit(msg::EventLevel::Info, "rest_skipped",
-               "a person blocks the way to rest; " + std::string(plan_task_name(pending_->state)) + " follows");
+               "a person blocks the way to rest; " + std::string(msg::state_name(pending_->state)) + " follows");
           clear_executor();
           next_step();
           return;
