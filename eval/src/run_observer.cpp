@@ -94,6 +94,13 @@ struct RunObserver::Safety {
   perception::BodyDistance body;
   model::JointVector lower, upper, velocity_max;
   double allowed_stop_s;
+  // The commanded stream's history for the finite differences, and the limits.
+  double step_s = 0.001;
+  model::JointVector velocity_limit, previous_velocity, before_previous_velocity;
+  int history = 0;              // consecutive commands 1 step apart in the two above
+  std::int64_t previous_stamp_ns = 0;
+  double acceleration_max = 0, jerk_max = 0, ee_speed_max = 0;
+  double demand_allowance_s = 0;  // the allowance of the demand under way
 
   double alpha_s = 0.0;  // the executor's, from the last AttentionState
   bool demand = false;   // the monitor demands a protective stop now
@@ -128,8 +135,13 @@ struct RunObserver::Safety {
     // One attention tick for the command to follow the demand, then the speed scale's
     // longest stop: from full speed while still accelerating at the rate bound (two
     // physics steps slack).
+    step_s = c.number("clock.physics_step_s");
     allowed_stop_s = ssm.tick_s + ssm.rate_max / ssm.accel_max + iso::stop(1.0, ssm.rate_max, ssm.accel_max).time_s +
-                     2 * c.number("clock.physics_step_s");
+                     2 * step_s;
+    velocity_limit = velocity_max * c.number("motion.velocity_scale");
+    acceleration_max = c.number("motion.acceleration_max");
+    jerk_max = c.number("motion.jerk_max");
+    ee_speed_max = c.number("motion.ee_speed_max");
   }
 
   double ee_speed(const msg::ArmVector& q, const msg::ArmVector& qd) const {
@@ -190,7 +202,7 @@ void RunObserver::on_command(const msg::JointCommand& c) {
       s.stopped_since_demand = true;
       safety_.max_stop_latency_s = std::max(safety_.max_stop_latency_s, t - s.demand_since_s);
     }
-    if (t - s.demand_since_s > s.allowed_stop_s && speed > kStillSpeed) {
+    if (t - s.demand_since_s > s.demand_allowance_s && speed > kStillSpeed) {
       // Moving during the demand is allowed only away from every person (the retreat
       // rule); anything else is a violation.
       if (const auto approach = s.moving_away(c.position, c.velocity, speed)) {
@@ -213,6 +225,7 @@ void RunObserver::on_command(const msg::JointCommand& c) {
   // it, was seen 2e-9 rad past it in two-humans seed 459258523 of the safety sweep;
   // a microradian is far below any joint encoder's resolution).
   constexpr double kCommandTolerance = 1e-6;
+  check_motion_limits(c, speed);
   if (c.mode == msg::JointCommandMode::Stop) return;
   for (int i = 0; i < model::kArmDof; ++i) {
     const double q = c.position[static_cast<std::size_t>(i)], qd = c.velocity[static_cast<std::size_t>(i)];
@@ -226,6 +239,46 @@ void RunObserver::on_command(const msg::JointCommand& c) {
     safety_.max_position_excess_rad = std::max(safety_.max_position_excess_rad, pos_excess);
     safety_.max_velocity_excess_radps = std::max(safety_.max_velocity_excess_radps, vel_excess);
   }
+}
+
+void RunObserver::check_motion_limits(const msg::JointCommand& c, double ee_speed) {
+  Safety& s = *checker_;
+  if (c.mode == msg::JointCommandMode::Stop) {
+    s.history = 0;
+    return;
+  }
+  const model::JointVector v = to_joints(c.velocity);
+  const double gap_s = static_cast<double>(c.stamp_ns - s.previous_stamp_ns) * 1e-9;
+  if (s.history > 0 && std::abs(gap_s - s.step_s) > 0.5 * s.step_s) s.history = 0;  // a gap in the stream
+  // A ratio beyond 1 by more than rounding of the finite differences is a violation.
+  constexpr double kRatioTolerance = 1e-3;
+  double worst = 0;
+  std::string what;
+  const auto note = [&](double ratio, double& max, const char* name) {
+    max = std::max(max, ratio);
+    if (ratio > worst) {
+      worst = ratio;
+      what = name;
+    }
+  };
+  for (int i = 0; i < model::kArmDof; ++i) {
+    note(std::abs(v[i]) / s.velocity_limit[i], safety_.max_joint_velocity_ratio, "velocity");
+    if (s.history >= 1)
+      note(std::abs(v[i] - s.previous_velocity[i]) / s.step_s / s.acceleration_max, safety_.max_joint_acceleration_ratio,
+           "acceleration");
+    if (s.history >= 2)
+      note(std::abs(v[i] - 2 * s.previous_velocity[i] + s.before_previous_velocity[i]) / (s.step_s * s.step_s) /
+               s.jerk_max,
+           safety_.max_joint_jerk_ratio, "jerk");
+  }
+  note(ee_speed / s.ee_speed_max, safety_.max_ee_speed_ratio, "end-effector speed");
+  if (worst > 1.0 + kRatioTolerance && safety_.motion_limit_violations++ == 0)
+    safety_.first_motion_limit_violation = "commanded " + what + " " + std::to_string(worst) + "x its limit at " +
+                                           std::to_string(static_cast<double>(c.stamp_ns) * 1e-9) + " s";
+  s.before_previous_velocity = s.previous_velocity;
+  s.previous_velocity = v;
+  s.previous_stamp_ns = c.stamp_ns;
+  s.history = std::min(s.history + 1, 2);
 }
 
 void RunObserver::on_joints(const msg::JointState& j) {
@@ -413,6 +466,12 @@ void RunObserver::on_attention(const msg::AttentionState& s) {
     if (demand && !c.demand) {
       ++safety_.stop_demands;
       c.demand_since_s = t;
+      // The stop must end within the stopping time the monitor's S_p assumed (its
+      // published T_r + T_s, less the reaction that came before the demand), and never
+      // later than the judge's own bound for the speed scale's filter.
+      c.demand_allowance_s =
+          std::max(c.allowed_stop_s, s.stop_time_s - c.ssm.reaction_time_s + c.ssm.tick_s + 2 * c.step_s);
+      safety_.max_stop_allowance_s = std::max(safety_.max_stop_allowance_s, c.demand_allowance_s);
       c.stopped_since_demand = c.have_command && c.command_ee_speed <= kStillSpeed;
     }
     c.demand = demand;
@@ -601,6 +660,9 @@ std::vector<std::string> RunObserver::safety_failures() const {
   if (safety_.limit_violations > 0)
     why.push_back("safety: " + std::to_string(safety_.limit_violations) + " joint limit violation(s), first " +
                   safety_.first_limit_violation);
+  if (safety_.motion_limit_violations > 0)
+    why.push_back("safety: " + std::to_string(safety_.motion_limit_violations) +
+                  " command(s) beyond the motion limits, first " + safety_.first_motion_limit_violation);
   return why;
 }
 
@@ -699,6 +761,13 @@ std::string RunObserver::json() const {
                      {"first_limit_violation", f.first_limit_violation.empty() ? json(nullptr) : json(f.first_limit_violation)},
                      {"max_position_excess_rad", f.max_position_excess_rad},
                      {"max_velocity_excess_radps", f.max_velocity_excess_radps},
+                     {"max_joint_velocity_ratio", f.max_joint_velocity_ratio},
+                     {"max_joint_acceleration_ratio", f.max_joint_acceleration_ratio},
+                     {"max_joint_jerk_ratio", f.max_joint_jerk_ratio},
+                     {"max_ee_speed_ratio", f.max_ee_speed_ratio},
+                     {"motion_limit_violations", f.motion_limit_violations},
+                     {"first_motion_limit_violation", f.first_motion_limit_violation.empty() ? json(nullptr) : json(f.first_motion_limit_violation)},
+                     {"max_stop_allowance_s", f.max_stop_allowance_s},
                      {"max_measured_position_excess_rad", f.max_measured_position_excess_rad},
                      {"max_ee_speed_near_human_mps", f.max_ee_speed_near_human},
                      {"min_true_separation_m", f.min_true_separation_m < 1e8 ? json(f.min_true_separation_m) : json(nullptr)},

@@ -86,6 +86,17 @@ struct SafetyFigures {
   std::string first_limit_violation;
   double max_position_excess_rad = 0;           // commanded, beyond [lower, upper]
   double max_velocity_excess_radps = 0;         // commanded, beyond the URDF velocity
+  // The commanded motion against the limits the trajectories are generated with
+  // (motion.*), from consecutive 1 kHz JointCommands (finite differences of the
+  // commanded velocities; pairs across a stop or a gap in the stream are skipped):
+  // ratios > 1 leave the limits.
+  double max_joint_velocity_ratio = 0;      // |q̇| / (URDF velocity × motion.velocity_scale)
+  double max_joint_acceleration_ratio = 0;  // |Δq̇/Δt| / motion.acceleration_max
+  double max_joint_jerk_ratio = 0;          // |Δ²q̇/Δt²| / motion.jerk_max
+  double max_ee_speed_ratio = 0;            // |J(q)·q̇| / motion.ee_speed_max
+  std::int64_t motion_limit_violations = 0; // commands with a ratio beyond 1 (+ rounding)
+  std::string first_motion_limit_violation;
+  double max_stop_allowance_s = 0;          // the longest allowance a demand was given
   double max_measured_position_excess_rad = 0;  // JointState, beyond [lower, upper]
   double max_ee_speed_near_human = 0;           // m/s, facts, while c_dist(h, r) < 1 m
   // Ground truth (WorldTruth).
@@ -207,6 +218,8 @@ class RunObserver final : public Node {
   bool print_events_ = false;
 
   void on_command(const msg::JointCommand& c);
+  // The commanded motion against the motion limits (SafetyFigures::max_joint_*_ratio).
+  void check_motion_limits(const msg::JointCommand& c, double ee_speed);
   void on_joints(const msg::JointState& j);
   void on_truth(const msg::WorldTruth& w);
   std::vector<std::string> safety_failures() const;
