@@ -226,7 +226,7 @@ struct ControllerNode::Impl : StopListener {
         robot(model::RobotModel::load_default()),
         kinematics(robot),
         attention(AttentionSystem::from_config(c)),
-        executor(AlphaLimits{c.number("motion.alpha_rate_max"), c.number("motion.alpha_accel_max")}),
+        executor(MotionLimits::from_config(c, robot), &kinematics),
         separation(SeparationParameters::from_config(c)),
         retreat(robot, kinematics, SeparationParameters::from_config(c)),
         physics_step_s(c.number("clock.physics_step_s")),
@@ -775,7 +775,7 @@ struct ControllerNode::Impl : StopListener {
           // close): it is presented where it is.
           const auto* h = human(task.human);
           if (h && (h->hands[0].distance_to_ee < kGraspedDistance || h->hands[1].distance_to_ee < kGraspedDistance)) {
-            executor.clear(q_command);
+            executor.stop_smoothly();
             next_step();
             return;
           }
@@ -786,7 +786,7 @@ struct ControllerNode::Impl : StopListener {
           if (const auto* o = object(task.object)) {
             const Eigen::Vector3d grasp = to_eigen(o->pose.position) + Eigen::Vector3d(0, 0, 0.05 - kGraspDepth);
             if ((grasp - kinematics.tcp_pose(to_eigen(q_command)).translation()).norm() < kReceiveArrived) {
-              executor.clear(q_command);
+              executor.stop_smoothly();
               next_step();
               return;
             }
@@ -978,7 +978,7 @@ struct ControllerNode::Impl : StopListener {
     // The robot's speed at α_s = 1 on its current path: J(q)·TR'(τ).
     const auto jac = kinematics.tcp_jacobian(to_eigen(q_command));
     const double robot_full = (jac.topRows<3>() * to_eigen(qd_full)).norm();
-    SeparationInput in{min_separation, approach, robot_full, executor.alpha_s()};
+    SeparationInput in{min_separation, approach, robot_full, executor.alpha_s(), &executor};
     const auto out = separation.update(in);
     if (out.protective_stop && !separation_demand)
       emit(msg::EventLevel::Warning, "protective_stop",
@@ -1024,7 +1024,7 @@ struct ControllerNode::Impl : StopListener {
           held_ptr = &held;
         }
       const auto verdict = retreat.check(executor.trajectory(), executor.tau(), direction, human_parts, held_ptr,
-                                         separation.protective_distance(in, 0.0));
+                                         separation.protective_distance(in, 0.0), &executor);
       if (verdict.allowed) {
         retreating = true;
         separation_stop = false;
