@@ -333,6 +333,7 @@ TEST(MotionLimits, TheAlphaFilterAloneBreaksTheLimits) {
   while (tau < tau_peak) run(1.0, 1);
   run(0.0, 800);
   run(-1.0, 800);
+  std::printf("the alpha filter alone: %s\n", describe(check).c_str());
   EXPECT_FALSE(check.within()) << describe(check);
   EXPECT_GT(check.acceleration, 1.2) << describe(check);
 }
