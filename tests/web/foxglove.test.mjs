@@ -90,3 +90,31 @@ test('a client without the subprotocol is refused', async () => {
   });
   assert.equal(status, 403);
 });
+
+test('a client offering only foxglove.sdk.v1 (the current SDK\'s name) is served', async () => {
+  const ws = new WebSocket(`ws://127.0.0.1:${system.foxglove_port}`, ['foxglove.sdk.v1']);
+  const sdk = new FoxgloveClient({ ws });
+  const got = { serverInfo: [], channels: [], messages: [], errors: [] };
+  sdk.on('serverInfo', (m) => got.serverInfo.push(m));
+  sdk.on('advertise', (channels) => got.channels.push(...channels));
+  sdk.on('error', (e) => got.errors.push(String(e)));
+  sdk.on('message', ({ subscriptionId, data }) => got.messages.push({ subscriptionId, text: new TextDecoder().decode(data) }));
+  try {
+    await until(() => got.serverInfo.length > 0 && got.channels.length > 0, 10000, 'handshake');
+    assert.equal(ws.protocol, 'foxglove.sdk.v1');
+    assert.equal(got.serverInfo[0].name, 'heed');
+    const topics = got.channels.map((c) => c.topic);
+    for (const t of ['heed/AttentionState', 'heed/WorldTruth', 'heed/Event', '/scene', '/tf'])
+      assert.ok(topics.includes(t), `advertises ${t}`);
+    const channel = got.channels.find((c) => c.topic === 'heed/AttentionState');
+    const id = sdk.subscribe(channel.id);
+    const mine = () => got.messages.filter((m) => m.subscriptionId === id);
+    await until(() => mine().length >= 3, 15000, 'messages');
+    const value = JSON.parse(mine().at(-1).text);
+    assert.equal(schemaError(JSON.parse(channel.schema), value), '');
+    assert.equal(value.behaviours.length, 7);
+    assert.deepEqual(got.errors, []);
+  } finally {
+    sdk.close();
+  }
+});

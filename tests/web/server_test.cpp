@@ -492,3 +492,85 @@ TEST(FoxgloveServer, HandshakeAdvertisesChannelsAndStreamsSubscriptions) {
   EXPECT_EQ((*again)["sessionId"], "session-2");
   server.stop();
 }
+
+// Foxglove's current SDK and ros-foxglove-bridge 3.x name the protocol foxglove.sdk.v1
+// (the same messages as foxglove.websocket.v1) and offer that name alone.
+TEST(FoxgloveServer, ServesAClientOfferingOnlyTheSdkSubprotocol) {
+  const auto site = make_site();
+  auto options = options_for(site);
+  options.foxglove_channels = web::default_foxglove_channels();
+  web::WebServer server(options);
+  ASSERT_EQ(server.start(), std::nullopt);
+  Client client(server.foxglove_port(), "/", "", "foxglove.sdk.v1");
+  ASSERT_TRUE(client.connected()) << client.error().message();
+  EXPECT_EQ(client.response()[http::field::sec_websocket_protocol], "foxglove.sdk.v1");
+  auto op_is = [](std::string op) { return [op](const json& j) { return j.value("op", "") == op; }; };
+  const auto info = client.read_until(op_is("serverInfo"));
+  ASSERT_TRUE(info);
+  EXPECT_EQ((*info)["name"], "heed");
+  const auto advertise = client.read_until(op_is("advertise"));
+  ASSERT_TRUE(advertise);
+  EXPECT_EQ((*advertise)["channels"].size(), static_cast<std::size_t>(transport::kTopicCount) + 2);
+  std::uint32_t event_channel = 0;
+  for (const auto& c : (*advertise)["channels"]) {
+    if (c["topic"] == "heed/Event") event_channel = c["id"];
+  }
+  ASSERT_NE(event_channel, 0u);
+  client.send(json{{"op", "subscribe"}, {"subscriptions", {{{"id", 4}, {"channelId", event_channel}}}}}.dump());
+  std::this_thread::sleep_for(100ms);
+  server.foxglove_publish(event_channel, 987654321, R"({"kind":"handover"})");
+  std::optional<std::string> data;
+  for (int i = 0; i < 20 && !(data && client.last_binary()); ++i) data = client.read();
+  ASSERT_TRUE(data && client.last_binary());
+  ASSERT_GE(data->size(), 13u);
+  EXPECT_EQ((*data)[0], 0x01);
+  EXPECT_EQ(static_cast<unsigned char>((*data)[1]), 4u);
+  std::uint64_t t = 0;
+  for (int i = 0; i < 8; ++i) t |= static_cast<std::uint64_t>(static_cast<unsigned char>((*data)[5 + static_cast<std::size_t>(i)])) << (8 * i);
+  EXPECT_EQ(t, 987654321u);
+  EXPECT_EQ(data->substr(13), R"({"kind":"handover"})");
+  server.stop();
+}
+
+// The answer is the subprotocol the client offered, foxglove.sdk.v1 when it offers
+// both; a client offering neither is refused with the names it must offer.
+TEST(FoxgloveServer, AnswersWithTheOfferedSubprotocolPreferringTheSdkName) {
+  const auto site = make_site();
+  web::WebServer server(options_for(site));
+  ASSERT_EQ(server.start(), std::nullopt);
+  const int port = server.foxglove_port();
+  Client both(port, "/", "", "foxglove.websocket.v1, foxglove.sdk.v1");
+  ASSERT_TRUE(both.connected()) << both.error().message();
+  EXPECT_EQ(both.response()[http::field::sec_websocket_protocol], "foxglove.sdk.v1");
+  Client legacy(port, "/", "", "foxglove.websocket.v1");
+  ASSERT_TRUE(legacy.connected()) << legacy.error().message();
+  EXPECT_EQ(legacy.response()[http::field::sec_websocket_protocol], "foxglove.websocket.v1");
+  // Served: serverInfo comes after the connection is counted.
+  auto server_info = [](const json& j) { return j.value("op", "") == "serverInfo"; };
+  EXPECT_TRUE(both.read_until(server_info));
+  EXPECT_TRUE(legacy.read_until(server_info));
+  // A name that only contains an accepted one is not it.
+  Client other(port, "/", "", "foxglove.sdk.v10");
+  EXPECT_FALSE(other.connected());
+  {
+    net::io_context ioc;
+    beast::tcp_stream stream(ioc);
+    stream.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
+    http::request<http::empty_body> req{http::verb::get, "/", 11};
+    req.set(http::field::host, "127.0.0.1");
+    req.set(http::field::upgrade, "websocket");
+    req.set(http::field::connection, "upgrade");
+    req.set(http::field::sec_websocket_key, "dGhlIHNhbXBsZSBub25jZQ==");
+    req.set(http::field::sec_websocket_version, "13");
+    req.set(http::field::sec_websocket_protocol, "json");
+    http::write(stream, req);
+    beast::flat_buffer buffer;
+    http::response<http::string_body> res;
+    http::read(stream, buffer, res);
+    EXPECT_EQ(res.result(), http::status::forbidden);
+    EXPECT_EQ(res.body(), "subprotocol foxglove.sdk.v1 or foxglove.websocket.v1 required\n");
+  }
+  EXPECT_EQ(server.stats().refused_upgrades, 2);
+  EXPECT_EQ(server.stats().foxglove_clients, 2);
+  server.stop();
+}

@@ -34,9 +34,7 @@ struct DashboardFrame {
 class DashboardSession final : public WsSession {
  public:
   explicit DashboardSession(DashboardProtocol& protocol)
-      : WsSession({static_cast<std::size_t>(protocol.options_.client_queue_frames), protocol.options_.max_frame_bytes,
-                   protocol.options_.client_rate_hz, protocol.options_.client_burst},
-                  protocol.stats_),
+      : WsSession(WsLimits::from(protocol.options_), protocol.stats_),
         protocol_(protocol) {}
 
   // Queues a frame, unless the client is acknowledging frames and has fallen more

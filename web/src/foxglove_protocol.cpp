@@ -13,9 +13,7 @@ using nlohmann::json;
 class FoxgloveSession final : public WsSession {
  public:
   explicit FoxgloveSession(FoxgloveProtocol& protocol)
-      : WsSession({static_cast<std::size_t>(protocol.options_.client_queue_frames), protocol.options_.max_frame_bytes,
-                   protocol.options_.client_rate_hz, protocol.options_.client_burst},
-                  protocol.stats_),
+      : WsSession(WsLimits::from(protocol.options_), protocol.stats_),
         protocol_(protocol) {}
 
   // Message data (op 0x01): subscription id (u32 LE), log time (u64 LE ns), payload.
@@ -98,7 +96,7 @@ FoxgloveProtocol::FoxgloveProtocol(const ServerOptions& options, SharedStats& st
     : options_(options), stats_(stats) {
   policy_.any_local_port = true;
   policy_.origins = options.foxglove_origins;
-  policy_.subprotocols = {"foxglove.websocket.v1"};
+  policy_.subprotocols = {"foxglove.sdk.v1", "foxglove.websocket.v1"};
   for (const auto& c : options_.foxglove_channels) channels_[c.id] = &c;
   session_id_ = std::to_string(
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
@@ -108,7 +106,7 @@ FoxgloveProtocol::FoxgloveProtocol(const ServerOptions& options, SharedStats& st
 FoxgloveProtocol::~FoxgloveProtocol() = default;
 
 HttpReply FoxgloveProtocol::get(std::string_view) const {
-  return {426, "text/plain; charset=utf-8", "Foxglove WebSocket server (foxglove.websocket.v1)\n"};
+  return {426, "text/plain; charset=utf-8", "Foxglove WebSocket server (foxglove.sdk.v1, foxglove.websocket.v1)\n"};
 }
 
 std::shared_ptr<WsSession> FoxgloveProtocol::make_session() { return std::make_shared<FoxgloveSession>(*this); }

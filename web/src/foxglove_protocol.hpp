@@ -1,6 +1,8 @@
-// The Foxglove port: the Foxglove WebSocket protocol foxglove.websocket.v1 (JSON
-// encoding, jsonschema). The server sends serverInfo and advertise; clients subscribe
-// and unsubscribe; samples go out as binary message data. io thread only.
+// The Foxglove port: the Foxglove WebSocket protocol (JSON encoding, jsonschema), under
+// either subprotocol name Foxglove clients offer: foxglove.sdk.v1 (the current SDK,
+// ros-foxglove-bridge 3.x) or foxglove.websocket.v1 (the same messages). The server
+// sends serverInfo and advertise; clients subscribe and unsubscribe; samples go out
+// as binary message data. io thread only.
 #pragma once
 
 #include <cstdint>

@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "heed/web/server.hpp"
 #include "server_stats.hpp"
 
 namespace heed::web {
@@ -48,12 +49,18 @@ struct WsAcceptance {
 [[nodiscard]] WsAcceptance check_upgrade(const WsAcceptPolicy& policy, int port, std::string_view target,
                                          std::string_view origin, std::string_view offered);
 
-// Per-session limits, from ServerOptions.
+// Per-session limits.
 struct WsLimits {
-  std::size_t queue_messages = 64;  // droppable messages queued at most (client_queue_frames)
+  std::size_t queue_messages = 64;  // droppable messages queued at most
   std::size_t max_frame_bytes = 1 << 20;  // a larger inbound message closes the connection (1009)
   double rate_hz = 100.0;  // inbound messages per second; 0 = no limit
   int burst = 200;
+
+  // client_queue_frames, max_frame_bytes, client_rate_hz, client_burst.
+  static WsLimits from(const ServerOptions& options) {
+    return {static_cast<std::size_t>(options.client_queue_frames), options.max_frame_bytes, options.client_rate_hz,
+            options.client_burst};
+  }
 };
 
 class WsSession : public std::enable_shared_from_this<WsSession> {

@@ -9,8 +9,10 @@
 //                     event and status (sent at once, never dropped), dropped (how
 //                     many frames this client lost), reply (answer to a command);
 //   client -> server: any text message goes to the MessageHandler (commands).
-// The Foxglove port speaks foxglove.websocket.v1 (JSON encoding, jsonschema):
-// serverInfo, advertise, subscribe/unsubscribe and binary message data.
+// The Foxglove port speaks the Foxglove WebSocket protocol (JSON encoding, jsonschema):
+// serverInfo, advertise, subscribe/unsubscribe and binary message data. It answers to
+// either name of it: foxglove.sdk.v1 (the current Foxglove SDK, ros-foxglove-bridge
+// 3.x; preferred when both are offered) or foxglove.websocket.v1.
 //
 // Back pressure: every client has a bounded queue. A frame that would overflow it
 // replaces the oldest queued frame of a high-rate stream (events and status are never
