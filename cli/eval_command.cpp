@@ -38,6 +38,7 @@ std::optional<config::Config> load_config(const char* who, const std::string& fi
 constexpr const char* kUsage =
     "usage: heed eval paper  [--trials N] [--participants N] [--phases LIST] [--no-baseline] [options]\n"
     "       heed eval safety --seeds N [options]\n"
+    "       heed eval merge DIR... [--out DIR] [--junit FILE]\n"
     "       heed eval mirror [--levels LIST] [--scenario NAME] [--duration S] (heed eval mirror --help)\n"
     "\n"
     "paper:  the paper's second experiment (sect. 3.2.2) with five simulated participants,\n"
@@ -47,6 +48,8 @@ constexpr const char* kUsage =
     "safety: N randomised seeds over every scenario (starter scenarios with jittered\n"
     "        timelines, and participant trials): contacts, minimum separation, protective\n"
     "        stops, success rate, the seeds of every failure with the command to replay it.\n"
+    "merge:  joins the --out directories of the shards of one campaign (--shard K/N)\n"
+    "        into the report of the whole, every figure recomputed from the runs.\n"
     "\n"
     "options:\n"
     "  --trials N         trials per participant and phase (paper; default 4)\n"
@@ -64,7 +67,9 @@ constexpr const char* kUsage =
     "  --config FILE      parameter file (default config/heed.json)\n"
     "  --set KEY=VALUE    override a parameter (repeatable)\n"
     "  --timeout S        wall-clock limit of one run (default 900)\n"
-    "  --quiet            no progress bar\n";
+    "  --quiet            no progress bar\n"
+    "  --shard K/N        run only the K-th of N disjoint parts of the job list (K in 1..N)\n"
+    "  --junit FILE       a JUnit XML report, one testcase per run\n";
 
 struct EvalArgs {
   std::string what;
@@ -154,6 +159,17 @@ std::optional<EvalArgs> parse_args(int argc, char** argv, std::string& error) {
       auto n = integer(i, "--mcap-rate", 0, 1000);
       if (!n) return std::nullopt;
       a.mcap_rate_hz = static_cast<double>(*n);
+    } else if (arg == "--shard") {
+      auto v = value(i, "--shard");
+      if (!v) return std::nullopt;
+      if (auto e = eval::parse_shard(*v, a.shard, a.shards); !e.empty()) {
+        error = "heed eval: " + e;
+        return std::nullopt;
+      }
+    } else if (arg == "--junit") {
+      auto v = value(i, "--junit");
+      if (!v) return std::nullopt;
+      a.junit = *v;
     } else if (arg == "--no-baseline") {
       a.baseline = false;
     } else if (arg == "--quiet") {
@@ -300,8 +316,31 @@ int eval_mirror_main(int argc, char** argv) {
 
 }  // namespace
 
+// heed eval merge DIR... [--out DIR] [--junit FILE]
+int eval_merge_main(int argc, char** argv) {
+  std::vector<std::string> dirs;
+  std::string out = "eval-merged", junit;
+  for (int i = 2; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--out" || arg == "--junit") {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "heed eval merge: %s needs a value\n\n%s", arg.c_str(), kUsage);
+        return 2;
+      }
+      (arg == "--out" ? out : junit) = argv[++i];
+    } else if (arg.starts_with("--")) {
+      std::fprintf(stderr, "heed eval merge: unknown option '%s'\n\n%s", arg.c_str(), kUsage);
+      return 2;
+    } else {
+      dirs.push_back(arg);
+    }
+  }
+  return eval::run_merge(dirs, out, junit);
+}
+
 int eval_main(int argc, char** argv) {
   if (argc >= 2 && std::strcmp(argv[1], "mirror") == 0) return eval_mirror_main(argc, argv);
+  if (argc >= 2 && std::strcmp(argv[1], "merge") == 0) return eval_merge_main(argc, argv);
   for (int i = 1; i < argc; ++i)
     if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
       std::fputs(kUsage, stdout);

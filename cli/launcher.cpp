@@ -42,6 +42,7 @@
 #include "heed/core/config.hpp"
 #include "heed/core/node_runner.hpp"
 #include "heed/eval/inproc_run.hpp"
+#include "heed/eval/junit.hpp"
 #include "heed/eval/run_observer.hpp"
 #include "heed/core/dds_transport.hpp"
 #include "heed/twin/scenario.hpp"
@@ -77,6 +78,8 @@ struct RunOptions {
   std::string bin_dir;
   int http_port = -1;
   int foxglove_port = -1;
+  std::string junit;    // --junit FILE.xml: the run as a JUnit test case
+  std::string command;  // the command line without --junit (the replay command)
 };
 
 const char* kUsage =
@@ -96,6 +99,7 @@ const char* kUsage =
     "                       publishes TwinDivergence (set twin.perturbation.level for a\n"
     "                       sim twin whose dynamics differ from the mirror's model)\n"
     "  --record FILE.mcap   record every topic\n"
+    "  --junit FILE.xml     write the run's result as a JUnit XML test report\n"
     "  --config FILE        parameter file (default config/heed.json)\n"
     "  --set KEY=VALUE      override one parameter (repeatable)\n"
     "  --http-port P        dashboard port (default web.http_port, 8080)\n"
@@ -105,6 +109,10 @@ const char* kUsage =
 std::optional<RunOptions> parse(int argc, char** argv, std::string& error) {
   RunOptions o;
   bool scenario_given = false;
+  o.command = "heed run";
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], "--junit") == 0) ++i;
+    else o.command += " " + std::string(argv[i]);
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](const char* name) -> std::optional<std::string> {
@@ -127,6 +135,12 @@ std::optional<RunOptions> parse(int argc, char** argv, std::string& error) {
       }
       return n;
     };
+    if (a == "--junit") {
+      auto v = value("--junit");
+      if (!v) return std::nullopt;
+      o.junit = *v;
+      continue;
+    }
     if (a == "--headless") o.headless = true;
     else if (a == "--inproc") o.inproc = true;
     else if (a == "--processes") o.inproc = false;
@@ -446,6 +460,7 @@ class ObservedRun {
 };
 
 int run_processes(const RunOptions& o, const config::Config& config) {
+  const auto run_start = std::chrono::steady_clock::now();
   const std::string bin = o.bin_dir.empty() ? self_dir() : o.bin_dir;
   // The run's seed: --seed, else the scenario's (as heed run --inproc), so that every
   // process gets the same one.
@@ -468,7 +483,7 @@ int run_processes(const RunOptions& o, const config::Config& config) {
   std::unique_ptr<ObservedRun> observed;
   const auto make_observer = [&] {
     observed.reset();
-    if (!o.json && !o.until_done) return;
+    if (!o.json && !o.until_done && o.junit.empty()) return;
     const auto loaded = twin::load_scenario(o.scenario);
     if (!loaded.ok()) return;
     try {
@@ -674,7 +689,7 @@ int run_processes(const RunOptions& o, const config::Config& config) {
     if (stop) break;
   }
   stop_all(children);
-  if (observed && o.json) {
+  if (observed && (o.json || !o.junit.empty())) {
     const RunObserver& observer = observed->finish();
     // The observer's figures plus the supervisor's: restarts per process and, when it
     // gave up, the reason (the run then failed).
@@ -687,10 +702,14 @@ int run_processes(const RunOptions& o, const config::Config& config) {
         const auto f = report["failure"];
         report["failure"] = "supervisor: " + gave_up + (f.is_string() ? "; " + f.get<std::string>() : "");
       }
-      std::printf("%s\n", report.dump().c_str());
-    } else {
-      std::printf("%s\n", observer.json().c_str());
     }
+    const std::string result = report.is_object() ? report.dump() : observer.json();
+    if (o.json) std::printf("%s\n", result.c_str());
+    if (!o.junit.empty())
+      if (auto e = eval::write_run_junit(o.junit, result, o.command, o.record, std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count()); !e.empty()) {
+        std::fprintf(stderr, "heed run: --junit: %s\n", e.c_str());
+        if (exit_code == 0) exit_code = 1;
+      }
   }
   return exit_code;
 }
@@ -741,7 +760,18 @@ int run_main(int argc, char** argv) {
     in.realtime = !options->lockstep;
     in.until_done = options->until_done;
     in.json = options->json;
-    return run_inproc(in);
+    std::string result;
+    if (!options->junit.empty()) in.result_json = &result;
+    const auto start = std::chrono::steady_clock::now();
+    int rc = run_inproc(in);
+    if (!options->junit.empty())
+      if (auto e = eval::write_run_junit(options->junit, result, options->command, "",
+                                         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+          !e.empty()) {
+        std::fprintf(stderr, "heed run: --junit: %s\n", e.c_str());
+        if (rc == 0) rc = 1;
+      }
+    return rc;
   }
   return run_processes(run, config);
 }

@@ -16,6 +16,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libpng-dev zlib1g-dev liblz4-dev libzstd-dev zstd
   iproute2 tcpdump nftables
+  libxml2-utils
   libddsc0debian openssl clang libclang-rt-14-dev
   chromium
 )

@@ -22,6 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "heed/eval/junit.hpp"
 #include "heed/eval/mcap_trial_recorder.hpp"
 #include "heed/eval/mirror_campaign.hpp"
 #include "heed/eval/trace_recorder.hpp"
@@ -402,6 +403,211 @@ std::optional<std::string> prepare_costmaps(const config::Config& config) {
 }
 }  // namespace
 
+namespace {
+
+// --- shards ------------------------------------------------------------------------
+//
+// A shard runs the jobs i of the campaign's list with i % shards == shard - 1 (so that
+// each shard gets every family alike) and writes DIR/shard.json: the campaign's
+// identity (what must agree between shards), its place, and each of its jobs with the
+// index in the whole list, everything the runner knew about the run beside its record
+// (runs/*.json): the crash text and the MCAP log kept.
+
+json job_json(const TrialOutcome& o, std::size_t index) {
+  return json{{"index", index},
+              {"name", o.job.name},
+              {"participant", o.job.participant},
+              {"phase", o.job.phase},
+              {"trial", o.job.trial},
+              {"seed", o.job.seed},
+              {"scenario", o.job.scenario_path.string()},
+              {"fixed_rate", o.job.fixed_rate},
+              {"sets", o.job.sets},
+              {"crash", o.crash},
+              {"run", o.run_json.filename().string()},
+              {"mcap", o.mcap.empty() ? std::string() : o.mcap.filename().string()}};
+}
+
+std::string write_manifest(const fs::path& out, const json& identity, const CampaignOptions& a, std::size_t total,
+                           const std::vector<std::size_t>& index, const std::vector<TrialOutcome>& outcomes,
+                           double wall_s) {
+  json jobs = json::array();
+  for (std::size_t i = 0; i < outcomes.size(); ++i) jobs.push_back(job_json(outcomes[i], index[i]));
+  const json m{{"identity", identity}, {"shard", a.shard},     {"shards", a.shards}, {"total_jobs", total},
+               {"jobs_at_once", a.jobs}, {"command", a.command}, {"wall_s", wall_s}, {"jobs", jobs}};
+  if (!write_text(out / "shard.json", m.dump(1) + "\n")) return "cannot write " + (out / "shard.json").string();
+  return "";
+}
+
+// This shard's part of `all`, and the jobs' indexes in it.
+std::vector<TrialJob> shard_part(const std::vector<TrialJob>& all, const CampaignOptions& a,
+                                 std::vector<std::size_t>& index) {
+  std::vector<TrialJob> part;
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (static_cast<int>(i % static_cast<std::size_t>(a.shards)) == a.shard - 1) {
+      part.push_back(all[i]);
+      index.push_back(i);
+    }
+  return part;
+}
+
+json paper_identity(const CampaignOptions& a) {
+  return json{{"campaign", "paper"}, {"seed", a.seed},         {"participants", a.participants},
+              {"trials", a.trials},  {"phases", a.phases},     {"baseline", a.baseline}};
+}
+json safety_identity(const CampaignOptions& a) {
+  return json{{"campaign", "safety"}, {"seed", a.seed}, {"seeds", a.seeds}};
+}
+
+std::string mode_stem(const TrialOutcome& o) { return o.job.name + "." + mode_of(o.job); }
+
+}  // namespace
+
+std::vector<JUnitCase> junit_cases(const std::string& campaign, const std::vector<TrialOutcome>& outcomes) {
+  std::vector<JUnitCase> cases;
+  for (const auto& o : outcomes) {
+    JUnitCase c;
+    c.classname = campaign + "." + o.job.participant + (campaign == "paper" ? "." + o.job.phase : std::string());
+    c.name = mode_stem(o) + " seed " + std::to_string(o.job.seed);
+    c.time_s = o.wall_s;
+    if (!o.success) {
+      c.failure = o.failure.empty() ? std::string("failed") : o.failure;
+      c.error = !o.crash.empty() || !o.ran;
+      c.failure_type = c.error ? "crash" : o.contacts > 0 ? "contact" : "failure";
+    }
+    c.system_out = "replay: " + replay_command(o) + "\n";
+    if (!o.mcap.empty()) c.system_out += "mcap: " + fs::absolute(o.mcap).string() + "\n";
+    c.system_out += "log: " + fs::absolute(o.log).string() + "\n";
+    cases.push_back(std::move(c));
+  }
+  return cases;
+}
+
+std::string parse_shard(const std::string& text, int& shard, int& shards) {
+  const auto slash = text.find('/');
+  auto whole = [](const std::string& s, long& v) {
+    char* end = nullptr;
+    v = std::strtol(s.c_str(), &end, 10);
+    return !s.empty() && end != s.c_str() && *end == '\0';
+  };
+  long k = 0, n = 0;
+  if (slash == std::string::npos || !whole(text.substr(0, slash), k) || !whole(text.substr(slash + 1), n))
+    return "--shard '" + text + "': expected K/N, e.g. 2/8";
+  if (n < 1 || n > 100000) return "--shard '" + text + "': N must be in [1, 100000]";
+  if (k < 1 || k > n) return "--shard '" + text + "': K must be in [1, " + std::to_string(n) + "]";
+  shard = static_cast<int>(k);
+  shards = static_cast<int>(n);
+  return "";
+}
+
+namespace {
+
+// The report of a paper campaign from its outcomes (a single run or merged shards),
+// the JUnit file, the summary line; the exit code.
+int finish_paper(const fs::path& out, const CampaignOptions& a, std::vector<TrialOutcome> outcomes, double wall_s,
+                 const char* who) {
+  PaperCampaign c;
+  c.participants = a.participants;
+  c.trials = a.trials;
+  c.seed = a.seed;
+  c.phases = a.phases;
+  c.wall_s = wall_s;
+  c.jobs = a.jobs;
+  c.command = a.command;
+  if (!a.junit.empty())
+    if (auto e = write_junit(a.junit, "heed eval paper", junit_cases("paper", outcomes), wall_s); !e.empty()) {
+      std::fprintf(stderr, "%s: --junit: %s\n", who, e.c_str());
+      return 1;
+    }
+  for (auto& o : outcomes) (o.job.fixed_rate ? c.fixed : c.adaptive).push_back(std::move(o));
+  const std::string err = write_paper_report(out, c);
+  if (!err.empty()) {
+    std::fprintf(stderr, "%s: %s\n", who, err.c_str());
+    return 1;
+  }
+  std::size_t failed = 0;
+  std::int64_t contacts = 0, touches = 0;
+  const std::size_t runs = c.adaptive.size() + c.fixed.size();
+  for (const auto& o : c.adaptive) {
+    failed += o.success ? 0 : 1;
+    contacts += o.contacts;
+    touches += o.touches_at_rest;
+  }
+  std::fprintf(stderr,
+               "%s: %zu runs in %.1f s (%.1f runs/min); attentional failures %zu/%zu, contacts %lld, "
+               "touches at rest %lld; report %s\n",
+               who, runs, c.wall_s, 60.0 * static_cast<double>(runs) / std::max(1e-9, c.wall_s), failed,
+               c.adaptive.size(), static_cast<long long>(contacts), static_cast<long long>(touches),
+               (out / "report.md").c_str());
+  return g_interrupted ? 130 : 0;
+}
+
+int finish_safety(const fs::path& out, const CampaignOptions& a, std::vector<TrialOutcome> outcomes, double wall_s,
+                  const char* who) {
+  SafetyCampaign c;
+  if (!a.junit.empty())
+    if (auto e = write_junit(a.junit, "heed eval safety", junit_cases("safety", outcomes), wall_s); !e.empty()) {
+      std::fprintf(stderr, "%s: --junit: %s\n", who, e.c_str());
+      return 1;
+    }
+  c.runs = std::move(outcomes);
+  c.wall_s = wall_s;
+  c.seeds = a.seeds;
+  c.seed = a.seed;
+  c.jobs = a.jobs;
+  c.command = a.command;
+  const std::string err = write_safety_report(out, c);
+  if (!err.empty()) {
+    std::fprintf(stderr, "%s: %s\n", who, err.c_str());
+    return 1;
+  }
+  std::int64_t contacts = 0, touches = 0;
+  for (const auto& r : c.runs) {
+    contacts += r.contacts;
+    touches += r.touches_at_rest;
+  }
+  std::fprintf(stderr, "%s: %zu runs in %.1f s, %lld contact(s), %lld touch(es) at rest; report %s\n", who,
+               c.runs.size(), c.wall_s, static_cast<long long>(contacts), static_cast<long long>(touches),
+               (out / "report.md").c_str());
+  if (g_interrupted) return 130;
+  return contacts == 0 ? 0 : 1;
+}
+
+RunnerOptions runner_options(const CampaignOptions& a, const config::Config& config, const char* label) {
+  RunnerOptions ro;
+  ro.out = a.out;
+  ro.config = config;
+  ro.jobs = a.jobs;
+  ro.progress = !a.quiet;
+  ro.trial_timeout_s = a.timeout_s;
+  ro.label = label;
+  return ro;
+}
+
+// Runs this shard's part of `all`, writes shard.json; the outcomes.
+std::optional<std::vector<TrialOutcome>> run_shard(const std::vector<TrialJob>& all, const CampaignOptions& a,
+                                                   const RunnerOptions& ro, const json& identity, double& wall_s) {
+  std::vector<std::size_t> index;
+  const auto part = shard_part(all, a, index);
+  const auto start = std::chrono::steady_clock::now();
+  auto outcomes = run_trials(part, ro);
+  wall_s = seconds_since(start);
+  std::vector<std::size_t> kept;
+  std::vector<TrialOutcome> ran;
+  for (std::size_t i = 0; i < outcomes.size(); ++i)
+    if (outcomes[i].crash != "not run (interrupted)") {
+      kept.push_back(index[i]);
+      ran.push_back(std::move(outcomes[i]));
+    }
+  if (auto e = write_manifest(ro.out, identity, a, all.size(), kept, ran, wall_s); !e.empty()) {
+    std::fprintf(stderr, "heed eval: %s\n", e.c_str());
+    return std::nullopt;
+  }
+  return ran;
+}
+
+}  // namespace
+
 int run_paper_campaign(const CampaignOptions& a, const config::Config& config) {
   if (auto err = prepare_costmaps(config)) {
     std::fprintf(stderr, "heed eval: costmaps: %s\n", err->c_str());
@@ -414,55 +620,19 @@ int run_paper_campaign(const CampaignOptions& a, const config::Config& config) {
     std::fprintf(stderr, "heed eval: %s\n", error.c_str());
     return 1;
   }
-  RunnerOptions ro;
-  ro.out = out;
-  ro.config = config;
-  ro.jobs = a.jobs;
-  ro.progress = !a.quiet;
-  ro.trial_timeout_s = a.timeout_s;
-  ro.label = "heed eval paper";
+  RunnerOptions ro = runner_options(a, config, "heed eval paper");
   ro.mcap = a.mcap != "none";
   ro.mcap_failed_only = a.mcap == "failed";
   ro.mcap_rate_hz = a.mcap_rate_hz;
-  const auto start = std::chrono::steady_clock::now();
-  auto outcomes = run_trials(all, ro);
-  std::erase_if(outcomes, [](const TrialOutcome& o) { return o.crash == "not run (interrupted)"; });
-  PaperCampaign c;
-  c.participants = a.participants;
-  c.trials = a.trials;
-  c.seed = a.seed;
-  c.phases = a.phases;
-  c.wall_s = seconds_since(start);
-  c.jobs = a.jobs;
-  c.command = a.command;
-  for (auto& o : outcomes) (o.job.fixed_rate ? c.fixed : c.adaptive).push_back(std::move(o));
-  const std::string err = write_paper_report(out, c);
-  if (!err.empty()) {
-    std::fprintf(stderr, "heed eval paper: %s\n", err.c_str());
-    return 1;
-  }
-  std::size_t failed = 0;
-  std::int64_t contacts = 0, touches = 0;
-  const std::size_t runs = c.adaptive.size() + c.fixed.size();
-  for (const auto& o : c.adaptive) {
-    failed += o.success ? 0 : 1;
-    contacts += o.contacts;
-    touches += o.touches_at_rest;
-  }
-  std::fprintf(stderr,
-               "heed eval paper: %zu runs in %.1f s (%.1f runs/min); attentional failures %zu/%zu, contacts %lld, "
-               "touches at rest %lld; report %s\n",
-               runs, c.wall_s, 60.0 * static_cast<double>(runs) / std::max(1e-9, c.wall_s), failed, c.adaptive.size(),
-               static_cast<long long>(contacts), static_cast<long long>(touches), (out / "report.md").c_str());
-  return g_interrupted ? 130 : 0;
+  double wall = 0;
+  auto outcomes = run_shard(all, a, ro, paper_identity(a), wall);
+  if (!outcomes) return 1;
+  return finish_paper(out, a, std::move(*outcomes), wall, "heed eval paper");
 }
 
-int run_safety_campaign(const CampaignOptions& a, const config::Config& config) {
-  if (auto err = prepare_costmaps(config)) {
-    std::fprintf(stderr, "heed eval: costmaps: %s\n", err->c_str());
-    return 1;
-  }
-  const fs::path out = a.out;
+namespace {
+// The safety sweep's job list: the same for every shard of a campaign.
+std::optional<std::vector<TrialJob>> safety_jobs(const CampaignOptions& a, const fs::path& out) {
   fs::create_directories(out / "scenarios");
   const auto starters = twin::list_scenarios();
   const auto& people = twin::paper_participants();
@@ -487,17 +657,20 @@ int run_safety_campaign(const CampaignOptions& a, const config::Config& config) 
       if (!doc.ok()) {
         std::fprintf(stderr, "heed eval: generated scenario %s is invalid: %s\n", doc.name.c_str(),
                      doc.scenario.error.c_str());
-        return 1;
+        return std::nullopt;
       }
       job.name = "s" + std::to_string(k + 1) + "-" + doc.name;
       job.phase = std::string(twin::to_string(phase));
       job.scenario_path = fs::absolute(out / "scenarios" / (job.name + ".json"));
-      if (!write_text(job.scenario_path, doc.json + "\n")) return 1;
+      if (!write_text(job.scenario_path, doc.json + "\n")) {
+        std::fprintf(stderr, "heed eval: cannot write %s\n", job.scenario_path.c_str());
+        return std::nullopt;
+      }
     } else {
       auto loaded = twin::load_scenario(family);
       if (!loaded.ok()) {
         std::fprintf(stderr, "heed eval: %s\n", loaded.error.c_str());
-        return 1;
+        return std::nullopt;
       }
       job.name = "s" + std::to_string(k + 1) + "-" + family;
       job.scenario_path = loaded.scenario->file;
@@ -506,40 +679,150 @@ int run_safety_campaign(const CampaignOptions& a, const config::Config& config) 
     }
     jobs.push_back(job);
   }
-  RunnerOptions ro;
-  ro.out = out;
-  ro.config = config;
-  ro.jobs = a.jobs;
-  ro.progress = !a.quiet;
-  ro.trial_timeout_s = a.timeout_s;
-  ro.label = "heed eval safety";
+  return jobs;
+}
+}  // namespace
+
+int run_safety_campaign(const CampaignOptions& a, const config::Config& config) {
+  if (auto err = prepare_costmaps(config)) {
+    std::fprintf(stderr, "heed eval: costmaps: %s\n", err->c_str());
+    return 1;
+  }
+  const fs::path out = a.out;
+  const auto jobs = safety_jobs(a, out);
+  if (!jobs) return 1;
+  RunnerOptions ro = runner_options(a, config, "heed eval safety");
   ro.mcap = a.mcap != "none";
   ro.mcap_failed_only = a.mcap.empty() || a.mcap == "failed";
   ro.mcap_rate_hz = a.mcap_rate_hz;
-  const auto start = std::chrono::steady_clock::now();
-  SafetyCampaign c;
-  c.runs = run_trials(jobs, ro);
-  std::erase_if(c.runs, [](const TrialOutcome& o) { return o.crash == "not run (interrupted)"; });
-  c.wall_s = seconds_since(start);
-  c.seeds = a.seeds;
-  c.seed = a.seed;
-  c.jobs = a.jobs;
-  c.command = a.command;
-  const std::string err = write_safety_report(out, c);
-  if (!err.empty()) {
-    std::fprintf(stderr, "heed eval safety: %s\n", err.c_str());
-    return 1;
+  double wall = 0;
+  auto outcomes = run_shard(*jobs, a, ro, safety_identity(a), wall);
+  if (!outcomes) return 1;
+  return finish_safety(out, a, std::move(*outcomes), wall, "heed eval safety");
+}
+
+// --- heed eval merge ---------------------------------------------------------------
+
+int run_merge(const std::vector<std::string>& dirs, const std::string& out_dir, const std::string& junit) {
+  constexpr const char* who = "heed eval merge";
+  auto refuse = [&](const std::string& why) {
+    std::fprintf(stderr, "%s: %s\n", who, why.c_str());
+    return 2;
+  };
+  if (dirs.empty()) return refuse("which shard directories? heed eval merge DIR... [--out DIR]");
+  const fs::path out = out_dir;
+  json identity;
+  int shards = 0;
+  std::size_t total = 0;
+  double wall = 0;
+  int jobs_at_once = 0;
+  std::map<int, std::string> seen;           // shard → its directory
+  std::map<std::size_t, TrialOutcome> runs;  // job index → outcome
+  std::error_code ec;
+  for (const auto& d : dirs) {
+    const fs::path dir = d;
+    const fs::path file = dir / "shard.json";
+    std::ifstream f(file);
+    if (!f) return refuse(file.string() + ": cannot read (not the --out directory of a heed eval campaign?)");
+    json m;
+    try {
+      f >> m;
+      if (!m.contains("identity") || !m["identity"].is_object() || !m["jobs"].is_array())
+        return refuse(file.string() + ": not a shard manifest (no identity or jobs)");
+      if (identity.is_null()) {
+        identity = m["identity"];
+        shards = m.at("shards").get<int>();
+        total = m.at("total_jobs").get<std::size_t>();
+      } else if (m["identity"] != identity) {
+        return refuse(file.string() + " is of another campaign: " + m["identity"].dump() + ", not " + identity.dump());
+      } else if (m.at("shards").get<int>() != shards || m.at("total_jobs").get<std::size_t>() != total) {
+        return refuse(file.string() + ": split in " + std::to_string(m.at("shards").get<int>()) + " shards of " +
+                      std::to_string(m.at("total_jobs").get<std::size_t>()) + " jobs, the first in " +
+                      std::to_string(shards) + " of " + std::to_string(total));
+      }
+      const int k = m.at("shard").get<int>();
+      if (const auto it = seen.find(k); it != seen.end())
+        return refuse("shard " + std::to_string(k) + "/" + std::to_string(shards) + " given twice: " + it->second +
+                      " and " + d);
+      seen[k] = d;
+      // The shards ran side by side: the campaign took as long as its longest shard.
+      wall = std::max(wall, m.value("wall_s", 0.0));
+      jobs_at_once = std::max(jobs_at_once, m.value("jobs_at_once", 1));
+      for (const auto& j : m["jobs"]) {
+        TrialOutcome o;
+        const auto index = j.at("index").get<std::size_t>();
+        if (index >= total || static_cast<int>(index % static_cast<std::size_t>(shards)) != k - 1)
+          return refuse(file.string() + ": job " + std::to_string(index) + " does not belong to shard " +
+                        std::to_string(k) + "/" + std::to_string(shards));
+        o.job.name = j.at("name").get<std::string>();
+        o.job.participant = j.at("participant").get<std::string>();
+        o.job.phase = j.at("phase").get<std::string>();
+        o.job.trial = j.at("trial").get<int>();
+        o.job.seed = j.at("seed").get<long>();
+        o.job.scenario_path = j.at("scenario").get<std::string>();
+        o.job.fixed_rate = j.at("fixed_rate").get<bool>();
+        o.job.sets = j.at("sets").get<std::vector<std::string>>();
+        o.crash = j.at("crash").get<std::string>();
+        const std::string stem = o.job.name + "." + mode_of(o.job);
+        o.run_json = dir / "runs" / j.at("run").get<std::string>();
+        o.trace_csv = dir / "traces" / (stem + ".csv");
+        o.log = dir / "logs" / (stem + ".log");
+        // The merged report names its own copies of the generated scenarios and MCAP logs.
+        if (fs::weakly_canonical(o.job.scenario_path.parent_path(), ec) == fs::weakly_canonical(dir / "scenarios", ec)) {
+          const auto copy = fs::absolute(out / "scenarios" / o.job.scenario_path.filename());
+          fs::create_directories(copy.parent_path());
+          fs::copy_file(o.job.scenario_path, copy, fs::copy_options::overwrite_existing, ec);
+          if (ec) return refuse("cannot copy " + o.job.scenario_path.string() + ": " + ec.message());
+          o.job.scenario_path = copy;
+        }
+        if (const auto mcap = j.at("mcap").get<std::string>(); !mcap.empty()) {
+          o.mcap = out / "mcap" / mcap;
+          fs::create_directories(out / "mcap");
+          fs::copy_file(dir / "mcap" / mcap, o.mcap, fs::copy_options::overwrite_existing, ec);
+          if (ec) return refuse("cannot copy " + (dir / "mcap" / mcap).string() + ": " + ec.message());
+        }
+        read_outcome(o);
+        if (!o.crash.empty()) {
+          o.success = false;
+          o.failure = o.crash;
+        }
+        if (!runs.emplace(index, std::move(o)).second)
+          return refuse("job " + std::to_string(index) + " is in two shards");
+      }
+    } catch (const json::exception& e) {
+      return refuse(file.string() + ": " + e.what());
+    }
   }
-  std::int64_t contacts = 0, touches = 0;
-  for (const auto& r : c.runs) {
-    contacts += r.contacts;
-    touches += r.touches_at_rest;
+  std::string missing;
+  for (int k = 1; k <= shards; ++k)
+    if (!seen.contains(k)) missing += (missing.empty() ? "" : ", ") + std::to_string(k) + "/" + std::to_string(shards);
+  if (!missing.empty()) return refuse("shard(s) " + missing + " missing");
+  if (runs.size() != total)
+    std::fprintf(stderr, "%s: %zu of the campaign's %zu runs are in the shards (the others were interrupted)\n", who,
+                 runs.size(), total);
+  std::vector<TrialOutcome> outcomes;
+  for (auto& [index, o] : runs) outcomes.push_back(std::move(o));
+  CampaignOptions a;
+  a.seed = identity.at("seed").get<std::uint64_t>();
+  a.jobs = jobs_at_once;
+  a.junit = junit;
+  a.command = "heed eval merge";
+  for (const auto& d : dirs) a.command += " " + d;
+  a.command += " --out " + out_dir;
+  fs::create_directories(out);
+  const std::string campaign = identity.at("campaign").get<std::string>();
+  if (campaign == "paper") {
+    a.participants = identity.at("participants").get<int>();
+    a.trials = identity.at("trials").get<int>();
+    a.phases = identity.at("phases").get<std::vector<std::string>>();
+    a.baseline = identity.at("baseline").get<bool>();
+    return finish_paper(out, a, std::move(outcomes), wall, who);
   }
-  std::fprintf(stderr, "heed eval safety: %zu runs in %.1f s, %lld contact(s), %lld touch(es) at rest; report %s\n",
-               c.runs.size(), c.wall_s, static_cast<long long>(contacts), static_cast<long long>(touches),
-               (out / "report.md").c_str());
-  if (g_interrupted) return 130;
-  return contacts == 0 ? 0 : 1;
+  if (campaign == "safety") {
+    a.seeds = identity.at("seeds").get<int>();
+    return finish_safety(out, a, std::move(outcomes), wall, who);
+  }
+  return refuse("unknown campaign '" + campaign + "' in the shard manifests");
 }
 
 }  // namespace heed::eval

@@ -259,13 +259,6 @@ std::string html(const std::string& title, const std::vector<Section>& sections)
 
 std::string mode_name(const TrialOutcome& o) { return o.job.fixed_rate ? "fixed" : "adaptive"; }
 
-std::string replay_command(const TrialOutcome& o) {
-  std::string c = "heed run " + o.job.scenario_path.string() + " --inproc --lockstep --until-done --seed " +
-                  std::to_string(o.job.seed);
-  if (o.job.fixed_rate) c += " --attention fixed";
-  for (const auto& s : o.job.sets) c += " --set " + s;
-  return c;
-}
 
 // The run's MCAP log relative to the report directory ("" when it has none).
 std::string mcap_rel(const TrialOutcome& o) {
@@ -526,6 +519,14 @@ int dominant_index(const std::string& phase) {
 }
 
 }  // namespace
+
+std::string replay_command(const TrialOutcome& o) {
+  std::string c = "heed run " + o.job.scenario_path.string() + " --inproc --lockstep --until-done --seed " +
+                  std::to_string(o.job.seed);
+  if (o.job.fixed_rate) c += " --attention fixed";
+  for (const auto& s : o.job.sets) c += " --set " + s;
+  return c;
+}
 
 std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
   fs::create_directories(out);

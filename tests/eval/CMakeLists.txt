@@ -24,3 +24,11 @@ heed_test(NAME eval_run_observer SOURCES run_observer_test.cpp DEPS heed::eval h
 # The judge's ISO/TS 15066 formulas: worked examples, and agreement with the
 # controller's separately written monitor (the test links both; the observer only its own).
 heed_test(NAME eval_iso_ts_15066 SOURCES iso_ts_15066_test.cpp DEPS heed::eval heed::controller)
+
+# JUnit reports (heed run --junit, heed eval --junit) validated against the common
+# JUnit schema with xmllint, and a safety sweep split in two shards and merged equals
+# the single-machine sweep of the same seeds; merge's refusals.
+add_test(NAME eval_junit_shards
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/junit_shards_test.sh $<TARGET_FILE:heed> ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/junit.xsd)
+set_tests_properties(eval_junit_shards PROPERTIES TIMEOUT 1200 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")

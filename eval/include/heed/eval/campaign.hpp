@@ -26,6 +26,7 @@
 
 #include "heed/core/config.hpp"
 #include "heed/core/messages.hpp"
+#include "heed/eval/junit.hpp"
 
 namespace heed::eval {
 
@@ -105,6 +106,14 @@ std::vector<TrialJob> paper_jobs(int participants, int trials, const std::vector
 // Reads a child's result file (runs/<name>.<mode>.json) into `outcome`.
 void read_outcome(TrialOutcome& outcome);
 
+// The command that replays one run: `heed run SCENARIO --inproc --lockstep --until-done --seed N ...`.
+std::string replay_command(const TrialOutcome& outcome);
+
+// One JUnit test case per run of `campaign` ("paper", "safety"): classname
+// campaign.family (safety) or campaign.participant.phase (paper), name the run's id,
+// mode and seed, the failure text, the replay command, MCAP and log paths.
+std::vector<JUnitCase> junit_cases(const std::string& campaign, const std::vector<TrialOutcome>& outcomes);
+
 // The report of `heed eval paper` (eval/src/report.cpp).
 struct PaperCampaign {
   int participants = 5, trials = 4;
@@ -144,7 +153,20 @@ struct CampaignOptions {
   std::string mcap;                  // all | failed | none ("" = the campaign's default)
   double mcap_rate_hz = 100;
   std::string command;               // how it was started, for the report
+  std::string junit;                 // a JUnit XML report of the runs to this file ("" = none)
+  // Of the campaign's job list, run only the jobs i (0-based) with i % shards == shard - 1;
+  // the run records and DIR/shard.json let `heed eval merge` join the shards.
+  int shard = 1, shards = 1;
 };
+
+// Checks --shard K/N: "" or what is wrong with it; sets `shard` and `shards`.
+[[nodiscard]] std::string parse_shard(const std::string& text, int& shard, int& shards);
+
+// heed eval merge DIR... --out OUT: the shards' run records (DIR/shard.json, DIR/runs/)
+// joined into the report of the whole campaign in OUT, every figure recomputed from the
+// runs. Refuses shards of different campaigns, overlapping or missing shards. Returns
+// the exit code of the campaign (2 when the shards cannot be merged).
+int run_merge(const std::vector<std::string>& dirs, const std::string& out, const std::string& junit);
 
 // Run a campaign and write its report; the exit code of `heed eval` (0 ok, 1 a
 // failure or a contact, 130 interrupted).
