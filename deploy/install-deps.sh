@@ -17,6 +17,7 @@ PACKAGES=(
   libpng-dev zlib1g-dev liblz4-dev libzstd-dev zstd
   iproute2 tcpdump nftables
   libxml2-utils
+  slurm-wlm munge
   libddsc0debian openssl clang libclang-rt-14-dev
   chromium
 )
@@ -36,7 +37,19 @@ if ((${#missing[@]})); then
   if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
   export DEBIAN_FRONTEND=noninteractive
   $SUDO apt-get update -qq
-  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  # Packages with daemons (munge, slurmctld, slurmd) must not start them at install:
+  # the tests start their own, on a configuration of their own. invoke-rc.d asks
+  # policy-rc.d, and exit code 101 means "action forbidden" (a policy-rc.d already
+  # there, e.g. Docker's, is kept).
+  policy=/usr/sbin/policy-rc.d
+  made_policy=0
+  if [ ! -e "$policy" ]; then
+    printf '#!/bin/sh\nexit 101\n' | $SUDO tee "$policy" >/dev/null
+    $SUDO chmod 755 "$policy"
+    made_policy=1
+  fi
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" || { ((made_policy)) && $SUDO rm -f "$policy"; exit 1; }
+  if ((made_policy)); then $SUDO rm -f "$policy"; fi
 else
   echo "heed: all Debian packages present"
 fi

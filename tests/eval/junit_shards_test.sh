@@ -19,7 +19,7 @@ trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 
 # --- 1. a failing run --------------------------------------------------------------
-# fast-intrusion with a 2 s limit: pick and place cannot both complete.
+# fast-intrusion (its name stays) with a 2 s limit: pick and place cannot both complete.
 sed 's/"duration_limit_s": *[0-9.]*/"duration_limit_s": 2/' "$root/scenarios/fast-intrusion.json" > "$tmp/too-short.json"
 grep -q '"duration_limit_s": 2' "$tmp/too-short.json" || fail "could not shorten the scenario"
 if "$heed" run "$tmp/too-short.json" --inproc --lockstep --until-done --seed 7 --junit "$tmp/run.xml" 2>"$tmp/run.err"; then
@@ -27,8 +27,8 @@ if "$heed" run "$tmp/too-short.json" --inproc --lockstep --until-done --seed 7 -
 fi
 [ -s "$tmp/run.xml" ] || { cat "$tmp/run.err"; fail "no JUnit file from heed run"; }
 xmllint --noout --schema "$xsd" "$tmp/run.xml" || fail "run.xml is not valid JUnit"
-grep -q 'classname="run.too-short"' "$tmp/run.xml" || fail "the testcase does not name the scenario"
-grep -q 'name="too-short seed 7"' "$tmp/run.xml" || fail "the testcase does not name the seed"
+grep -q 'classname="run.fast-intrusion"' "$tmp/run.xml" || fail "the testcase does not name the scenario"
+grep -q 'name="fast-intrusion seed 7"' "$tmp/run.xml" || fail "the testcase does not name the seed"
 grep -q '<failure message="[^"]' "$tmp/run.xml" || fail "no failure message"
 grep -q "replay: heed run $tmp/too-short.json --inproc --lockstep --until-done --seed 7" "$tmp/run.xml" ||
   fail "no replay command in system-out"
