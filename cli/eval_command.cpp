@@ -212,6 +212,7 @@ constexpr const char* kMirrorUsage =
     "  --seed N           the runs' seed (default the scenario's)\n"
     "  --duration S       end each run after S simulated seconds (default the scenario's limit)\n"
     "  --out DIR          report directory (default eval-mirror)\n"
+    "  --junit FILE       a JUnit XML report, one testcase per level\n"
     "  --config FILE      parameter file (default config/heed.json)\n"
     "  --set KEY=VALUE    override a parameter (repeatable)\n"
     "  --quiet            no line per run on stderr\n"
@@ -285,6 +286,8 @@ std::optional<MirrorArgs> parse_mirror(int argc, char** argv, std::string& error
       a.duration_s = *n;
     } else if (arg == "--out") {
       a.out = *v;
+    } else if (arg == "--junit") {
+      a.junit = *v;
     } else if (arg == "--config") {
       args.config_file = *v;
     } else if (arg == "--set") {

@@ -1,5 +1,6 @@
 // heed eval mirror (see heed/eval/mirror_campaign.hpp).
 #include "files.hpp"
+#include "heed/eval/junit.hpp"
 #include "heed/eval/mirror_campaign.hpp"
 
 #include <algorithm>
@@ -214,6 +215,26 @@ int run_mirror_campaign(const MirrorCampaignOptions& a, const config::Config& co
     return 1;
   }
   std::fputs(md.c_str(), stdout);
+  if (!a.junit.empty()) {
+    // One testcase per level: the run's own verdict, and the mirror's (it must publish
+    // its divergence); the command that replays the level's run.
+    std::vector<JUnitCase> cases;
+    for (const auto& r : results) {
+      JUnitCase c;
+      c.classname = "mirror." + scenario.scenario->name;
+      c.name = "level " + level_name(r.level) + " seed " + std::to_string(seed);
+      c.time_s = r.wall_s;
+      if (!r.success) c.failure = r.failure.empty() ? std::string("failed") : r.failure;
+      else if (r.stats.windows == 0) c.failure = "the mirror published no divergence";
+      c.system_out = "replay: heed run " + path->string() + " --inproc --lockstep --until-done --seed " +
+                     std::to_string(seed) + " --set twin.perturbation.level=" + fixed(r.level, 6) + "\n";
+      cases.push_back(std::move(c));
+    }
+    if (auto e = write_junit(a.junit, "heed eval mirror", cases, wall_s); !e.empty()) {
+      std::fprintf(stderr, "heed eval mirror: --junit: %s\n", e.c_str());
+      return 1;
+    }
+  }
   for (const auto& r : results)
     if (r.stats.windows == 0) {
       std::fprintf(stderr, "heed eval mirror: level %.2f: the mirror published no divergence\n", r.level);

@@ -22,7 +22,7 @@ set_tests_properties(deploy_netem_degraded PROPERTIES TIMEOUT 300
 set_tests_properties(deploy_multihost_pick_and_place deploy_netem_degraded PROPERTIES
   RESOURCE_LOCK heed_netns_cell)
 # A sharded safety sweep on a single-node Slurm (munged, slurmctld, slurmd started by the
-# test in a network namespace): deploy/slurm/submit.sh's array and afterok merge give the
+# test, bound to 127.0.0.1): deploy/slurm/submit.sh's array and afterok merge give the
 # report of the single-machine sweep. Needs root; fails (never skips) without Slurm.
 add_test(NAME deploy_slurm_sweep
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_sweep_test.sh $<TARGET_FILE:heed>)

@@ -31,6 +31,7 @@ struct MirrorCampaignOptions {
   std::string out = "eval-mirror";
   bool quiet = false;                               // no line per run on stderr
   std::string command;                              // how it was started, for the report
+  std::string junit;                                // a JUnit XML file, one testcase per level ("" = none)
 };
 
 // Runs the levels and writes the report; the exit code of `heed eval mirror`.
