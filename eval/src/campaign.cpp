@@ -631,7 +631,8 @@ int run_paper_campaign(const CampaignOptions& a, const config::Config& config) {
 }
 
 namespace {
-// The safety sweep's job list: the same for every shard of a campaign.
+// The safety sweep's job list: the same for every shard of a campaign (jobs i with
+// i % shards == shard - 1 are this shard's, shard_part).
 std::optional<std::vector<TrialJob>> safety_jobs(const CampaignOptions& a, const fs::path& out) {
   fs::create_directories(out / "scenarios");
   const auto starters = twin::list_scenarios();
@@ -662,7 +663,10 @@ std::optional<std::vector<TrialJob>> safety_jobs(const CampaignOptions& a, const
       job.name = "s" + std::to_string(k + 1) + "-" + doc.name;
       job.phase = std::string(twin::to_string(phase));
       job.scenario_path = fs::absolute(out / "scenarios" / (job.name + ".json"));
-      if (!write_text(job.scenario_path, doc.json + "\n")) {
+      // Every shard draws the whole list (the seeds follow one another) but writes
+      // only the scenarios of its own runs.
+      const bool mine = k % a.shards == a.shard - 1;
+      if (mine && !write_text(job.scenario_path, doc.json + "\n")) {
         std::fprintf(stderr, "heed eval: cannot write %s\n", job.scenario_path.c_str());
         return std::nullopt;
       }

@@ -2,7 +2,7 @@
 # JUnit reports and sharded sweeps, driven as a CI job would:
 #  1. a failing `heed run --junit`: the file is valid against the common JUnit schema
 #     (fixtures/junit.xsd, xmllint) and names the scenario, the seed, the failure and
-#     the replay command;
+#     the replay command; heed eval mirror's file holds a testcase per level;
 #  2. --shard K/N is checked (K in 1..N);
 #  3. `heed eval safety --seeds 4` on one machine, and the same seeds as two shards
 #     joined by `heed eval merge`: the same summary (wall clock and directories aside)
@@ -35,6 +35,15 @@ grep -q "replay: heed run $tmp/too-short.json --inproc --lockstep --until-done -
 grep -q -- '--junit' "$tmp/run.xml" && fail "the replay command repeats --junit"
 grep -q 'tests="1" failures="1" errors="0"' "$tmp/run.xml" || fail "wrong counts in the testsuite"
 echo "ok: failing heed run's JUnit"
+
+# heed eval mirror: one testcase per level, each with its replay command.
+"$heed" eval mirror --levels 0,1 --duration 3 --quiet --out "$tmp/mirror" --junit "$tmp/mirror.xml" >/dev/null ||
+  fail "heed eval mirror failed"
+xmllint --noout --schema "$xsd" "$tmp/mirror.xml" || fail "mirror.xml is not valid JUnit"
+[ "$(grep -c '<testcase ' "$tmp/mirror.xml")" = 2 ] || fail "mirror.xml: not one testcase per level"
+grep -q 'name="level 1.00 seed [0-9]*"' "$tmp/mirror.xml" || fail "mirror.xml: no level 1 testcase"
+grep -q 'replay: heed run .* --set twin.perturbation.level=1' "$tmp/mirror.xml" || fail "mirror.xml: no replay"
+echo "ok: heed eval mirror's JUnit"
 
 # --- 2. --shard is checked -----------------------------------------------------------
 for bad in 3/2 0/2 2 a/b 1/0; do
