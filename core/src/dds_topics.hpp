@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <vector>
 
@@ -59,5 +60,14 @@ struct TopicCodec {
 };
 
 const TopicCodec& codec(Topic topic);
+
+// The Cyclone domain instance of `domain_id` in this process, created with the XML of
+// `config_file` by its first user and shared by every later one (whose file is then
+// not read; `applied` says which one is in force). Every acquire is paired with a
+// release; the last release deletes the domain. Throws std::runtime_error when the
+// file cannot be read or Cyclone refuses it.
+dds_entity_t acquire_domain(int domain_id, const std::filesystem::path& config_file,
+                            std::filesystem::path* applied = nullptr);
+void release_domain(int domain_id);
 
 }  // namespace heed::transport::dds_detail

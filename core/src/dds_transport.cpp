@@ -100,6 +100,16 @@ std::string guid_hex(const dds_guid_t& guid) {
 
 }  // namespace
 
+namespace dds_detail {
+dds_entity_t acquire_domain(int domain_id, const std::filesystem::path& config_file,
+                            std::filesystem::path* applied) {
+  const auto lease = DomainRegistry::instance().acquire(domain_id, config_file);
+  if (applied) *applied = lease.config;
+  return lease.domain;
+}
+void release_domain(int domain_id) { DomainRegistry::instance().release(domain_id); }
+}  // namespace dds_detail
+
 struct ReaderSlot {
   int id = 0;
   Topic topic{};

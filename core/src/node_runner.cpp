@@ -78,6 +78,14 @@ NodeRunner::NodeRunner(transport::Transport& transport, Node& node, NodeRunnerOp
 NodeRunner::~NodeRunner() = default;
 
 bool NodeRunner::spin_once(std::chrono::nanoseconds timeout) {
+  const auto& o = impl_->options;
+  if (o.wait_source && o.poll_source) {
+    o.wait_source(timeout);
+    impl_->transport.poll();
+    const bool ok = impl_->react();
+    o.poll_source();
+    return ok;
+  }
   impl_->transport.wait(timeout);
   return impl_->react();
 }

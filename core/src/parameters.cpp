@@ -147,6 +147,14 @@ constexpr ParamSpec kRegistry[] = {
   {"twin.perturbation.noise_rad", Number, 0, 0.5, "rad", "per unit level: std of the Gaussian noise on each reported joint position (velocity: this / physics step / 10)"},
   {"twin.mirror.horizon_s", Number, 0.002, 5, "s", "mirror twin: open-loop prediction horizon (one TwinDivergence per horizon)"},
   {"twin.mirror.enabled", Boolean, 0, 1, "", "heed run --processes starts heed-mirror beside the twin (as --mirror)"},
+  {"twin.mirror.source", String, 0, 0, "", "what heed-mirror follows: heed (heed's JointState) or ros2 (sensor_msgs/JointState on rt/joint_states, deploy/ROS2.md)"},
+  {"twin.ros2.domain_id", Integer, 0, 232, "", "DDS domain of the ROS 2 traffic (the robot's ROS_DOMAIN_ID)"},
+  {"twin.ros2.publish", Boolean, 0, 1, "", "heed-twin also publishes its arm to ROS 2: rt/joint_states, rt/robot_description, rt/tf"},
+  {"twin.ros2.publish_rate_hz", Number, 1, 1000, "Hz", "rate of the twin's ROS 2 joint states and transforms"},
+  {"twin.ros2.joint_prefix", String, 0, 0, "", "the ROS 2 name of a joint is this prefix + its URDF name (unless twin.ros2.joint_names renames it)"},
+  {"twin.ros2.joint_names", String, 0, 0, "", "ROS 2 names of URDF joints: 'urdf_name=ros_name,...'; empty = prefix + URDF name"},
+  {"twin.ros2.republish", Boolean, 0, 1, "", "heed-mirror (source ros2) republishes the robot's state as heed's JointState: only where no heed twin publishes the arm"},
+  {"twin.ros2.stale_s", Number, 0, 60, "s", "a ROS 2 joint state whose header.stamp is older than this (host clock) is refused as stale; 0 = no check"},
 
   // --- transport ---------------------------------------------------------------------
   {"transport.domain_id", Integer, 0, 232, "", "DDS domain (one per robot cell)"},

@@ -1,2 +1,26 @@
 # One test program per tests/twin/*_test.cpp, linked against heed::twin.
 heed_module_tests(twin)
+
+# The ROS 2 bridge (core/include/heed/core/ros2.hpp, twin/include/heed/twin/ros2_robot.hpp):
+# ros2_probe is a ROS 2 robot or tool in plain Cyclone C on the ROS 2 wire types
+# (core/idl/ros2.idl; nothing of heed linked); heed_ros2_tool is heed's side.
+add_executable(heed_ros2_probe ${CMAKE_CURRENT_SOURCE_DIR}/ros2_probe.c)
+target_link_libraries(heed_ros2_probe PRIVATE heed_msg_idl CycloneDDS::ddsc m)
+target_compile_options(heed_ros2_probe PRIVATE -Wall -Wextra $<$<BOOL:${HEED_WERROR}>:-Werror>)
+heed_executable(NAME heed_ros2_tool SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ros2_tool.cpp DEPS heed::core)
+if(TARGET heed-mirror)
+  add_test(NAME twin_ros2_mirror COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ros2_mirror_test.sh
+    $<TARGET_FILE:heed-mirror> $<TARGET_FILE:heed_ros2_tool> $<TARGET_FILE:heed_ros2_probe>)
+  set_tests_properties(twin_ros2_mirror PROPERTIES TIMEOUT 120 LABELS "integration;dds"
+    RESOURCE_LOCK heed_dds_cell ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+endif()
+if(TARGET heed-twin)
+  add_test(NAME twin_ros2_publish COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ros2_twin_test.sh
+    $<TARGET_FILE:heed-twin> $<TARGET_FILE:heed_ros2_probe>)
+  set_tests_properties(twin_ros2_publish PROPERTIES TIMEOUT 120 LABELS "integration;dds"
+    RESOURCE_LOCK heed_dds_cell ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+endif()
+add_test(NAME twin_ros2_foxglove COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ros2_foxglove_test.sh
+  $<TARGET_FILE:heed_ros2_tool> $<TARGET_FILE:heed_ros2_probe>)
+set_tests_properties(twin_ros2_foxglove PROPERTIES TIMEOUT 120 LABELS "integration;dds"
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <fstream>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -20,6 +21,9 @@
 #include "heed/core/dds_transport.hpp"
 #include "heed/core/inproc_transport.hpp"
 #include "heed/core/lockstep.hpp"
+#include "heed/core/robot_model.hpp"
+#include "heed/core/ros2.hpp"
+#include "heed/twin/ros2_robot.hpp"
 #include "heed/twin/simulation.hpp"
 #include "heed/twin/twin_node.hpp"
 
@@ -32,6 +36,9 @@ constexpr const char* kUsage = R"(usage: heed-twin [options]
 
 Plays a scenario in the Bullet twin and publishes Clock, JointState, WorldTruth,
 ScenarioStatus and Event; follows JointCommand, GripperCommand, ScenarioControl.
+With twin.ros2.publish (--set twin.ros2.publish=true) it also publishes its arm to
+ROS 2 on domain twin.ros2.domain_id: /joint_states, /robot_description, /tf
+(deploy/ROS2.md).
 
   --scenario NAME|FILE  scenario name in scenarios/ or a file (default pick-and-place)
   --config FILE         parameter file (default config/heed.json)
@@ -206,6 +213,37 @@ int main(int argc, char** argv) {
     std::cerr << "heed-twin: " << e.what() << "\n";
     return 2;
   }
+  // The arm to ROS 2 tools (rviz, Foxglove): twin.ros2.publish.
+  std::optional<heed::model::RobotModel> ros2_robot;
+  std::unique_ptr<heed::ros2::Participant> ros2_participant;
+  std::unique_ptr<heed::twin::Ros2Publisher> ros2_publisher;
+  heed::msg::JointState ros2_state;
+  if (config.boolean("twin.ros2.publish")) {
+    try {
+      ros2_robot = heed::model::RobotModel::load_default();
+      std::ifstream urdf(heed::model::default_robot_urdf(), std::ios::binary);
+      std::ostringstream urdf_text;
+      urdf_text << urdf.rdbuf();
+      if (!urdf) throw std::runtime_error("cannot read " + heed::model::default_robot_urdf().string());
+      ros2_participant =
+          std::make_unique<heed::ros2::Participant>(heed::ros2::participant_options_from_config(config, "heed-twin"));
+      ros2_publisher = std::make_unique<heed::twin::Ros2Publisher>(
+          *ros2_participant, *ros2_robot, urdf_text.str(), heed::ros2::JointNames::from_config(*ros2_robot, config),
+          config.number("twin.ros2.publish_rate_hz"));
+      std::cerr << "heed-twin: publishing the arm to ROS 2 on domain " << config.integer("twin.ros2.domain_id") << "\n";
+    } catch (const std::exception& e) {
+      std::cerr << "heed-twin: ROS 2: " << e.what() << "\n";
+      return 2;
+    }
+  }
+  auto publish_ros2 = [&] {
+    if (!ros2_publisher) return;
+    twin->simulation().fill_joint_state(ros2_state);
+    const auto now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                         std::chrono::system_clock::now().time_since_epoch())
+                         .count();
+    (void)ros2_publisher->offer(ros2_state, now);
+  };
   const double step_s = config.number("clock.physics_step_s");
   std::cerr << "heed-twin: scenario " << loaded.scenario->name << " (" << loaded.scenario->file.string()
             << "), seed " << twin->seed() << ", " << (args.lockstep ? "lock-step" : "real time") << ", transport "
@@ -240,6 +278,7 @@ int main(int argc, char** argv) {
       }
       if (args.until_done && twin->finished()) break;
       clock = twin->advance(barrier.totals());
+      publish_ros2();
     }
   } else {
     using steady = std::chrono::steady_clock;
@@ -247,6 +286,7 @@ int main(int argc, char** argv) {
     while (!g_stop) {
       transport->poll();
       twin->advance({});
+      publish_ros2();
       if (args.until_done && twin->finished()) break;
       next += std::chrono::duration_cast<steady::duration>(
           std::chrono::duration<double>(step_s / twin->real_time_factor()));

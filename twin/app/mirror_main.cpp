@@ -5,24 +5,43 @@
 // publishes TwinDivergence once per twin.mirror.horizon_s. A side-by-side run is a
 // heed-twin started with --set twin.perturbation.level=L (it plays the robot) and
 // this process beside it; in lock step name it "mirror" in heed-twin's --nodes.
+//
+// --source ros2 (twin.mirror.source = ros2): the robot is a ROS 2 robot publishing
+// sensor_msgs/JointState on /joint_states in DDS domain twin.ros2.domain_id
+// (Ros2Follower, twin/include/heed/twin/ros2_robot.hpp; deploy/ROS2.md); the robot's
+// messages drive the mirror, in real time only.
+#include <chrono>
 #include <cstdio>
 #include <exception>
+#include <memory>
+#include <optional>
 
 #include "heed/core/dds_transport.hpp"
 #include "heed/core/node_runner.hpp"
 #include "heed/core/process_options.hpp"
 #include "heed/core/robot_model.hpp"
+#include "heed/core/ros2.hpp"
 #include "heed/twin/mirror.hpp"
+#include "heed/twin/ros2_robot.hpp"
 
 int main(int argc, char** argv) {
   bool truth = false;
+  std::optional<std::string> source;
   std::string error;
   auto options = heed::parse_process_options(
       argc, argv, "heed-mirror", error,
-      [&](const std::string& arg, const std::function<std::optional<std::string>()>&, std::string&) {
-        if (arg != "--truth") return false;
-        truth = true;
-        return true;
+      [&](const std::string& arg, const std::function<std::optional<std::string>()>& next, std::string& bad) {
+        if (arg == "--truth") {
+          truth = true;
+          return true;
+        }
+        if (arg == "--source") {
+          source = next();
+          if (!source || (*source != "heed" && *source != "ros2"))
+            bad = "heed-mirror: --source = '" + source.value_or("") + "': expected heed or ros2";
+          return true;
+        }
+        return false;
       });
   if (!options) {
     std::fprintf(stderr, "%s\n", error.c_str());
@@ -30,18 +49,51 @@ int main(int argc, char** argv) {
   }
   if (options->help) {
     std::printf("usage: heed-mirror [options]\n%s"
-                "  --truth           the humans from WorldTruth (simulation) instead of HumanSkeleton\n",
+                "  --truth           the humans from WorldTruth (simulation) instead of HumanSkeleton\n"
+                "  --source S        what to follow: heed (heed's JointState, default twin.mirror.source)\n"
+                "                    or ros2 (a ROS 2 robot's /joint_states on twin.ros2.domain_id)\n",
                 heed::process_options_help());
     return 0;
+  }
+  if (source) {
+    if (auto bad = options->config.set("twin.mirror.source=" + *source)) {
+      std::fprintf(stderr, "heed-mirror: --source: %s\n", bad->c_str());
+      return 2;
+    }
   }
   try {
     const auto robot = heed::model::RobotModel::load_default();
     auto mirror_options = heed::twin::MirrorOptions::from_config(options->config);
     mirror_options.humans_from_truth = truth;
     mirror_options.keep_history = false;
+    const bool ros2 = mirror_options.source == heed::twin::MirrorSource::Ros2;
+    if (ros2 && options->lockstep) {
+      std::fprintf(stderr, "heed-mirror: --lockstep needs source heed (a ROS 2 robot runs in real time)\n");
+      return 2;
+    }
     heed::transport::DdsTransport transport(heed::dds_options(*options, "mirror"));
     heed::twin::MirrorNode node(transport, robot, mirror_options);
-    heed::NodeRunner runner(transport, node, heed::node_runner_options(options->config, options->lockstep));
+    auto runner_options = heed::node_runner_options(options->config, options->lockstep);
+    std::unique_ptr<heed::ros2::Participant> participant;
+    std::unique_ptr<heed::twin::Ros2Follower> follower;
+    if (ros2) {
+      auto ros_options = heed::ros2::participant_options_from_config(options->config, "heed-mirror");
+      if (!options->dds_config.empty()) ros_options.config_file = options->dds_config;
+      participant = std::make_unique<heed::ros2::Participant>(ros_options);
+      follower = std::make_unique<heed::twin::Ros2Follower>(
+          transport, *participant, heed::ros2::JointNames::from_config(robot, options->config),
+          options->config.number("twin.ros2.stale_s"), options->config.boolean("twin.ros2.republish"));
+      std::fprintf(stderr, "heed-mirror: following ROS 2 %s on domain %d\n",
+                   std::string(heed::ros2::kJointStatesTopic).c_str(), ros_options.domain_id);
+      runner_options.wait_source = [&](std::chrono::nanoseconds slice) { (void)participant->wait(slice); };
+      runner_options.poll_source = [&] {
+        const auto now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                             std::chrono::system_clock::now().time_since_epoch())
+                             .count();
+        (void)follower->poll(node, now);
+      };
+    }
+    heed::NodeRunner runner(transport, node, runner_options);
     return runner.run();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "heed-mirror: %s\n", e.what());

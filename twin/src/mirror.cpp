@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <stdexcept>
 
 #include "heed/core/config.hpp"
 #include "heed/core/geometry.hpp"
@@ -113,6 +114,10 @@ MirrorOptions MirrorOptions::from_config(const config::Config& c) {
   o.physics = SimulationOptions::from_config(c).physics;
   o.command_timeout_s = c.number("twin.command_timeout_s");
   o.horizon_s = c.number("twin.mirror.horizon_s");
+  const std::string source = c.string("twin.mirror.source");
+  if (source == "heed") o.source = MirrorSource::Heed;
+  else if (source == "ros2") o.source = MirrorSource::Ros2;
+  else throw std::invalid_argument("twin.mirror.source = '" + source + "': expected heed or ros2");
   return o;
 }
 
@@ -142,10 +147,11 @@ MirrorNode::MirrorNode(transport::Transport& transport, const model::RobotModel&
   options_.separation_every = std::max(1, options_.separation_every);
   history_.reserve(1024);
 
-  joint_state_reader_ = transport_.reader<msg::JointState>([this](const msg::JointState& s) {
-    reported_ = s;
-    have_reported_ = true;
-  });
+  if (options_.source == MirrorSource::Heed)
+    joint_state_reader_ = transport_.reader<msg::JointState>([this](const msg::JointState& s) {
+      reported_ = s;
+      have_reported_ = true;
+    });
   joint_command_reader_ =
       transport_.reader<msg::JointCommand>([this](const msg::JointCommand& c) { commands_.push_back(c); });
   gripper_command_reader_ =
@@ -287,6 +293,16 @@ void MirrorNode::finish_window(const msg::JointState& reported) {
 
 void MirrorNode::on_clock(const msg::Clock& clock) {
   (void)clock;
+  if (options_.source == MirrorSource::Heed) follow();
+}
+
+void MirrorNode::report(const msg::JointState& state) {
+  reported_ = state;
+  have_reported_ = true;
+  follow();
+}
+
+void MirrorNode::follow() {
   if (!have_reported_) return;
   const msg::JointState& reported = reported_;
   // Skeletons that stopped coming: the person is gone.

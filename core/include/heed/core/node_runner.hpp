@@ -20,6 +20,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -41,6 +42,12 @@ struct NodeRunnerOptions {
   bool handle_signals = true;  // install SIGINT/SIGTERM handlers during run()
   // Stop after this long (0: run until stopped); for tests and benchmarks.
   std::chrono::nanoseconds max_runtime{0};
+  // A second source of input beside the transport (heed-mirror following a ROS 2
+  // robot): when both are set, run() blocks in wait_source(slice) instead of in the
+  // transport, then delivers what the transport holds (reacting to its Clocks) and
+  // calls poll_source(), so the source's samples meet the transport's latest.
+  std::function<void(std::chrono::nanoseconds)> wait_source;
+  std::function<void()> poll_source;
 };
 
 NodeRunnerOptions node_runner_options(const config::Config& config, bool lockstep);

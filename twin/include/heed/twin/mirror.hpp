@@ -107,7 +107,13 @@ class PlantPerturbation {
   std::normal_distribution<double> normal_{0.0, 1.0};
 };
 
+// What the mirror follows (twin.mirror.source): heed's JointState (a heed twin, or a
+// robot driver speaking heed's types), or a ROS 2 robot's sensor_msgs/JointState
+// (ros2_robot.hpp hands each accepted one to MirrorNode::report).
+enum class MirrorSource { Heed, Ros2 };
+
 struct MirrorOptions {
+  MirrorSource source = MirrorSource::Heed;  // twin.mirror.source
   double horizon_s = 0.1;           // twin.mirror.horizon_s
   double command_timeout_s = 0.1;   // twin.command_timeout_s: the robot's hold rule
   PhysicsOptions physics;           // the model (twin.motor.*, gravity, step): unperturbed
@@ -116,7 +122,9 @@ struct MirrorOptions {
   int separation_every = 10;        // steps between separation samples within a window
   bool keep_history = true;         // history(): every published divergence (no links)
   // Reads clock.physics_step_s, twin.motor.*, twin.gravity, twin.gripper.*,
-  // twin.command_timeout_s and twin.mirror.horizon_s; never twin.perturbation.*.
+  // twin.command_timeout_s, twin.mirror.horizon_s and twin.mirror.source (throws
+  // std::invalid_argument for a source other than heed or ros2); never
+  // twin.perturbation.*.
   static MirrorOptions from_config(const config::Config& config);
 };
 
@@ -141,7 +149,14 @@ class MirrorNode final : public Node {
   MirrorNode& operator=(const MirrorNode&) = delete;
 
   std::string_view name() const override { return "mirror"; }
+  // Source heed: follows the last JointState received. Source ros2: nothing (the
+  // robot's messages drive the mirror through report()).
   void on_clock(const msg::Clock& clock) override;
+  // Source ros2: the robot's state now (stamp = its header.stamp); the model catches
+  // up to it at once, as on_clock does for heed's JointState.
+  void report(const msg::JointState& state);
+  // The last state followed (either source); nullptr before the first.
+  const msg::JointState* reported() const { return have_reported_ ? &reported_ : nullptr; }
 
   const std::vector<msg::TwinDivergence>& history() const { return history_; }
   std::int64_t model_steps() const { return model_steps_; }
@@ -153,6 +168,7 @@ class MirrorNode final : public Node {
     std::int64_t stamp_ns = 0;
     std::vector<msg::HumanJoint> joints;
   };
+  void follow();
   void restart(const msg::JointState& state);
   void step_model();
   void sample_separation(const msg::JointState& reported);
