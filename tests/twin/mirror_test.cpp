@@ -9,7 +9,9 @@
 #include <cstdio>
 
 #include "heed/core/inproc_system.hpp"
+#include "heed/core/inproc_transport.hpp"
 #include "heed/core/robot_model.hpp"
+#include "heed/core/ros2.hpp"
 #include "heed/twin/mirror.hpp"
 #include "heed/twin/simulation.hpp"
 #include "heed/twin/twin_node.hpp"
@@ -70,7 +72,10 @@ struct RunResult {
   std::size_t links = 0;
 };
 
-RunResult side_by_side(double level, int steps) {
+// via_ros2: the mirror follows the sim twin as it follows a ROS 2 robot (source
+// ros2): each of the twin's JointStates goes through sensor_msgs/JointState
+// (ros2::from_heed, ros2::to_heed) into MirrorNode::report, none through on_clock.
+RunResult side_by_side(double level, int steps, bool via_ros2 = false) {
   config::Config config = config::Config::load_default();
   EXPECT_FALSE(config.set("twin.perturbation.level=" + std::to_string(level)).has_value());
   const auto robot = model::RobotModel::load_default();
@@ -83,9 +88,18 @@ RunResult side_by_side(double level, int steps) {
   Oscillator controller(system.make_transport("controller"), scenario.robot.initial_posture);
   auto mirror_options = MirrorOptions::from_config(config);
   mirror_options.humans_from_truth = true;  // no perception here
+  if (via_ros2) mirror_options.source = MirrorSource::Ros2;
   MirrorNode mirror(system.make_transport("mirror"), robot, mirror_options);
   RunResult result;
   auto& probe = system.make_transport("probe");
+  const ros2::JointNames names(robot);
+  transport::Reader<msg::JointState> ros2_robot;
+  if (via_ros2)
+    ros2_robot = probe.reader<msg::JointState>([&](const msg::JointState& state) {
+      const auto c = ros2::to_heed(ros2::from_heed(state, names), names);
+      ASSERT_TRUE(c.ok) << c.reason;
+      mirror.report(c.state);
+    });
   auto reader = probe.reader<msg::TwinDivergence>([&](const msg::TwinDivergence& d) {
     ++result.published;
     result.links = d.predicted_links.size();
@@ -93,7 +107,10 @@ RunResult side_by_side(double level, int steps) {
   system.set_clock(sim, system.transport("twin"));
   system.add_node(controller, system.transport("controller"));
   system.add_node(mirror, system.transport("mirror"));
-  for (int i = 0; i < steps; ++i) system.step();
+  for (int i = 0; i < steps; ++i) {
+    system.step();
+    if (via_ros2) probe.poll();
+  }
   probe.poll();
   system.shutdown();
   result.history = mirror.history();
@@ -135,6 +152,49 @@ TEST(Mirror, DivergenceGrowsWithThePerturbation) {
     EXPECT_GT(s[i + 1].ee_mean, s[i].ee_mean) << "levels " << levels[i] << " -> " << levels[i + 1];
     EXPECT_GT(s[i + 1].separation_mean, s[i].separation_mean) << "levels " << levels[i] << " -> " << levels[i + 1];
   }
+}
+
+// Source ros2: the same mirror, fed by report() from ROS 2 messages, follows as
+// closely as through heed's JointState; and it ignores heed's JointState.
+TEST(Mirror, FollowsThroughRos2JointStatesAsThroughHeeds) {
+  const auto r = side_by_side(0.0, kSteps, true);
+  ASSERT_GE(r.stats.windows, 28);
+  EXPECT_EQ(r.published, r.history.size());
+  EXPECT_LT(r.stats.joint_max, 1e-4);
+  EXPECT_LT(r.stats.ee_max, 1e-4);
+  const auto perturbed = side_by_side(1.0, kSteps, true);
+  EXPECT_GT(perturbed.stats.joint_mean, 1e-4);
+}
+
+TEST(Mirror, Ros2SourceIgnoresHeedsJointStateAndTheSourceIsChecked) {
+  config::Config config = config::Config::load_default();
+  ASSERT_FALSE(config.set("twin.mirror.source=ros2"));
+  auto options = MirrorOptions::from_config(config);
+  EXPECT_EQ(options.source, MirrorSource::Ros2);
+  const auto robot = model::RobotModel::load_default();
+  auto bus = transport::make_bus();
+  transport::InprocTransport robot_side(bus, "twin"), mirror_side(bus, "mirror");
+  MirrorNode mirror(mirror_side, robot, options);
+  auto states = robot_side.writer<msg::JointState>();
+  msg::JointState s;
+  s.position = {0, 0.5, 0, 1.5, 0, 1, 0};
+  for (int k = 0; k < 300; ++k) {
+    s.stamp_ns = k * 1'000'000;
+    states.publish(s);
+    mirror_side.poll();
+    mirror.on_clock(msg::Clock{});
+  }
+  EXPECT_EQ(mirror.reported(), nullptr) << "source ros2 followed heed's JointState";
+  EXPECT_EQ(mirror.model_steps(), 0);
+  for (int k = 0; k < 300; ++k) {
+    s.stamp_ns = k * 1'000'000;
+    mirror.report(s);
+  }
+  ASSERT_NE(mirror.reported(), nullptr);
+  EXPECT_EQ(mirror.reported()->position, s.position);
+  EXPECT_EQ(mirror.history().size(), 2u) << "a window per 100 ms of reported stamps";
+  ASSERT_FALSE(config.set("twin.mirror.source=ros1"));
+  EXPECT_THROW((void)MirrorOptions::from_config(config), std::invalid_argument);
 }
 
 TEST(Mirror, PlantDelaysCommandsByTheLatency) {

@@ -23,8 +23,11 @@ export HEED_WEB_DIR="$ROOT/web"
 [ -d "$ROOT/web/node_modules/@foxglove/rosmsg2-serialization" ] || fail "web/node_modules lacks @foxglove/rosmsg2-serialization (npm ci in web/)"
 
 "$TOOL" write "$DOMAIN" 30 "$WORK/expected.json" >"$WORK/write.log" 2>&1 &
-PIDS+=($!)
+writer=$!
+PIDS+=($writer)
 "$PROBE" capture "$DOMAIN" "$XML" "$WORK" 20 >"$WORK/capture.log" 2>&1 || fail "the probe captured nothing from heed"
+# Only the replayed bytes on rt/joint_states from here on.
+kill -TERM $writer 2>/dev/null; wait $writer 2>/dev/null
 node "$MJS" decode "$WORK" "$WORK/expected.json" || fail "Foxglove's reading of heed's bytes"
 
 node "$MJS" encode "$WORK/expected.json" "$WORK/foxglove.cdr" "$WORK/foxglove.json" $(( $$ % 1000 )) || fail "encode"

@@ -84,6 +84,8 @@ if (refused.some((e) => e.level !== 'Warning' || e.source !== 'mirror')) fail('a
 // 150 messages at 100 Hz: 1.5 s of robot time, one window per 0.1 s.
 if (windows.length < 5) fail(`${windows.length} TwinDivergence windows over 1.5 s of robot time`);
 for (const w of windows) if (!Number.isFinite(w.max_joint_error)) fail('a non-finite divergence');
+console.log(`divergence over ${windows.length} windows: max joint error ` +
+  `${Math.max(...windows.map((w) => w.max_joint_error)).toExponential(2)} rad`);
 console.log('PASS: heed-mirror followed the ROS 2 robot and refused what it must');
 JS
 grep -q "following ROS 2 rt/joint_states on domain $ROS_DOMAIN" "$WORK/mirror.log" || fail "heed-mirror did not say what it follows"
