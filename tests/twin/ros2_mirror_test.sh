@@ -11,7 +11,7 @@
 #   - a message lacking arm joint lwr_a4 is refused: an Event names the joint, and
 #     none of its positions reach heed;
 #   - a message 5 s older than the host's clock (twin.ros2.stale_s = 0.5) is refused
-#     as stale, with its age;
+#     as stale, with its age; nothing usable for longer than that is an Event too;
 #   - the mirror is still running.
 #
 #   ros2_mirror_test.sh HEED_MIRROR HEED_ROS2_TOOL ROS2_PROBE
@@ -81,6 +81,10 @@ const age = Number(stale.detail.match(/is ([0-9.]+) s behind/)[1]);
 if (!(age > 4.9 && age < 6)) fail(`stale by ${age} s, expected about 5`);
 console.log('refused: ' + stale.detail);
 if (refused.some((e) => e.level !== 'Warning' || e.source !== 'mirror')) fail('a refusal that is not a mirror warning');
+// Over 2 s with nothing usable (the incomplete and the stale messages): said once.
+const silent = events.filter((e) => e.kind === 'ros2_joint_states_stale');
+if (silent.length < 1) fail('no ros2_joint_states_stale Event while nothing usable came');
+console.log('stale: ' + silent[0].detail);
 // 150 messages at 100 Hz: 1.5 s of robot time, one window per 0.1 s.
 if (windows.length < 5) fail(`${windows.length} TwinDivergence windows over 1.5 s of robot time`);
 for (const w of windows) if (!Number.isFinite(w.max_joint_error)) fail('a non-finite divergence');

@@ -238,10 +238,11 @@ int main(int argc, char** argv) {
   }
   auto publish_ros2 = [&] {
     if (!ros2_publisher) return;
-    twin->simulation().fill_joint_state(ros2_state);
     const auto now = std::chrono::duration_cast<std::chrono::nanoseconds>(
                          std::chrono::system_clock::now().time_since_epoch())
                          .count();
+    if (!ros2_publisher->due(now)) return;
+    twin->simulation().fill_joint_state(ros2_state);
     (void)ros2_publisher->offer(ros2_state, now);
   };
   const double step_s = config.number("clock.physics_step_s");

@@ -37,9 +37,9 @@ int main(int argc, char** argv) {
         }
         if (arg == "--source") {
           source = next();
-          if (!source || (*source != "heed" && *source != "ros2"))
-            bad = "heed-mirror: --source = '" + source.value_or("") + "': expected heed or ros2";
-          return true;
+          if (source && (*source == "heed" || *source == "ros2")) return true;
+          bad = "heed-mirror: --source = '" + source.value_or("") + "': expected heed or ros2";
+          return false;  // the parser reports `bad`
         }
         return false;
       });

@@ -32,7 +32,10 @@
 //       and the tcp, a person as capsules between skeleton joints (mirror.cpp).
 //   predicted_links        the model's arm (Bullet link poses) for the dashboard.
 // It then re-synchronises and starts the next window. A reported stamp that goes
-// back (reset, new scenario) restarts it.
+// back (reset, new scenario) restarts it. With twin.mirror.source = ros2 the robot's
+// state comes from a ROS 2 robot's sensor_msgs/JointState instead (Ros2Follower,
+// ros2_robot.hpp, calls report() for each; deploy/ROS2.md), and each one, not the
+// Clock, moves the model on.
 //
 // Not modelled by the mirror: a held object's mass and contacts with the table or
 // objects (its world has the arm only: in pick-and-give at level 0 that leaves

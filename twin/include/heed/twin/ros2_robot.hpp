@@ -78,6 +78,8 @@ class Ros2Publisher {
   // Publishes `state` (joint states and tf, stamped `now_ns`, host clock) when one
   // period has passed since the last publication; true when it did.
   bool offer(const msg::JointState& state, std::int64_t now_ns);
+  // Whether offer() at now_ns would publish (so a caller can skip building the state).
+  bool due(std::int64_t now_ns) const { return now_ns >= next_ns_; }
   std::int64_t published() const { return published_; }
 
  private:
