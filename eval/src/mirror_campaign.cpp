@@ -172,7 +172,11 @@ int run_mirror_campaign(const MirrorCampaignOptions& a, const config::Config& co
     in.print_events = false;
     in.attach = [&](InprocSystem& system, RunObserver&, const config::Config& c) {
       auto& t = system.make_transport("mirror");
-      mirror = std::make_unique<twin::MirrorNode>(t, robot, twin::MirrorOptions::from_config(c));
+      // The mirror follows the sim twin of this run, whatever twin.mirror.source says
+      // (a ROS 2 robot is followed in a real side-by-side run, not in this campaign).
+      auto options = twin::MirrorOptions::from_config(c);
+      options.source = twin::MirrorSource::Heed;
+      mirror = std::make_unique<twin::MirrorNode>(t, robot, options);
       system.add_node(*mirror, t);
     };
     const auto run_start = std::chrono::steady_clock::now();
