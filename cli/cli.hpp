@@ -6,5 +6,6 @@ namespace heed::cli {
 int run_main(int argc, char** argv);     // heed run: the launcher
 int config_main(int argc, char** argv);  // heed config show | schema | check FILE
 int eval_main(int argc, char** argv);    // heed eval paper | safety | mirror
+int scenario_main(int argc, char** argv);  // heed scenario schema | check FILE...
 int topic_main(int argc, char** argv);   // heed topic list | echo NAME | hz NAME
 }  // namespace heed::cli

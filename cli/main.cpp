@@ -22,6 +22,7 @@ struct Subcommand {
 const Subcommand kSubcommands[] = {
     {"run", "run a scenario: starts every process, the dashboard, supervises them", heed::cli::run_main},
     {"topic", "look at a running system: list | echo NAME | hz NAME", heed::cli::topic_main},
+    {"scenario", "scenario files: schema | check FILE...", heed::cli::scenario_main},
     {"config", "the parameter file: show | schema | check FILE", heed::cli::config_main},
     {"costmaps", "build the costmap grids, write PNG slices: build | show", heed::perception::costmaps_main},
     {"trajectory", "the soft-motion trajectory generator on its own", heed::planner::trajectory_main},

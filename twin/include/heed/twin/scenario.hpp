@@ -3,7 +3,8 @@
 // Scenarios are JSON files (format in scenarios/README.md). `load_scenario` finds one
 // by name in scenarios/ ("pick-and-place" -> <data root>/scenarios/pick-and-place.json)
 // or takes a path, parses it and validates every key. A problem is returned as a
-// value whose message names the file, the JSON path of the key and what was allowed:
+// value whose message names the file, the JSON path of the key and what was allowed
+// (every problem found, one a line):
 //
 //   scenarios/x.json: humans[0].timeline[2].speed = -1: expected a number in (0, 3]
 //   scenarios/x.json:12:5: syntax error: ...
@@ -178,6 +179,12 @@ ScenarioResult parse_scenario(std::string_view text, std::string_view origin);
 // config::data_root()/scenarios.
 ScenarioResult load_scenario(std::string_view name_or_path,
                              const std::filesystem::path& scenarios_dir = {});
+// Every problem of a scenario (each naming `origin` and the JSON path); empty when valid.
+std::vector<std::string> check_scenario(std::string_view text, std::string_view origin);
+std::vector<std::string> check_scenario_file(const std::filesystem::path& file);
+// The scenario format's JSON Schema (draft 2020-12), generated from the same rules
+// the loader validates with; the rules across keys are named in its descriptions.
+std::string scenario_schema();
 // The names of the scenarios in `scenarios_dir` (default as above), sorted.
 std::vector<std::string> list_scenarios(const std::filesystem::path& scenarios_dir = {});
 
