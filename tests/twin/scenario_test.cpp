@@ -165,5 +165,79 @@ TEST(Scenario, ExpectBlockIsKept) {
   EXPECT_NE(error_of(doc).find("expect.tasks[0]"), std::string::npos);
 }
 
+// The schema is generated from the loader's rules: a changed range, choice or key
+// list changes these values.
+TEST(ScenarioSchema, CarriesTheLoadersRules) {
+  const json schema = json::parse(scenario_schema());
+  EXPECT_EQ(schema.at("$schema"), "https://json-schema.org/draft/2020-12/schema");
+  EXPECT_EQ(schema.at("additionalProperties"), false);
+  EXPECT_EQ(schema.at("required"), json({"name", "duration_limit_s", "scene", "robot"}));
+  EXPECT_EQ(schema.at("properties").at("name").at("pattern"), "^[A-Za-z0-9_-]+$");
+  EXPECT_EQ(schema.at("properties").at("seed").at("type"), "integer");
+  EXPECT_EQ(schema.at("properties").at("seed").at("default"), 1);
+  EXPECT_EQ(schema.at("properties").at("duration_limit_s").at("exclusiveMinimum"), 0);
+  EXPECT_FALSE(schema.at("properties").at("duration_limit_s").contains("minimum"));
+  EXPECT_EQ(schema.at("properties").at("robot").at("properties").at("gripper").at("enum"), json({"open", "closed"}));
+  const json& posture = schema.at("properties").at("robot").at("properties").at("initial_posture");
+  EXPECT_EQ(posture.at("minItems"), 7);
+  EXPECT_EQ(posture.at("maxItems"), 7);
+  EXPECT_DOUBLE_EQ(posture.at("items").at("maximum").get<double>(), M_PI);
+
+  const json& action = schema.at("properties").at("humans").at("items").at("properties").at("timeline").at("items");
+  EXPECT_EQ(action.at("properties").at("action").at("enum").size(), 11u);
+  const json* walk = nullptr;
+  for (const auto& branch : action.at("allOf"))
+    if (branch.at("if").at("properties").at("action").at("const") == "walk_to") walk = &branch.at("then");
+  ASSERT_NE(walk, nullptr);
+  EXPECT_EQ(walk->at("additionalProperties"), false);
+  EXPECT_EQ(walk->at("required"), json({"t", "action", "target", "speed"}));
+  const json& speed = walk->at("properties").at("speed");
+  EXPECT_EQ(speed.at("exclusiveMinimum"), 0);
+  EXPECT_EQ(speed.at("maximum"), 3);
+  EXPECT_EQ(walk->at("properties").at("within_m").at("default"), 0.65);
+  EXPECT_EQ(walk->at("dependentSchemas").at("within_m").at("properties").at("when").at("const"), "robot_near");
+  const json& mass = schema.at("properties").at("scene").at("properties").at("objects").at("items")
+                         .at("properties").at("mass");
+  EXPECT_EQ(mass.at("exclusiveMinimum"), 0);
+  EXPECT_EQ(mass.at("maximum"), 20);
+}
+
+// The defaults the schema publishes are the values the loader fills in.
+TEST(ScenarioSchema, DefaultsAreTheLoadersDefaults) {
+  const json schema = json::parse(scenario_schema());
+  auto doc = minimal();
+  doc["humans"][0]["timeline"].push_back({{"t", 3}, {"action", "leave"}});
+  auto r = parse_scenario(doc.dump(), "x.json");
+  ASSERT_TRUE(r.ok()) << r.error;
+  const auto& leave = r.scenario->humans[0].timeline.back();
+  json leave_schema;
+  for (const auto& branch : schema["properties"]["humans"]["items"]["properties"]["timeline"]["items"]["allOf"])
+    if (branch["if"]["properties"]["action"]["const"] == "leave") leave_schema = branch["then"];
+  EXPECT_EQ(json(leave.target_xy), leave_schema["properties"]["target"]["default"]);
+  EXPECT_EQ(json(leave.speed), leave_schema["properties"]["speed"]["default"]);
+  EXPECT_EQ(json(r.scenario->seed), schema["properties"]["seed"]["default"]);
+  EXPECT_DOUBLE_EQ(leave.within_m, 0.65);
+}
+
+TEST(Scenario, EveryProblemIsReported) {
+  auto doc = minimal();
+  doc["seed"] = -3;
+  doc["humans"][0]["timeline"][1]["speed"] = 9;
+  doc["humans"][0]["timeline"][2]["colour"] = "red";
+  doc["robot"].erase("initial_posture");
+  const auto errors = check_scenario(doc.dump(), "x.json");
+  ASSERT_EQ(errors.size(), 4u) << testing::PrintToString(errors);
+  EXPECT_EQ(errors[0], "x.json: seed = -3: expected an integer in [0, 2147483647]");
+  EXPECT_EQ(errors[1], "x.json: robot.initial_posture is missing: expected an array of 7 numbers in [-3.14159, 3.14159]");
+  EXPECT_EQ(errors[2], "x.json: humans[0].timeline[1].speed = 9: expected a number in (0, 3]");
+  EXPECT_NE(errors[3].find("humans[0].timeline[2].colour is not a known key"), std::string::npos) << errors[3];
+  EXPECT_TRUE(check_scenario(minimal().dump(), "x.json").empty());
+  // The rules across keys are checked once the shape is right, every one of them.
+  auto refs = minimal();
+  refs["humans"][0]["timeline"][0]["target"] = "cup";
+  refs["humans"][0]["timeline"][2]["t"] = 0.5;
+  EXPECT_EQ(check_scenario(refs.dump(), "x.json").size(), 2u);
+}
+
 }  // namespace
 }  // namespace heed::twin
