@@ -21,3 +21,12 @@ set_tests_properties(deploy_netem_degraded PROPERTIES TIMEOUT 300
 # Two real-time cells of five processes at once would starve each other on 2 cores.
 set_tests_properties(deploy_multihost_pick_and_place deploy_netem_degraded PROPERTIES
   RESOURCE_LOCK heed_netns_cell)
+
+# The example CI pipelines of deploy/ci/: valid YAML calling the repository's commands.
+find_program(HEED_NODE node)
+if(HEED_NODE AND EXISTS ${CMAKE_SOURCE_DIR}/web/node_modules/yaml)
+  add_test(NAME deploy_ci_workflows
+    COMMAND ${HEED_NODE} --test --test-reporter=spec ${CMAKE_CURRENT_SOURCE_DIR}/ci_workflows.test.mjs)
+  set_tests_properties(deploy_ci_workflows PROPERTIES TIMEOUT 60 LABELS "deploy;node"
+    ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+endif()
