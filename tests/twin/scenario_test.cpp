@@ -175,6 +175,7 @@ TEST(ScenarioSchema, CarriesTheLoadersRules) {
   EXPECT_EQ(schema.at("properties").at("name").at("pattern"), "^[A-Za-z0-9_-]+$");
   EXPECT_EQ(schema.at("properties").at("seed").at("type"), "integer");
   EXPECT_EQ(schema.at("properties").at("seed").at("default"), 1);
+  EXPECT_EQ(schema.at("properties").at("seed").at("maximum").dump(), "2147483647");
   EXPECT_EQ(schema.at("properties").at("duration_limit_s").at("exclusiveMinimum"), 0);
   EXPECT_FALSE(schema.at("properties").at("duration_limit_s").contains("minimum"));
   EXPECT_EQ(schema.at("properties").at("robot").at("properties").at("gripper").at("enum"), json({"open", "closed"}));

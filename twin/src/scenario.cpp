@@ -285,7 +285,10 @@ const Rules& rules() {
 // ---- The validator ----------------------------------------------------------------
 
 std::string range_text(const Rule& r) {
-  return std::string(r.min_open ? "(" : "[") + fmt(r.min) + ", " + fmt(r.max) + (r.max_open ? ")" : "]");
+  const auto bound = [&](double v) {
+    return r.type == Type::Integer ? std::to_string(static_cast<std::int64_t>(v)) : fmt(v);
+  };
+  return std::string(r.min_open ? "(" : "[") + bound(r.min) + ", " + bound(r.max) + (r.max_open ? ")" : "]");
 }
 
 // What a value of `r` must be, as the messages say it.
@@ -431,8 +434,11 @@ void check(const json& v, const Rule& r, const std::string& path, Problems& p) {
 
 json number_schema(const Rule& r, const char* type) {
   json s{{"type", type}};
-  s[r.min_open ? "exclusiveMinimum" : "minimum"] = r.min;
-  s[r.max_open ? "exclusiveMaximum" : "maximum"] = r.max;
+  const auto bound = [&](double v) {
+    return r.type == Type::Integer ? json(static_cast<std::int64_t>(v)) : json(v);
+  };
+  s[r.min_open ? "exclusiveMinimum" : "minimum"] = bound(r.min);
+  s[r.max_open ? "exclusiveMaximum" : "maximum"] = bound(r.max);
   return s;
 }
 
