@@ -28,3 +28,9 @@ add_test(NAME deploy_slurm_sweep
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_sweep_test.sh $<TARGET_FILE:heed>)
 set_tests_properties(deploy_slurm_sweep PROPERTIES TIMEOUT 900 LABELS "integration;deploy"
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+
+# The example CI pipelines of deploy/ci/: valid YAML calling the repository's commands.
+add_test(NAME deploy_ci_workflows
+  COMMAND node --test --test-reporter=spec ${CMAKE_CURRENT_SOURCE_DIR}/ci_workflows.test.mjs)
+set_tests_properties(deploy_ci_workflows PROPERTIES TIMEOUT 60 LABELS "deploy;node"
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
