@@ -36,6 +36,8 @@ find_package(Bullet REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FCL REQUIRED IMPORTED_TARGET fcl)
 find_package(Boost 1.74 REQUIRED)
+# Every executable's and subcommand's arguments (heed/core/command_line.hpp); header-only.
+find_package(CLI11 CONFIG REQUIRED)
 
 # Where the project's data lives; compiled into the binaries as the default search
 # root, overridable at run time with HEED_ROOT or --root.

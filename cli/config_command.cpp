@@ -1,10 +1,13 @@
 // heed config show | schema | check FILE
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
-#include <string_view>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
+#include "heed/core/command_line.hpp"
 #include "heed/core/config.hpp"
 
 namespace heed::cli {
@@ -21,27 +24,30 @@ const char* type_name(config::ParamType t) {
 }  // namespace
 
 int config_main(int argc, char** argv) {
-  const std::string_view sub = argc > 1 ? argv[1] : "--help";
-  if (sub == "--help" || sub == "-h") {
-    std::printf(
-        "usage: heed config show [FILE]     print the parameter set (default config/heed.json)\n"
-        "       heed config schema          every parameter: key, type, range, unit, meaning\n"
-        "       heed config check FILE      validate a parameter file; exit 0 if valid\n");
-    return sub == "--help" || sub == "-h" ? 0 : 2;
-  }
+  CLI::App app("The parameter file (config/heed.json) and the registry of every parameter "
+               "(core/src/parameters.cpp).",
+               "heed config");
+  command_line::format(app);
+  app.require_subcommand(1);
+  std::string file;
+  auto* show = app.add_subcommand("show", "print the parameter set, validated");
+  show->add_option("FILE", file, "parameter file (default: config/heed.json)");
+  app.add_subcommand("schema", "every parameter as JSON: key, type, range, unit, meaning, whether it is live");
+  auto* check = app.add_subcommand(
+      "check", "validate a parameter file; exit 0 if valid, else 1 with the file, the key, the value and the range");
+  check->add_option("FILE", file, "the parameter file")->required();
+  for (auto* sub : {show, check}) command_line::format(*sub);
+  if (auto exit = command_line::parse(app, argc, argv)) return *exit;
+  const std::string sub = app.get_subcommands().front()->get_name();
   try {
     if (sub == "show") {
-      const auto c = argc > 2 ? config::Config::load(argv[2]) : config::Config::load_default();
+      const auto c = file.empty() ? config::Config::load_default() : config::Config::load(file);
       std::printf("%s\n", c.dump().c_str());
       return 0;
     }
     if (sub == "check") {
-      if (argc < 3) {
-        std::fprintf(stderr, "heed config check: needs a FILE\n");
-        return 2;
-      }
-      (void)config::Config::load(argv[2]);
-      std::printf("%s: valid\n", argv[2]);
+      (void)config::Config::load(file);
+      std::printf("%s: valid\n", file.c_str());
       return 0;
     }
     if (sub == "schema") {
@@ -62,9 +68,7 @@ int config_main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", e.what());
     return 1;
   }
-  std::fprintf(stderr, "heed config: unknown subcommand '%.*s' (show | schema | check FILE)\n",
-               static_cast<int>(sub.size()), sub.data());
-  return 2;
+  return command_line::usage_error(app, "unknown command '" + sub + "'");
 }
 
 }  // namespace heed::cli

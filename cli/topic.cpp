@@ -8,6 +8,8 @@
 //         discovered on the domain (Cyclone's DCPSPublication / DCPSSubscription);
 //   echo: every sample as one line of JSON (message_json.hpp);
 //   hz:   the receive rate over a sliding window, once a second.
+#include <CLI/CLI.hpp>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -26,6 +28,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "heed/core/command_line.hpp"
 #include "heed/core/config.hpp"
 #include "heed/core/dds_transport.hpp"
 #include "heed/core/message_json.hpp"
@@ -38,24 +41,6 @@ using SteadyClock = std::chrono::steady_clock;
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_stop(int) { g_stop.store(true); }
-
-void usage(std::FILE* out) {
-  std::fprintf(out,
-               "usage: heed topic list [--json] [--settle S]\n"
-               "       heed topic echo NAME [--count N] [--timeout S]\n"
-               "       heed topic hz NAME [--window S] [--duration S]\n"
-               "\n"
-               "NAME is a topic's short name (JointState) or DDS name (heed/JointState).\n"
-               "common options:\n"
-               "  --config FILE      parameter file (default: config/heed.json under the data root)\n"
-               "  --domain N         DDS domain (default: transport.domain_id)\n"
-               "  --dds-config FILE  Cyclone XML configuration (default: transport.dds_config,\n"
-               "                     deploy/dds/loopback.xml)\n"
-               "list:  --json prints one JSON object; --settle S waits S s for discovery (1)\n"
-               "echo:  one JSON object per sample per line; --count N stops after N samples,\n"
-               "       --timeout S after S s (exit 1 if fewer than N, or none, arrived)\n"
-               "hz:    --window S averages over the last S s (default 1), --duration S stops\n");
-}
 
 struct Options {
   std::string command;
@@ -71,54 +56,48 @@ struct Options {
   std::optional<double> duration_s;
 };
 
-// Parses argv; returns an error message or nullopt.
-std::optional<std::string> parse(int argc, char** argv, Options& o) {
-  std::vector<std::string_view> args(argv + 1, argv + argc);
-  if (args.empty()) return "missing command (list, echo, hz)";
-  o.command = args[0];
-  std::size_t i = 1;
-  auto value = [&](std::string_view flag) -> std::optional<std::string_view> {
-    if (i + 1 >= args.size()) return std::nullopt;
-    (void)flag;
-    return args[++i];
+// list, echo NAME and hz NAME as CLI11 subcommands, each with the common options.
+void add_commands(CLI::App& app, Options& o) {
+  app.require_subcommand(1);
+  auto common = [&o](CLI::App* sub) {
+    sub->add_option("--config", o.config_file, "parameter file (default: config/heed.json under the data root)")
+        ->type_name("FILE");
+    sub->add_option("--domain", o.domain, "DDS domain (default: transport.domain_id)")
+        ->type_name("N")
+        ->check(CLI::Range(0, 232));
+    sub->add_option("--dds-config", o.dds_config,
+                    "Cyclone XML configuration (default: transport.dds_config, deploy/dds/loopback.xml)")
+        ->type_name("FILE");
+    command_line::format(*sub);
   };
-  auto number = [](std::string_view text, double& out) {
-    char* end = nullptr;
-    const std::string s(text);
-    out = std::strtod(s.c_str(), &end);
-    return end && *end == '\0' && !s.empty() && std::isfinite(out);
-  };
-  for (; i < args.size(); ++i) {
-    const std::string_view a = args[i];
-    if (a == "--json") {
-      o.json = true;
-      continue;
-    }
-    if (!a.starts_with("--")) {
-      if (!o.topic_name.empty()) return "unexpected argument '" + std::string(a) + "'";
-      o.topic_name = a;
-      continue;
-    }
-    const auto v = value(a);
-    if (!v) return std::string(a) + " needs a value";
-    double x = 0;
-    if (a == "--config") o.config_file = std::string(*v);
-    else if (a == "--dds-config") o.dds_config = std::string(*v);
-    else if (a == "--domain" || a == "--count" || a == "--timeout" || a == "--window" ||
-             a == "--duration" || a == "--settle") {
-      if (!number(*v, x) || x < 0) return std::string(a) + " = " + std::string(*v) + ": expected a number >= 0";
-      if (a == "--domain") o.domain = static_cast<int>(x);
-      else if (a == "--count") o.count = static_cast<long>(x);
-      else if (a == "--timeout") o.timeout_s = x;
-      else if (a == "--window") o.window_s = std::max(x, 0.01);
-      else if (a == "--duration") o.duration_s = x;
-      else o.settle_s = x;
-    } else {
-      return "unknown option " + std::string(a);
-    }
-  }
-  return std::nullopt;
+  const char* name_help = "a topic's short name (JointState) or DDS name (heed/JointState)";
+  auto* list = app.add_subcommand("list", "the topic table (name, type, nominal rate, QoS) and the writers and "
+                                          "readers discovered on the domain");
+  common(list);
+  list->add_flag("--json", o.json, "print one JSON object");
+  list->add_option("--settle", o.settle_s, "wait this long for discovery, s (default: 1)")
+      ->type_name("S")
+      ->check(CLI::NonNegativeNumber);
+  auto* echo = app.add_subcommand("echo", "every sample as one line of JSON");
+  common(echo);
+  echo->add_option("NAME", o.topic_name, name_help)->required();
+  echo->add_option("--count", o.count, "stop after N samples (exit 1 if fewer arrived)")
+      ->type_name("N")
+      ->check(CLI::NonNegativeNumber);
+  echo->add_option("--timeout", o.timeout_s, "stop after S s (exit 1 if none, or fewer than --count, arrived)")
+      ->type_name("S")
+      ->check(CLI::NonNegativeNumber);
+  auto* hz = app.add_subcommand("hz", "the receive rate over a sliding window, once a second");
+  common(hz);
+  hz->add_option("NAME", o.topic_name, name_help)->required();
+  hz->add_option("--window", o.window_s, "average over the last S s (default: 1, at least 0.01)")
+      ->type_name("S")
+      ->check(CLI::PositiveNumber);
+  hz->add_option("--duration", o.duration_s, "stop after S s (default: until Ctrl-C)")
+      ->type_name("S")
+      ->check(CLI::NonNegativeNumber);
 }
+
 
 std::string qos_text(const transport::QosProfile& q) {
   std::string s = q.reliability == transport::Reliability::Reliable ? "reliable" : "best-effort";
@@ -307,16 +286,13 @@ int hz(const Options& o) {
 
 int topic_main(int argc, char** argv) {
   Options o;
-  const std::string_view first = argc > 1 ? argv[1] : "";
-  if (first.empty() || first == "--help" || first == "-h" || first == "help") {
-    usage(first.empty() ? stderr : stdout);
-    return first.empty() ? 2 : 0;
-  }
-  if (auto error = parse(argc, argv, o)) {
-    std::fprintf(stderr, "heed topic: %s\n", error->c_str());
-    usage(stderr);
-    return 2;
-  }
+  CLI::App app("Looks at a running heed system over DDS (it only reads: it never disturbs a lock-step run).",
+               "heed topic");
+  command_line::format(app);
+  add_commands(app, o);
+  if (auto exit = command_line::parse(app, argc, argv)) return *exit;
+  o.command = app.get_subcommands().front()->get_name();
+  o.window_s = std::max(o.window_s, 0.01);
   std::signal(SIGINT, on_stop);
   std::signal(SIGTERM, on_stop);
   try {
@@ -327,7 +303,5 @@ int topic_main(int argc, char** argv) {
     std::fprintf(stderr, "heed topic %s: %s\n", o.command.c_str(), e.what());
     return 1;
   }
-  std::fprintf(stderr, "heed topic: unknown command '%s'\n", o.command.c_str());
-  usage(stderr);
-  return 2;
+  return command_line::usage_error(app, "unknown command '" + o.command + "'");
 }

@@ -8,7 +8,7 @@
 file(GLOB HEED_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 heed_library(NAME core
   SOURCES ${HEED_CORE_SOURCES}
-  PUBLIC_DEPS Eigen3::Eigen Threads::Threads nlohmann_json::nlohmann_json
+  PUBLIC_DEPS Eigen3::Eigen Threads::Threads nlohmann_json::nlohmann_json CLI11::CLI11
   PRIVATE_DEPS urdfdom::urdfdom_model)
 target_compile_definitions(heed_core PRIVATE HEED_SOURCE_ROOT="${HEED_SOURCE_ROOT}")
 

@@ -6,7 +6,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config git
-  libeigen3-dev nlohmann-json3-dev
+  libeigen3-dev nlohmann-json3-dev libcli11-dev
   libbullet-dev
   cyclonedds-dev cyclonedds-tools libcycloneddsidl0
   liburdfdom-dev liburdfdom-headers-dev

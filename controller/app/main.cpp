@@ -9,16 +9,12 @@
 #include "heed/core/process_options.hpp"
 
 int main(int argc, char** argv) {
-  std::string error;
-  auto options = heed::parse_process_options(argc, argv, "heed-controller", error);
-  if (!options) {
-    std::fprintf(stderr, "%s\n", error.c_str());
-    return 2;
-  }
-  if (options->help) {
-    std::printf("usage: heed-controller [options]\n%s", heed::process_options_help());
-    return 0;
-  }
+  auto parsed = heed::parse_process_options(
+      argc, argv, "heed-controller",
+      "The controller: the attention tick, the executive's task phases and the 1 ms trajectory execution, over "
+      "DDS.\nExit status: 0 stopped, 1 runtime failure, 2 bad arguments or configuration.");
+  if (!parsed.options) return parsed.exit_code;
+  const auto& options = parsed.options;
   try {
     heed::transport::DdsTransport transport(heed::dds_options(*options, "controller"));
     heed::controller::ControllerNode node(transport, options->config);

@@ -3,6 +3,8 @@
 //
 // At start it loads the costmap grids (building them if missing or stale, and saying
 // so; `--refuse-stale` makes a missing, stale or corrupt grid a start-up error instead).
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
 #include <exception>
 
@@ -14,25 +16,18 @@
 
 int main(int argc, char** argv) {
   bool refuse = false;
-  std::string error;
-  auto options = heed::parse_process_options(
-      argc, argv, "heed-perception", error,
-      [&](const std::string& arg, const std::function<std::optional<std::string>()>&, std::string&) {
-        if (arg != "--refuse-stale") return false;
-        refuse = true;
-        return true;
+  auto parsed = heed::parse_process_options(
+      argc, argv, "heed-perception",
+      "Perception: the sensor models, the tracks and the spatial facts, over DDS. Loads the costmap grids at "
+      "start (building them if missing or stale).\nExit status: 0 stopped, 1 runtime failure (or a refused "
+      "grid), 2 bad arguments or configuration.",
+      [&](CLI::App& app) {
+        app.add_flag("--refuse-stale", refuse,
+                     "fail if a costmap grid is missing, stale or corrupt (default: rebuild it; `heed costmaps "
+                     "build` does it ahead)");
       });
-  if (!options) {
-    std::fprintf(stderr, "%s\n", error.c_str());
-    return 2;
-  }
-  if (options->help) {
-    std::printf("usage: heed-perception [options]\n%s"
-                "  --refuse-stale    fail if a costmap grid is missing, stale or corrupt\n"
-                "                    (default: rebuild it, `heed costmaps build` does it ahead)\n",
-                heed::process_options_help());
-    return 0;
-  }
+  if (!parsed.options) return parsed.exit_code;
+  const auto& options = parsed.options;
   try {
     heed::perception::LoadOptions load;
     load.policy = refuse ? heed::perception::LoadPolicy::Refuse : heed::perception::LoadPolicy::Rebuild;

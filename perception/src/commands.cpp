@@ -1,6 +1,8 @@
 // `heed costmaps build | show` (commands.hpp).
 #include "heed/perception/commands.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -9,6 +11,7 @@
 #include <string>
 #include <string_view>
 
+#include "heed/core/command_line.hpp"
 #include "heed/core/config.hpp"
 #include "heed/core/human_model.hpp"
 #include "heed/perception/costmaps.hpp"
@@ -18,24 +21,35 @@
 namespace heed::perception {
 namespace {
 
-constexpr const char* kUsage =
-    "usage: heed costmaps build [--force] [--refuse] [--threads N] [--config FILE]\n"
-    "       heed costmaps show  [--out DIR] [--refuse] [--config FILE]\n"
-    "\n"
-    "build  precompute the reachability grids (robot, human arm) into\n"
-    "       costmap.grid.cache_dir; files that are valid are kept (--force rebuilds)\n"
-    "show   write PNG slices of every costmap (distance, field of view, human and\n"
-    "       robot reachable space) to DIR (default: the cache dir's png/)\n"
-    "--refuse  fail instead of rebuilding a missing, stale or corrupt grid\n";
-
 struct Arguments {
-  std::string command;
-  std::filesystem::path out;
-  std::filesystem::path config_file;
+  std::string out;
+  std::string config_file;
   bool force = false;
   bool refuse = false;
   int threads = 0;
 };
+
+// `build` and `show` as CLI11 subcommands; the options common to both on each.
+void add_commands(CLI::App& app, Arguments& a) {
+  app.require_subcommand(1);
+  auto common = [&a](CLI::App* sub) {
+    sub->add_option("--config", a.config_file, "parameter file (default: config/heed.json)")->type_name("FILE");
+    sub->add_flag("--refuse", a.refuse, "fail instead of rebuilding a missing, stale or corrupt grid");
+  };
+  auto* build = app.add_subcommand(
+      "build", "precompute the reachability grids (robot, human arm) into costmap.grid.cache_dir; files that are "
+               "valid are kept");
+  common(build);
+  build->add_flag("--force", a.force, "rebuild every grid, valid or not");
+  build->add_option("--threads", a.threads, "worker threads; 0: one per core (default: 0)")
+      ->type_name("N")
+      ->check(CLI::NonNegativeNumber);
+  auto* show = app.add_subcommand(
+      "show", "write PNG slices of every costmap (distance, field of view, human and robot reachable space)");
+  common(show);
+  show->add_option("--out", a.out, "where the PNG files go (default: the cache dir's png/)")->type_name("DIR");
+  for (auto* sub : {build, show}) command_line::format(*sub);
+}
 
 // A panel: a slice of a scalar field over a rectangle, drawn at `pixels_per_m`.
 struct Panel {
@@ -178,49 +192,27 @@ int show(const Costmaps& maps, const std::filesystem::path& out) {
 
 int costmaps_main(int argc, char** argv) {
   Arguments a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string_view arg = argv[i];
-    auto value = [&]() -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "heed costmaps: %s needs a value\n%s", argv[i], kUsage);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (arg == "--help" || arg == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    } else if (arg == "--force") a.force = true;
-    else if (arg == "--refuse") a.refuse = true;
-    else if (arg == "--threads") a.threads = std::atoi(value());
-    else if (arg == "--out") a.out = value();
-    else if (arg == "--config") a.config_file = value();
-    else if (a.command.empty() && (arg == "build" || arg == "show")) a.command = arg;
-    else {
-      std::fprintf(stderr, "heed costmaps: unknown argument '%s'\n%s", argv[i], kUsage);
-      return 2;
-    }
-  }
-  if (a.command.empty()) {
-    std::fputs(kUsage, stderr);
-    return 2;
-  }
+  CLI::App app("The costmap grids: build them ahead of a run, or look at them.", "heed costmaps");
+  command_line::format(app);
+  add_commands(app, a);
+  if (auto exit = command_line::parse(app, argc, argv)) return *exit;
+  const std::string command = app.got_subcommand("build") ? "build" : "show";
   config::Config cfg;
   try {
     cfg = a.config_file.empty() ? config::Config::load_default() : config::Config::load(a.config_file);
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "heed costmaps: %s\n", e.what());
-    return 1;
+    return command_line::kUsageError;
   }
   LoadOptions options;
   options.policy = a.refuse ? LoadPolicy::Refuse : LoadPolicy::Rebuild;
-  options.force_rebuild = a.force && a.command == "build";
+  options.force_rebuild = a.force && command == "build";
   options.threads = a.threads;
   auto loaded = Costmaps::load(cfg, options);
   std::fputs(loaded.message.c_str(), loaded.costmaps ? stdout : stderr);
   if (!loaded.costmaps) return 1;
-  if (a.command == "build") return 0;
-  const auto out = a.out.empty() ? loaded.costmaps->options().cache_dir / "png" : a.out;
+  if (command == "build") return 0;
+  const auto out = a.out.empty() ? loaded.costmaps->options().cache_dir / "png" : std::filesystem::path(a.out);
   return show(*loaded.costmaps, out);
 }
 

@@ -15,17 +15,13 @@
 int main(int argc, char** argv) {
   if (argc >= 2 && std::strcmp(argv[1], "trajectory") == 0)
     return heed::planner::trajectory_main(argc - 1, argv + 1);
-  std::string error;
-  auto options = heed::parse_process_options(argc, argv, "heed-planner", error);
-  if (!options) {
-    std::fprintf(stderr, "%s\n", error.c_str());
-    return 2;
-  }
-  if (options->help) {
-    std::printf("usage: heed-planner [options]\n       heed-planner trajectory --help\n%s",
-                heed::process_options_help());
-    return 0;
-  }
+  auto parsed = heed::parse_process_options(
+      argc, argv, "heed-planner",
+      "The planner: grasps, T-RRT paths, smoothing and soft-motion trajectories, over DDS. `heed-planner "
+      "trajectory --help`: the soft-motion generator on its own.\nExit status: 0 stopped, 1 runtime failure, 2 "
+      "bad arguments or configuration.");
+  if (!parsed.options) return parsed.exit_code;
+  const auto& options = parsed.options;
   try {
     const auto model = heed::model::RobotModel::load_default();
     auto plan_options = heed::planner::PlanServiceOptions::from_config(options->config);

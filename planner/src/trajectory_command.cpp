@@ -1,4 +1,6 @@
 // `heed trajectory`: the soft-motion generator from the command line.
+#include <CLI/CLI.hpp>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -8,8 +10,10 @@
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <vector>
 
+#include "heed/core/command_line.hpp"
 #include "heed/core/config.hpp"
 #include "heed/core/robot_model.hpp"
 #include "heed/planner/commands.hpp"
@@ -19,26 +23,39 @@ namespace heed::planner {
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: heed trajectory --from Q --to Q [--via Q ...] [--vmax V] [--amax A] [--jmax J]\n"
-    "                       [--period S] [--json | --csv]\n"
-    "\n"
-    "Generates a soft-motion trajectory (bounded velocity, acceleration and jerk on every\n"
-    "joint, joints synchronised, via points blended) from Q to Q through the via points.\n"
-    "  Q            comma-separated joint positions, rad (e.g. 0,0.5,0,-1,0,0.5,0)\n"
-    "  --vmax V     velocity bound, rad/s: one value or one per joint (default: the\n"
-    "               robot's limits x motion.velocity_scale for 7 joints, else 1)\n"
-    "  --amax A     acceleration bound, rad/s^2 (default: motion.acceleration_max)\n"
-    "  --jmax J     jerk bound, rad/s^3 (default: motion.jerk_max)\n"
-    "  --period S   sampling period of --json/--csv output, s (default 0.01)\n"
-    "  --json       print the sampled trajectory as one JSON object\n"
-    "  --csv        print the sampled trajectory as CSV (t, q*, v*, a*, j*)\n"
-    "Without --json or --csv it prints the duration in seconds.\n"
-    "Exit code: 0 ok, 1 no trajectory (the reason is printed), 2 bad arguments.\n";
-
-struct UsageError {
-  std::string message;
+struct Arguments {
+  std::string from, to, vmax, amax, jmax;
+  std::vector<std::string> via;
+  double period = 0.01;
+  bool json = false;
+  bool csv = false;
 };
+
+void add_options(CLI::App& app, Arguments& a) {
+  app.add_option("--from", a.from, "start configuration: comma-separated joint positions, rad (e.g. 0,0.5,0,-1,0,0.5,0)")
+      ->type_name("Q")
+      ->required();
+  app.add_option("--to", a.to, "goal configuration, rad, as many values as --from")->type_name("Q")->required();
+  app.add_option("--via", a.via, "a via point the trajectory blends through, rad (repeatable, in order)")
+      ->type_name("Q")
+      ->allow_extra_args(false);
+  app.add_option("--vmax", a.vmax,
+                 "velocity bound, rad/s: one value or one per joint (default: the robot's limits x "
+                 "motion.velocity_scale for 7 joints, else 1)")
+      ->type_name("V");
+  app.add_option("--amax", a.amax, "acceleration bound, rad/s^2: one value or one per joint (default: motion.acceleration_max)")
+      ->type_name("A");
+  app.add_option("--jmax", a.jmax, "jerk bound, rad/s^3: one value or one per joint (default: motion.jerk_max)")
+      ->type_name("J");
+  app.add_option("--period", a.period, "sampling period of the --json/--csv output, s (default: 0.01)")
+      ->type_name("S")
+      ->check(CLI::PositiveNumber);
+  auto* json = app.add_flag("--json", a.json, "print the sampled trajectory as one JSON object");
+  app.add_flag("--csv", a.csv, "print the sampled trajectory as CSV (t, q*, v*, a*, j*)")->excludes(json);
+  app.footer(
+      "Without --json or --csv it prints the duration in seconds.\n"
+      "Exit status: 0 ok, 1 no trajectory (the reason is printed), 2 bad arguments.");
+}
 
 std::optional<std::vector<double>> parse_vector(std::string_view text, std::string& error) {
   std::vector<double> values;
@@ -76,56 +93,38 @@ std::string num(double v) {
 }  // namespace
 
 int trajectory_main(int argc, char** argv) {
+  Arguments args;
+  CLI::App app(
+      "Generates a soft-motion trajectory (bounded velocity, acceleration and jerk on every joint, joints "
+      "synchronised, via points blended) from one joint configuration to another through the via points.",
+      "heed trajectory");
+  command_line::format(app);
+  add_options(app, args);
+  if (auto exit = command_line::parse(app, argc, argv)) return *exit;
+  auto fail = [&app](const std::string& message) { return command_line::usage_error(app, message); };
+  // A joint vector option: its values, or the message naming the option and the item.
+  std::string error;
+  auto vector_of = [&error](const char* name, const std::string& text) -> std::optional<std::vector<double>> {
+    auto parsed = parse_vector(text, error);
+    if (!parsed) error = std::string(name) + " '" + text + "': " + error;
+    return parsed;
+  };
   std::optional<std::vector<double>> from, to, vmax, amax, jmax;
   std::vector<std::vector<double>> via;
-  double period = 0.01;
-  bool json = false;
-  bool csv = false;
-  auto fail = [](const std::string& message) {
-    std::cerr << "heed trajectory: " << message << "\n(see heed trajectory --help)\n";
-    return 2;
-  };
-  for (int i = 1; i < argc; ++i) {
-    std::string arg = argv[i];
-    std::string value;
-    bool has_value = false;
-    if (const auto eq = arg.find('='); arg.rfind("--", 0) == 0 && eq != std::string::npos) {
-      value = arg.substr(eq + 1);
-      arg = arg.substr(0, eq);
-      has_value = true;
-    }
-    if (arg == "--help" || arg == "-h") {
-      std::cout << kUsage;
-      return 0;
-    }
-    if (arg == "--json") { json = true; continue; }
-    if (arg == "--csv") { csv = true; continue; }
-    const bool takes_value = arg == "--from" || arg == "--to" || arg == "--via" ||
-                             arg == "--vmax" || arg == "--amax" || arg == "--jmax" ||
-                             arg == "--period";
-    if (!takes_value) return fail("unknown argument '" + arg + "'");
-    if (!has_value) {
-      if (i + 1 >= argc) return fail(arg + ": missing value");
-      value = argv[++i];
-    }
-    std::string error;
-    auto parsed = parse_vector(value, error);
-    if (!parsed) return fail(arg + " '" + value + "': " + error);
-    if (arg == "--from") from = *parsed;
-    else if (arg == "--to") to = *parsed;
-    else if (arg == "--via") via.push_back(*parsed);
-    else if (arg == "--vmax") vmax = *parsed;
-    else if (arg == "--amax") amax = *parsed;
-    else if (arg == "--jmax") jmax = *parsed;
-    else if (arg == "--period") {
-      if (parsed->size() != 1 || !((*parsed)[0] > 0.0))
-        return fail("--period '" + value + "': must be one number > 0");
-      period = (*parsed)[0];
-    }
+  if (!(from = vector_of("--from", args.from))) return fail(error);
+  if (!(to = vector_of("--to", args.to))) return fail(error);
+  for (const auto& v : args.via) {
+    auto parsed = vector_of("--via", v);
+    if (!parsed) return fail(error);
+    via.push_back(*parsed);
   }
-  if (json && csv) return fail("--json and --csv: choose one");
-  if (!from) return fail("--from: missing (the start configuration)");
-  if (!to) return fail("--to: missing (the goal configuration)");
+  for (auto [name, text, out] : {std::tuple{"--vmax", &args.vmax, &vmax}, std::tuple{"--amax", &args.amax, &amax},
+                                 std::tuple{"--jmax", &args.jmax, &jmax}}) {
+    if (text->empty()) continue;
+    if (!(*out = vector_of(name, *text))) return fail(error);
+  }
+  const double period = args.period;
+  const bool json = args.json, csv = args.csv;
   const std::size_t dofs = from->size();
   if (to->size() != dofs)
     return fail("--to has " + std::to_string(to->size()) + " values, --from has " +

@@ -119,4 +119,45 @@ grep -q 'perception (pid [0-9]*) exited with code 2; not restarting it' <<<"$out
 [ "$(wc -l < "$WORK/starts")" -eq 1 ] || fail "a process that exits 2 was restarted"
 pass=$((pass+1))
 
+# 10. Nothing starts on bad input: the scenario (loaded with the twin's loader), the
+#     parameter file and every --set are checked first; each refusal names what was
+#     wrong (the file, the key or JSON path, the value, the range) and exits 2, and no
+#     process was started (no stand-in ran, no "started" line).
+rm -f "$WORK/started"
+for p in web planner controller perception twin; do mk "$p" 'touch '"$WORK"'/started; sleep 5'; done
+refused() {  # MESSAGE ARGS...: heed run ARGS is refused with MESSAGE before any start
+  local message="$1"; shift
+  out="$("$HEED" run "$@" --bin-dir "$WORK/bin" 2>&1)"; rc=$?
+  [ $rc -eq 2 ] || fail "heed run $* exited $rc (expected 2): $out"
+  grep -qF -- "$message" <<<"$out" || fail "heed run $*: no '$message' in: $out"
+  grep -q 'heed run: started' <<<"$out" && fail "heed run $*: a process was started: $out"
+  [ -e "$WORK/started" ] && fail "heed run $*: a stand-in process ran"
+  return 0
+}
+refused 'no scenario named "NO-SUCH-SCENARIO"' NO-SUCH-SCENARIO --headless
+refused 'no scenario named "NO-SUCH-SCENARIO"' NO-SUCH-SCENARIO --inproc --lockstep
+node -e 'const fs=require("fs");const s=JSON.parse(fs.readFileSync(process.argv[1]));s.duration_limit_s=-5;fs.writeFileSync(process.argv[2],JSON.stringify(s))' \
+  "$HEED_ROOT/scenarios/pick-and-place.json" "$WORK/bad-field.json"
+refused "$WORK/bad-field.json: duration_limit_s = -5" "$WORK/bad-field.json" --headless
+refused 'attention.no_such_key' --set attention.no_such_key=1 --headless
+refused 'unknown parameter' --set attention.no_such_key=1 --headless
+refused 'supervisor.max_restarts = -1: expected an integer in' pick-and-place --set supervisor.max_restarts=-1
+node -e 'const fs=require("fs");const c=JSON.parse(fs.readFileSync(process.argv[1]));c.supervisor.backoff_s=-2;fs.writeFileSync(process.argv[2],JSON.stringify(c))' \
+  "$HEED_ROOT/config/heed.json" "$WORK/bad-config.json"
+refused "$WORK/bad-config.json: supervisor.backoff_s = -2" --config "$WORK/bad-config.json" --headless
+refused '--seed: Value x not in range 0 to 2147483647' --seed x
+refused '--lockstep excludes --realtime' --lockstep --realtime
+refused 'The following argument was not expected: --no-such-option' --no-such-option
+pass=$((pass+1))
+
+# 11. --help describes every option, with its default.
+out="$("$HEED" run --help)"; rc=$?
+[ $rc -eq 0 ] || fail "heed run --help exited $rc"
+for o in SCENARIO --headless --processes --inproc --realtime --lockstep --attention --seed --until-done --json \
+         --mirror --record --config --set --http-port --foxglove-port --bin-dir "default: pick-and-give" \
+         "default: web.http_port, 8080" "Exit status"; do
+  grep -qF -- "$o" <<<"$out" || fail "heed run --help lacks $o: $out"
+done
+pass=$((pass+1))
+
 echo "$pass passed, 0 failed"

@@ -19,6 +19,8 @@
 #include <thread>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "heed/core/dds_transport.hpp"
 #include "heed/core/messages.hpp"
 #include "heed/core/process_options.hpp"
@@ -31,28 +33,18 @@ int main(int argc, char** argv) {
   const std::string name = argv[1];
   double min_s = 0, max_s = 30;
   std::vector<std::string> until;
-  std::string error;
-  const auto options = heed::parse_process_options(
-      argc - 1, argv + 1, "secure_probe", error,
-      [&](const std::string& a, const std::function<std::optional<std::string>()>& next, std::string& err) {
-        if (a != "--min-s" && a != "--max-s" && a != "--until") return false;
-        const auto v = next();
-        if (!v) {
-          err = a + " needs a value";
-          return true;
-        }
-        if (a == "--until") {
-          std::stringstream list(*v);
-          for (std::string n; std::getline(list, n, ',');) until.push_back(n);
-        } else {
-          (a == "--min-s" ? min_s : max_s) = std::atof(v->c_str());
-        }
-        return true;
+  const auto parsed = heed::parse_process_options(
+      argc - 1, argv + 1, "secure_probe", "A DDS participant that reports which others it heard.",
+      [&](CLI::App& app) {
+        app.add_option("--min-s", min_s, "listen at least this long, s")->check(CLI::NonNegativeNumber);
+        app.add_option("--max-s", max_s, "listen at most this long, s")->check(CLI::NonNegativeNumber);
+        app.add_option("--until", until, "stop once these participants were heard")
+            ->type_name("A,B")
+            ->delimiter(',')
+            ->allow_extra_args(false);
       });
-  if (!options) {
-    std::fprintf(stderr, "%s\n", error.c_str());
-    return 2;
-  }
+  if (!parsed.options) return parsed.exit_code;
+  const auto& options = parsed.options;
   std::map<std::string, std::set<std::string>> heard{{"Event", {}}, {"Heartbeat", {}}, {"ScenarioControl", {}}};
   try {
     heed::transport::DdsTransport transport(heed::dds_options(*options, name));

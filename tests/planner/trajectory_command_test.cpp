@@ -46,9 +46,21 @@ TEST(TrajectoryCommand, BadArgumentsAreNamed) {
   EXPECT_EQ(run({"--from", "0", "--to", "1", "--jmax", "-3"}, nullptr, &err), 2);
   EXPECT_NE(err.find("--jmax"), std::string::npos) << err;
   EXPECT_EQ(run({"--to", "1"}, nullptr, &err), 2);
-  EXPECT_NE(err.find("--from: missing"), std::string::npos) << err;
-  EXPECT_EQ(run({"--bogus"}, nullptr, &err), 2);
-  EXPECT_NE(err.find("unknown argument '--bogus'"), std::string::npos) << err;
+  EXPECT_NE(err.find("--from is required"), std::string::npos) << err;
+  EXPECT_EQ(run({"--from", "0", "--to", "1", "--bogus"}, nullptr, &err), 2);
+  EXPECT_NE(err.find("The following argument was not expected: --bogus"), std::string::npos) << err;
+  EXPECT_EQ(run({"--from", "0", "--to", "1", "--period", "0"}, nullptr, &err), 2);
+  EXPECT_NE(err.find("--period"), std::string::npos) << err;
+  EXPECT_EQ(run({"--from", "0", "--to", "1", "--json", "--csv"}, nullptr, &err), 2);
+  EXPECT_NE(err.find("--json excludes --csv"), std::string::npos) << err;
+}
+
+TEST(TrajectoryCommand, HelpDescribesEveryOptionWithItsUnit) {
+  std::string out;
+  EXPECT_EQ(run({"--help"}, &out), 0);
+  for (const char* text : {"--from", "--to", "--via", "--vmax", "rad/s", "--amax", "rad/s^2", "--jmax", "rad/s^3",
+                           "--period", "default: 0.01", "--json", "--csv", "Exit status"})
+    EXPECT_NE(out.find(text), std::string::npos) << text << " missing from:\n" << out;
 }
 
 }  // namespace

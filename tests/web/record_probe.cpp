@@ -14,6 +14,8 @@
 #include <string>
 #include <thread>
 
+#include <CLI/CLI.hpp>
+
 #include "heed/core/dds_transport.hpp"
 #include "heed/core/messages.hpp"
 #include "heed/core/process_options.hpp"
@@ -23,26 +25,14 @@ int main(int argc, char** argv) {
   long count = 1000;
   double rate_hz = 200.0;
   double match_timeout_s = 30.0;
-  std::string error;
-  const auto options = heed::parse_process_options(
-      argc, argv, "record_probe", error,
-      [&](const std::string& a, const std::function<std::optional<std::string>()>& next, std::string& err) {
-        if (a != "--count" && a != "--rate" && a != "--match-timeout") return false;
-        const auto v = next();
-        if (!v) {
-          err = a + " needs a value";
-          return true;
-        }
-        if (a == "--count") count = std::atol(v->c_str());
-        else if (a == "--rate") rate_hz = std::atof(v->c_str());
-        else match_timeout_s = std::atof(v->c_str());
-        return true;
+  const auto parsed = heed::parse_process_options(
+      argc, argv, "record_probe", "Publishes numbered Events for the recorder's tests.", [&](CLI::App& app) {
+        app.add_option("--count", count, "how many Events")->check(CLI::NonNegativeNumber);
+        app.add_option("--rate", rate_hz, "Events per second, Hz")->check(CLI::PositiveNumber);
+        app.add_option("--match-timeout", match_timeout_s, "wait at most this long for a reader, s");
       });
-  if (!options || count < 0 || !(rate_hz > 0)) {
-    std::fprintf(stderr, "%s\nusage: record_probe --domain D [--count N] [--rate HZ] [--match-timeout S]\n",
-                 error.c_str());
-    return 2;
-  }
+  if (!parsed.options) return parsed.exit_code;
+  const auto& options = parsed.options;
   heed::transport::DdsTransport transport(heed::dds_options(*options, "record_probe"));
   auto writer = transport.writer<heed::msg::Event>();
   const auto start = std::chrono::steady_clock::now();

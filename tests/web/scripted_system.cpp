@@ -239,11 +239,7 @@ int main(int argc, char** argv) {
     }
   }
   web::WebAppOptions app;
-  bool help = false;
-  if (auto e = web::parse_web_args(static_cast<int>(rest.size()), rest.data(), app, help)) {
-    std::cerr << *e << "\n";
-    return 2;
-  }
+  if (auto exit = web::parse_web_args(static_cast<int>(rest.size()), rest.data(), app)) return *exit;
   const auto config = config::Config::load_default();
   auto bus = transport::make_bus();
   transport::InprocTransport web_transport(bus, "web");

@@ -4,6 +4,8 @@
 //   heed-twin --scenario pick-and-place                 real time, DDS
 //   heed-twin --lockstep --nodes perception,controller  lock-step with those nodes
 //   heed-twin --help
+#include <CLI/CLI.hpp>
+
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -11,11 +13,11 @@
 #include <iostream>
 #include <optional>
 #include <set>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "heed/core/command_line.hpp"
 #include "heed/core/config.hpp"
 #include "heed/core/dds_transport.hpp"
 #include "heed/core/inproc_transport.hpp"
@@ -28,103 +30,43 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
-constexpr const char* kUsage = R"(usage: heed-twin [options]
-
-Plays a scenario in the Bullet twin and publishes Clock, JointState, WorldTruth,
-ScenarioStatus and Event; follows JointCommand, GripperCommand, ScenarioControl.
-
-  --scenario NAME|FILE  scenario name in scenarios/ or a file (default pick-and-place)
-  --config FILE         parameter file (default config/heed.json)
-  --set KEY=VALUE       override one parameter (repeatable), e.g. clock.real_time_factor=2
-  --seed N              override the scenario's seed
-  --realtime            pace to the wall clock x clock.real_time_factor (default)
-  --lockstep            advance a step only when every node of --nodes answered the last
-  --nodes A,B,C         the lock-step nodes (required with --lockstep)
-  --until-done          exit when the scenario ends (its duration limit or a stop command)
-  --paused              load the scenario and wait for a start command
-  --inproc              no DDS: run alone on an in-process bus (smoke tests)
-  --help                this text
-
-Exit status: 0 done or stopped, 1 runtime failure (a lock-step node did not answer),
-2 bad arguments, scenario or configuration.
-)";
-
 struct Arguments {
   std::string scenario = "pick-and-place";
   std::optional<std::string> config_file;
   std::vector<std::string> sets;
   std::optional<std::int64_t> seed;
   bool lockstep = false;
-  bool realtime_flag = false;
   std::vector<std::string> nodes;
   bool until_done = false;
   bool paused = false;
   bool inproc = false;
-  bool help = false;
 };
 
-std::vector<std::string> split(const std::string& list) {
-  std::vector<std::string> out;
-  std::stringstream s(list);
-  std::string item;
-  while (std::getline(s, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
-// Returns the error message, or nullopt.
-std::optional<std::string> parse(int argc, char** argv, Arguments& a) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&](std::string& out) -> bool {
-      if (i + 1 >= argc) return false;
-      out = argv[++i];
-      return true;
-    };
-    std::string v;
-    if (arg == "--help" || arg == "-h") {
-      a.help = true;
-    } else if (arg == "--scenario") {
-      if (!value(a.scenario)) return "--scenario needs a name or a file";
-    } else if (arg == "--config") {
-      if (!value(v)) return "--config needs a file";
-      a.config_file = v;
-    } else if (arg == "--set") {
-      if (!value(v) || v.find('=') == std::string::npos) return "--set needs KEY=VALUE";
-      a.sets.push_back(v);
-    } else if (arg == "--seed") {
-      if (!value(v)) return "--seed needs an integer";
-      try {
-        std::size_t used = 0;
-        const long long seed = std::stoll(v, &used);
-        if (used != v.size() || seed < 0 || seed > 2147483647) throw std::out_of_range("seed");
-        a.seed = seed;
-      } catch (const std::exception&) {
-        return "--seed " + v + ": expected an integer in [0, 2147483647]";
-      }
-    } else if (arg == "--realtime") {
-      a.realtime_flag = true;
-    } else if (arg == "--lockstep") {
-      a.lockstep = true;
-    } else if (arg == "--nodes") {
-      if (!value(v)) return "--nodes needs a comma-separated list of node names";
-      a.nodes = split(v);
-      if (a.nodes.empty()) return "--nodes needs at least one node name";
-    } else if (arg == "--until-done") {
-      a.until_done = true;
-    } else if (arg == "--paused") {
-      a.paused = true;
-    } else if (arg == "--inproc") {
-      a.inproc = true;
-    } else {
-      return "unknown argument " + arg + " (see --help)";
-    }
-  }
-  if (a.lockstep && a.realtime_flag) return "--realtime and --lockstep exclude each other";
-  if (a.lockstep && a.nodes.empty()) return "--lockstep needs --nodes A,B,... (the nodes to wait for)";
-  if (!a.lockstep && !a.nodes.empty()) return "--nodes only makes sense with --lockstep";
-  if (a.lockstep && a.inproc) return "--lockstep needs the DDS transport (the nodes run in other processes)";
-  return std::nullopt;
+void add_options(CLI::App& app, Arguments& a) {
+  app.add_option("--scenario", a.scenario, "scenario name in scenarios/ or a file (default: pick-and-place)")
+      ->type_name("NAME|FILE");
+  app.add_option("--config", a.config_file, "parameter file (default: config/heed.json)")->type_name("FILE");
+  app.add_option("--set", a.sets, "override one parameter (repeatable), e.g. --set clock.real_time_factor=2")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  app.add_option("--seed", a.seed, "override the scenario's seed")->type_name("N")->check(CLI::Range(0L, 2147483647L));
+  auto* realtime = app.add_flag_callback(
+      "--realtime", [] {}, "pace to the wall clock x clock.real_time_factor (default)");
+  auto* lockstep =
+      app.add_flag("--lockstep", a.lockstep, "advance a step only when every node of --nodes answered the last")
+          ->excludes(realtime);
+  auto* nodes = app.add_option("--nodes", a.nodes, "the lock-step nodes, comma-separated (required with --lockstep)")
+                    ->type_name("A,B,C")
+                    ->delimiter(',')
+                    ->allow_extra_args(false);
+  lockstep->needs(nodes);
+  nodes->needs(lockstep);
+  app.add_flag("--until-done", a.until_done, "exit when the scenario ends (its duration limit or a stop command)");
+  app.add_flag("--paused", a.paused, "load the scenario and wait for a start command");
+  app.add_flag("--inproc", a.inproc, "no DDS: run alone on an in-process bus (smoke tests)")->excludes(lockstep);
+  app.footer(
+      "Exit status: 0 done or stopped, 1 runtime failure (a lock-step node did not answer), 2 bad arguments, "
+      "scenario or configuration.");
 }
 
 // Waits until every lock-step node's heartbeat has been seen, so that none misses
@@ -150,14 +92,16 @@ bool wait_for_nodes(heed::transport::Transport& transport, const std::vector<std
 
 int main(int argc, char** argv) {
   Arguments args;
-  if (auto error = parse(argc, argv, args)) {
-    std::cerr << "heed-twin: " << *error << "\n";
-    return 2;
-  }
-  if (args.help) {
-    std::cout << kUsage;
-    return 0;
-  }
+  CLI::App app(
+      "Plays a scenario in the Bullet twin and publishes Clock, JointState, WorldTruth, ScenarioStatus and "
+      "Event; follows JointCommand, GripperCommand, ScenarioControl.",
+      "heed-twin");
+  heed::command_line::format(app);
+  add_options(app, args);
+  if (auto exit = heed::command_line::parse(app, argc, argv)) return *exit;
+  std::erase(args.nodes, std::string());
+  if (args.lockstep && args.nodes.empty())
+    return heed::command_line::usage_error(app, "--nodes: needs at least one node name");
 
   heed::config::Config config;
   try {

@@ -5,6 +5,8 @@
 // publishes TwinDivergence once per twin.mirror.horizon_s. A side-by-side run is a
 // heed-twin started with --set twin.perturbation.level=L (it plays the robot) and
 // this process beside it; in lock step name it "mirror" in heed-twin's --nodes.
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
 #include <exception>
 
@@ -16,24 +18,16 @@
 
 int main(int argc, char** argv) {
   bool truth = false;
-  std::string error;
-  auto options = heed::parse_process_options(
-      argc, argv, "heed-mirror", error,
-      [&](const std::string& arg, const std::function<std::optional<std::string>()>&, std::string&) {
-        if (arg != "--truth") return false;
-        truth = true;
-        return true;
+  auto parsed = heed::parse_process_options(
+      argc, argv, "heed-mirror",
+      "The mirror twin: follows a robot's JointState and commands with the unperturbed model of the arm and "
+      "publishes TwinDivergence once per twin.mirror.horizon_s, over DDS.\nExit status: 0 stopped, 1 runtime "
+      "failure, 2 bad arguments or configuration.",
+      [&](CLI::App& app) {
+        app.add_flag("--truth", truth, "the humans from WorldTruth (simulation) instead of HumanSkeleton");
       });
-  if (!options) {
-    std::fprintf(stderr, "%s\n", error.c_str());
-    return 2;
-  }
-  if (options->help) {
-    std::printf("usage: heed-mirror [options]\n%s"
-                "  --truth           the humans from WorldTruth (simulation) instead of HumanSkeleton\n",
-                heed::process_options_help());
-    return 0;
-  }
+  if (!parsed.options) return parsed.exit_code;
+  const auto& options = parsed.options;
   try {
     const auto robot = heed::model::RobotModel::load_default();
     auto mirror_options = heed::twin::MirrorOptions::from_config(options->config);

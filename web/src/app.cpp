@@ -1,6 +1,8 @@
 // The web process's main loop (see app.hpp).
 #include "heed/web/app.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <csignal>
@@ -10,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "heed/core/command_line.hpp"
 #include "heed/core/config.hpp"
 #include "heed/core/dds_transport.hpp"
 #include "heed/web/server.hpp"
@@ -20,17 +23,6 @@ namespace {
 
 std::atomic<bool> g_signalled{false};
 extern "C" void on_signal(int) { g_signalled = true; }
-
-std::optional<int> parse_int(const std::string& s) {
-  try {
-    std::size_t used = 0;
-    const int v = std::stoi(s, &used);
-    if (used != s.size()) return std::nullopt;
-    return v;
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-}
 
 std::filesystem::path default_static_root() {
 #ifdef HEED_WEB_ROOT
@@ -46,55 +38,40 @@ std::filesystem::path default_static_root() {
 
 }  // namespace
 
-std::string web_usage() {
-  return "usage: heed-web [--config FILE] [--set KEY=VALUE]... [--bind ADDR] [--http-port N]\n"
-         "                [--foxglove-port N|-1] [--token T] [--record FILE.mcap] [--record-dir DIR]\n"
-         "                [--www DIR]\n"
-         "Serves the dashboard (default http://127.0.0.1:8080) and the Foxglove WebSocket\n"
-         "(default ws://127.0.0.1:8765) from the heed topics; commands need the token\n"
-         "(web.token, or a random one printed at start-up).\n";
-}
-
-std::optional<std::string> parse_web_args(int argc, char** argv, WebAppOptions& options, bool& help) {
-  help = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&]() -> std::optional<std::string> {
-      if (i + 1 >= argc) return std::nullopt;
-      return std::string(argv[++i]);
-    };
-    if (arg == "--help" || arg == "-h") {
-      help = true;
-      return std::nullopt;
-    }
-    if (arg == "--ready-json") {
-      options.print_ready_json = true;
-      continue;
-    }
-    const auto v = value();
-    if (!v) return arg + ": missing value (or unknown option)";
-    if (arg == "--config") {
-      options.config_file = *v;
-    } else if (arg == "--set") {
-      options.sets.push_back(*v);
-    } else if (arg == "--bind") {
-      options.bind_address = *v;
-    } else if (arg == "--http-port" || arg == "--foxglove-port") {
-      const auto n = parse_int(*v);
-      if (!n) return arg + " " + *v + ": expected an integer";
-      (arg == "--http-port" ? options.http_port : options.foxglove_port) = *n;
-    } else if (arg == "--token") {
-      options.token = *v;
-    } else if (arg == "--record") {
-      options.record_file = *v;
-    } else if (arg == "--record-dir") {
-      options.record_dir = *v;
-    } else if (arg == "--www") {
-      options.static_root = *v;
-    } else {
-      return "unknown option " + arg;
-    }
-  }
+std::optional<int> parse_web_args(int argc, char** argv, WebAppOptions& options) {
+  CLI::App app(
+      "Serves the dashboard (default http://127.0.0.1:8080) and the Foxglove WebSocket (default "
+      "ws://127.0.0.1:8765) from the heed topics; commands need the token (web.token, or a random one printed at "
+      "start-up).",
+      "heed-web");
+  command_line::format(app);
+  std::string config_file, record_file, record_dir, static_root;
+  app.add_option("--config", config_file, "parameter file (default: config/heed.json)")->type_name("FILE");
+  app.add_option("--set", options.sets, "override one parameter (repeatable), e.g. --set web.http_port=8081")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  app.add_option("--bind", options.bind_address, "address to listen on (default: web.bind_address, 127.0.0.1)")
+      ->type_name("ADDR");
+  app.add_option("--http-port", options.http_port, "dashboard port; 0: any free one (default: web.http_port, 8080)")
+      ->type_name("PORT")
+      ->check(CLI::Range(0, 65535));
+  app.add_option("--foxglove-port", options.foxglove_port,
+                 "Foxglove WebSocket port; 0: any free one, -1: off (default: web.foxglove_port, 8765)")
+      ->type_name("PORT")
+      ->check(CLI::Range(-1, 65535));
+  app.add_option("--token", options.token, "the token commands must carry (default: web.token, else a random one)")
+      ->type_name("T");
+  app.add_option("--record", record_file, "record every topic to this MCAP file")->type_name("FILE.mcap");
+  app.add_option("--record-dir", record_dir, "where recordings started from the dashboard go (default: .)")
+      ->type_name("DIR");
+  app.add_option("--www", static_root, "the dashboard's files (default: the built web/www)")->type_name("DIR");
+  app.add_flag("--ready-json", options.print_ready_json,
+               "print one JSON line with the bound ports once listening (for tests)");
+  if (auto exit = command_line::parse(app, argc, argv)) return exit;
+  if (!config_file.empty()) options.config_file = config_file;
+  if (!record_file.empty()) options.record_file = record_file;
+  if (!record_dir.empty()) options.record_dir = record_dir;
+  if (!static_root.empty()) options.static_root = static_root;
   return std::nullopt;
 }
 
@@ -194,15 +171,7 @@ int run_web(transport::Transport& transport, const config::Config& config, const
 
 int web_main(int argc, char** argv) {
   WebAppOptions app;
-  bool help = false;
-  if (auto error = parse_web_args(argc, argv, app, help)) {
-    std::cerr << "heed-web: " << *error << "\n" << web_usage();
-    return 2;
-  }
-  if (help) {
-    std::cout << web_usage();
-    return 0;
-  }
+  if (auto exit = parse_web_args(argc, argv, app)) return *exit;
   try {
     auto config = app.config_file ? config::Config::load(*app.config_file) : config::Config::load_default();
     for (const auto& s : app.sets) {

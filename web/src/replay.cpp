@@ -1,6 +1,8 @@
 // MCAP replay onto the transport (see replay.hpp).
 #include "heed/web/replay.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <array>
 #include <csignal>
 #include <functional>
@@ -10,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "heed/core/command_line.hpp"
 #include "heed/core/config.hpp"
 #include "heed/core/dds_transport.hpp"
 #include "heed/core/message_json.hpp"
@@ -100,46 +103,26 @@ ReplayResult replay(const std::filesystem::path& file, transport::Transport& tra
 }
 
 int replay_main(int argc, char** argv) {
-  static const char* kUsage =
-      "usage: heed replay FILE.mcap [--speed X] [--loop] [--topic NAME]... [--config FILE]\n"
-      "Publishes the recorded heed topics on the transport, paced by their log times\n"
-      "divided by the speed (0 = as fast as possible).\n";
-  std::optional<std::filesystem::path> file, config_file;
+  std::string file_name, config_name;
   ReplayOptions options;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "replay" && i == 1 && !file) continue;  // called as `heed replay ...`
-    if (arg == "--help" || arg == "-h") {
-      std::cout << kUsage;
-      return 0;
-    }
-    if (arg == "--loop") {
-      options.loop = true;
-    } else if ((arg == "--speed" || arg == "--topic" || arg == "--config") && i + 1 < argc) {
-      const std::string v = argv[++i];
-      if (arg == "--speed") {
-        char* end = nullptr;
-        options.speed = std::strtod(v.c_str(), &end);
-        if (end != v.c_str() + v.size() || options.speed < 0) {
-          std::cerr << "heed replay: --speed " << v << ": expected a number >= 0\n";
-          return 2;
-        }
-      } else if (arg == "--topic") {
-        options.topics.push_back(v);
-      } else {
-        config_file = v;
-      }
-    } else if (!arg.starts_with("--") && !file) {
-      file = arg;
-    } else {
-      std::cerr << "heed replay: unknown argument " << arg << "\n" << kUsage;
-      return 2;
-    }
-  }
-  if (!file) {
-    std::cerr << kUsage;
-    return 2;
-  }
+  CLI::App app(
+      "Plays an MCAP recording back: publishes the recorded heed topics on the transport, paced by their log "
+      "times divided by the speed (channels that are not heed topics are skipped).",
+      "heed replay");
+  command_line::format(app);
+  app.add_option("FILE", file_name, "the recording (FILE.mcap)")->required()->check(CLI::ExistingFile);
+  app.add_option("--speed", options.speed, "playback speed: 2 = twice as fast, 0 = as fast as possible (default: 1)")
+      ->type_name("X")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--loop", options.loop, "start again at the end (until Ctrl-C)");
+  app.add_option("--topic", options.topics, "only this topic, short or full name (repeatable; default: all)")
+      ->type_name("NAME")
+      ->allow_extra_args(false);
+  app.add_option("--config", config_name, "parameter file (default: config/heed.json)")->type_name("FILE");
+  if (auto exit = command_line::parse(app, argc, argv)) return *exit;
+  const std::filesystem::path file = file_name;
+  const std::optional<std::filesystem::path> config_file =
+      config_name.empty() ? std::nullopt : std::optional<std::filesystem::path>(config_name);
   try {
     const auto config = config_file ? config::Config::load(*config_file) : config::Config::load_default();
     auto transport = transport::make_default_transport("replay", config);
@@ -148,7 +131,7 @@ int replay_main(int argc, char** argv) {
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, nullptr);
     sigaction(SIGTERM, &sa, nullptr);
-    const auto result = replay(*file, *transport, options);
+    const auto result = replay(file, *transport, options);
     if (!result.error.empty()) {
       std::cerr << "heed replay: " << result.error << "\n";
       return 1;

@@ -1,5 +1,6 @@
-// The options every heed process understands, parsed one way for all of them, so
-// that `heed run` can pass the same words to each (ARCHITECTURE.md):
+// The options every heed process understands, parsed one way for all of them (with
+// CLI11, heed/core/command_line.hpp), so that `heed run` can pass the same words to
+// each (ARCHITECTURE.md):
 //
 //   --config FILE     parameter file (default config/heed.json)
 //   --set KEY=VALUE   override one parameter (repeatable)
@@ -10,43 +11,45 @@
 //   --domain N        DDS domain (default transport.domain_id)
 //   --help
 //
-// Options a process does not know are handed to its `extra` callback; an unknown
-// option there is an error that names it. Errors are returned, not thrown.
+// A process adds options of its own to the same CLI::App (`AddOptions`, from its own
+// .cpp file, which includes CLI11). An unknown option, a bad value, a bad parameter
+// file or a refused --set is printed, naming it, and gives exit code 2.
 #pragma once
 
 #include <functional>
 #include <optional>
 #include <string>
-#include <vector>
 
 #include "heed/core/config.hpp"
 #include "heed/core/dds_transport.hpp"
 
+namespace CLI {
+class App;
+}  // namespace CLI
+
 namespace heed {
 
 struct ProcessOptions {
-  config::Config config;
+  config::Config config;  // the parameter file with every --set applied
   bool lockstep = false;
   std::optional<long> seed;
   std::string dds_config;   // empty: the loopback default
   std::optional<int> domain;
-  bool help = false;
 };
 
-// `extra(argument, next)`: handle one option the common parser does not know.
-// `next()` takes the option's value (nullopt when there is none). Return false for
-// an unknown option; set `error` for a bad value.
-using ExtraOption = std::function<bool(const std::string& argument,
-                                       const std::function<std::optional<std::string>()>& next,
-                                       std::string& error)>;
+// Adds a process's own options to its command line.
+using AddOptions = std::function<void(CLI::App& app)>;
 
-// Parses argv. On error returns nothing and `error` says what and where, e.g.
-// "heed-controller: --seed = 'x': expected an integer in [0, 2147483647]".
-std::optional<ProcessOptions> parse_process_options(int argc, char** argv, const std::string& program,
-                                                    std::string& error, const ExtraOption& extra = {});
+// The options, or (printed already) the exit code to return: 0 after --help, 2 after
+// a usage error or a refused configuration.
+struct [[nodiscard]] ParsedProcessOptions {
+  std::optional<ProcessOptions> options;
+  int exit_code = 0;
+};
 
-// The common part of every process's --help.
-const char* process_options_help();
+// Parses argv for `program` (e.g. "heed-controller"); `description` heads its --help.
+ParsedProcessOptions parse_process_options(int argc, char** argv, const std::string& program,
+                                           const std::string& description, const AddOptions& add = {});
 
 // The DDS transport options the common flags ask for: `node_name`, --domain (or
 // transport.domain_id), --dds-config (or the loopback default), --lockstep.

@@ -31,10 +31,10 @@ struct WebAppOptions {
   std::vector<std::string> sets;      // --set KEY=VALUE overrides, applied in order after the file
 };
 
-// Parses heed-web's arguments (see `heed-web --help`). Returns the error message.
-[[nodiscard]] std::optional<std::string> parse_web_args(int argc, char** argv, WebAppOptions& options,
-                                                        bool& help);
-std::string web_usage();
+// Parses heed-web's arguments (see `heed-web --help`) into `options`. Returns
+// nothing to go on, else the exit code (printed already): 0 after --help, 2 after a
+// usage error that names the option and the value.
+[[nodiscard]] std::optional<int> parse_web_args(int argc, char** argv, WebAppOptions& options);
 
 // The scenario names under config::data_root()/scenarios (file stems, sorted).
 std::vector<std::string> scenario_names();
