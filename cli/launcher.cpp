@@ -75,7 +75,10 @@ void add_options(CLI::App& app, RunOptions& o) {
   app.add_option("--attention", o.attention,
                  "adaptive (default): each behaviour at its own period; fixed: every behaviour every tick "
                  "(attention.fixed_rate)")
-      ->check(CLI::IsMember({"adaptive", "fixed"}));
+      ->type_name("MODE")
+      ->check(CLI::Validator(
+          [](std::string& v) { return v == "adaptive" || v == "fixed" ? std::string() : "'" + v + "': expected adaptive or fixed"; },
+          "adaptive|fixed"));
   app.add_option("--seed", o.seed, "seed of the scenario and the sensor noise (default: the scenario's)")
       ->type_name("N")
       ->check(CLI::Range(0L, 2147483647L));

@@ -146,7 +146,7 @@ node -e 'const fs=require("fs");const c=JSON.parse(fs.readFileSync(process.argv[
   "$HEED_ROOT/config/heed.json" "$WORK/bad-config.json"
 refused "$WORK/bad-config.json: supervisor.backoff_s = -2" --config "$WORK/bad-config.json" --headless
 refused '--seed: Value x not in range 0 to 2147483647' --seed x
-refused '--lockstep excludes --realtime' --lockstep --realtime
+refused '--realtime excludes --lockstep' --lockstep --realtime
 refused 'The following argument was not expected: --no-such-option' --no-such-option
 pass=$((pass+1))
 
