@@ -77,25 +77,25 @@ void add_commands(CLI::App& app, Options& o) {
   list->add_flag("--json", o.json, "print one JSON object");
   list->add_option("--settle", o.settle_s, "wait this long for discovery, s (default: 1)")
       ->type_name("S")
-      ->check(CLI::NonNegativeNumber);
+      ->check(command_line::at_least(0));
   auto* echo = app.add_subcommand("echo", "every sample as one line of JSON");
   common(echo);
   echo->add_option("NAME", o.topic_name, name_help)->required();
   echo->add_option("--count", o.count, "stop after N samples (exit 1 if fewer arrived)")
       ->type_name("N")
-      ->check(CLI::NonNegativeNumber);
+      ->check(command_line::at_least(0));
   echo->add_option("--timeout", o.timeout_s, "stop after S s (exit 1 if none, or fewer than --count, arrived)")
       ->type_name("S")
-      ->check(CLI::NonNegativeNumber);
+      ->check(command_line::at_least(0));
   auto* hz = app.add_subcommand("hz", "the receive rate over a sliding window, once a second");
   common(hz);
   hz->add_option("NAME", o.topic_name, name_help)->required();
   hz->add_option("--window", o.window_s, "average over the last S s (default: 1, at least 0.01)")
       ->type_name("S")
-      ->check(CLI::PositiveNumber);
+      ->check(command_line::above(0));
   hz->add_option("--duration", o.duration_s, "stop after S s (default: until Ctrl-C)")
       ->type_name("S")
-      ->check(CLI::NonNegativeNumber);
+      ->check(command_line::at_least(0));
 }
 
 

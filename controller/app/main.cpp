@@ -12,7 +12,7 @@ int main(int argc, char** argv) {
   auto parsed = heed::parse_process_options(
       argc, argv, "heed-controller",
       "The controller: the attention tick, the executive's task phases and the 1 ms trajectory execution, over "
-      "DDS.\nExit status: 0 stopped, 1 runtime failure, 2 bad arguments or configuration.");
+      "DDS.");
   if (!parsed.options) return parsed.exit_code;
   const auto& options = parsed.options;
   try {

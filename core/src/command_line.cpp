@@ -2,7 +2,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 namespace heed::command_line {
 
@@ -27,6 +29,29 @@ std::optional<int> parse(CLI::App& app, int argc, const char* const* argv) {
   }
   return std::nullopt;
 }
+
+namespace {
+
+// A finite number >= min (strict: > min), or why not.
+CLI::Validator bound(double min, bool strict) {
+  char text[48];
+  std::snprintf(text, sizeof text, "%s %g", strict ? ">" : ">=", min);
+  const std::string bound_text = text;
+  return CLI::Validator(
+      [min, strict, bound_text](std::string& value) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(value.c_str(), &end);
+        const bool number = !value.empty() && end == value.c_str() + value.size() && std::isfinite(v);
+        if (number && (strict ? v > min : v >= min)) return {};
+        return "'" + value + "': expected a number " + bound_text;
+      },
+      "NUMBER " + bound_text);
+}
+
+}  // namespace
+
+CLI::Validator at_least(double min) { return bound(min, false); }
+CLI::Validator above(double min) { return bound(min, true); }
 
 int usage_error(const CLI::App& app, const std::string& message) {
   std::fprintf(stderr, "%s: %s\n(%s --help lists the options)\n", app.get_name().c_str(), message.c_str(),

@@ -32,6 +32,7 @@ ParsedProcessOptions parse_process_options(int argc, char** argv, const std::str
       ->type_name("N")
       ->check(CLI::Range(0, 232));
   if (add) add(app);
+  app.footer("Exit status: 0 stopped, 1 runtime failure, 2 bad arguments or configuration.");
   if (auto exit = command_line::parse(app, argc, argv)) return {std::nullopt, *exit};
   try {
     o.config = config_file.empty() ? config::Config::load_default() : config::Config::load(config_file);

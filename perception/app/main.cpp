@@ -19,11 +19,10 @@ int main(int argc, char** argv) {
   auto parsed = heed::parse_process_options(
       argc, argv, "heed-perception",
       "Perception: the sensor models, the tracks and the spatial facts, over DDS. Loads the costmap grids at "
-      "start (building them if missing or stale).\nExit status: 0 stopped, 1 runtime failure (or a refused "
-      "grid), 2 bad arguments or configuration.",
+      "start (building them if missing or stale).",
       [&](CLI::App& app) {
         app.add_flag("--refuse-stale", refuse,
-                     "fail if a costmap grid is missing, stale or corrupt (default: rebuild it; `heed costmaps "
+                     "exit with code 1 if a costmap grid is missing, stale or corrupt (default: rebuild it; `heed costmaps "
                      "build` does it ahead)");
       });
   if (!parsed.options) return parsed.exit_code;

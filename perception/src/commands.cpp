@@ -43,7 +43,7 @@ void add_commands(CLI::App& app, Arguments& a) {
   build->add_flag("--force", a.force, "rebuild every grid, valid or not");
   build->add_option("--threads", a.threads, "worker threads; 0: one per core (default: 0)")
       ->type_name("N")
-      ->check(CLI::NonNegativeNumber);
+      ->check(command_line::at_least(0));
   auto* show = app.add_subcommand(
       "show", "write PNG slices of every costmap (distance, field of view, human and robot reachable space)");
   common(show);

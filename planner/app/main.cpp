@@ -18,8 +18,7 @@ int main(int argc, char** argv) {
   auto parsed = heed::parse_process_options(
       argc, argv, "heed-planner",
       "The planner: grasps, T-RRT paths, smoothing and soft-motion trajectories, over DDS. `heed-planner "
-      "trajectory --help`: the soft-motion generator on its own.\nExit status: 0 stopped, 1 runtime failure, 2 "
-      "bad arguments or configuration.");
+      "trajectory --help`: the soft-motion generator on its own.");
   if (!parsed.options) return parsed.exit_code;
   const auto& options = parsed.options;
   try {

@@ -49,7 +49,7 @@ void add_options(CLI::App& app, Arguments& a) {
       ->type_name("J");
   app.add_option("--period", a.period, "sampling period of the --json/--csv output, s (default: 0.01)")
       ->type_name("S")
-      ->check(CLI::PositiveNumber);
+      ->check(command_line::above(0));
   auto* json = app.add_flag("--json", a.json, "print the sampled trajectory as one JSON object");
   app.add_flag("--csv", a.csv, "print the sampled trajectory as CSV (t, q*, v*, a*, j*)")->excludes(json);
   app.footer(

@@ -21,6 +21,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "heed/core/command_line.hpp"
 #include "heed/core/dds_transport.hpp"
 #include "heed/core/messages.hpp"
 #include "heed/core/process_options.hpp"
@@ -36,8 +37,8 @@ int main(int argc, char** argv) {
   const auto parsed = heed::parse_process_options(
       argc - 1, argv + 1, "secure_probe", "A DDS participant that reports which others it heard.",
       [&](CLI::App& app) {
-        app.add_option("--min-s", min_s, "listen at least this long, s")->check(CLI::NonNegativeNumber);
-        app.add_option("--max-s", max_s, "listen at most this long, s")->check(CLI::NonNegativeNumber);
+        app.add_option("--min-s", min_s, "listen at least this long, s")->check(heed::command_line::at_least(0));
+        app.add_option("--max-s", max_s, "listen at most this long, s")->check(heed::command_line::at_least(0));
         app.add_option("--until", until, "stop once these participants were heard")
             ->type_name("A,B")
             ->delimiter(',')

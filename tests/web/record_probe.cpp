@@ -16,6 +16,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "heed/core/command_line.hpp"
 #include "heed/core/dds_transport.hpp"
 #include "heed/core/messages.hpp"
 #include "heed/core/process_options.hpp"
@@ -27,8 +28,8 @@ int main(int argc, char** argv) {
   double match_timeout_s = 30.0;
   const auto parsed = heed::parse_process_options(
       argc, argv, "record_probe", "Publishes numbered Events for the recorder's tests.", [&](CLI::App& app) {
-        app.add_option("--count", count, "how many Events")->check(CLI::NonNegativeNumber);
-        app.add_option("--rate", rate_hz, "Events per second, Hz")->check(CLI::PositiveNumber);
+        app.add_option("--count", count, "how many Events")->check(heed::command_line::at_least(0));
+        app.add_option("--rate", rate_hz, "Events per second, Hz")->check(heed::command_line::above(0));
         app.add_option("--match-timeout", match_timeout_s, "wait at most this long for a reader, s");
       });
   if (!parsed.options) return parsed.exit_code;

@@ -21,8 +21,7 @@ int main(int argc, char** argv) {
   auto parsed = heed::parse_process_options(
       argc, argv, "heed-mirror",
       "The mirror twin: follows a robot's JointState and commands with the unperturbed model of the arm and "
-      "publishes TwinDivergence once per twin.mirror.horizon_s, over DDS.\nExit status: 0 stopped, 1 runtime "
-      "failure, 2 bad arguments or configuration.",
+      "publishes TwinDivergence once per twin.mirror.horizon_s, over DDS.",
       [&](CLI::App& app) {
         app.add_flag("--truth", truth, "the humans from WorldTruth (simulation) instead of HumanSkeleton");
       });

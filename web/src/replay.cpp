@@ -113,7 +113,7 @@ int replay_main(int argc, char** argv) {
   app.add_option("FILE", file_name, "the recording (FILE.mcap)")->required()->check(CLI::ExistingFile);
   app.add_option("--speed", options.speed, "playback speed: 2 = twice as fast, 0 = as fast as possible (default: 1)")
       ->type_name("X")
-      ->check(CLI::NonNegativeNumber);
+      ->check(command_line::at_least(0));
   app.add_flag("--loop", options.loop, "start again at the end (until Ctrl-C)");
   app.add_option("--topic", options.topics, "only this topic, short or full name (repeatable; default: all)")
       ->type_name("NAME")

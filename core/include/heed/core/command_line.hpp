@@ -16,6 +16,7 @@
 
 namespace CLI {
 class App;
+class Validator;
 }  // namespace CLI
 
 namespace heed::command_line {
@@ -30,6 +31,11 @@ void format(CLI::App& app);
 // nothing when the command should go on, else the exit code to return: 0 after
 // --help (printed), kUsageError after a usage error (printed, named).
 [[nodiscard]] std::optional<int> parse(CLI::App& app, int argc, const char* const* argv);
+
+// Checks for numeric options, whose refusals name the value and the bound, e.g.
+// "--settle: '-1': expected a number >= 0".
+CLI::Validator at_least(double min);  // value >= min
+CLI::Validator above(double min);     // value > min
 
 // A usage error found after parsing (e.g. two options that do not fit together),
 // printed like CLI11's: "PROGRAM: MESSAGE" and the --help hint. Returns kUsageError.
