@@ -32,11 +32,16 @@
 #include "heed/core/dds_transport.hpp"
 #include "heed/core/node_runner.hpp"
 #include "heed/core/supervisor.hpp"
+#include "heed/eval/inproc_run.hpp"
+#include "heed/eval/run_observer.hpp"
 #include "heed/twin/scenario.hpp"
-#include "inproc_run.hpp"
-#include "run_observer.hpp"
 
 namespace heed::cli {
+
+using eval::expectations_of;
+using eval::InprocRunOptions;
+using eval::run_inproc;
+using eval::RunObserver;
 namespace {
 
 namespace fs = std::filesystem;
@@ -64,7 +69,7 @@ struct RunOptions {
 
 void add_options(CLI::App& app, RunOptions& o) {
   app.add_option("SCENARIO", o.scenario, "a scenario file, or a name from scenarios/ (default: pick-and-give)");
-  auto* headless = app.add_flag("--headless", o.headless, "no dashboard (no heed-web process)");
+  app.add_flag("--headless", o.headless, "no dashboard (no heed-web process)");
   auto* processes = app.add_flag_callback(
       "--processes", [&o] { o.inproc = false; }, "every node in its own process over DDS (default)");
   app.add_flag("--inproc", o.inproc, "every node in this process over the in-process transport")->excludes(processes);
@@ -88,9 +93,9 @@ void add_options(CLI::App& app, RunOptions& o) {
                "start heed-mirror beside the twin (twin.mirror.enabled; needs --processes): it follows the "
                "robot, predicts twin.mirror.horizon_s ahead and publishes TwinDivergence (set "
                "twin.perturbation.level for a sim twin whose dynamics differ from the mirror's model)");
-  app.add_option("--record", o.record, "record every topic to this MCAP file (needs the dashboard: not with --headless)")
-      ->type_name("FILE.mcap")
-      ->excludes(headless);
+  app.add_option("--record", o.record,
+                 "record every topic to this MCAP file (in processes by heed-web: not with --headless)")
+      ->type_name("FILE.mcap");
   app.add_option("--config", o.config_file, "parameter file (default: config/heed.json)")->type_name("FILE");
   app.add_option("--set", o.sets, "override one parameter for this run (repeatable), e.g. --set clock.real_time_factor=2")
       ->type_name("KEY=VALUE")
@@ -272,7 +277,8 @@ std::optional<std::vector<supervisor::ProcessSpec>> plan_processes(const RunOpti
   if (!o.headless && exists("web")) {
     plan.push_back({"web", exe("web"), web_args(o)});
   } else if (!o.record.empty()) {
-    std::fprintf(stderr, "heed run: --record needs the web process: %s not found\n", exe("web").c_str());
+    std::fprintf(stderr, "heed run: --record in processes needs the web process, which is %s\n",
+                 o.headless ? "off with --headless" : (exe("web") + " not found").c_str());
     return std::nullopt;
   }
   for (const std::string name : {"planner", "controller", "perception"}) {
@@ -458,6 +464,7 @@ int run_main(int argc, char** argv) {
     in.realtime = !run.lockstep;
     in.until_done = run.until_done;
     in.json = run.json;
+    in.record = run.record;
     return run_inproc(in);
   }
   return run_processes(run, *config, *loaded.scenario);

@@ -27,7 +27,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "commands.hpp"
+#include "cli.hpp"
 #include "heed/core/command_line.hpp"
 #include "heed/core/config.hpp"
 #include "heed/core/dds_transport.hpp"
@@ -284,6 +284,8 @@ int hz(const Options& o) {
 
 }  // namespace
 
+namespace heed::cli {
+
 int topic_main(int argc, char** argv) {
   Options o;
   CLI::App app("Looks at a running heed system over DDS (it only reads: it never disturbs a lock-step run).",
@@ -305,3 +307,5 @@ int topic_main(int argc, char** argv) {
   }
   return command_line::usage_error(app, "unknown command '" + o.command + "'");
 }
+
+}  // namespace heed::cli

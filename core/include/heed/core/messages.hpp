@@ -15,7 +15,9 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace heed::msg {
@@ -226,6 +228,18 @@ enum class ExecutiveState : std::uint8_t {
   Idle = 0, Pick = 1, Place = 2, Give = 3, Receive = 4
 };
 
+// The one spelling of the behaviours and tasks in JSON, CSV, logs and reports
+// ("search", "track", ..., "idle", "pick", ...), and in reasons ("SEARCH", ...).
+std::string_view behaviour_name(BehaviourId id);
+std::string_view behaviour_label(BehaviourId id);
+std::string_view state_name(ExecutiveState state);
+// By name ("pick"); nullopt for a name that is none.
+std::optional<BehaviourId> behaviour_from_name(std::string_view name);
+std::optional<ExecutiveState> state_from_name(std::string_view name);
+// Task behaviour ↔ executive state: the dominant behaviour of a task (SPEC §4).
+ExecutiveState state_of(BehaviourId task);      // Idle for a behaviour that is no task
+BehaviourId dominant_of(ExecutiveState state);  // Search for Idle, which has none
+
 struct BehaviourState {
   std::int32_t period = 10;      // p_b, ticks
   std::int32_t counter = 0;      // ticks since the last activation
@@ -252,6 +266,11 @@ struct AttentionState {
   double tau = 0.0;          // trajectory time parameter, s
   double progress = 0.0;     // fraction of the current trajectory done, [0, 1]
   bool fixed_rate = false;   // the baseline mode (every behaviour every tick)
+  // The separation monitor (SPEC §7), as the controller judged it this tick.
+  bool protective_stop = false;        // it demands a protective stop
+  double separation_m = 1e9;           // the separation it judged (c_dist(h, r)); 1e9 = nobody
+  double protective_distance_m = 0.0;  // its S_p at the current speed
+  double stop_time_s = 0.0;            // the reaction and stopping time S_p assumes (T_r + T_s)
 };
 
 // --- planning -------------------------------------------------------------------
