@@ -1,11 +1,12 @@
 // `heed`: one executable with subcommands, so that a person, CI and scripts drive
 // the system the same way (ARCHITECTURE.md, "The command line").
-#include <cstdio>
-#include <cstring>
+#include <CLI/CLI.hpp>
+
 #include <string>
-#include <string_view>
+#include <vector>
 
 #include "cli.hpp"
+#include "heed/core/command_line.hpp"
 #include "heed/perception/commands.hpp"
 #include "heed/planner/commands.hpp"
 #include "heed/web/replay.hpp"
@@ -29,26 +30,32 @@ const Subcommand kSubcommands[] = {
     {"replay", "play an MCAP recording back", heed::web::replay_main},
 };
 
-void usage(std::FILE* out) {
-  std::fprintf(out, "usage: heed <command> [options]   (heed <command> --help for more)\n\ncommands:\n");
-  for (const auto& s : kSubcommands) std::fprintf(out, "  %-11s %s\n", s.name, s.summary);
-}
-
 }  // namespace
 
+// The subcommand's own arguments go to its main untouched (argv[0] its name); each
+// parses them with CLI11 itself. Here CLI11 only picks the subcommand and answers
+// `heed --help` with the list.
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    usage(stderr);
-    return 2;
+  CLI::App app("heed: the attentional HRI executive as a multi-process digital twin. `heed COMMAND --help` "
+               "describes each command's options.",
+               "heed");
+  heed::command_line::format(app);
+  app.require_subcommand(1);
+  for (const auto& s : kSubcommands) {
+    auto* sub = app.add_subcommand(s.name, s.summary);
+    sub->set_help_flag();     // --help is the subcommand's own
+    sub->prefix_command();    // everything after the name is its arguments
+    sub->allow_extras();
   }
-  const std::string_view command = argv[1];
-  if (command == "--help" || command == "-h" || command == "help") {
-    usage(stdout);
-    return 0;
-  }
+  if (auto exit = heed::command_line::parse(app, argc, argv)) return *exit;
+  const CLI::App* chosen = app.get_subcommands().front();
+  std::vector<std::string> rest = chosen->remaining();
+  std::vector<char*> sub_argv{argv[0]};
+  std::string name = chosen->get_name();
+  sub_argv[0] = name.data();
+  for (auto& r : rest) sub_argv.push_back(r.data());
+  sub_argv.push_back(nullptr);
   for (const auto& s : kSubcommands)
-    if (command == s.name) return s.run(argc - 1, argv + 1);
-  std::fprintf(stderr, "heed: unknown command '%s'\n", argv[1]);
-  usage(stderr);
-  return 2;
+    if (name == s.name) return s.run(static_cast<int>(sub_argv.size()) - 1, sub_argv.data());
+  return heed::command_line::usage_error(app, "unknown command '" + name + "'");
 }
