@@ -57,6 +57,12 @@ struct Recorded {
     return std::any_of(log.begin(), log.end(), [&](const std::string& m) { return m.find(text) != std::string::npos; });
   }
   long count_output(const std::string& line) const { return std::count(output.begin(), output.end(), line); }
+  // Pumps until `lines` lines equal to `line` were written (the children are ready).
+  void wait_for_output(const std::string& line, long lines) {
+    const auto deadline = std::chrono::steady_clock::now() + 20s;
+    while (count_output(line) < lines && std::chrono::steady_clock::now() < deadline) supervisor.pump(10ms);
+    ASSERT_EQ(count_output(line), lines) << "the children did not get ready";
+  }
   std::string all_log() const {
     std::string s;
     for (const auto& m : log) s += m + "\n";
@@ -200,11 +206,11 @@ TEST(Supervisor, StopsProcessesInTheReverseOfTheStartOrder) {
   std::vector<ProcessSpec> plan;
   for (const char* name : {"web", "planner", "controller", "perception", "twin"})
     plan.push_back(sh(name, std::string("trap 'echo ") + name + " >> " + stopped +
-                                "; exit 0' TERM; while :; do sleep 0.02; done"));
+                                "; exit 0' TERM; echo ready; while :; do sleep 0.02; done"));
   ASSERT_TRUE(r.supervisor.start(plan));
   std::vector<pid_t> pids;
   for (const auto& spec : plan) pids.push_back(r.supervisor.pid_of(spec.name));
-  r.supervisor.pump(200ms);  // let every shell install its trap
+  for (const auto& spec : plan) r.wait_for_output(spec.name + ": ready", 1);  // every trap installed
   r.supervisor.stop_all();
   const std::vector<std::string> expected{"twin", "perception", "controller", "planner", "web"};
   EXPECT_EQ(r.supervisor.stop_order(), expected);
@@ -216,8 +222,9 @@ TEST(Supervisor, KillsAProcessThatIgnoresSigtermAfterTheGracePeriod) {
   Policy p;
   p.stop_grace = 200ms;
   Recorded r(p);
-  ASSERT_TRUE(r.supervisor.start({sh("stubborn", "trap '' TERM; exec sleep 30")}));
+  ASSERT_TRUE(r.supervisor.start({sh("stubborn", "trap '' TERM; echo ready; exec sleep 30")}));
   const pid_t pid = r.supervisor.pid_of("stubborn");
+  r.wait_for_output("stubborn: ready", 1);  // SIGTERM ignored from here on
   const auto t0 = std::chrono::steady_clock::now();
   r.supervisor.stop_all();
   EXPECT_GE(std::chrono::steady_clock::now() - t0, 200ms);
