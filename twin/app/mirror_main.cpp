@@ -10,6 +10,8 @@
 // sensor_msgs/JointState on /joint_states in DDS domain twin.ros2.domain_id
 // (Ros2Follower, twin/include/heed/twin/ros2_robot.hpp; deploy/ROS2.md); the robot's
 // messages drive the mirror, in real time only.
+#include <CLI/CLI.hpp>
+
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -26,41 +28,25 @@
 
 int main(int argc, char** argv) {
   bool truth = false;
-  std::optional<std::string> source;
-  std::string error;
-  auto options = heed::parse_process_options(
-      argc, argv, "heed-mirror", error,
-      [&](const std::string& arg, const std::function<std::optional<std::string>()>& next, std::string& bad) {
-        if (arg == "--truth") {
-          truth = true;
-          return true;
-        }
-        if (arg == "--source") {
-          source = next();
-          if (source && (*source == "heed" || *source == "ros2")) return true;
-          bad = "heed-mirror: --source = '" + source.value_or("") + "': expected heed or ros2";
-          return false;  // the parser reports `bad`
-        }
-        return false;
+  std::string source;
+  auto parsed = heed::parse_process_options(
+      argc, argv, "heed-mirror",
+      "The mirror twin: follows a robot's JointState and commands with the unperturbed model of the arm and "
+      "publishes TwinDivergence once per twin.mirror.horizon_s, over DDS.",
+      [&](CLI::App& app) {
+        app.add_flag("--truth", truth, "the humans from WorldTruth (simulation) instead of HumanSkeleton");
+        app.add_option("--source", source,
+                       "what to follow: heed (heed's JointState) or ros2 (a ROS 2 robot's /joint_states on "
+                       "twin.ros2.domain_id); default twin.mirror.source")
+            ->check(CLI::IsMember({"heed", "ros2"}));
       });
-  if (!options) {
-    std::fprintf(stderr, "%s\n", error.c_str());
-    return 2;
-  }
-  if (options->help) {
-    std::printf("usage: heed-mirror [options]\n%s"
-                "  --truth           the humans from WorldTruth (simulation) instead of HumanSkeleton\n"
-                "  --source S        what to follow: heed (heed's JointState, default twin.mirror.source)\n"
-                "                    or ros2 (a ROS 2 robot's /joint_states on twin.ros2.domain_id)\n",
-                heed::process_options_help());
-    return 0;
-  }
-  if (source) {
-    if (auto bad = options->config.set("twin.mirror.source=" + *source)) {
+  if (!parsed.options) return parsed.exit_code;
+  auto& options = parsed.options;
+  if (!source.empty())
+    if (auto bad = options->config.set("twin.mirror.source=" + source)) {
       std::fprintf(stderr, "heed-mirror: --source: %s\n", bad->c_str());
       return 2;
     }
-  }
   try {
     const auto robot = heed::model::RobotModel::load_default();
     auto mirror_options = heed::twin::MirrorOptions::from_config(options->config);
