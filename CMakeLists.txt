@@ -35,6 +35,9 @@ find_package(urdfdom REQUIRED)
 find_package(Bullet REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FCL REQUIRED IMPORTED_TARGET fcl)
+# Figures (heed/core/plot.hpp) and the reports' Markdown → HTML (eval).
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(MD4C_HTML REQUIRED IMPORTED_TARGET md4c-html)
 find_package(Boost 1.74 REQUIRED)
 
 # Where the project's data lives; compiled into the binaries as the default search

@@ -14,7 +14,8 @@ PACKAGES=(
   libompl-dev libboost-dev libboost-serialization-dev libboost-filesystem-dev
   libboost-system-dev libboost-program-options-dev libode-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libpng-dev zlib1g-dev liblz4-dev libzstd-dev zstd
+  libcairo2-dev fonts-dejavu-core libmd4c-html0-dev
+  zlib1g-dev liblz4-dev libzstd-dev zstd
   iproute2 tcpdump nftables
   libddsc0debian openssl clang libclang-rt-14-dev
   chromium

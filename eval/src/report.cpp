@@ -17,13 +17,15 @@
 #include <numeric>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 
+#include <md4c-html.h>
 #include <nlohmann/json.hpp>
 
 #include "files.hpp"
 #include "heed/eval/campaign.hpp"
 #include "heed/eval/trace_recorder.hpp"
-#include "heed/core/png_canvas.hpp"
+#include "heed/core/plot.hpp"
 
 namespace heed::eval {
 namespace {
@@ -174,32 +176,6 @@ std::string html_escape(const std::string& s) {
   }
   return o;
 }
-// `code` spans to <code>, [text](href) links (outside code) to <a>.
-std::string html_inline(const std::string& s) {
-  std::string e = html_escape(s), o;
-  bool in = false;
-  for (std::size_t i = 0; i < e.size(); ++i) {
-    const char c = e[i];
-    if (c == '`') {
-      o += in ? "</code>" : "<code>";
-      in = !in;
-      continue;
-    }
-    if (c == '[' && !in) {
-      const auto close = e.find("](", i);
-      const auto end = close == std::string::npos ? close : e.find(')', close);
-      if (end != std::string::npos && e.find('[', i + 1) > close) {
-        o += "<a href=\"" + e.substr(close + 2, end - close - 2) + "\">" + e.substr(i + 1, close - i - 1) + "</a>";
-        i = end;
-        continue;
-      }
-    }
-    o += c;
-  }
-  if (in) o += "</code>";
-  return o;
-}
-
 std::string markdown(const std::string& title, const std::vector<Section>& sections) {
   std::ostringstream o;
   o << "# " << title << "\n\n";
@@ -225,35 +201,24 @@ std::string markdown(const std::string& title, const std::vector<Section>& secti
   return o.str();
 }
 
+// The Markdown rendering (markdown()) as an HTML page: md4c renders the body (tables
+// on, raw HTML escaped) inside the report's page template and style.
 std::string html(const std::string& title, const std::vector<Section>& sections) {
+  const std::string md = markdown(title, sections);
+  std::string body;
+  const int rc = md_html(
+      md.data(), static_cast<MD_SIZE>(md.size()),
+      [](const MD_CHAR* text, MD_SIZE size, void* out) { static_cast<std::string*>(out)->append(text, size); }, &body,
+      MD_FLAG_TABLES | MD_FLAG_NOHTML, 0);
+  if (rc != 0) throw std::runtime_error("md4c could not render the report's Markdown");
   std::ostringstream o;
   o << "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << html_escape(title)
     << "</title>\n<style>body{font-family:system-ui,sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;"
        "color:#222}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:.3em .6em;"
        "text-align:right}td:first-child,th:first-child{text-align:left}th{background:#f3f3f3}img{max-width:100%;"
-       "border:1px solid #ddd}code{background:#f3f3f3;padding:0 .2em}figcaption{color:#555;font-style:italic}"
-       "</style></head><body>\n<h1>"
-    << html_escape(title) << "</h1>\n";
-  for (const auto& s : sections) {
-    o << "<h2>" << html_escape(s.title) << "</h2>\n";
-    for (const auto& p : s.paragraphs) o << "<p>" << html_inline(p) << "</p>\n";
-    if (s.table) {
-      o << "<table><tr>";
-      for (const auto& h : s.table->header) o << "<th>" << html_inline(h) << "</th>";
-      o << "</tr>\n";
-      for (const auto& r : s.table->rows) {
-        o << "<tr>";
-        for (const auto& c : r) o << "<td>" << html_inline(c) << "</td>";
-        o << "</tr>\n";
-      }
-      o << "</table>\n";
-    }
-    for (const auto& p : s.after) o << "<p>" << html_inline(p) << "</p>\n";
-    for (const auto& [file, caption] : s.images)
-      o << "<figure><img src=\"" << html_escape(file) << "\" alt=\"" << html_escape(caption) << "\"><figcaption>"
-        << html_escape(caption) << "</figcaption></figure>\n";
-  }
-  o << "</body></html>\n";
+       "border:1px solid #ddd}code{background:#f3f3f3;padding:0 .2em}p>em:only-child{color:#555}"
+       "</style></head><body>\n"
+    << body << "</body></html>\n";
   return o.str();
 }
 
@@ -335,36 +300,31 @@ std::string trials_csv(const std::vector<const TrialOutcome*>& runs) {
 
 // --- plots ------------------------------------------------------------------------------
 
-using png::Canvas;
-using png::Panel;
-using png::Rgb;
-constexpr Rgb kBlack{0, 0, 0}, kGrey{150, 150, 150}, kBlue{40, 90, 200}, kOrange{230, 120, 20},
-    kGreen{30, 150, 70}, kRed{210, 40, 40}, kPurple{130, 60, 170}, kLight{235, 235, 235};
+using plot::Rgb;
+using plot::kBlack, plot::kGrey, plot::kBlue, plot::kOrange, plot::kGreen, plot::kRed, plot::kPurple, plot::kLight;
 
-void axis_labels_y(Canvas& c, const Panel& p, double step, int digits) {
-  for (double y = p.y0; y <= p.y1 + 1e-9; y += step)
-    png::draw_text(c, p.left - png::text_width(fmt(y, digits), 1) - 4, p.py(y) - 3, fmt(y, digits), kBlack, 1);
-}
-void axis_labels_x(Canvas& c, const Panel& p, double step, int digits) {
-  for (double x = p.x0; x <= p.x1 + 1e-9; x += step)
-    png::draw_text(c, p.px(x) - png::text_width(fmt(x, digits), 1) / 2, p.bottom + 5, fmt(x, digits), kBlack, 1);
+// Writes the figure; false (with the reason on stderr) if it cannot be written.
+bool write_figure(const plot::Figure& f, const fs::path& file) {
+  const std::string error = f.write_png(file);
+  if (!error.empty()) std::fprintf(stderr, "heed eval: %s\n", error.c_str());
+  return error.empty();
 }
 
 // Three panels (dominant, AVOID, attenuation), a group of bars per phase: attentional,
 // fixed-rate, paper; whiskers ± one standard deviation.
 bool plot_phase_bars(const fs::path& file, const std::vector<PhaseSummary>& adaptive,
                      const std::vector<PhaseSummary>& fixed) {
-  const int w = 1200, h = 440;
-  Canvas c(w, h);
-  const char* titles[3] = {"DOMINANT ACTIVATION RATE", "AVOID ACTIVATION RATE", "VELOCITY ATTENUATION 1-ALPHA"};
-  const int panel_w = 360;
+  const int w = 1240, h = 470;
+  plot::Figure c(w, h);
+  c.title("Activation rates and velocity attenuation per phase (mean ± 1 SD)");
+  const char* titles[3] = {"Dominant activation rate", "AVOID activation rate", "Velocity attenuation 1 − α"};
+  const char* units[3] = {"activations per tick", "activations per tick", "1 − α"};
+  const double panel_w = 340;
   for (int k = 0; k < 3; ++k) {
-    const int left = 50 + k * (panel_w + 35);
-    Panel p{&c, left, 50, left + panel_w, 360, 0, static_cast<double>(adaptive.size()), 0, 1.0};
-    p.grid_y(0.2);
-    p.frame();
-    axis_labels_y(c, p, 0.2, 1);
-    png::draw_text(c, left, 20, titles[k], kBlack, 2);
+    const double left = 75 + k * (panel_w + 70);
+    auto p = c.axes({left, 70, left + panel_w, 370}, {0, static_cast<double>(adaptive.size()), "phase"},
+                    {0, 1.0, units[k], 0.2}, titles[k], plot::Numbers::YOnly);
+    std::vector<std::pair<double, std::string>> names;
     for (std::size_t i = 0; i < adaptive.size(); ++i) {
       const auto* paper = paper_of(adaptive[i].phase);
       const Stat* a = k == 0 ? &adaptive[i].dominant : k == 1 ? &adaptive[i].avoid : &adaptive[i].attenuation;
@@ -386,96 +346,72 @@ bool plot_phase_bars(const fs::path& file, const std::vector<PhaseSummary>& adap
       for (std::size_t b = 0; b < bars.size(); ++b) {
         if (!std::isfinite(bars[b].mean)) continue;
         const double xa = x0 + bw * static_cast<double>(b), xb = xa + bw * 0.85;
-        const double y = std::clamp(bars[b].mean, 0.0, 1.0);
-        c.rect(p.px(xa), p.py(y), p.px(xb), p.py(0), bars[b].color);
-        if (std::isfinite(bars[b].sd) && bars[b].sd > 0) {
-          const int xm = (p.px(xa) + p.px(xb)) / 2;
-          const double lo = std::clamp(bars[b].mean - bars[b].sd, 0.0, 1.0),
-                       hi = std::clamp(bars[b].mean + bars[b].sd, 0.0, 1.0);
-          c.line(xm, p.py(lo), xm, p.py(hi), kBlack);
-          c.line(xm - 3, p.py(hi), xm + 3, p.py(hi), kBlack);
-          c.line(xm - 3, p.py(lo), xm + 3, p.py(lo), kBlack);
-        }
+        p.rect(xa, 0, xb, std::clamp(bars[b].mean, 0.0, 1.0), bars[b].color);
+        if (std::isfinite(bars[b].sd) && bars[b].sd > 0)
+          p.whisker((xa + xb) / 2, std::clamp(bars[b].mean - bars[b].sd, 0.0, 1.0),
+                    std::clamp(bars[b].mean + bars[b].sd, 0.0, 1.0), kBlack);
       }
-      const std::string name = adaptive[i].phase;
-      png::draw_text(c, p.px(static_cast<double>(i) + 0.5) - png::text_width(name, 1) / 2, 366, name, kBlack, 1);
+      names.emplace_back(static_cast<double>(i) + 0.5, adaptive[i].phase);
     }
+    p.categories(names);
   }
-  int x = 50;
-  for (const auto& [label, color] : std::vector<std::pair<std::string, Rgb>>{
-           {"HEED ATTENTIONAL", kBlue}, {"HEED FIXED-RATE", kGrey}, {"PAPER TABLE 3", kOrange}}) {
-    c.rect(x, 400, x + 18, 414, color);
-    x = png::draw_text(c, x + 26, 401, label, kBlack, 2) + 30;
-  }
-  return c.write_png(file.string());
+  c.legend_row(75, 440, {{"heed attentional", kBlue}, {"heed fixed-rate", kGrey}, {"paper, Table 3", kOrange}});
+  return write_figure(c, file);
 }
 
 // A Fig. 6-style trace of one run: (a) the human's distances, (b) the dominant
 // behaviour's and AVOID's periods with their activations, (c) α and α_s; the
 // executive state as a band on top.
 bool plot_trace(const fs::path& file, const std::vector<TraceRow>& rows, int dominant, const std::string& title) {
-  const int w = 1200, h = 900;
-  Canvas c(w, h);
-  if (rows.empty()) return c.write_png(file.string());
+  const int w = 1240, h = 960;
+  plot::Figure c(w, h);
+  c.title(title);
+  if (rows.empty()) {
+    c.text(w / 2.0, h / 2.0, "no trace rows recorded", 16, kBlack, plot::Align::Centre);
+    return write_figure(c, file);
+  }
   const double t0 = rows.front().t_s, t1 = std::max(t0 + 1.0, rows.back().t_s);
-  png::draw_text(c, 70, 12, title, kBlack, 2);
-  Panel band{&c, 70, 40, 1180, 56, t0, t1, 0, 1};
+  const double L = 80, R = 1220;
+  auto band = c.axes({L, 60, R, 76}, {t0, t1, ""}, {0, 1, ""}, "", plot::Numbers::None);
   const Rgb state_colors[5] = {kLight, kBlue, kGreen, kOrange, kPurple};  // idle, pick, place, give, receive
   for (std::size_t i = 1; i < rows.size(); ++i)
-    c.rect(band.px(rows[i - 1].t_s), band.top, band.px(rows[i].t_s), band.bottom,
-           state_colors[std::min<int>(4, rows[i].state)]);
-  band.frame();
-  int lx = 70;
-  const char* state_names[5] = {"IDLE", "PICK", "PLACE", "GIVE", "RECEIVE"};
-  for (int s = 0; s < 5; ++s) {
-    c.rect(lx, 62, lx + 12, 72, state_colors[s]);
-    lx = png::draw_text(c, lx + 16, 63, state_names[s], kBlack, 1) + 16;
-  }
+    band.rect(rows[i - 1].t_s, 0, rows[i].t_s, 1, state_colors[std::min<int>(4, rows[i].state)]);
+  c.text(L - 6, 72, "state", 11, kBlack, plot::Align::Right);
+  c.legend_row(L, 96, {{"idle", state_colors[0]}, {"pick", state_colors[1]}, {"place", state_colors[2]},
+                       {"give", state_colors[3]}, {"receive", state_colors[4]}});
 
-  Panel a{&c, 70, 100, 1180, 330, t0, t1, 0, 5.0};
-  Panel b{&c, 70, 380, 1180, 640, t0, t1, 0, 11.0};
-  Panel d{&c, 70, 690, 1180, 860, t0, t1, -1.05, 1.05};
-  const double tstep = t1 - t0 > 60 ? 10 : 5;
-  for (const auto* p : {&a, &b, &d}) {
-    p->grid_x(tstep);
-    p->frame();
-  }
-  a.grid_y(1);
-  b.grid_y(1);
-  d.grid_y(0.5);
-  axis_labels_y(c, a, 1, 0);
-  axis_labels_y(c, b, 2, 0);
-  axis_labels_y(c, d, 0.5, 1);
-  axis_labels_x(c, d, tstep, 0);
-  png::draw_text(c, 80, 104, "(A) HUMAN: PELVIS DISTANCE (BLUE), BODY-ROBOT DISTANCE (GREEN), M", kBlack, 1);
-  png::draw_text(c, 80, 384, "(B) PERIOD, TICKS: DOMINANT (BLUE), AVOID (ORANGE); ACTIVATIONS BELOW", kBlack, 1);
-  png::draw_text(c, 80, 694, "(C) ALPHA (RED), ALPHA-S (BLUE); TIME, S", kBlack, 1);
+  std::vector<double> t, pelvis, body, alpha, alpha_s, dom, avo;
   const int avoid = 2;
-  for (std::size_t i = 1; i < rows.size(); ++i) {
-    const auto& p = rows[i - 1];
-    const auto& q = rows[i];
-    if (p.pelvis_distance_m >= 0 && q.pelvis_distance_m >= 0)
-      c.line(a.px(p.t_s), a.py(std::min(5.0, p.pelvis_distance_m)), a.px(q.t_s), a.py(std::min(5.0, q.pelvis_distance_m)),
-             kBlue, 2);
-    if (p.body_distance_m >= 0 && q.body_distance_m >= 0)
-      c.line(a.px(p.t_s), a.py(std::min(5.0, p.body_distance_m)), a.px(q.t_s), a.py(std::min(5.0, q.body_distance_m)),
-             kGreen, 2);
-    for (const auto& [beh, color] : std::vector<std::pair<int, Rgb>>{{dominant, kBlue}, {avoid, kOrange}}) {
-      if (beh < 0) continue;
-      const auto ub = static_cast<std::size_t>(beh);
-      c.line(b.px(p.t_s), b.py(p.period[ub]), b.px(q.t_s), b.py(p.period[ub]), color, 2);
-      c.line(b.px(q.t_s), b.py(p.period[ub]), b.px(q.t_s), b.py(q.period[ub]), color, 2);
-    }
-    c.line(d.px(p.t_s), d.py(p.alpha), d.px(q.t_s), d.py(p.alpha), kRed, 1);
-    c.line(d.px(q.t_s), d.py(p.alpha), d.px(q.t_s), d.py(q.alpha), kRed, 1);
-    c.line(d.px(p.t_s), d.py(p.alpha_s), d.px(q.t_s), d.py(q.alpha_s), kBlue, 2);
-  }
   for (const auto& r : rows) {
-    if (dominant >= 0 && r.activated[static_cast<std::size_t>(dominant)])
-      c.line(b.px(r.t_s), b.py(0), b.px(r.t_s), b.py(0.45), kBlue);
-    if (r.activated[avoid]) c.line(b.px(r.t_s), b.py(0.55), b.px(r.t_s), b.py(1.0), kOrange);
+    t.push_back(r.t_s);
+    pelvis.push_back(r.pelvis_distance_m >= 0 ? r.pelvis_distance_m : std::nan(""));
+    body.push_back(r.body_distance_m >= 0 ? r.body_distance_m : std::nan(""));
+    alpha.push_back(r.alpha);
+    alpha_s.push_back(r.alpha_s);
+    dom.push_back(dominant >= 0 ? r.period[static_cast<std::size_t>(dominant)] : std::nan(""));
+    avo.push_back(r.period[avoid]);
   }
-  return c.write_png(file.string());
+  auto a = c.axes({L, 130, R, 360}, {t0, t1, "time (s)"}, {0, 5.0, "distance (m)", 1},
+                  "(a) The human's distance to the robot", plot::Numbers::YOnly);
+  a.line(t, pelvis, kBlue, 2, "pelvis distance");
+  a.line(t, body, kGreen, 2, "body–robot distance c(h, r)");
+  a.legend();
+  auto b = c.axes({L, 410, R, 670}, {t0, t1, "time (s)"}, {0, 11.0, "period (ticks)", 2},
+                  "(b) Periods of the dominant behaviour and AVOID; activations as ticks below 1",
+                  plot::Numbers::YOnly);
+  if (dominant >= 0) b.steps(t, dom, kBlue, 2, "dominant period");
+  b.steps(t, avo, kOrange, 2, "AVOID period");
+  for (const auto& r : rows) {
+    if (dominant >= 0 && r.activated[static_cast<std::size_t>(dominant)]) b.segment(r.t_s, 0, r.t_s, 0.45, kBlue);
+    if (r.activated[avoid]) b.segment(r.t_s, 0.55, r.t_s, 1.0, kOrange);
+  }
+  b.legend();
+  auto d = c.axes({L, 720, R, 900}, {t0, t1, "time (s)"}, {-1.05, 1.05, "α", 0.5},
+                  "(c) Attention α and its velocity scale α_s");
+  d.steps(t, alpha, kRed, 1, "α");
+  d.line(t, alpha_s, kBlue, 2, "α_s");
+  d.legend();
+  return write_figure(c, file);
 }
 
 // α_s against the body–robot distance, every 5th tick of every run with a human
@@ -483,39 +419,38 @@ bool plot_trace(const fs::path& file, const std::vector<TraceRow>& rows, int dom
 // as a red line.
 bool plot_alpha_distance(const fs::path& file, const std::vector<std::vector<TraceRow>>& adaptive,
                          const std::vector<std::vector<TraceRow>>& fixed) {
-  const int w = 1000, h = 620;
-  Canvas c(w, h);
-  Panel p{&c, 70, 50, 970, 560, 0, 3.0, -1.05, 1.05};
-  p.grid_x(0.5);
-  p.grid_y(0.25);
-  p.frame();
-  axis_labels_x(c, p, 0.5, 1);
-  axis_labels_y(c, p, 0.5, 1);
-  png::draw_text(c, 70, 14, "ALPHA-S VS BODY-ROBOT DISTANCE C(H,R), M: ATTENTIONAL (BLUE), FIXED (GREY), MEAN (RED)",
-                 kBlack, 1);
+  const int w = 1000, h = 640;
+  plot::Figure c(w, h);
+  c.title("Velocity scale α_s against the body–robot distance");
+  auto p = c.axes({80, 50, 970, 570}, {0, 3.0, "body–robot distance c(h, r) (m)", 0.5}, {-1.05, 1.05, "α_s", 0.25});
   std::vector<double> sum(31, 0.0), count(31, 0.0);
-  for (const auto* set : {&fixed, &adaptive})
+  for (const auto* set : {&fixed, &adaptive}) {
+    std::vector<double> xs, ys;
     for (const auto& rows : *set)
       for (std::size_t i = 0; i < rows.size(); i += 5) {
         const auto& r = rows[i];
         if (r.body_distance_m < 0 || r.body_distance_m > 3.0) continue;
-        c.disc(p.px(r.body_distance_m), p.py(r.alpha_s), 1, set == &adaptive ? kBlue : kGrey);
+        xs.push_back(r.body_distance_m);
+        ys.push_back(r.alpha_s);
         if (set == &adaptive) {
           const auto bin = static_cast<std::size_t>(std::min(30.0, std::floor(r.body_distance_m / 0.1)));
           sum[bin] += r.alpha_s;
           count[bin] += 1;
         }
       }
-  int px = -1, py = -1;
+    p.points(xs, ys, set == &adaptive ? kBlue : kGrey, 1.5, set == &adaptive ? "attentional, every 5th tick"
+                                                                               : "fixed-rate, every 5th tick");
+  }
+  std::vector<double> mx, my;
   for (std::size_t k = 0; k < sum.size(); ++k) {
     if (count[k] < 3) continue;
-    const int x = p.px((static_cast<double>(k) + 0.5) * 0.1), y = p.py(sum[k] / count[k]);
-    if (px >= 0) c.line(px, py, x, y, kRed, 3);
-    c.disc(x, y, 3, kRed);
-    px = x;
-    py = y;
+    mx.push_back((static_cast<double>(k) + 0.5) * 0.1);
+    my.push_back(sum[k] / count[k]);
   }
-  return c.write_png(file.string());
+  p.line(mx, my, kRed, 3, "attentional mean per 0.1 m");
+  p.points(mx, my, kRed, 3.5);
+  p.legend();
+  return write_figure(c, file);
 }
 
 // The index of a task's dominant behaviour (SPEC §4), −1 for a phase that is no task.

@@ -11,9 +11,9 @@
 
 #include "heed/core/config.hpp"
 #include "heed/core/human_model.hpp"
+#include "heed/core/plot.hpp"
 #include "heed/perception/costmaps.hpp"
 #include "heed/perception/human_view.hpp"
-#include "png_image.hpp"
 
 namespace heed::perception {
 namespace {
@@ -42,44 +42,35 @@ struct Panel {
   std::string title;
   double u0, u1, v0, v1;  // extent along the panel's horizontal and vertical axes (m)
   std::function<double(double u, double v)> cost;   // NaN: not defined (grey)
-  std::function<void(Image&, int x0, int y0, double scale)> overlay;
+  std::function<void(plot::Axes&)> overlay;
+  std::string u_title = "x (m)", v_title = "y (m)";
 };
 
 int draw(const std::filesystem::path& file, const std::string& caption, const std::vector<Panel>& panels,
          const std::string& axis_note) {
   constexpr double kPixelsPerM = 100.0;
-  constexpr int kMargin = 30, kTop = 40, kBar = 60;
-  int width = kMargin, height = 0;
+  constexpr int kLeft = 62, kGap = 72, kTop = 62, kBottom = 78, kBar = 110;
+  int width = kLeft, height = 0;
   for (const Panel& p : panels) {
-    width += static_cast<int>((p.u1 - p.u0) * kPixelsPerM) + kMargin;
+    width += static_cast<int>((p.u1 - p.u0) * kPixelsPerM) + kGap;
     height = std::max(height, static_cast<int>((p.v1 - p.v0) * kPixelsPerM));
   }
-  width += kBar;
-  Image image(width, height + kTop + 40);
-  image.text(kMargin, 8, caption, {0, 0, 0}, 2);
-  int x0 = kMargin;
+  width += kBar - kGap + 20;
+  plot::Figure figure(width, height + kTop + kBottom);
+  figure.title(caption);
+  double x0 = kLeft;
   for (const Panel& p : panels) {
-    const int w = static_cast<int>((p.u1 - p.u0) * kPixelsPerM), h = static_cast<int>((p.v1 - p.v0) * kPixelsPerM);
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        const double u = p.u0 + (x + 0.5) / kPixelsPerM, v = p.v1 - (y + 0.5) / kPixelsPerM;
-        image.set(x0 + x, kTop + y, cost_colour(p.cost(u, v)));
-      }
-    // 0.5 m grid ticks on the border, and the axes through 0.
-    for (double u = std::ceil(p.u0 * 2) / 2; u <= p.u1; u += 0.5)
-      image.line(x0 + static_cast<int>((u - p.u0) * kPixelsPerM), kTop + h, x0 + static_cast<int>((u - p.u0) * kPixelsPerM), kTop + h + 5, {0, 0, 0});
-    for (double v = std::ceil(p.v0 * 2) / 2; v <= p.v1; v += 0.5)
-      image.line(x0 - 5, kTop + static_cast<int>((p.v1 - v) * kPixelsPerM), x0, kTop + static_cast<int>((p.v1 - v) * kPixelsPerM), {0, 0, 0});
-    if (p.overlay) p.overlay(image, x0 - static_cast<int>(p.u0 * kPixelsPerM), kTop + static_cast<int>(p.v1 * kPixelsPerM), kPixelsPerM);
-    image.text(x0, kTop + h + 10, p.title, {0, 0, 0}, 1);
-    x0 += w + kMargin;
+    const double w = (p.u1 - p.u0) * kPixelsPerM, h = (p.v1 - p.v0) * kPixelsPerM;
+    auto axes = figure.axes({x0, kTop, x0 + w, kTop + h}, {p.u0, p.u1, p.u_title, 0.5}, {p.v0, p.v1, p.v_title, 0.5},
+                            p.title);
+    axes.heat([&](double u, double v) { return plot::heat_colour(p.cost(u, v)); });
+    if (p.overlay) p.overlay(axes);
+    x0 += w + kGap;
   }
-  // Colour bar 0 (bottom) .. 1 (top).
-  for (int y = 0; y < height; ++y) image.fill_rect(x0, kTop + y, x0 + 15, kTop + y + 1, cost_colour(1.0 - static_cast<double>(y) / height));
-  image.text(x0 + 18, kTop, "1", {0, 0, 0});
-  image.text(x0 + 18, kTop + height - 7, "0", {0, 0, 0});
-  image.text(kMargin, kTop + height + 25, axis_note, {60, 60, 60}, 1);
-  const std::string error = image.write_png(file);
+  x0 += 20 - kGap;
+  figure.colour_bar({x0, kTop, x0 + 16, kTop + static_cast<double>(height)}, {0, 1, "cost", 0.1}, plot::heat_colour);
+  figure.text(kLeft, kTop + height + kBottom - 10, axis_note, 12, {60, 60, 60});
+  const std::string error = figure.write_png(file);
   if (!error.empty()) {
     std::fprintf(stderr, "heed costmaps show: %s\n", error.c_str());
     return 1;
@@ -105,31 +96,29 @@ int show(const Costmaps& maps, const std::filesystem::path& out) {
   view_from_skeleton(skeleton, h);
   const HumanSegment seg = h.segment(o.head_radius);
   auto human_marks = [&](bool top) {
-    return [&, top](Image& img, int ox, int oy, double s) {
-      for (const auto& c : h.body) {
-        const double ua = top ? c.a.x() : c.a.x(), va = top ? c.a.y() : c.a.z();
-        const double ub = top ? c.b.x() : c.b.x(), vb = top ? c.b.y() : c.b.z();
-        img.line(ox + static_cast<int>(ua * s), oy - static_cast<int>(va * s), ox + static_cast<int>(ub * s), oy - static_cast<int>(vb * s), {255, 255, 255});
-      }
+    return [&, top](plot::Axes& axes) {
+      for (const auto& c : h.body)
+        axes.segment(c.a.x(), top ? c.a.y() : c.a.z(), c.b.x(), top ? c.b.y() : c.b.z(), plot::kWhite, 2);
     };
   };
   int status = 0;
   const double z_chest = frames[model::HumanJoint::Chest].z();
-  status |= draw(out / "distance.png", "DISTANCE COSTMAP 1-MIN(CDIST,D)/D, D=" + std::to_string(o.closeness_range).substr(0, 4) + " M",
-                 {{"TOP VIEW AT Z=" + std::to_string(z_chest).substr(0, 4), -2, 2, -2, 2,
+  status |= draw(out / "distance.png", "Distance costmap 1 − min(c_dist, D)/D, D = " + std::to_string(o.closeness_range).substr(0, 4) + " m",
+                 {{"Top view at z = " + std::to_string(z_chest).substr(0, 4) + " m", -2, 2, -2, 2,
                    [&](double u, double v) { return closeness_cost(human_distance(seg, {u, v, z_chest}), o.closeness_range); },
                    human_marks(true)},
-                  {"SIDE VIEW AT Y=0", -2, 2, -0.2, 2.6,
+                  {"Side view at y = 0", -2, 2, -0.2, 2.6,
                    [&](double u, double v) { return closeness_cost(human_distance(seg, {u, 0, v}), o.closeness_range); },
-                   human_marks(false)}},
-                 "HUMAN AT THE ORIGIN FACING +X; SEGMENT HEAD-FEET PLUS HEAD SPHERE R=" + std::to_string(o.head_radius).substr(0, 4) + " M");
-  status |= draw(out / "visibility.png", "FIELD OF VIEW COSTMAP CVISIB = THETA/PI",
-                 {{"TOP VIEW AT EYE HEIGHT", -2, 2, -2, 2,
+                   human_marks(false), "x (m)", "z (m)"}},
+                 "Human at the origin facing +x (white: the body); segment head–feet plus a head sphere of r = " + std::to_string(o.head_radius).substr(0, 4) + " m");
+  status |= draw(out / "visibility.png", "Field-of-view costmap c_visib = θ/π",
+                 {{"Top view at eye height", -2, 2, -2, 2,
                    [&](double u, double v) { return visibility_cost(h.eyes, h.gaze, {u, v, h.eyes.z()}); },
                    human_marks(true)},
-                  {"SIDE VIEW AT Y=0", -2, 2, -0.2, 2.6,
-                   [&](double u, double v) { return visibility_cost(h.eyes, h.gaze, {u, 0, v}); }, human_marks(false)}},
-                 "GAZE ALONG +X FROM THE EYES; 0.5 = 90 DEG OFF THE GAZE (K VISIBILITY)");
+                  {"Side view at y = 0", -2, 2, -0.2, 2.6,
+                   [&](double u, double v) { return visibility_cost(h.eyes, h.gaze, {u, 0, v}); }, human_marks(false),
+                   "x (m)", "z (m)"}},
+                 "Gaze along +x from the eyes; 0.5 = 90° off the gaze");
   const ShoulderFrame right = h.shoulders[1], left = h.shoulders[0];
   auto reach_cost = [&](const Eigen::Vector3d& p) {
     const double r = maps.human_reach_cost(right, 1, p);
@@ -140,20 +129,20 @@ int show(const Costmaps& maps, const std::filesystem::path& out) {
     return r >= 1.0 ? std::nan("") : r;
   };
   const double zs = right.shoulder.z(), ys = right.shoulder.y();
-  status |= draw(out / "human_reach.png", "HUMAN REACHABLE SPACE (RIGHT ARM, GIK + COMFORT)",
-                 {{"TOP VIEW AT SHOULDER HEIGHT", -1.2, 1.2, -1.5, 1.0,
+  status |= draw(out / "human_reach.png", "Human reachable space (right arm, GIK + comfort)",
+                 {{"Top view at shoulder height", -1.2, 1.2, -1.5, 1.0,
                    [&](double u, double v) { return reach_cost({u, v, zs}); }, human_marks(true)},
-                  {"SIDE VIEW THROUGH THE SHOULDER", -1.2, 1.2, 0.2, 2.4,
-                   [&](double u, double v) { return reach_cost({u, ys, v}); }, human_marks(false)},
-                  {"BOTH ARMS, TOP VIEW", -1.2, 1.2, -1.5, 1.5,
+                  {"Side view through the shoulder", -1.2, 1.2, 0.2, 2.4,
+                   [&](double u, double v) { return reach_cost({u, ys, v}); }, human_marks(false), "x (m)", "z (m)"},
+                  {"Both arms, top view", -1.2, 1.2, -1.5, 1.5,
                    [&](double u, double v) { return both_arms({u, v, zs}); }, human_marks(true)}},
-                 "GREY: UNREACHABLE WITHIN " + std::to_string(o.unreachable_tolerance).substr(0, 4) + " M; HUMAN AT THE ORIGIN FACING +X");
+                 "Grey: unreachable within " + std::to_string(o.unreachable_tolerance).substr(0, 4) + " m; human at the origin facing +x (white: the body)");
   auto robot_cost = [&](const Eigen::Vector3d& p) {
     const double r = maps.robot_reach_cost(p);
     return r >= 1.0 ? std::nan("") : r;
   };
   auto robot_marks = [&](bool top) {
-    return [&, top](Image& img, int ox, int oy, double s) {
+    return [&, top](plot::Axes& axes) {
       const auto pts = [&] {
         model::ArmFrames f;
         maps.kinematics().frames(maps.kinematics().rest_posture(), f);
@@ -162,15 +151,14 @@ int show(const Costmaps& maps, const std::filesystem::path& out) {
       for (int j = 0; j + 1 < model::kArmDof; ++j) {
         const auto& a = pts.origin[static_cast<std::size_t>(j)];
         const auto& b = pts.origin[static_cast<std::size_t>(j + 1)];
-        img.line(ox + static_cast<int>(a.x() * s), oy - static_cast<int>((top ? a.y() : a.z()) * s),
-                 ox + static_cast<int>(b.x() * s), oy - static_cast<int>((top ? b.y() : b.z()) * s), {255, 255, 255});
+        axes.segment(a.x(), top ? a.y() : a.z(), b.x(), top ? b.y() : b.z(), plot::kWhite, 2.5);
       }
     };
   };
-  status |= draw(out / "robot_reach.png", "ROBOT REACHABLE SPACE (LWR IK + COMFORT)",
-                 {{"TOP VIEW AT Z=0.40", -1.0, 1.0, -1.0, 1.0, [&](double u, double v) { return robot_cost({u, v, 0.4}); }, robot_marks(true)},
-                  {"SIDE VIEW AT Y=0", -1.0, 1.0, -0.6, 1.2, [&](double u, double v) { return robot_cost({u, 0, v}); }, robot_marks(false)}},
-                 "ROBOT BASE AT THE ORIGIN; WHITE: THE ARM AT REST; GREY: UNREACHABLE");
+  status |= draw(out / "robot_reach.png", "Robot reachable space (LWR IK + comfort)",
+                 {{"Top view at z = 0.40 m", -1.0, 1.0, -1.0, 1.0, [&](double u, double v) { return robot_cost({u, v, 0.4}); }, robot_marks(true)},
+                  {"Side view at y = 0", -1.0, 1.0, -0.6, 1.2, [&](double u, double v) { return robot_cost({u, 0, v}); }, robot_marks(false), "x (m)", "z (m)"}},
+                 "Robot base at the origin; white: the arm at rest; grey: unreachable");
   return status;
 }
 
