@@ -20,9 +20,11 @@ double nice_step(double range) {
   if (!(range > 0) || !std::isfinite(range)) return 1;
   const double raw = range / 6.0;
   const double mag = std::pow(10.0, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 5.0})
-    if (raw <= m * mag * 1.0001) return m * mag;
-  return 10 * mag;
+  // The 1-2-5 step nearest to a sixth of the range (in ratio).
+  double best = mag;
+  for (double m : {2.0, 5.0, 10.0})
+    if (std::abs(std::log(m * mag / raw)) < std::abs(std::log(best / raw))) best = m * mag;
+  return best;
 }
 }  // namespace
 

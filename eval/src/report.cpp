@@ -619,7 +619,7 @@ std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
     if (shown != nullptr) {
       const auto rows = read_trace_csv(shown->trace_csv.string());
       if (!plot_trace(out / "trace.png", rows, dominant_index(shown->job.phase),
-                      "TRIAL " + shown->job.name + " (ATTENTIONAL, SEED " + std::to_string(shown->job.seed) + ")"))
+                      "Trial " + shown->job.name + " (attentional, seed " + std::to_string(shown->job.seed) + ")"))
         err = "cannot write trace.png";
       s.images.push_back({"trace.png", "Fig. 6-style trace of " + shown->job.name +
                                            ": executive state, the human's distances, the periods and activations of "

@@ -111,7 +111,8 @@ TEST(EvalPaper, ShortCampaignReportAndAttentionAgainstFixedRate) {
     EXPECT_NE(md.find(paper), std::string::npos) << "paper value " << paper;
   const std::string html = read(out / "report.html");
   EXPECT_NE(html.find("<table>"), std::string::npos);
-  EXPECT_NE(html.find("phase_bars.png"), std::string::npos);
+  EXPECT_NE(html.find("<img src=\"phase_bars.png\""), std::string::npos);
+  EXPECT_NE(html.find("<th align=\"right\">"), std::string::npos);  // md4c's numeric columns
   // One CSV row per run: 4 phases × 2 modes, plus the header.
   const std::string csv = read(out / "trials.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 8);
