@@ -199,7 +199,7 @@ constexpr ParamSpec kRegistry[] = {
   {"transport.liveliness_lease_s", Number, 0.005, 60, "s", "lease of safety-relevant writers"},
   {"transport.deadline_factor", Number, 1, 100, "1", "a reader's deadline is this many nominal periods"},
 
-  // --- fail-safe and supervision (issue 9) ---------------------------------------------
+  // --- fail-safe and supervision --------------------------------------------------
   {"failsafe.enabled", Boolean, 0, 1, "", "the controller stops the arm when perception, the twin or the planner goes silent (real time only)"},
   {"failsafe.perception_timeout_s", Number, 0.01, 10, "s", "perception is silent when no SpatialFacts arrive for this long (DDS deadline)"},
   {"failsafe.twin_timeout_s", Number, 0.005, 10, "s", "the twin is silent when no JointState arrives for this long (DDS deadline)"},

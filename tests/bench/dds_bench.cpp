@@ -12,7 +12,7 @@
 // (reliable, keep-last 1) beside heed's reliable keep-last 1 (PlanRequest ->
 // PlanResult) and heed's lock-step QoS (reliable KEEP_ALL). HeedImmediateBestEffort:
 // both readers immediate, answered from the listener thread (ddsperf's listener mode).
-// Goal (issue 2): heed's median within 1.5x of ddsperf's.
+// Goal: heed's median within 1.5x of ddsperf's.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// heed eval's figures (issue 8): simulated seconds per wall second of one in-process
+// heed eval's figures: simulated seconds per wall second of one in-process
 // lock-step trial (a child process of the campaign runner, as in a campaign: the
 // time includes loading the costmaps and the robot model), and trials per minute of
 // the paper's campaign with two runs at a time on this machine's two cores.

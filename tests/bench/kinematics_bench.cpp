@@ -1,4 +1,4 @@
-// Arm kinematics timings (issue 2): FK of the tcp, the Jacobian, one DLS IK solve to
+// Arm kinematics timings: FK of the tcp, the Jacobian, one DLS IK solve to
 // a random reachable target (position only and full pose), beside the baseline of a
 // plain Eigen FK of 7 hand-written transforms in the same program.
 //

@@ -1,4 +1,4 @@
-// Issue 6: a lock-step run of pick-and-give as separate processes over DDS (twin,
+// A lock-step run of pick-and-give as separate processes over DDS (twin,
 // perception, planner, controller and the launcher's observer in the barrier) beside
 // the same run in process, on the same machine in the same program: simulated seconds
 // per wall second of each. Both drive `heed run` as a user does (beside this program

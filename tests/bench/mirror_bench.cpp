@@ -1,4 +1,4 @@
-// The mirror twin's cost per step (issue 8, twin/mirror.hpp) beside the twin's own
+// The mirror twin's cost per step (twin/mirror.hpp) beside the twin's own
 // step, in the same program: one lock-step InprocSystem step of
 //
 //   BM_SideBySide/0   the sim twin (perturbation level 1: pick-and-give's cell with a

@@ -1,4 +1,4 @@
-// Reaction of the speed and separation monitor (SPEC §7, issue 6's benchmark): over the
+// Reaction of the speed and separation monitor (SPEC §7): over the
 // fast-intrusion scenario's seeds, the simulated time from the WorldTruth sample where
 // a human's true separation falls below the protective separation distance (true
 // quantities, no sensor allowance; RunObserver) while the arm is commanded to move, to

@@ -12,7 +12,7 @@
 //                          plus publishing Clock, JointState (1 kHz) and WorldTruth
 //                          (100 Hz) to one reader.
 // The counter `rtf` is simulated seconds per wall-clock second (1 ms per step).
-// Goal (issue 2): twin >= 25x real time, twin/bare <= 1.3.
+// Goal: twin >= 25x real time, twin/bare <= 1.3.
 #include <benchmark/benchmark.h>
 
 #include <btBulletDynamicsCommon.h>

@@ -11,7 +11,7 @@ add_test(NAME scenario_pick_and_place_inproc
 set_tests_properties(scenario_pick_and_place_inproc PROPERTIES TIMEOUT 300 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
-# The handovers end to end in process (issue 6): the robot presents, the person
+# The handovers end to end in process: the robot presents, the person
 # closes the last gap to the stopped arm (task_geometry.hpp), no contact except the
 # handed object in the hand. About 15 s wall each on an idle machine.
 add_test(NAME scenario_pick_and_give_inproc
@@ -24,7 +24,7 @@ add_test(NAME scenario_give_human_leaves_inproc
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenario_test.sh $<TARGET_FILE:heed> give-human-leaves pick,place)
 set_tests_properties(scenario_give_human_leaves_inproc PROPERTIES TIMEOUT 300 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
-# RECEIVE end to end in process (issue 6, docs/handover.md): the robot presents its
+# RECEIVE end to end in process (docs/handover.md): the robot presents its
 # open gripper outside the protective separation distance of the offering hand and
 # holds still, the person puts the object into it, the robot closes, waits for the
 # let-go, retreats and places. About 30 s simulated, 10-25 s wall.
@@ -40,7 +40,7 @@ add_test(NAME scenario_receive_while_holding_inproc
 set_tests_properties(scenario_receive_while_holding_inproc PROPERTIES TIMEOUT 400 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
-# Issue 6: pick-and-place, pick-and-give and receive-and-place as separate processes
+# Pick-and-place, pick-and-give and receive-and-place as separate processes
 # over DDS in lock step (the launcher's observer one of the barrier's nodes) against
 # the same scenario and seed in process: the JSON reports (task sequence, phases and
 # their ticks, the event log with the executive's switches, safety figures, final
@@ -57,7 +57,7 @@ endforeach()
 # receive-and-place (since RECEIVE presents outside the protective distance,
 # docs/handover.md) matches too: 3205 ticks, tasks receive,place, 23 events.
 
-# Fail-safe and supervision (issue 9): kill -9 each process of a real-time
+# Fail-safe and supervision: kill -9 each process of a real-time
 # processes-mode pick-and-place in turn; failsafe_probe measures the time to a safe
 # stop per fault over DDS. Its own DDS domain; about a minute of wall time.
 add_executable(failsafe_probe ${CMAKE_CURRENT_SOURCE_DIR}/failsafe_probe.cpp)
@@ -68,7 +68,7 @@ add_test(NAME cli_failsafe_kill
 set_tests_properties(cli_failsafe_kill PROPERTIES TIMEOUT 240 LABELS "integration;failsafe"
   RESOURCE_LOCK heed_dds_cell ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
-# heed run --processes with a mirror (issue 8): twin.mirror.enabled starts heed-mirror
+# heed run --processes with a mirror: twin.mirror.enabled starts heed-mirror
 # beside a perturbed sim twin, supervised and in the lock-step barrier; the run report
 # carries its divergence. A whole cell over DDS: RESOURCE_LOCK heed_dds_cell. About a
 # minute of wall time on a busy machine.
@@ -76,14 +76,14 @@ add_test(NAME cli_launcher_mirror COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/launcher_m
 set_tests_properties(cli_launcher_mirror PROPERTIES TIMEOUT 600 LABELS "integration;dds"
   RESOURCE_LOCK heed_dds_cell ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
-# heed eval mirror, short form (issue 8): levels 0 and 1 over 5 s of pick-and-give,
+# heed eval mirror, short form: levels 0 and 1 over 5 s of pick-and-give,
 # each a sim twin with a mirror twin beside it; the report is complete and the
 # perturbed run diverges more. About 3 s wall on a busy machine.
 add_test(NAME cli_eval_mirror COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/eval_mirror_test.sh $<TARGET_FILE:heed>)
 set_tests_properties(cli_eval_mirror PROPERTIES TIMEOUT 600 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
-# --- safety (issue 6): the safety invariants, scenarios and the seed campaign -----
+# --- safety: the safety invariants, scenarios and the seed campaign -----
 # The observer checks, in every in-process run, no contact, zero commanded EE speed
 # while the separation monitor demands a protective stop (after the allowed stopping
 # time), and the URDF's joint limits; a violation fails the run.
@@ -107,7 +107,7 @@ add_test(NAME scenario_noisy_threshold_inproc
     "r.task_switches <= 1 && r.phases.filter(p => p.task === 'give').every(p => p.target_changes <= 1)")
 set_tests_properties(scenario_noisy_threshold_inproc PROPERTIES TIMEOUT 300 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
-# The rest of issue 6's scenario suite (the run report's per-phase figures:
+# The rest of scenario suite (the run report's per-phase figures:
 # heed/eval/run_observer.hpp). place-switched-to-give: PLACE is switched to GIVE when a
 # person walks in and asks (one switch, K_new_old and N_confirm), the handover completes.
 add_test(NAME scenario_place_switched_to_give_inproc
@@ -155,7 +155,7 @@ option(HEED_SEED_CAMPAIGN "run every scenario over 20 seeds in ctest" ON)
 # one is registered but DISABLED (ctest: "Not Run (Disabled)"), so that a new scenario
 # cannot turn CI red: add its tests here once its seeds pass. Seen passing, all 20
 # seeds each (after PICK and PLACE run their tails to the end): pick-and-place,
-# pick-and-give, give-human-leaves, fast-intrusion, cluttered-table; and (issue 6's
+# pick-and-give, give-human-leaves, fast-intrusion, cluttered-table; and (the
 # rest of the suite) noisy-threshold, place-switched-to-give, look-away-during-give,
 # two-humans, abrupt-hands; receive-and-place (RECEIVE presents the open gripper outside
 # the protective distance, docs/handover.md); receive-while-holding (seed 1020's PLACE

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 6: a scenario run as separate processes over DDS in lock step gives the same
+# A scenario run as separate processes over DDS in lock step gives the same
 # log as the same scenario and seed run in process.
 #
 #   dds_vs_inproc_test.sh HEED SCENARIO [SEED]

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# heed eval mirror, short form (issue 8): two perturbation levels (0 and 1) of the
+# heed eval mirror, short form: two perturbation levels (0 and 1) of the
 # first 5 simulated seconds of pick-and-give, in process and in lock step, each with
 # a mirror twin beside the sim twin. The report (mirror.md, mirror.csv,
 # divergence.csv) is written, its numbers are finite, every window of both levels is

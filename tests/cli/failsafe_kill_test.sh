@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fail-safe and supervision end to end (issue 9): a real-time processes-mode
+# Fail-safe and supervision end to end: a real-time processes-mode
 # pick-and-give (twin, perception, planner, controller over DDS, headless; SCENARIO
 # may name another) in which
 # failsafe_probe kills -9 each process in turn while the arm is commanded to move.

@@ -1,5 +1,5 @@
 // failsafe_probe: injects process faults into a running `heed run --processes` cell
-// and measures the time to a safe stop (issue 9). Used by failsafe_kill_test.sh.
+// and measures the time to a safe stop. Used by failsafe_kill_test.sh.
 //
 //   failsafe_probe --launcher PID --domain N --faults twin,perception,planner,controller
 //                  [--move-timeout S] [--settle S]

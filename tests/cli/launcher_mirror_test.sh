@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 8: `heed run --processes` starts heed-mirror when the run's configuration asks
+# `heed run --processes` starts heed-mirror when the run's configuration asks
 # for a mirror (twin.mirror.enabled, or --mirror), supervised like the other processes
 # and, in lock step, one of the barrier's nodes. A pick-and-place in lock step over
 # DDS with a perturbed sim twin (twin.perturbation.level = 1) and the mirror beside

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Degraded links (issue 9): the multi-host cell of multihost_test.sh (twin,
+# Degraded links: the multi-host cell of multihost_test.sh (twin,
 # perception, controller, planner and a "tools" judge each in its own network
 # namespace, deploy/netns/cell.sh, unicast peers on domain 8), with the controller's
 # link impaired while pick-and-place runs in real time:

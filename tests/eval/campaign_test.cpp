@@ -172,7 +172,7 @@ TEST(EvalPaper, ShortCampaignReportAndAttentionAgainstFixedRate) {
 }
 
 // heed eval safety, short form (4 seeds: the first four starter scenarios with jittered
-// timelines): the report has every figure issue 8 asks for (contacts, minimum
+// timelines): the report has every figure the safety report carries (contacts, minimum
 // separation distribution, protective stops, success rate, failures with seeds and a
 // replay command), the per-family and per-reason tables add up, and with the default
 // --mcap failed exactly the failed runs keep their MCAP log. Contacts and failures are

@@ -148,7 +148,7 @@ TEST_F(PathPlannerTest, CostSpacePlanningKeepsMoreClearanceMoreVisibilityAndLowe
   EXPECT_GT(cost_aware_visible, cost_free_visible);
 }
 
-// The smoothing goal of issue 5: the smoothed path keeps at least 90 % of the raw
+// The smoothing goal: the smoothed path keeps at least 90 % of the raw
 // path's minimum human clearance and of its visibility (1 − the mean visibility cost
 // θ/π of the tcp along the path), and is at most 1.5 × as long as RRTConnect's path
 // shortened by OMPL (simplifyMax) on the same query. Means over the seeds.

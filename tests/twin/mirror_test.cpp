@@ -1,4 +1,4 @@
-// Side-by-side runs (issue 8): a sim twin with a perturbed plant and a mirror twin
+// Side-by-side runs: a sim twin with a perturbed plant and a mirror twin
 // that follows it, in lock step over the in-process transport, driven by a
 // deterministic stand-in controller (a smooth oscillation of every joint) with a
 // person standing in front of the robot. The divergence is near zero when the two

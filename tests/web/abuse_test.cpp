@@ -1,4 +1,4 @@
-// Abusive dashboard clients against the real server on 127.0.0.1 (issue 9): a client
+// Abusive dashboard clients against the real server on 127.0.0.1: a client
 // that never reads, one that floods commands, and ones that send 10 MB messages
 // (one frame, many fragments, binary). Each must be refused or cut off while a
 // well-behaved client keeps receiving every event and a steady stream of frames, and

@@ -1,4 +1,4 @@
-// Side-by-side runs on the dashboard (issue 8), in a real headless Chromium against
+// Side-by-side runs on the dashboard, in a real headless Chromium against
 // the scripted system: with a mirror twin publishing TwinDivergence (--mirror) the
 // mirror's arm is drawn over the robot's (translucent) and the divergence plot
 // appears; without one, neither is shown. Waits on counts, never on one sample.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The recorder as a process (issue 9): heed-web --record on a DDS domain of its own,
+# The recorder as a process: heed-web --record on a DDS domain of its own,
 # while heed-twin runs pick-and-place in real time (Clock and JointState at 1 kHz,
 # WorldTruth, statuses: the recorder's normal load) and record_probe publishes
 # numbered Events (reliable) at 200 Hz once it sees the recorder's reader.

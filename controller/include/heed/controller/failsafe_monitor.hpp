@@ -1,5 +1,5 @@
 // The controller's fail-safe: notices when perception, the twin or the planner goes
-// silent and tells the controller to stop the arm (issue 9).
+// silent and tells the controller to stop the arm.
 //
 // It watches, through its own readers of the transport:
 //   perception  SpatialFacts with a DDS DEADLINE of failsafe.perception_timeout_s,
@@ -25,7 +25,7 @@
 // it. A silent twin means no Clock, so that Event is published from the status
 // callback itself.
 //
-// Degraded (issue 9): short of silence, the monitor also says when the links are
+// Degraded: short of silence, the monitor also says when the links are
 // poor. It counts the DDS deadline misses of each watched stream, and the JointState
 // samples it never saw (gaps in their stamps, one per physics step: lost on the
 // network, or overwritten because this process lagged). Over each second of

@@ -1,4 +1,4 @@
-// heed eval: evaluation campaigns (issue 8, ARCHITECTURE.md's command line).
+// heed eval: evaluation campaigns (ARCHITECTURE.md's command line).
 //
 //   heed eval paper  [--trials N] [--participants N] [--out DIR] ...
 //       the paper's second experiment (§3.2.2) with simulated participants

@@ -1,4 +1,4 @@
-// Side-by-side runs (issue 8): a `sim` twin that plays "the real robot" with a plant
+// Side-by-side runs: a `sim` twin that plays "the real robot" with a plant
 // that differs from the model, and the `mirror` twin that follows it and publishes
 // how far its own model's prediction drifts from what the robot reports.
 //

@@ -103,7 +103,7 @@ class TwinNode final : public ClockSource {
   std::int64_t last_status_ns_ = -1;
   int world_truth_every_ = 10;
   std::vector<msg::ScenarioControl> pending_controls_;
-  // Fail-safe (issue 9): the simulation holds the arm when JointCommands stop; the
+  // Fail-safe: the simulation holds the arm when JointCommands stop; the
   // node says so (Event "failsafe") and when they return ("failsafe_cleared").
   std::uint8_t last_arm_source_ = 0xff;  // ArmSource, 0xff before the first step
   bool held_by_timeout_ = false;
