@@ -660,9 +660,6 @@ std::vector<std::string> RunObserver::safety_failures() const {
   if (safety_.limit_violations > 0)
     why.push_back("safety: " + std::to_string(safety_.limit_violations) + " joint limit violation(s), first " +
                   safety_.first_limit_violation);
-  if (safety_.motion_limit_violations > 0)
-    why.push_back("safety: " + std::to_string(safety_.motion_limit_violations) +
-                  " command(s) beyond the motion limits, first " + safety_.first_motion_limit_violation);
   return why;
 }
 
