@@ -356,9 +356,11 @@ void check(const json& v, const Rule& r, const std::string& path, Problems& p) {
   switch (r.type) {
     case Type::Object: {
       if (!v.is_object()) return p.bad(v, path, expected_text(r));
-      for (const auto& [key, value] : v.items())
+      for (const auto& item : v.items()) {
+        const std::string& key = item.key();  // a plain name: clang 14 cannot capture a structured binding
         if (std::none_of(r.fields.begin(), r.fields.end(), [&](const Field& f) { return f.key == key; }))
           p.unknown(child(path, key), r);
+      }
       for (const auto& f : r.fields) {
         const auto it = v.find(f.key);
         if (it == v.end()) {
