@@ -104,12 +104,12 @@ HEED_DESCRIBE(FixtureTruth, F(id), F(kind), F(pose), F(size));
 HEED_DESCRIBE(WorldTruth, F(stamp_ns), F(scenario), F(humans), F(objects), F(fixtures),
               F(robot_links));
 HEED_DESCRIBE(HumanSkeleton, F(stamp_ns), F(id), F(tracked), F(joints), F(gaze));
-HEED_DESCRIBE(ObjectPose, F(stamp_ns), F(id), F(visible), F(pose));
+HEED_DESCRIBE(ObjectPose, F(stamp_ns), F(id), F(visible), F(pose), F(shape), F(size));
 HEED_DESCRIBE(HandFacts, F(position), F(velocity), F(reach_cost), F(distance_to_ee), F(holding));
 HEED_DESCRIBE(HumanFacts, F(id), F(tracked), F(pelvis), F(pelvis_velocity),
               F(distance_robot_pelvis), F(distance_human_robot), F(visibility_of_robot), F(gaze),
               F(hands));
-HEED_DESCRIBE(ObjectFacts, F(id), F(visible), F(pose), F(velocity), F(distance_to_gripper),
+HEED_DESCRIBE(ObjectFacts, F(id), F(visible), F(pose), F(shape), F(size), F(velocity), F(distance_to_gripper),
               F(robot_reach_cost), F(holder));
 HEED_DESCRIBE(TargetFacts, F(id), F(pose), F(distance_to_gripper), F(robot_reach_cost));
 HEED_DESCRIBE(SpatialFacts, F(stamp_ns), F(humans), F(objects), F(targets), F(gripper),

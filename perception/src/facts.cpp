@@ -83,6 +83,8 @@ void FactsBuilder::build(std::int64_t stamp_ns, const RobotView& robot, std::spa
     f.id = ob.id;
     f.visible = ob.visible;
     f.pose = ob.pose;
+    f.shape = ob.shape;
+    f.size = geometry::to_msg(ob.size);
     f.velocity = geometry::to_msg(ob.velocity);
     const Eigen::Vector3d p = geometry::to_eigen(ob.pose.position);
     f.distance_to_gripper = (p - ee).norm();

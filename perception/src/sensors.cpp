@@ -204,6 +204,8 @@ void ObjectLocaliser::sample(const msg::WorldTruth& truth, std::int64_t stamp_ns
     for (std::size_t a = 0; a < 3; ++a) m.pose.pose.position[a] += noise(random_);
     m.shape = object.shape;
     m.size = object.size;
+    m.pose.shape = object.shape;
+    m.pose.size = object.size;
     m.holder = object.holder;
     ++stats_.reports;
     pending_.push_back(std::move(m));

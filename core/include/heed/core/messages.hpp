@@ -164,6 +164,8 @@ struct ObjectPose {
   std::string id;
   bool visible = false;
   Pose pose;
+  ObjectShape shape = ObjectShape::Box;  // as perceived
+  Vec3 size{0, 0, 0};                    // as perceived; ObjectTruth::size's convention
 };
 
 struct HandFacts {
@@ -190,6 +192,8 @@ struct ObjectFacts {
   std::string id;
   bool visible = false;
   Pose pose;
+  ObjectShape shape = ObjectShape::Box;  // as perceived
+  Vec3 size{0, 0, 0};                    // as perceived; ObjectTruth::size's convention
   Vec3 velocity{0, 0, 0};
   double distance_to_gripper = 0.0;  // d_go, m
   double robot_reach_cost = 1.0;     // c_reach(r, o)
