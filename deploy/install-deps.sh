@@ -14,7 +14,7 @@ PACKAGES=(
   libompl-dev libboost-dev libboost-serialization-dev libboost-filesystem-dev
   libboost-system-dev libboost-program-options-dev libode-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libcairo2-dev fonts-dejavu-core libmd4c-html0-dev
+  libcairo2-dev fonts-dejavu-core libmd4c-html0-dev libmd4c-dev
   zlib1g-dev liblz4-dev libzstd-dev zstd
   iproute2 tcpdump nftables
   libxml2-utils
