@@ -3,7 +3,6 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,25 +14,6 @@
 
 namespace heed::cli {
 namespace {
-
-// The parameter file with every --set applied; the message (and exit code 2) if one
-// is refused.
-std::optional<config::Config> load_config(const char* who, const std::string& file,
-                                          const std::vector<std::string>& sets) {
-  config::Config config;
-  try {
-    config = file.empty() ? config::Config::load_default() : config::Config::load(file);
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "%s: %s\n", who, e.what());
-    return std::nullopt;
-  }
-  for (const auto& s : sets)
-    if (auto err = config.set(s)) {
-      std::fprintf(stderr, "%s: --set %s: %s\n", who, s.c_str(), err->c_str());
-      return std::nullopt;
-    }
-  return config;
-}
 
 // The options of paper and safety (`paper`: the paper-only ones too).
 void add_campaign_options(CLI::App& sub, eval::CampaignOptions& a, std::string& config_file,
@@ -72,14 +52,12 @@ void add_campaign_options(CLI::App& sub, eval::CampaignOptions& a, std::string& 
       ->type_name("N")
       ->check(CLI::Range(1, 64));
   sub.add_option("--out", a.out, "report directory (default: eval-paper / eval-safety)")->type_name("DIR");
-  sub.add_option("--config", config_file, "parameter file (default: config/heed.json)")->type_name("FILE");
-  sub.add_option("--set", sets, "override a parameter for every run (repeatable)")
-      ->type_name("KEY=VALUE")
-      ->allow_extra_args(false);
+  command_line::add_config_options(sub, config_file, sets, "override a parameter for every run (repeatable)");
   sub.add_option("--timeout", a.timeout_s, "wall-clock limit of one run, s (default: 900)")
       ->type_name("S")
       ->check(CLI::Range(1.0, 86400.0));
   sub.add_flag("--quiet", a.quiet, "no progress bar");
+  // The check below refuses a bad K/N before the callback sees it.
   sub.add_option_function<std::string>(
          "--shard", [&a](const std::string& v) { (void)eval::parse_shard(v, a.shard, a.shards); },
          "run only the K-th of N disjoint parts of the job list (K in 1..N); `heed eval merge` joins the "
@@ -88,7 +66,7 @@ void add_campaign_options(CLI::App& sub, eval::CampaignOptions& a, std::string& 
       ->check(CLI::Validator(
           [](std::string& v) {
             int k = 0, n = 0;
-            return eval::parse_shard(v, k, n);
+            return eval::parse_shard(v, k, n).message();  // CLI11: "" accepts the value
           },
           "K/N", "shard"));
   sub.add_option("--junit", a.junit, "a JUnit XML report, one testcase per run")->type_name("FILE");
@@ -111,8 +89,7 @@ void add_mirror_options(CLI::App& sub, eval::MirrorCampaignOptions& a, std::stri
       ->type_name("S")
       ->check(command_line::above(0));
   sub.add_option("--out", a.out, "report directory (default: eval-mirror)")->type_name("DIR");
-  sub.add_option("--config", config_file, "parameter file (default: config/heed.json)")->type_name("FILE");
-  sub.add_option("--set", sets, "override a parameter (repeatable)")->type_name("KEY=VALUE")->allow_extra_args(false);
+  command_line::add_config_options(sub, config_file, sets, "override a parameter (repeatable)");
   sub.add_flag("--quiet", a.quiet, "no line per run on stderr");
   sub.add_option("--junit", a.junit, "a JUnit XML report, one testcase per level")->type_name("FILE");
   sub.footer(
@@ -134,8 +111,7 @@ int eval_main(int argc, char** argv) {
   CLI::App app("Evaluation campaigns. Every run is `heed run FILE --inproc --lockstep --until-done` in a child "
                "process (replayable with that command and its seed).",
                "heed eval");
-  command_line::format(app);
-  app.require_subcommand(1);
+  command_line::format_commands(app);
   eval::CampaignOptions campaign;
   eval::MirrorCampaignOptions mirror;
   std::string config_file;
@@ -168,8 +144,11 @@ int eval_main(int argc, char** argv) {
   if (auto exit = command_line::parse(app, argc, argv)) return *exit;
   const std::string what = app.get_subcommands().front()->get_name();
   if (what == "merge") return eval::run_merge(merge_dirs, merge_out, merge_junit);
-  const auto config = load_config(("heed eval " + what).c_str(), config_file, sets);
-  if (!config) return command_line::kUsageError;
+  const auto config = config::load_with_sets(config_file, sets);
+  if (!config) {
+    std::fprintf(stderr, "heed eval %s: %s\n", what.c_str(), config.message().c_str());
+    return command_line::kUsageError;
+  }
   if (what == "mirror") {
     mirror.command = command_of(argc, argv);
     return eval::run_mirror_campaign(mirror, *config);

@@ -50,33 +50,33 @@ AttentionParams AttentionParams::from_config(const config::Config& c) {
   return p;
 }
 
-std::optional<std::string> AttentionParams::validate() const {
+Status AttentionParams::validate() const {
   if (periods.min < 1)
-    return "attention.period_min = " + std::to_string(periods.min) + ": must be at least 1";
+    return Error{"attention.period_min = " + std::to_string(periods.min) + ": must be at least 1"};
   if (periods.max < periods.min)
-    return "attention.period_max = " + std::to_string(periods.max) + ": must be at least attention.period_min (" +
-           std::to_string(periods.min) + ")";
-  if (!(tick_s > 0)) return "clock.attention_tick_s = " + num(tick_s) + ": must be positive";
+    return Error{"attention.period_max = " + std::to_string(periods.max) + ": must be at least attention.period_min (" +
+                 std::to_string(periods.min) + ")"};
+  if (!(tick_s > 0)) return Error{"clock.attention_tick_s = " + num(tick_s) + ": must be positive"};
   if (contact_m >= interaction_max_m)
-    return "spaces.contact_m = " + num(contact_m) + ": must be below spaces.interaction_max_m (" +
-           num(interaction_max_m) + ")";
+    return Error{"spaces.contact_m = " + num(contact_m) + ": must be below spaces.interaction_max_m (" +
+                 num(interaction_max_m) + ")"};
   for (auto [key, d] : {std::pair{"attention.pick.dmax_m", pick.dmax_m}, std::pair{"attention.place.dmax_m", place.dmax_m},
                         std::pair{"attention.give.dmax_m", give.dmax_m},
                         std::pair{"attention.receive.dmax_m", receive.dmax_m}})
-    if (!(d > 0)) return std::string(key) + " = " + num(d) + ": must be positive";
+    if (!(d > 0)) return Error{std::string(key) + " = " + num(d) + ": must be positive"};
   for (auto [key, b] : {std::pair{"attention.give.beta", give.beta}, std::pair{"attention.receive.beta", receive.beta}})
-    if (b < 0 || b > 1) return std::string(key) + " = " + num(b) + ": must be in [0, 1]";
-  return std::nullopt;
+    if (b < 0 || b > 1) return Error{std::string(key) + " = " + num(b) + ": must be in [0, 1]"};
+  return {};
 }
 
 ExecutiveParams ExecutiveParams::from_config(const config::Config& c) {
   return {c.integer("executive.k_new_old"), c.integer("executive.n_confirm")};
 }
 
-std::optional<std::string> ExecutiveParams::validate() const {
-  if (k_new_old < 0) return "executive.k_new_old = " + std::to_string(k_new_old) + ": must be at least 0";
-  if (n_confirm < 1) return "executive.n_confirm = " + std::to_string(n_confirm) + ": must be at least 1";
-  return std::nullopt;
+Status ExecutiveParams::validate() const {
+  if (k_new_old < 0) return Error{"executive.k_new_old = " + std::to_string(k_new_old) + ": must be at least 0"};
+  if (n_confirm < 1) return Error{"executive.n_confirm = " + std::to_string(n_confirm) + ": must be at least 1"};
+  return {};
 }
 
 }  // namespace heed::controller

@@ -8,8 +8,9 @@ namespace heed::controller {
 
 AttentionSystem::AttentionSystem(const AttentionParams& attention, const ExecutiveParams& executive)
     : params_(attention), executive_(executive), fixed_rate_(attention.fixed_rate) {
-  if (auto error = attention.validate()) throw config::ConfigError(*error);
-  if (auto error = executive.validate()) throw config::ConfigError(*error);
+  // Start-up cannot go on with parameters that contradict each other.
+  if (auto s = attention.validate(); !s) throw config::ConfigError(s.message());
+  if (auto s = executive.validate(); !s) throw config::ConfigError(s.message());
   for (int i = 0; i < msg::kBehaviourCount; ++i)
     behaviours_[static_cast<std::size_t>(i)] = make_behaviour(static_cast<msg::BehaviourId>(i), attention);
   for (auto& b : state_.behaviours) {
@@ -22,10 +23,9 @@ AttentionSystem::AttentionSystem(const AttentionParams& attention, const Executi
   reset();
 }
 
-std::optional<std::string> AttentionSystem::apply_params(const AttentionParams& attention,
-                                                         const ExecutiveParams& executive) {
-  if (auto error = attention.validate()) return error;
-  if (auto error = executive.validate()) return error;
+Status AttentionSystem::apply_params(const AttentionParams& attention, const ExecutiveParams& executive) {
+  if (auto s = attention.validate(); !s) return s;
+  if (auto s = executive.validate(); !s) return s;
   params_ = attention;
   fixed_rate_ = attention.fixed_rate;
   for (int i = 0; i < msg::kBehaviourCount; ++i) {
@@ -34,7 +34,7 @@ std::optional<std::string> AttentionSystem::apply_params(const AttentionParams& 
     state_.behaviours[b] = behaviours_[b]->state();
   }
   executive_.set_params(executive);
-  return std::nullopt;
+  return {};
 }
 
 AttentionSystem AttentionSystem::from_config(const config::Config& config) {

@@ -290,12 +290,12 @@ struct ControllerNode::Impl : StopListener {
       if (!ours) continue;
       const auto* spec = config::find_spec(key);
       config::Config next = config;
-      std::optional<std::string> error;
-      if (!spec || !spec->live) error = key + " cannot be changed while running";
-      if (!error) error = next.set(edit);
-      if (!error) error = attention.apply_params(AttentionParams::from_config(next), ExecutiveParams::from_config(next));
-      if (error) {
-        emit(msg::EventLevel::Warning, "parameter", "refused " + edit + ": " + *error);
+      Status applied;
+      if (!spec || !spec->live) applied = Error{key + " cannot be changed while running"};
+      if (applied) applied = next.set(edit);
+      if (applied) applied = attention.apply_params(AttentionParams::from_config(next), ExecutiveParams::from_config(next));
+      if (!applied) {
+        emit(msg::EventLevel::Warning, "parameter", "refused " + edit + ": " + applied.message());
         continue;
       }
       separation = SeparationMonitor(SeparationParameters::from_config(next));

@@ -53,8 +53,8 @@ int run_inproc(const InprocRunOptions& o) {
   const twin::Scenario& scenario = *loaded.scenario;
   const long seed = o.seed.value_or(scenario.seed);
   config::Config config = o.config;
-  if (auto err = config.set("sensors.seed=" + std::to_string(seed))) {
-    std::fprintf(stderr, "heed run: %s\n", err->c_str());
+  if (auto s = config.set("sensors.seed=" + std::to_string(seed)); !s) {
+    std::fprintf(stderr, "heed run: %s\n", s.message().c_str());
     return 2;
   }
   InprocSystem system;
@@ -64,8 +64,8 @@ int run_inproc(const InprocRunOptions& o) {
     McapTrialOptions record_options;
     record_options.max_rate_hz = o.record_rate_hz;
     recorder = std::make_unique<McapTrialRecorder>(system.make_transport("recorder"), record_options);
-    if (auto err = recorder->open(o.record)) {
-      std::fprintf(stderr, "heed run: --record %s: %s\n", o.record.c_str(), err->c_str());
+    if (auto s = recorder->open(o.record); !s) {
+      std::fprintf(stderr, "heed run: --record %s: %s\n", o.record.c_str(), s.message().c_str());
       return 2;
     }
   }
@@ -118,8 +118,8 @@ int run_inproc(const InprocRunOptions& o) {
   }
   system.shutdown();
   if (recorder) {
-    if (auto err = recorder->close()) {
-      std::fprintf(stderr, "heed run: --record %s: %s\n", o.record.c_str(), err->c_str());
+    if (auto s = recorder->close(); !s) {
+      std::fprintf(stderr, "heed run: --record %s: %s\n", o.record.c_str(), s.message().c_str());
       return 1;
     }
     if (!o.json)

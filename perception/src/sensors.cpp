@@ -22,11 +22,11 @@ std::int64_t period_of(double rate_hz) {
   return static_cast<std::int64_t>(std::llround(1e9 / rate_hz));
 }
 
-std::optional<std::string> check(std::string_view key, double value, double lo, double hi) {
+Status check(std::string_view key, double value, double lo, double hi) {
   if (!(value >= lo && value <= hi))
-    return std::string(key) + " = " + std::to_string(value) + ": must be in [" + std::to_string(lo) +
-           ", " + std::to_string(hi) + "]";
-  return std::nullopt;
+    return Error{std::string(key) + " = " + std::to_string(value) + ": must be in [" + std::to_string(lo) + ", " +
+                 std::to_string(hi) + "]"};
+  return {};
 }
 
 // A random unit vector (for the direction of an outlier's error).
@@ -60,16 +60,16 @@ SkeletonTrackerOptions SkeletonTrackerOptions::from_config(const config::Config&
   return o;
 }
 
-std::optional<std::string> SkeletonTrackerOptions::validate() const {
-  if (auto e = check("sensors.skeleton.rate_hz", rate_hz, 1e-3, 1e6)) return e;
-  if (auto e = check("sensors.skeleton.latency_s", latency_s, 0, 10)) return e;
-  if (auto e = check("sensors.skeleton.noise_m", noise_m, 0, 10)) return e;
-  if (auto e = check("sensors.skeleton.gaze_noise_rad", gaze_noise_rad, 0, 10)) return e;
-  if (auto e = check("sensors.skeleton.dropout_probability", dropout_probability, 0, 1)) return e;
-  if (auto e = check("sensors.skeleton.outlier_probability", outlier_probability, 0, 1)) return e;
-  if (auto e = check("sensors.skeleton.fov_deg", fov_deg, 0, 360)) return e;
-  if (auto e = check("sensors.skeleton.range_m", range_m, 0, 1e3)) return e;
-  return std::nullopt;
+Status SkeletonTrackerOptions::validate() const {
+  if (auto s = check("sensors.skeleton.rate_hz", rate_hz, 1e-3, 1e6); !s) return s;
+  if (auto s = check("sensors.skeleton.latency_s", latency_s, 0, 10); !s) return s;
+  if (auto s = check("sensors.skeleton.noise_m", noise_m, 0, 10); !s) return s;
+  if (auto s = check("sensors.skeleton.gaze_noise_rad", gaze_noise_rad, 0, 10); !s) return s;
+  if (auto s = check("sensors.skeleton.dropout_probability", dropout_probability, 0, 1); !s) return s;
+  if (auto s = check("sensors.skeleton.outlier_probability", outlier_probability, 0, 1); !s) return s;
+  if (auto s = check("sensors.skeleton.fov_deg", fov_deg, 0, 360); !s) return s;
+  if (auto s = check("sensors.skeleton.range_m", range_m, 0, 1e3); !s) return s;
+  return {};
 }
 
 ObjectLocaliserOptions ObjectLocaliserOptions::from_config(const config::Config& c) {
@@ -81,12 +81,12 @@ ObjectLocaliserOptions ObjectLocaliserOptions::from_config(const config::Config&
   return o;
 }
 
-std::optional<std::string> ObjectLocaliserOptions::validate() const {
-  if (auto e = check("sensors.objects.rate_hz", rate_hz, 1e-3, 1e6)) return e;
-  if (auto e = check("sensors.objects.latency_s", latency_s, 0, 10)) return e;
-  if (auto e = check("sensors.objects.noise_m", noise_m, 0, 10)) return e;
-  if (auto e = check("sensors.objects.dropout_probability", dropout_probability, 0, 1)) return e;
-  return std::nullopt;
+Status ObjectLocaliserOptions::validate() const {
+  if (auto s = check("sensors.objects.rate_hz", rate_hz, 1e-3, 1e6); !s) return s;
+  if (auto s = check("sensors.objects.latency_s", latency_s, 0, 10); !s) return s;
+  if (auto s = check("sensors.objects.noise_m", noise_m, 0, 10); !s) return s;
+  if (auto s = check("sensors.objects.dropout_probability", dropout_probability, 0, 1); !s) return s;
+  return {};
 }
 
 // --- skeleton tracker ----------------------------------------------------------------
@@ -96,7 +96,7 @@ SkeletonTracker::SkeletonTracker(const SkeletonTrackerOptions& options, std::uin
       random_(seed ^ 0x5eedc0de5ce1e70bULL),
       period_ns_(period_of(options.rate_hz)),
       latency_ns_(static_cast<std::int64_t>(std::llround(options.latency_s * 1e9))) {
-  if (auto e = options.validate()) throw std::invalid_argument("SkeletonTracker: " + *e);
+  if (auto s = options.validate(); !s) throw std::invalid_argument("SkeletonTracker: " + s.message());
 }
 
 bool SkeletonTracker::in_view(const Eigen::Vector3d& p) const {
@@ -184,7 +184,7 @@ ObjectLocaliser::ObjectLocaliser(const ObjectLocaliserOptions& options, std::uin
       random_(seed ^ 0x0b1ec7ba5e11a5e5ULL),
       period_ns_(period_of(options.rate_hz)),
       latency_ns_(static_cast<std::int64_t>(std::llround(options.latency_s * 1e9))) {
-  if (auto e = options.validate()) throw std::invalid_argument("ObjectLocaliser: " + *e);
+  if (auto s = options.validate(); !s) throw std::invalid_argument("ObjectLocaliser: " + s.message());
 }
 
 void ObjectLocaliser::sample(const msg::WorldTruth& truth, std::int64_t stamp_ns) {

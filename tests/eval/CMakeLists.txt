@@ -32,3 +32,8 @@ add_test(NAME eval_junit_shards
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/junit_shards_test.sh $<TARGET_FILE:heed> ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/junit.xsd)
 set_tests_properties(eval_junit_shards PROPERTIES TIMEOUT 1200 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+
+# heed eval mirror --duration: a run cut short by the duration is not a failure (its
+# JUnit testcase and run record), the cut scenario keeps its safety expectations.
+heed_test(NAME eval_mirror_campaign SOURCES mirror_campaign_test.cpp DEPS heed::eval nlohmann_json::nlohmann_json
+  TIMEOUT 300)

@@ -59,7 +59,7 @@ void check_mcap_logs(const fs::path& out, const json& summary, const std::string
     SCOPED_TRACE(f.filename().string());
     EXPECT_NE(md.find("mcap/" + f.filename().string()), std::string::npos) << "linked from report.md";
     heed::mcap::Reader reader;
-    ASSERT_FALSE(reader.open(f).has_value());
+    ASSERT_TRUE(reader.open(f).ok());
     std::map<std::string, int> per_topic;
     while (auto m = reader.next()) ++per_topic[reader.channels().at(m->channel_id).topic];
     EXPECT_TRUE(reader.complete()) << reader.stop_reason();
@@ -219,7 +219,7 @@ TEST(EvalSafety, ShortSweepReportIsComplete) {
     const auto rel = fr["mcap"].get<std::string>();
     ASSERT_FALSE(rel.empty()) << fr["run"];
     heed::mcap::Reader reader;
-    ASSERT_FALSE(reader.open(out / rel).has_value()) << rel;
+    ASSERT_TRUE(reader.open(out / rel).ok()) << rel;
     long n = 0;
     while (reader.next()) ++n;
     EXPECT_TRUE(reader.complete()) << rel << ": " << reader.stop_reason();

@@ -20,8 +20,8 @@ namespace {
 std::shared_ptr<const hp::Costmaps> coarse_costmaps() {
   static std::shared_ptr<const hp::Costmaps> maps = [] {
     auto c = heed::config::Config::load_default();
-    EXPECT_FALSE(c.set("costmap.grid.resolution_m=0.2"));
-    EXPECT_FALSE(c.set("costmap.grid.cache_dir=" + (std::filesystem::temp_directory_path() / "heed_node_test").string()));
+    EXPECT_TRUE(c.set("costmap.grid.resolution_m=0.2").ok());
+    EXPECT_TRUE(c.set("costmap.grid.cache_dir=" + (std::filesystem::temp_directory_path() / "heed_node_test").string()).ok());
     hp::LoadOptions o;
     o.write_files = false;
     auto loaded = hp::Costmaps::load(c, o);

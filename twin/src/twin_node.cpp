@@ -139,8 +139,8 @@ void TwinNode::handle(const msg::ScenarioControl& control) {
       break;
     }
     case C::SetParameter:
-      if (auto error = config_.set(control.argument)) {
-        result = "set parameter: " + *error;
+      if (auto s = config_.set(control.argument); !s) {
+        result = "set parameter: " + s.message();
       } else if (control.argument.rfind("clock.real_time_factor=", 0) == 0) {
         real_time_factor_ = config_.number("clock.real_time_factor");  // at once, as SetSpeed
       }

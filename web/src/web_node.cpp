@@ -283,33 +283,34 @@ void WebNode::pump() {
         const auto now = std::time(nullptr);
         char name[64];
         std::strftime(name, sizeof name, "heed-%Y%m%d-%H%M%S.mcap", std::gmtime(&now));
-        if (auto e = start_recording(impl_->options.record_dir / name))
-          impl_->server.event(event_json(impl_->last_stamp, "recording", *e, msg::EventLevel::Error));
+        if (auto s = start_recording(impl_->options.record_dir / name); !s)
+          impl_->server.event(event_json(impl_->last_stamp, "recording", s.message(), msg::EventLevel::Error));
         break;
       }
       case RequestKind::RecordStop:
-        if (auto e = stop_recording()) impl_->server.event(event_json(impl_->last_stamp, "recording", *e, msg::EventLevel::Warning));
+        if (auto s = stop_recording(); !s)
+          impl_->server.event(event_json(impl_->last_stamp, "recording", s.message(), msg::EventLevel::Warning));
         break;
     }
   }
 }
 
-std::optional<std::string> WebNode::start_recording(const std::filesystem::path& file) {
-  if (impl_->recorder.is_open()) return "already recording to " + impl_->recorder.path().string();
-  if (auto e = impl_->recorder.open(file)) return e;
+Status WebNode::start_recording(const std::filesystem::path& file) {
+  if (impl_->recorder.is_open()) return Error{"already recording to " + impl_->recorder.path().string()};
+  if (auto s = impl_->recorder.open(file); !s) return s;
   impl_->record_channel.fill(0);
   impl_->recorded = 0;
   impl_->server.event(event_json(impl_->last_stamp, "recording", "recording to " + file.string()));
-  return std::nullopt;
+  return {};
 }
 
-std::optional<std::string> WebNode::stop_recording() {
-  if (!impl_->recorder.is_open()) return "not recording";
+Status WebNode::stop_recording() {
+  if (!impl_->recorder.is_open()) return Error{"not recording"};
   const auto path = impl_->recorder.path();
   const auto n = impl_->recorder.message_count();
-  if (auto e = impl_->recorder.close()) return e;
+  if (auto s = impl_->recorder.close(); !s) return s;
   impl_->server.event(event_json(impl_->last_stamp, "recording", "saved " + std::to_string(n) + " messages to " + path.string()));
-  return std::nullopt;
+  return {};
 }
 
 bool WebNode::recording() const { return impl_->recorder.is_open(); }

@@ -11,6 +11,8 @@
 #include <optional>
 #include <string>
 
+#include "heed/core/status.hpp"
+
 namespace heed::config {
 class Config;
 }
@@ -77,7 +79,7 @@ struct AttentionParams {
   // registered, which is a programming error).
   static AttentionParams from_config(const config::Config& config);
   // The relations between fields; the message names the key, its value and the rule.
-  [[nodiscard]] std::optional<std::string> validate() const;
+  Status validate() const;
 };
 
 struct ExecutiveParams {
@@ -85,7 +87,7 @@ struct ExecutiveParams {
   int n_confirm = 3;  // executive.n_confirm: consecutive evaluations that must agree
 
   static ExecutiveParams from_config(const config::Config& config);
-  [[nodiscard]] std::optional<std::string> validate() const;
+  Status validate() const;
 };
 
 }  // namespace heed::controller

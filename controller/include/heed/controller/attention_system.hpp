@@ -71,10 +71,9 @@ class AttentionSystem {
   void set_fixed_rate(bool fixed) { fixed_rate_ = fixed; }
   // A live parameter edit (the dashboard's SetParameter): validates both sets, then
   // rebuilds the behaviours with the new parameters (their sensing starts afresh: each
-  // is sensed at the next tick) while the executive keeps its task. Returns the reason
-  // when refused (nothing changes then). Allocates: not for the tick loop.
-  [[nodiscard]] std::optional<std::string> apply_params(const AttentionParams& attention,
-                                                        const ExecutiveParams& executive);
+  // is sensed at the next tick) while the executive keeps its task. The error gives the
+  // reason when refused (nothing changes then). Allocates: not for the tick loop.
+  Status apply_params(const AttentionParams& attention, const ExecutiveParams& executive);
   bool fixed_rate() const { return fixed_rate_; }
   void set_stop_listener(StopListener* listener) { stop_listener_ = listener; }
   // Back to start-up: behaviours, executive, log and tick count.

@@ -26,6 +26,7 @@
 
 #include "heed/core/config.hpp"
 #include "heed/core/messages.hpp"
+#include "heed/core/status.hpp"
 #include "heed/eval/junit.hpp"
 
 namespace heed::eval {
@@ -97,11 +98,10 @@ std::vector<TrialOutcome> run_trials(const std::vector<TrialJob>& jobs, const Ru
 
 // The jobs of the paper campaign: for each of the first `participants` participants,
 // each phase and trial 1..trials, its scenario written to out/scenarios/; with
-// `baseline`, each followed by the same run in the fixed-rate mode. `error` is set
-// (and nothing returned) if a generated scenario does not validate.
-std::vector<TrialJob> paper_jobs(int participants, int trials, const std::vector<std::string>& phases,
-                                 std::uint64_t seed, bool baseline, const std::filesystem::path& out,
-                                 std::string& error);
+// `baseline`, each followed by the same run in the fixed-rate mode. The error if a
+// generated scenario does not validate or cannot be written.
+Result<std::vector<TrialJob>> paper_jobs(int participants, int trials, const std::vector<std::string>& phases,
+                                         std::uint64_t seed, bool baseline, const std::filesystem::path& out);
 
 // Reads a child's result file (runs/<name>.<mode>.json) into `outcome`.
 void read_outcome(TrialOutcome& outcome);
@@ -125,8 +125,8 @@ struct PaperCampaign {
   std::string command;                      // how it was started
 };
 // Writes report.md, report.html, trials.csv, summary.json and the PNG plots into
-// `out`; returns "" or what could not be written.
-std::string write_paper_report(const std::filesystem::path& out, const PaperCampaign& campaign);
+// `out`; the error names what could not be written.
+Status write_paper_report(const std::filesystem::path& out, const PaperCampaign& campaign);
 
 struct SafetyCampaign {
   int seeds = 0;
@@ -136,7 +136,7 @@ struct SafetyCampaign {
   int jobs = 2;
   std::string command;
 };
-std::string write_safety_report(const std::filesystem::path& out, const SafetyCampaign& campaign);
+Status write_safety_report(const std::filesystem::path& out, const SafetyCampaign& campaign);
 
 // What `heed eval paper` and `heed eval safety` are asked to do (the command line's
 // options, cli/eval_command.cpp).
@@ -159,8 +159,8 @@ struct CampaignOptions {
   int shard = 1, shards = 1;
 };
 
-// Checks --shard K/N: "" or what is wrong with it; sets `shard` and `shards`.
-[[nodiscard]] std::string parse_shard(const std::string& text, int& shard, int& shards);
+// Checks --shard K/N and sets `shard` and `shards`; the error says what is wrong with it.
+Status parse_shard(const std::string& text, int& shard, int& shards);
 
 // heed eval merge DIR... --out OUT: the shards' run records (DIR/shard.json, DIR/runs/)
 // joined into the report of the whole campaign in OUT, every figure recomputed from the

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "heed/core/node.hpp"
+#include "heed/core/status.hpp"
 #include "heed/core/transport.hpp"
 
 namespace heed::eval {
@@ -48,9 +49,9 @@ class McapTrialRecorder final : public Node {
   void on_clock(const msg::Clock& clock) override;
 
   // Starts the file; the error if it cannot be created. Samples before open() are lost.
-  [[nodiscard]] std::optional<std::string> open(const std::filesystem::path& file);
+  Status open(const std::filesystem::path& file);
   // Writes the summary and closes the file; the error if a write failed.
-  [[nodiscard]] std::optional<std::string> close();
+  Status close();
   std::int64_t messages() const;
 
   struct Impl;

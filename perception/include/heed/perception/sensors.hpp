@@ -26,6 +26,7 @@
 #include <Eigen/Core>
 
 #include "heed/core/messages.hpp"
+#include "heed/core/status.hpp"
 
 namespace heed::config { class Config; }
 
@@ -60,8 +61,8 @@ struct SkeletonTrackerOptions {
   SensorPose pose;
 
   static SkeletonTrackerOptions from_config(const config::Config& config);
-  // nullopt if valid, else "sensors.skeleton.rate_hz = 0: must be > 0".
-  std::optional<std::string> validate() const;
+  // The error names the key, its value and the range ("sensors.skeleton.rate_hz = 0: must be in [...]").
+  Status validate() const;
 };
 
 struct ObjectLocaliserOptions {
@@ -71,7 +72,7 @@ struct ObjectLocaliserOptions {
   double dropout_probability = 0.02;
 
   static ObjectLocaliserOptions from_config(const config::Config& config);
-  std::optional<std::string> validate() const;
+  Status validate() const;
 };
 
 struct SensorStatistics {

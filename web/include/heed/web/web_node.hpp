@@ -65,8 +65,8 @@ class WebNode final : public Node {
   void pump();
 
   // Recording of every topic to MCAP (node thread). The error if it cannot start.
-  [[nodiscard]] std::optional<std::string> start_recording(const std::filesystem::path& file);
-  [[nodiscard]] std::optional<std::string> stop_recording();
+  Status start_recording(const std::filesystem::path& file);
+  Status stop_recording();
   bool recording() const;
   std::int64_t recorded_messages() const;
 
