@@ -56,7 +56,7 @@ Status check(const ParamSpec& spec, const json& value, std::string_view origin) 
   // dump() with replacement: a bare string from `set` may hold invalid UTF-8 (found by fuzzing).
   const auto bad = [&]() -> Status {
     return Error{describe_error(origin, spec.key, value.dump(-1, ' ', false, json::error_handler_t::replace),
-                          expected_text(spec))};
+                                expected_text(spec))};
   };
   switch (spec.type) {
     case ParamType::Number: {

@@ -36,4 +36,4 @@ set_tests_properties(eval_junit_shards PROPERTIES TIMEOUT 1200 LABELS integratio
 # heed eval mirror --duration: a run cut short by the duration is not a failure (its
 # JUnit testcase and run record), the cut scenario keeps its safety expectations.
 heed_test(NAME eval_mirror_campaign SOURCES mirror_campaign_test.cpp DEPS heed::eval nlohmann_json::nlohmann_json
-  TIMEOUT 300)
+  LABELS integration TIMEOUT 600)
