@@ -12,6 +12,7 @@
 #include "heed/controller/separation_monitor.hpp"
 #include "heed/controller/task_sequencer.hpp"
 #include "heed/controller/trajectory_executor.hpp"
+#include "heed/controller/unseen_people.hpp"
 #include "heed/core/config.hpp"
 #include "heed/core/geometry.hpp"
 #include "heed/core/kinematics.hpp"
@@ -34,6 +35,7 @@ struct ControllerNode::Impl : StopListener {
   transport::Reader<msg::PlanResult> plan_reader;
   transport::Reader<msg::ScenarioControl> control_reader;
   transport::Reader<msg::HumanSkeleton> skeleton_reader;  // the tracked bodies, for the retreat rule
+  transport::Reader<msg::SafetyScan> scan_reader;         // the safety scanner, for the monitor only
 
   model::RobotModel robot;
   model::ArmKinematics kinematics;
@@ -41,6 +43,8 @@ struct ControllerNode::Impl : StopListener {
   TrajectoryExecutor executor;
   SeparationMonitor separation;
   RetreatCheck retreat;  // motion away from a person inside S_p (separation_monitor.hpp)
+  UnseenPeople unseen;   // people the cameras do not see (unseen_people.hpp)
+  std::vector<UnseenSource> unseen_sources;  // scratch: this tick's
   TaskSequencer tasks;   // the task phases (task_sequencer.hpp)
   double physics_step_s;
   double tick_s;
@@ -81,6 +85,7 @@ struct ControllerNode::Impl : StopListener {
         executor(AlphaLimits{c.number("motion.alpha_rate_max"), c.number("motion.alpha_accel_max")}),
         separation(SeparationParameters::from_config(c)),
         retreat(robot, kinematics, SeparationParameters::from_config(c)),
+        unseen(robot, kinematics, UnseenParameters::from_config(c)),
         tasks(kinematics, TaskParameters::from_config(c)),
         physics_step_s(c.number("clock.physics_step_s")),
         tick_s(c.number("clock.attention_tick_s")),
@@ -112,6 +117,7 @@ struct ControllerNode::Impl : StopListener {
       it->id = k.id;
       it->tracked = k.tracked;
     });
+    scan_reader = t.reader<msg::SafetyScan>([this](const msg::SafetyScan& s) { unseen.on_scan(s); });
     attention.set_stop_listener(this);
     failsafe = std::make_unique<FailsafeMonitor>(t, FailsafeParameters::from_config(c));
     separation_stop = false;
@@ -134,6 +140,7 @@ struct ControllerNode::Impl : StopListener {
     executor.clear(joints.position);
     q_command = joints.position;
     tasks.reset();
+    unseen.reset();
     plan_results.clear();
     figures = ControllerFigures{};
     reset_requested = false;
@@ -192,7 +199,30 @@ struct ControllerNode::Impl : StopListener {
     const auto jac = kinematics.tcp_jacobian(to_eigen(q_command));
     const double robot_full = (jac.topRows<3>() * to_eigen(qd_full)).norm();
     SeparationInput in{min_separation, approach, robot_full, executor.alpha_s()};
-    const auto out = separation.update(in);
+    SeparationOutput out = separation.update(in);
+    // The held object, as perceived, belongs to the robot's geometry.
+    perception::HeldObject held;
+    const perception::HeldObject* held_ptr = nullptr;
+    if (joints.gripper_holding)
+      if (const auto* o = held_object_facts()) {
+        held.shape = o->shape;
+        held.size = to_eigen(o->size);
+        held.pose = geometry::to_eigen(o->pose);
+        held_ptr = &held;
+      }
+    // The people the cameras do not see: each judged on its own, approaching at the
+    // unseen speed; the most restrictive verdict stands.
+    unseen.update(now_s, facts, to_eigen(joints.position), held_ptr, Eigen::Vector3d::Zero(), ee, unseen_sources);
+    for (const UnseenSource& u : unseen_sources) {
+      const SeparationInput unseen_in{u.separation_m, unseen.parameters().speed_mps, robot_full, executor.alpha_s()};
+      const SeparationOutput unseen_out = separation.update(unseen_in);
+      if (unseen_out.alpha_cap < out.alpha_cap ||
+          (unseen_out.alpha_cap == out.alpha_cap && unseen_in.separation_m < in.separation_m)) {
+        out = unseen_out;
+        in = unseen_in;
+      }
+    }
+    min_separation = in.separation_m;
     if (out.protective_stop && !separation_demand)
       emit(msg::EventLevel::Warning, "protective_stop",
            "separation " + std::to_string(min_separation) + " m < protective distance " +
@@ -214,6 +244,7 @@ struct ControllerNode::Impl : StopListener {
     if (out.protective_stop && !tasks.handover_approach() && !executor.trajectory().empty() && !tasks.aborting() &&
         !avoid_stop && direction != 0.0) {
       human_parts.clear();
+      for (const UnseenSource& u : unseen_sources) human_parts.push_back(u.body);
       for (const auto& h : facts.humans) {
         if (!h.tracked) continue;
         for (const auto& b : bodies) {
@@ -228,14 +259,6 @@ struct ControllerNode::Impl : StopListener {
           }
         }
       }
-      perception::HeldObject held;
-      const perception::HeldObject* held_ptr = nullptr;
-      if (joints.gripper_holding)
-        if (const auto* o = held_object_facts()) {
-          held.size = Eigen::Vector3d(0.05, 0.05, 0.1);  // the facts carry no size: a 10 cm object
-          held.pose = geometry::to_eigen(o->pose);
-          held_ptr = &held;
-        }
       const auto verdict = retreat.check(executor.trajectory(), executor.tau(), direction, human_parts, held_ptr,
                                          separation.protective_distance(in, 0.0));
       if (verdict.allowed) {

@@ -25,7 +25,7 @@ struct PlanService::Impl {
   // The trajectory is checked with the configured margin only: the path was planned
   // with the discretisation pad on top, so its straight segments pass this check.
   CollisionChecker trajectory_checker;
-  msg::WorldTruth world;
+  msg::SpatialFacts facts;  // perception's latest: the cell map's fixtures, the objects
 
   Impl(const model::RobotModel& m, PlanServiceOptions o, std::shared_ptr<const perception::Costmaps> costmaps)
       : model(&m), kinematics(m), options(o), planner(m, kinematics, o.path),
@@ -35,10 +35,10 @@ struct PlanService::Impl {
 
   PlanningScene scene_for(const msg::PlanRequest& request) const {
     PlanningScene scene;
-    for (const auto& f : world.fixtures)
+    for (const auto& f : facts.fixtures)
       for (auto& s : solids_from_fixture(f)) scene.fixtures.push_back(std::move(s));
     const bool holding = request.task == msg::PlanTask::Place || request.task == msg::PlanTask::Give;
-    for (const auto& o : world.objects) {
+    for (const auto& o : facts.objects) {
       if (!o.holder.empty() && o.holder != "robot") continue;  // in a human's hand: the body covers it
       // PICK's lift starts with the just-grasped object still resting on its support:
       // that contact is the grasp, not a collision. The lift is a short straight move
@@ -59,8 +59,11 @@ struct PlanService::Impl {
     if (request.task == msg::PlanTask::Pick || request.task == msg::PlanTask::Receive ||
         request.task == msg::PlanTask::Retreat)
       scene.ignored_object = request.object;
+    // Only the people perception tracks now: a person lost from view is no body at a
+    // stale place (the separation monitor keeps them, as a region growing at the
+    // approach speed).
     for (const auto& h : request.humans)
-      if (h.tracked || !h.id.empty()) scene.humans.push_back(human_from_facts(h));
+      if (h.tracked) scene.humans.push_back(human_from_facts(h));
     return scene;
   }
 };
@@ -69,7 +72,7 @@ PlanService::PlanService(const model::RobotModel& model, PlanServiceOptions opti
                          std::shared_ptr<const perception::Costmaps> costmaps)
     : impl_(std::make_unique<Impl>(model, options, std::move(costmaps))) {}
 PlanService::~PlanService() = default;
-void PlanService::set_world(const msg::WorldTruth& world) { impl_->world = world; }
+void PlanService::set_facts(const msg::SpatialFacts& facts) { impl_->facts = facts; }
 PathPlanner& PlanService::path_planner() { return impl_->planner; }
 
 msg::PlanResult PlanService::plan(const msg::PlanRequest& request, const std::atomic<bool>* cancel) {
@@ -131,9 +134,9 @@ PlannerNode::PlannerNode(transport::Transport& transport, const model::RobotMode
     : service_(model, options, node_options.costmaps), worker_mode_(node_options.worker_thread) {
   results_ = transport.writer<msg::PlanResult>();
   requests_reader_ = transport.reader<msg::PlanRequest>([this](const msg::PlanRequest& r) { pending_.push_back(r); });
-  world_reader_ = transport.reader<msg::WorldTruth>([this](const msg::WorldTruth& w) {
-    if (worker_mode_) world_ = w;
-    else service_.set_world(w);
+  facts_reader_ = transport.reader<msg::SpatialFacts>([this](const msg::SpatialFacts& f) {
+    if (worker_mode_) facts_ = f;
+    else service_.set_facts(f);
   });
   if (worker_mode_) worker_ = std::thread([this] { work(); });
 }
@@ -173,7 +176,7 @@ void PlannerNode::work() {
     queued_.reset();
     Job& job = *running_;
     lock.unlock();
-    service_.set_world(job.world);
+    service_.set_facts(job.facts);
     msg::PlanResult result = service_.plan(job.request, job.cancel.get());
     lock.lock();
     finished_.push_back(std::move(result));
@@ -199,7 +202,7 @@ void PlannerNode::on_clock_worker(const msg::Clock& clock, std::vector<msg::Plan
         // The newest replaces a queued request and cancels the running one.
         if (queued_) superseded.push_back(queued_->request);
         if (running_) running_->cancel->store(true);
-        queued_ = Job{*newest, world_, std::make_shared<std::atomic<bool>>(false)};
+        queued_ = Job{*newest, facts_, std::make_shared<std::atomic<bool>>(false)};
         last_answered_id_ = newest->request_id;
       }
     }

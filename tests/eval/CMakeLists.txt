@@ -32,3 +32,13 @@ add_test(NAME eval_junit_shards
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/junit_shards_test.sh $<TARGET_FILE:heed> ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/junit.xsd)
 set_tests_properties(eval_junit_shards PROPERTIES TIMEOUT 1200 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+
+# Only the simulation reads WorldTruth: every node built on the transport, asked which
+# topics it subscribes to (unit).
+heed_test(NAME eval_world_truth_readers SOURCES world_truth_readers_test.cpp
+  DEPS heed::eval heed::twin heed::perception heed::planner heed::controller heed::web heed::mcap)
+
+# People at eight bearings near and far, and one who leaves the view and comes at the
+# arm from behind (in process, lock step, generated cells).
+heed_test(NAME eval_people_at_any_bearing SOURCES people_at_any_bearing_test.cpp
+  DEPS heed::eval nlohmann_json::nlohmann_json LABELS integration TIMEOUT 1800)

@@ -100,7 +100,7 @@ TEST_F(GraspPlannerTest, HandoverGraspsLeaveTheFaceTowardTheHumanFree) {
 TEST_F(GraspPlannerTest, PlacePosesPutTheHeldObjectInsideTheBasketCollisionFree) {
   // A 30 × 30 × 12 cm basket on the table to the robot's right, built as the planner
   // builds it from a fixture (floor and four walls).
-  msg::FixtureTruth basket;
+  msg::FixtureFacts basket;
   basket.id = "basket";
   basket.kind = "basket";
   basket.pose.position = {0.45, -0.35, 0.06};

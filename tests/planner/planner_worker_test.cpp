@@ -23,7 +23,7 @@ class PlannerWorkerTest : public ::testing::Test {
   transport::InprocTransport client_side{bus, "controller"};
   std::unique_ptr<PlannerNode> node;
   transport::Writer<msg::PlanRequest> requests = client_side.writer<msg::PlanRequest>();
-  transport::Writer<msg::WorldTruth> world = client_side.writer<msg::WorldTruth>();
+  transport::Writer<msg::SpatialFacts> facts = client_side.writer<msg::SpatialFacts>();
   std::vector<msg::PlanResult> results;
   transport::Reader<msg::PlanResult> reader =
       client_side.reader<msg::PlanResult>([this](const msg::PlanResult& r) { results.push_back(r); });
@@ -41,14 +41,14 @@ class PlannerWorkerTest : public ::testing::Test {
       if (slow.load()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
       return 0.1 * std::abs(q[0]);
     });
-    msg::WorldTruth w;
-    msg::FixtureTruth table;
+    msg::SpatialFacts w;
+    msg::FixtureFacts table;
     table.id = "table";
     table.kind = "table";
     table.pose.position = {0.4, 0.0, -0.4};
     table.size = {1.2, 1.6, 0.8};
     w.fixtures.push_back(table);
-    world.publish(w);
+    facts.publish(w);
   }
 
   msg::PlanRequest request(std::int64_t id, double a1_goal) {

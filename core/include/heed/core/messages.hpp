@@ -179,6 +179,10 @@ struct HandFacts {
 struct HumanFacts {
   std::string id;
   bool tracked = false;
+  // The time of the last measurement. A person measured once and then lost stays in
+  // the facts untracked, at the last measured pelvis; a person never measured is in
+  // no facts at all.
+  std::int64_t last_seen_ns = 0;
   Vec3 pelvis{0, 0, 0};
   Vec3 pelvis_velocity{0, 0, 0};
   double distance_robot_pelvis = 0.0;  // c_dist(r, p): horizontal, m
@@ -207,6 +211,15 @@ struct TargetFacts {
   double robot_reach_cost = 1.0;     // c_reach(r, t)
 };
 
+// A fixture of the cell (table, basket, wall): static geometry that perception holds
+// in its cell map, not a measurement. Pose of the centre of its box; full extents.
+struct FixtureFacts {
+  std::string id;
+  std::string kind;  // "table", "basket", ...
+  Pose pose;
+  Vec3 size{0, 0, 0};
+};
+
 enum class GripperState : std::uint8_t { Open = 0, Closed = 1, Holding = 2 };
 
 // SPEC §2.5: everything the attentional system sees, once per perception update.
@@ -215,10 +228,24 @@ struct SpatialFacts {
   std::vector<HumanFacts> humans;
   std::vector<ObjectFacts> objects;
   std::vector<TargetFacts> targets;
+  std::vector<FixtureFacts> fixtures;  // the cell map's fixtures (the planner's static scene)
   GripperState gripper = GripperState::Open;
   std::string held_object;
   Vec3 end_effector{0, 0, 0};
   Vec3 end_effector_velocity{0, 0, 0};
+};
+
+// What the 360° safety laser scanner measures in its horizontal plane (ROS
+// LaserScan's convention): beam i points at angle_min + i·angle_increment about z
+// from +x, from `origin`; ranges[i] is the distance to its first return, range_max
+// when it has none. It feeds the separation monitor only.
+struct SafetyScan {
+  std::int64_t stamp_ns = 0;  // time of the measurement
+  Vec3 origin{0, 0, 0};       // the scanner's centre, world frame (z: the scan plane)
+  double angle_min = 0.0;     // rad
+  double angle_increment = 0.0;  // rad
+  double range_max = 0.0;     // m
+  std::vector<double> ranges;
 };
 
 // --- attention ------------------------------------------------------------------

@@ -56,9 +56,9 @@ struct PlanningScene {
 // a capsule from each shoulder to its hand. The eyes are 0.65 m above the pelvis.
 HumanModel human_from_facts(const msg::HumanFacts& facts);
 
-// Boxes and cylinders of the objects; a table fixture as a box; a basket as five
-// thin boxes (floor and walls) so that the inside stays free.
-Solid solid_from_object(const msg::ObjectTruth& object);
-std::vector<Solid> solids_from_fixture(const msg::FixtureTruth& fixture);
+// Boxes and cylinders of the objects, as perceived; a table fixture as a box; a basket
+// as five thin boxes (floor and walls) so that the inside stays free.
+Solid solid_from_object(const msg::ObjectFacts& object);
+std::vector<Solid> solids_from_fixture(const msg::FixtureFacts& fixture);
 
 }  // namespace heed::planner

@@ -1,0 +1,179 @@
+#include "heed/controller/unseen_people.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include <Eigen/Geometry>
+
+#include "heed/core/config.hpp"
+
+namespace heed::controller {
+
+UnseenParameters UnseenParameters::from_config(const config::Config& c) {
+  UnseenParameters p;
+  p.enabled = c.boolean("safety.unseen.enabled");
+  p.speed_mps = c.number("safety.unseen.speed_mps");
+  p.reach_m = c.number("safety.unseen.reach_m");
+  p.body_height_m = c.number("safety.unseen.body_height_m");
+  p.sample_step_m = c.number("safety.unseen.sample_step_m");
+  p.max_rings = static_cast<int>(c.integer("safety.unseen.max_rings"));
+  p.association_m = c.number("safety.scanner.association_m");
+  p.fixture_margin_m = c.number("safety.scanner.fixture_margin_m");
+  p.cluster_gap_m = c.number("safety.scanner.cluster_gap_m");
+  p.scan_timeout_s = c.number("safety.scanner.timeout_s");
+  p.floor_z = c.number("sensors.scanner.z_m") - c.number("sensors.scanner.height_m");
+  const auto camera = perception::SkeletonTrackerOptions::from_config(c);
+  p.camera = camera.pose;
+  p.camera_fov_deg = camera.fov_deg;
+  p.camera_range_m = camera.range_m;
+  return p;
+}
+
+UnseenPeople::UnseenPeople(const model::RobotModel& robot, const model::ArmKinematics& kinematics,
+                           UnseenParameters parameters)
+    : p_(parameters), body_(robot, kinematics) {}
+
+UnseenPeople::~UnseenPeople() = default;
+UnseenPeople::UnseenPeople(UnseenPeople&&) noexcept = default;
+UnseenPeople& UnseenPeople::operator=(UnseenPeople&&) noexcept = default;
+
+void UnseenPeople::on_scan(const msg::SafetyScan& scan) {
+  scan_ = scan;
+  have_scan_ = !scan.ranges.empty() && scan.angle_increment > 0;
+}
+
+void UnseenPeople::reset() { have_scan_ = false; }
+
+bool UnseenPeople::scan_fresh(double now_s) const {
+  return have_scan_ && now_s - static_cast<double>(scan_.stamp_ns) * 1e-9 <= p_.scan_timeout_s;
+}
+
+bool UnseenPeople::seen_free(const Eigen::Vector3d& p, double now_s) const {
+  if (perception::in_field_of_view(p_.camera, p_.camera_fov_deg, p_.camera_range_m, p)) return true;
+  if (!scan_fresh(now_s)) return false;
+  const Eigen::Vector2d d(p.x() - scan_.origin[0], p.y() - scan_.origin[1]);
+  const double range = d.norm();
+  if (range + p_.association_m >= scan_.range_max) return false;
+  const int n = static_cast<int>(scan_.ranges.size());
+  const double angle = std::atan2(d.y(), d.x());
+  int beam = static_cast<int>(std::lround((angle - scan_.angle_min) / scan_.angle_increment)) % n;
+  if (beam < 0) beam += n;
+  // The legs of a person whose pelvis is at p are within association_m of it: the
+  // beam must pass that far beyond.
+  return scan_.ranges[static_cast<std::size_t>(beam)] > range + p_.association_m;
+}
+
+geometry::Capsule UnseenPeople::column(const Eigen::Vector2d& at, double radius) const {
+  return {Eigen::Vector3d(at.x(), at.y(), p_.floor_z), Eigen::Vector3d(at.x(), at.y(), p_.floor_z + p_.body_height_m),
+          radius};
+}
+
+namespace {
+
+double segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double s = len2 < 1e-12 ? 0.0 : std::clamp((p - a).dot(ab) / len2, 0.0, 1.0);
+  return (a + s * ab - p).norm();
+}
+
+// Whether a point of the scan plane lies on a fixture's box (grown by `margin` in x, y).
+bool on_fixture(const msg::FixtureFacts& f, const Eigen::Vector3d& p, double margin) {
+  const Eigen::Vector3d local = geometry::to_eigen(f.pose).inverse() * p;
+  return std::abs(local.x()) <= 0.5 * f.size[0] + margin && std::abs(local.y()) <= 0.5 * f.size[1] + margin &&
+         std::abs(local.z()) <= 0.5 * f.size[2];
+}
+
+}  // namespace
+
+void UnseenPeople::update(double now_s, const msg::SpatialFacts& facts, const model::JointVector& q,
+                          const perception::HeldObject* held, const Eigen::Vector3d& robot_base,
+                          const Eigen::Vector3d& tcp, std::vector<UnseenSource>& out) {
+  out.clear();
+  if (!p_.enabled) return;
+  const Eigen::Vector2d base2(robot_base.x(), robot_base.y()), tcp2(tcp.x(), tcp.y());
+
+  // Lost people: the region they may be in, less what the sensors see free.
+  for (const msg::HumanFacts& h : facts.humans) {
+    if (h.tracked || h.last_seen_ns <= 0) continue;
+    const double radius = p_.speed_mps * std::max(0.0, now_s - static_cast<double>(h.last_seen_ns) * 1e-9);
+    const int rings_wanted = static_cast<int>(std::ceil(radius / p_.sample_step_m));
+    const int rings = std::min(std::max(rings_wanted, 0), std::max(p_.max_rings, 1));
+    const double step = rings > 0 ? radius / rings : p_.sample_step_m;
+    const Eigen::Vector2d centre(h.pelvis[0], h.pelvis[1]);
+    double best = std::numeric_limits<double>::infinity();
+    Eigen::Vector2d best_at = centre;
+    for (int k = 0; k <= rings; ++k) {
+      const double rho = k * step;
+      const int n = k == 0 ? 1 : static_cast<int>(std::ceil(2.0 * std::numbers::pi * rho / step));
+      for (int j = 0; j < n; ++j) {
+        const double a = 2.0 * std::numbers::pi * j / n;
+        const Eigen::Vector2d x = centre + rho * Eigen::Vector2d(std::cos(a), std::sin(a));
+        if (seen_free(Eigen::Vector3d(x.x(), x.y(), h.pelvis[2]), now_s)) continue;
+        const double d = segment_distance(x, base2, tcp2);
+        if (d < best) {
+          best = d;
+          best_at = x;
+        }
+      }
+    }
+    if (!std::isfinite(best)) continue;  // every place they could be is seen free
+    UnseenSource s;
+    s.kind = UnseenSource::Kind::Lost;
+    s.id = h.id;
+    s.body = column(best_at, p_.reach_m + step);
+    s.separation_m = body_.distance(q, std::span(&s.body, 1), held).distance;
+    out.push_back(std::move(s));
+  }
+
+  // Scanner returns nobody tracked accounts for.
+  if (!scan_fresh(now_s)) return;
+  const Eigen::Vector3d origin = geometry::to_eigen(scan_.origin);
+  std::vector<Eigen::Vector2d> cluster;
+  auto flush = [&] {
+    if (cluster.empty()) return;
+    Eigen::Vector2d c = Eigen::Vector2d::Zero();
+    for (const auto& p : cluster) c += p;
+    c /= static_cast<double>(cluster.size());
+    double extent = 0.0;
+    for (const auto& p : cluster) extent = std::max(extent, (p - c).norm());
+    UnseenSource s;
+    s.kind = UnseenSource::Kind::Scan;
+    s.body = column(c, extent + p_.reach_m);
+    s.separation_m = body_.distance(q, std::span(&s.body, 1), held).distance;
+    out.push_back(std::move(s));
+    cluster.clear();
+  };
+  // From a beam without a return, so that a body across the first and last beams is
+  // one cluster.
+  const std::size_t n = scan_.ranges.size();
+  std::size_t first = 0;
+  while (first < n && scan_.ranges[first] < scan_.range_max) ++first;
+  if (first == n) first = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = (first + k) % n;
+    const double r = scan_.ranges[i];
+    if (!(r < scan_.range_max)) {
+      flush();
+      continue;
+    }
+    const double angle = scan_.angle_min + scan_.angle_increment * static_cast<double>(i);
+    const Eigen::Vector3d p = origin + r * Eigen::Vector3d(std::cos(angle), std::sin(angle), 0.0);
+    bool known = false;
+    for (const auto& f : facts.fixtures) known = known || on_fixture(f, p, p_.fixture_margin_m);
+    for (const auto& h : facts.humans)
+      known = known || (h.tracked && std::hypot(p.x() - h.pelvis[0], p.y() - h.pelvis[1]) <= p_.association_m);
+    if (known) {
+      flush();
+      continue;
+    }
+    const Eigen::Vector2d p2(p.x(), p.y());
+    if (!cluster.empty() && (p2 - cluster.back()).norm() > p_.cluster_gap_m) flush();
+    cluster.push_back(p2);
+  }
+  flush();
+}
+
+}  // namespace heed::controller
