@@ -42,6 +42,33 @@ UnseenPeople& UnseenPeople::operator=(UnseenPeople&&) noexcept = default;
 void UnseenPeople::on_scan(const msg::SafetyScan& scan) {
   scan_ = scan;
   have_scan_ = !scan.ranges.empty() && scan.angle_increment > 0;
+  if (!have_scan_) return;
+  // A sparse table of range minima: the least range over any window of beams in O(1).
+  const std::size_t n = scan_.ranges.size();
+  std::size_t levels = 1;
+  while ((std::size_t{1} << levels) <= n) ++levels;
+  minima_.resize(levels);
+  minima_[0] = scan_.ranges;
+  for (std::size_t l = 1; l < levels; ++l) {
+    const std::size_t half = std::size_t{1} << (l - 1);
+    minima_[l].resize(n - (std::size_t{1} << l) + 1);
+    for (std::size_t i = 0; i < minima_[l].size(); ++i)
+      minima_[l][i] = std::min(minima_[l - 1][i], minima_[l - 1][i + half]);
+  }
+}
+
+double UnseenPeople::least_range(long first, long last) const {
+  const long n = static_cast<long>(scan_.ranges.size());
+  const long span = last - first;
+  if (span + 1 >= n) return *std::min_element(scan_.ranges.begin(), scan_.ranges.end());
+  first = ((first % n) + n) % n;
+  last = first + span;
+  if (last >= n) return std::min(least_range(first, n - 1), least_range(0, last - n));
+  const auto length = static_cast<std::size_t>(last - first + 1);
+  std::size_t l = 0;
+  while ((std::size_t{2} << l) <= length) ++l;
+  const auto a = static_cast<std::size_t>(first);
+  return std::min(minima_[l][a], minima_[l][static_cast<std::size_t>(last) + 1 - (std::size_t{1} << l)]);
 }
 
 void UnseenPeople::reset() { have_scan_ = false; }
@@ -56,13 +83,13 @@ bool UnseenPeople::seen_free(const Eigen::Vector3d& p, double now_s) const {
   const Eigen::Vector2d d(p.x() - scan_.origin[0], p.y() - scan_.origin[1]);
   const double range = d.norm();
   if (range + p_.association_m >= scan_.range_max) return false;
-  const int n = static_cast<int>(scan_.ranges.size());
+  // The legs of a person whose pelvis is at p are within association_m of it: every
+  // beam across that disc must pass beyond it.
   const double angle = std::atan2(d.y(), d.x());
-  int beam = static_cast<int>(std::lround((angle - scan_.angle_min) / scan_.angle_increment)) % n;
-  if (beam < 0) beam += n;
-  // The legs of a person whose pelvis is at p are within association_m of it: the
-  // beam must pass that far beyond.
-  return scan_.ranges[static_cast<std::size_t>(beam)] > range + p_.association_m;
+  const long beam = std::lround((angle - scan_.angle_min) / scan_.angle_increment);
+  const double half_width = range > p_.association_m ? std::asin(p_.association_m / range) : std::numbers::pi;
+  const long k = static_cast<long>(std::ceil(half_width / scan_.angle_increment));
+  return least_range(beam - k, beam + k) > range + p_.association_m;
 }
 
 geometry::Capsule UnseenPeople::column(const Eigen::Vector2d& at, double radius) const {

@@ -108,6 +108,13 @@ TEST_F(UnseenPeopleTest, WhatTheCameraOrTheScannerSeesFreeIsOutOfTheRegion) {
   const auto behind = lost_at(-2.0, 0.0);
   unseen.on_scan(scan_with(1.45, {}));
   EXPECT_TRUE(update(unseen, 1.5, behind).empty());
+  // Their legs return two beams either side of the one through their pelvis, which
+  // passes between the legs: still not free there.
+  unseen.on_scan(scan_with(1.45, {{M_PI - 0.045, 1.94}, {M_PI + 0.045, 1.94}}));
+  const auto between_legs = update(unseen, 1.5, behind);
+  ASSERT_EQ(between_legs.size(), 3u);  // the lost region, and each leg's returns as someone
+  EXPECT_EQ(between_legs[0].kind, UnseenSource::Kind::Lost);
+  EXPECT_NEAR(between_legs[0].body.a.x(), -2.0, 0.8 + 0.1);
   // A stale scan sees nothing.
   EXPECT_FALSE(update(unseen, 1.45 + params.scan_timeout_s + 0.01, behind).empty());
 }

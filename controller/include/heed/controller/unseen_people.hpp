@@ -10,7 +10,8 @@
 //    tracked false, last_seen_ns > 0) may be anywhere within speed·(now − last seen)
 //    of their last measured pelvis, except where a sensor sees there is nobody: inside
 //    the skeleton tracker's field of view and range (it would track them there), or
-//    before the first return of a safety-scanner beam (their legs would return it).
+//    where every safety-scanner beam across the disc of association_m about that
+//    pelvis passes beyond it (their legs would return one).
 //    The region is sampled on rings about the last pelvis (spacing the larger of
 //    sample_step_m and its radius / max_rings); the sample not seen free that is
 //    nearest to the robot stands for the person: a vertical column from the floor to
@@ -95,11 +96,14 @@ class UnseenPeople {
 
  private:
   geometry::Capsule column(const Eigen::Vector2d& at, double radius) const;
+  // The least range over beams first..last (indices taken modulo the beam count).
+  double least_range(long first, long last) const;
 
   UnseenParameters p_;
   perception::BodyDistance body_;
   msg::SafetyScan scan_;
   bool have_scan_ = false;
+  std::vector<std::vector<double>> minima_;  // sparse table: minima_[l][i] = min ranges[i, i + 2^l)
 };
 
 }  // namespace heed::controller

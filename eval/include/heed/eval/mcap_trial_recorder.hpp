@@ -11,10 +11,10 @@
 //
 // Recorded: joint state and commands, world truth, skeletons, object poses, spatial
 // facts, attention state (every attention tick), plan requests and results, gripper
-// commands, scenario control and status, twin divergence and events. Not recorded:
-// Clock, StepAck and Heartbeat (lock-step bookkeeping). Topics published faster than
-// `max_rate_hz` (JointState, JointCommand at 1 kHz) are thinned to that rate in
-// simulated time; event-like topics are never thinned.
+// commands, scenario control and status, twin divergence, safety scans and events.
+// Not recorded: Clock, StepAck and Heartbeat (lock-step bookkeeping). Topics published
+// faster than `max_rate_hz` (JointState, JointCommand at 1 kHz) are thinned to that
+// rate in simulated time; event-like topics are never thinned.
 #pragma once
 
 #include <cstdint>
