@@ -15,6 +15,7 @@
 
 #include <gtest/gtest.h>
 
+#include "heed/controller/attention_node.hpp"
 #include "heed/controller/controller_node.hpp"
 #include "heed/core/config.hpp"
 #include "heed/core/inproc_system.hpp"
@@ -72,6 +73,7 @@ TEST(WorldTruthReaders, OnlyTheSimulationReadsTheGroundTruth) {
   planner::PlannerNode planner(system.make_transport("planner"), robot, planner::PlanServiceOptions::from_config(config),
                                planner::PlannerNodeOptions{.worker_thread = false, .costmaps = costmaps});
   controller::ControllerNode controller(system.make_transport("controller"), config);
+  controller::AttentionNode attention(system.make_transport("attention"), config);  // the attention layer alone
   eval::RunObserver observer(system.make_transport("observer"), "pick-and-place", 1, eval::Expectations{}, 10.0);
   eval::McapTrialRecorder recorder(system.make_transport("recorder"));
   web::ServerOptions server_options;
@@ -80,8 +82,8 @@ TEST(WorldTruthReaders, OnlyTheSimulationReadsTheGroundTruth) {
   web::WebServer server(server_options);  // not started: the node only needs it
   web::WebNode web(system.make_transport("web"), server, {"tok", {}, 60.0, "."}, config);
 
-  const std::vector<std::string> nodes = {"twin", "mirror", "perception", "planner", "controller", "observer",
-                                          "recorder", "web"};
+  const std::vector<std::string> nodes = {"twin",      "mirror",   "perception", "planner", "controller",
+                                          "attention", "observer", "recorder",   "web"};
   const std::set<std::string> may_read_truth = {"twin", "mirror", "perception", "observer", "recorder", "web"};
   std::set<std::string> truth_readers;
   for (const auto& node : nodes) {
@@ -93,6 +95,7 @@ TEST(WorldTruthReaders, OnlyTheSimulationReadsTheGroundTruth) {
   for (const auto& node : truth_readers) EXPECT_TRUE(may_read_truth.contains(node)) << node << " reads WorldTruth";
   EXPECT_FALSE(truth_readers.contains("planner"));
   EXPECT_FALSE(truth_readers.contains("controller"));
+  EXPECT_FALSE(truth_readers.contains("attention"));
   // ... and those that judge or show the simulation, or simulate the sensors, do.
   EXPECT_TRUE(truth_readers.contains("perception"));  // the simulated sensors' input
   EXPECT_TRUE(truth_readers.contains("observer"));
