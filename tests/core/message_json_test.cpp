@@ -171,6 +171,7 @@ TEST(MessageJson, RandomSpatialFactsRoundTrip) {
       HumanFacts h;
       h.id = "h" + std::to_string(i);
       h.tracked = rng() % 2 != 0;
+      h.last_seen_ns = static_cast<std::int64_t>(rng() >> 2);
       h.distance_human_robot = u(rng);
       h.hands[1].reach_cost = u(rng);
       h.hands[0].holding = "x";
@@ -179,6 +180,7 @@ TEST(MessageJson, RandomSpatialFactsRoundTrip) {
     f.objects.push_back({"o", true, {{u(rng), u(rng), u(rng)}, {0, 0, 0, 1}}, ObjectShape::Cylinder,
                          {u(rng), u(rng), u(rng)}, {}, u(rng), u(rng), ""});
     f.targets.push_back({"basket", {}, u(rng), u(rng)});
+    f.fixtures.push_back({"table", "table", {{u(rng), u(rng), u(rng)}, {0, 0, 0, 1}}, {u(rng), u(rng), u(rng)}});
     const json j = f;
     const auto back = json::parse(j.dump()).get<SpatialFacts>();
     ASSERT_EQ(json(back), j);
