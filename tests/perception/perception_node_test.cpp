@@ -225,8 +225,11 @@ TEST(PerceptionNode, APersonLostKeepsTheLastMeasuredPelvisAndItsTime) {
   const double last_seen = static_cast<double>(lost.last_seen_ns) * 1e-9;
   std::printf("lost at y = %.2f m, t = %.3f s (the cone's edge: %.2f m, %.3f s)\n", lost.pelvis[1], last_seen, y_exit,
               t_exit);
-  EXPECT_NEAR(last_seen, t_exit, 0.06);
-  EXPECT_NEAR(lost.pelvis[1], y_exit, 0.25);
+  // The last frame in view (30 Hz; a frame may drop out): within three frames of the
+  // exit, and the pelvis where the walk had brought it then.
+  EXPECT_LE(last_seen, t_exit);
+  EXPECT_GE(last_seen, t_exit - 3.0 / 30.0);
+  EXPECT_NEAR(lost.pelvis[1], -1.0 + 4.0 * last_seen, 0.1);
   EXPECT_NEAR(lost.pelvis[0], 1.6, 0.1);
   EXPECT_DOUBLE_EQ(lost.pelvis_velocity[0], 0.0);
   // While tracked, last_seen_ns follows the measurements (the tracker's latency behind).
