@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <queue>
+#include <utility>
 
 #include <Eigen/Geometry>
 
@@ -122,31 +124,62 @@ void UnseenPeople::update(double now_s, const msg::SpatialFacts& facts, const mo
   if (!p_.enabled) return;
   const Eigen::Vector2d base2(robot_base.x(), robot_base.y()), tcp2(tcp.x(), tcp.y());
 
-  // Lost people: the region they may be in, less what the sensors see free.
+  // Lost people: where they may have walked since, through what no sensor sees.
   for (const msg::HumanFacts& h : facts.humans) {
     if (h.tracked || h.last_seen_ns <= 0) continue;
     const double radius = p_.speed_mps * std::max(0.0, now_s - static_cast<double>(h.last_seen_ns) * 1e-9);
-    const int rings_wanted = static_cast<int>(std::ceil(radius / p_.sample_step_m));
-    const int rings = std::min(std::max(rings_wanted, 0), std::max(p_.max_rings, 1));
-    const double step = rings > 0 ? radius / rings : p_.sample_step_m;
+    const double step = std::max(p_.sample_step_m, radius / std::max(p_.max_rings, 1));
+    const int half = static_cast<int>(std::ceil(radius / step));
+    const int side = 2 * half + 1;
     const Eigen::Vector2d centre(h.pelvis[0], h.pelvis[1]);
+    const auto at = [&](int i, int j) { return Eigen::Vector2d(centre + step * Eigen::Vector2d(i - half, j - half)); };
+    // Shortest 8-connected paths (octile steps) from the last pelvis through cells no
+    // sensor sees free; an octile length is at most kOctile times the straight one.
+    constexpr double kOctile = 1.0824;  // sqrt(4 - 2 sqrt 2)
+    const double reach = radius * kOctile + 1e-9;
+    std::vector<double> dist(static_cast<std::size_t>(side * side), std::numeric_limits<double>::infinity());
+    std::vector<std::int8_t> unseen_cell(static_cast<std::size_t>(side * side), -1);  // -1: not yet judged
+    const auto cell = [&](int i, int j) { return static_cast<std::size_t>(i * side + j); };
+    const auto unseen_at = [&](int i, int j) {
+      auto& u = unseen_cell[cell(i, j)];
+      if (u < 0) {
+        const Eigen::Vector2d x = at(i, j);
+        u = seen_free(Eigen::Vector3d(x.x(), x.y(), h.pelvis[2]), now_s) ? 0 : 1;
+      }
+      return u == 1;
+    };
+    using Entry = std::pair<double, int>;
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+    dist[cell(half, half)] = 0.0;
+    open.push({0.0, half * side + half});
     double best = std::numeric_limits<double>::infinity();
     Eigen::Vector2d best_at = centre;
-    for (int k = 0; k <= rings; ++k) {
-      const double rho = k * step;
-      const int n = k == 0 ? 1 : static_cast<int>(std::ceil(2.0 * std::numbers::pi * rho / step));
-      for (int j = 0; j < n; ++j) {
-        const double a = 2.0 * std::numbers::pi * j / n;
-        const Eigen::Vector2d x = centre + rho * Eigen::Vector2d(std::cos(a), std::sin(a));
-        if (seen_free(Eigen::Vector3d(x.x(), x.y(), h.pelvis[2]), now_s)) continue;
-        const double d = segment_distance(x, base2, tcp2);
-        if (d < best) {
-          best = d;
+    while (!open.empty()) {
+      const auto [d, index] = open.top();
+      open.pop();
+      const int i = index / side, j = index % side;
+      if (d > dist[cell(i, j)]) continue;
+      if (unseen_at(i, j)) {
+        const Eigen::Vector2d x = at(i, j);
+        const double to_robot = segment_distance(x, base2, tcp2);
+        if (to_robot < best) {
+          best = to_robot;
           best_at = x;
         }
+      } else if (i != half || j != half) {
+        continue;  // seen free: nobody walks through it unseen
       }
+      for (int di = -1; di <= 1; ++di)
+        for (int dj = -1; dj <= 1; ++dj) {
+          const int ni = i + di, nj = j + dj;
+          if ((di == 0 && dj == 0) || ni < 0 || nj < 0 || ni >= side || nj >= side) continue;
+          const double nd = d + step * ((di != 0 && dj != 0) ? std::numbers::sqrt2 : 1.0);
+          if (nd > reach || nd >= dist[cell(ni, nj)] || !unseen_at(ni, nj)) continue;
+          dist[cell(ni, nj)] = nd;
+          open.push({nd, ni * side + nj});
+        }
     }
-    if (!std::isfinite(best)) continue;  // every place they could be is seen free
+    if (!std::isfinite(best)) continue;  // every place they could have gone is seen free
     UnseenSource s;
     s.kind = UnseenSource::Kind::Lost;
     s.id = h.id;

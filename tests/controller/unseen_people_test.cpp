@@ -98,12 +98,21 @@ TEST_F(UnseenPeopleTest, ALostPersonsRegionGrowsAtTheUnseenSpeedFromTheLastPelvi
 
 TEST_F(UnseenPeopleTest, WhatTheCameraOrTheScannerSeesFreeIsOutOfTheRegion) {
   UnseenPeople unseen(robot, kinematics, params);
-  // Lost 2.5 m in front, inside the camera's cone: 1 s later the whole region (1.6 m)
-  // is still inside the cone, where the tracker would see them; nothing unseen.
+  // Lost 2.5 m in front, inside the camera's cone: wherever they walked from there,
+  // the tracker would have seen them; nothing unseen, however long ago.
   const auto facts = lost_at(2.5, 0.0);
   EXPECT_TRUE(update(unseen, 2.0, facts).empty());
-  // Later the region leaves the cone: a part of it is unseen again.
-  EXPECT_FALSE(update(unseen, 4.0, facts).empty());
+  EXPECT_TRUE(update(unseen, 6.0, facts).empty());
+  // Lost just outside the cone, beside the robot: they may be anywhere outside it that
+  // they could have walked to; inside it they would be seen.
+  const auto beside = lost_at(0.0, 1.3);
+  const auto out = update(unseen, 2.0, beside);
+  ASSERT_EQ(out.size(), 1u);
+  const Eigen::Vector3d where = out[0].body.a;
+  std::printf("lost beside the robot 1 s ago: stands for them at (%.2f, %.2f), separation %.3f m\n", where.x(),
+              where.y(), out[0].separation_m);
+  EXPECT_FALSE(perception::in_field_of_view(params.camera, params.camera_fov_deg, params.camera_range_m, where));
+  EXPECT_LE((where.head<2>() - Eigen::Vector2d(0.0, 1.3)).norm(), params.speed_mps * 1.0 * 1.09 + 0.2);
   // Lost behind the robot, but the scanner sees free space all around: nobody there.
   const auto behind = lost_at(-2.0, 0.0);
   unseen.on_scan(scan_with(1.45, {}));

@@ -7,18 +7,19 @@
 // safety.unseen.speed_mps), whatever they were last measured doing:
 //
 //  * Lost people. A person perception once tracked and has now lost (SpatialFacts:
-//    tracked false, last_seen_ns > 0) may be anywhere within speed·(now − last seen)
-//    of their last measured pelvis, except where a sensor sees there is nobody: inside
-//    the skeleton tracker's field of view and range (it would track them there), or
-//    where every safety-scanner beam across the disc of association_m about that
-//    pelvis passes beyond it (their legs would return one).
-//    The region is sampled on rings about the last pelvis (spacing the larger of
-//    sample_step_m and its radius / max_rings); the sample not seen free that is
-//    nearest to the robot stands for the person: a vertical column from the floor to
-//    body_height_m, of radius reach_m (how far an unseen body reaches about its
-//    pelvis) plus the sampling step, whose exact distance to the robot (FCL,
-//    perception::BodyDistance) is the separation. It stays until the person is
-//    tracked again.
+//    tracked false, last_seen_ns > 0) may have walked speed·(now − last seen) from
+//    their last measured pelvis, but only through places no sensor sees free: outside
+//    the skeleton tracker's field of view and range (it would track them there), and
+//    where some safety-scanner beam across the disc of association_m about that place
+//    stops short of it (their legs would return one). The region is that geodesic
+//    disc on a grid about the last pelvis (spacing the larger of sample_step_m and its
+//    radius / max_rings; shortest 8-connected paths, their lengths allowed the octile
+//    metric's excess over the straight line). Its cell nearest to the robot stands
+//    for the person: a vertical column from the floor to body_height_m, of radius
+//    reach_m (how far an unseen body reaches about its pelvis) plus the grid spacing,
+//    whose exact distance to the robot (FCL, perception::BodyDistance) is the
+//    separation. The sensors' view is taken as it is now. It stays until the person
+//    is tracked again.
 //  * Scanner returns. Every return of the last safety scan (no older than
 //    safety.scanner.timeout_s) that is neither on a fixture of the cell map (its box
 //    in the scan plane, grown by fixture_margin_m) nor within association_m of a
