@@ -22,6 +22,7 @@ UnseenParameters UnseenParameters::from_config(const config::Config& c) {
   p.sample_step_m = c.number("safety.unseen.sample_step_m");
   p.max_rings = static_cast<int>(c.integer("safety.unseen.max_rings"));
   p.association_m = c.number("safety.scanner.association_m");
+  p.body_radius_m = c.number("safety.scanner.body_radius_m");
   p.fixture_margin_m = c.number("safety.scanner.fixture_margin_m");
   p.cluster_gap_m = c.number("safety.scanner.cluster_gap_m");
   p.scan_timeout_s = c.number("safety.scanner.timeout_s");
@@ -84,14 +85,14 @@ bool UnseenPeople::seen_free(const Eigen::Vector3d& p, double now_s) const {
   if (!scan_fresh(now_s)) return false;
   const Eigen::Vector2d d(p.x() - scan_.origin[0], p.y() - scan_.origin[1]);
   const double range = d.norm();
-  if (range + p_.association_m >= scan_.range_max) return false;
-  // The legs of a person whose pelvis is at p are within association_m of it: every
+  if (range + p_.body_radius_m >= scan_.range_max) return false;
+  // The legs of a person whose pelvis is at p are within body_radius_m of it: every
   // beam across that disc must pass beyond it.
   const double angle = std::atan2(d.y(), d.x());
   const long beam = std::lround((angle - scan_.angle_min) / scan_.angle_increment);
-  const double half_width = range > p_.association_m ? std::asin(p_.association_m / range) : std::numbers::pi;
+  const double half_width = range > p_.body_radius_m ? std::asin(p_.body_radius_m / range) : std::numbers::pi;
   const long k = static_cast<long>(std::ceil(half_width / scan_.angle_increment));
-  return least_range(beam - k, beam + k) > range + p_.association_m;
+  return least_range(beam - k, beam + k) > range + p_.body_radius_m;
 }
 
 geometry::Capsule UnseenPeople::column(const Eigen::Vector2d& at, double radius) const {
@@ -175,6 +176,16 @@ void UnseenPeople::update(double now_s, const msg::SpatialFacts& facts, const mo
           if ((di == 0 && dj == 0) || ni < 0 || nj < 0 || ni >= side || nj >= side) continue;
           const double nd = d + step * ((di != 0 && dj != 0) ? std::numbers::sqrt2 : 1.0);
           if (nd > reach || nd >= dist[cell(ni, nj)] || !unseen_at(ni, nj)) continue;
+          // The step itself, sampled at sample_step_m, must stay unseen: no slipping
+          // through a strip the sensors see that is narrower than the grid.
+          const Eigen::Vector2d from = at(i, j), to = at(ni, nj);
+          const int samples = static_cast<int>(std::ceil((to - from).norm() / p_.sample_step_m));
+          bool hidden = true;
+          for (int k = 1; k < samples && hidden; ++k) {
+            const Eigen::Vector2d x = from + (to - from) * (static_cast<double>(k) / samples);
+            hidden = !seen_free(Eigen::Vector3d(x.x(), x.y(), h.pelvis[2]), now_s);
+          }
+          if (!hidden) continue;
           dist[cell(ni, nj)] = nd;
           open.push({nd, ni * side + nj});
         }

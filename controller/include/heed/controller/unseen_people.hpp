@@ -10,11 +10,12 @@
 //    tracked false, last_seen_ns > 0) may have walked speed·(now − last seen) from
 //    their last measured pelvis, but only through places no sensor sees free: outside
 //    the skeleton tracker's field of view and range (it would track them there), and
-//    where some safety-scanner beam across the disc of association_m about that place
+//    where some safety-scanner beam across the disc of body_radius_m about that place
 //    stops short of it (their legs would return one). The region is that geodesic
 //    disc on a grid about the last pelvis (spacing the larger of sample_step_m and its
 //    radius / max_rings; shortest 8-connected paths, their lengths allowed the octile
-//    metric's excess over the straight line). Its cell nearest to the robot stands
+//    metric's excess over the straight line; each step sampled at sample_step_m, so
+//    that nobody slips through a seen strip narrower than the grid). Its cell nearest to the robot stands
 //    for the person: a vertical column from the floor to body_height_m, of radius
 //    reach_m (how far an unseen body reaches about its pelvis) plus the grid spacing,
 //    whose exact distance to the robot (FCL, perception::BodyDistance) is the
@@ -55,6 +56,7 @@ struct UnseenParameters {
   double sample_step_m = 0.1;      // safety.unseen.sample_step_m
   int max_rings = 20;              // safety.unseen.max_rings
   double association_m = 0.5;      // safety.scanner.association_m
+  double body_radius_m = 0.25;     // safety.scanner.body_radius_m
   double fixture_margin_m = 0.05;  // safety.scanner.fixture_margin_m
   double cluster_gap_m = 0.2;      // safety.scanner.cluster_gap_m
   double scan_timeout_s = 0.2;     // safety.scanner.timeout_s
