@@ -75,6 +75,7 @@ TEST(WorldTruthReaders, OnlyTheSimulationReadsTheGroundTruth) {
   controller::ControllerNode controller(system.make_transport("controller"), config);
   controller::AttentionNode attention(system.make_transport("attention"), config);  // the attention layer alone
   eval::RunObserver observer(system.make_transport("observer"), "pick-and-place", 1, eval::Expectations{}, 10.0);
+  observer.enable_safety(config);  // as every run does: contacts judged on the truth
   eval::McapTrialRecorder recorder(system.make_transport("recorder"));
   web::ServerOptions server_options;
   server_options.http_port = 0;
