@@ -99,10 +99,13 @@ HEED_DESCRIBE(GripperCommand, F(stamp_ns), F(action), F(source));
 HEED_DESCRIBE(HumanJoint, F(name), F(position));
 HEED_DESCRIBE(HumanTruth, F(id), F(pelvis), F(pelvis_velocity), F(head), F(gaze), F(hands),
               F(hand_velocity), F(hand_holding), F(joints));
-HEED_DESCRIBE(ObjectTruth, F(id), F(shape), F(size), F(pose), F(velocity), F(holder));
+HEED_DESCRIBE(ObjectTruth, F(id), F(shape), F(size), F(pose), F(velocity), F(holder), F(mass));
 HEED_DESCRIBE(FixtureTruth, F(id), F(kind), F(pose), F(size));
+HEED_DESCRIBE(ContactTruth, F(human), F(segment), F(robot_link), F(object), F(position), F(normal), F(depth),
+              F(segment_radius),
+              F(human_velocity), F(began_ns));
 HEED_DESCRIBE(WorldTruth, F(stamp_ns), F(scenario), F(humans), F(objects), F(fixtures),
-              F(robot_links));
+              F(robot_links), F(contacts));
 HEED_DESCRIBE(HumanSkeleton, F(stamp_ns), F(id), F(tracked), F(joints), F(gaze));
 HEED_DESCRIBE(ObjectPose, F(stamp_ns), F(id), F(visible), F(pose), F(shape), F(size));
 HEED_DESCRIBE(HandFacts, F(position), F(velocity), F(reach_cost), F(distance_to_ee), F(holding));
@@ -227,6 +230,7 @@ HEED_STRUCT_JSON(HumanJoint)
 HEED_STRUCT_JSON(HumanTruth)
 HEED_STRUCT_JSON(ObjectTruth)
 HEED_STRUCT_JSON(FixtureTruth)
+HEED_STRUCT_JSON(ContactTruth)
 HEED_STRUCT_JSON(HandFacts)
 HEED_STRUCT_JSON(HumanFacts)
 HEED_STRUCT_JSON(ObjectFacts)

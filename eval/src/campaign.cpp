@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <limits>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -188,7 +189,27 @@ void read_outcome(TrialOutcome& o) {
       o.activations[static_cast<std::size_t>(b)] =
           r["activations"].value(std::string(msg::behaviour_name(static_cast<msg::BehaviourId>(b))), std::int64_t{0});
   if (r.contains("min_separation_m") && r["min_separation_m"].is_number()) o.min_separation_m = r["min_separation_m"].get<double>();
-  o.contacts = r.value("moving_contacts", r.value("contacts", std::int64_t{0}));
+  o.contacts = r.value("pfl_violations", r.value("contacts", std::int64_t{0}));
+  if (r.contains("contacts_pfl") && r["contacts_pfl"].is_array())
+    for (const auto& c : r["contacts_pfl"]) {
+      TrialOutcome::PflContact p;
+      p.human = c.value("human", "");
+      p.segment = c.value("segment", "");
+      p.region = c.value("region", "");
+      p.by = c.value("object", "").empty() ? c.value("robot_link", "") : c.value("object", "");
+      p.kind = c.value("kind", "");
+      p.began_s = c.value("began_s", 0.0);
+      p.relative_speed_mps = c.value("relative_speed_mps", 0.0);
+      const auto number_or_inf = [&](const char* key) {
+        return c.contains(key) && c[key].is_number() ? c[key].get<double>() : std::numeric_limits<double>::infinity();
+      };
+      p.robot_mass_kg = number_or_inf("robot_mass_kg");
+      p.energy_j = c.value("energy_j", 0.0);
+      p.permissible_energy_j = c.value("permissible_energy_j", 0.0);
+      p.ratio = number_or_inf("ratio");
+      p.permitted = c.value("permitted", true);
+      o.pfl_contacts.push_back(std::move(p));
+    }
   o.touches_at_rest = r.value("touches_at_rest", std::int64_t{0});
   o.mcap_messages = r.value("mcap_messages", std::int64_t{0});
   o.task_switches = r.value("task_switches", std::int64_t{0});

@@ -267,6 +267,84 @@ std::string mcap_paragraph(const json& m) {
 
 // --- the raw CSV ----------------------------------------------------------------------
 
+// --- contacts judged by ISO/TS 15066 (power and force limiting) ---------------------------
+
+std::string ratio_text(double r) { return std::isfinite(r) ? fmt(r, 3) : "∞"; }
+
+// Per body region: the contacts, how many were permitted, the highest ratio of energy
+// to the region's permissible transient energy; then every violation with its run,
+// seed and replay command (RunObserver, pfl_judge.hpp).
+std::vector<Section> pfl_sections(const std::vector<const TrialOutcome*>& runs) {
+  struct Region {
+    std::size_t contacts = 0, permitted = 0, clamping = 0;
+    double max_ratio = 0;
+  };
+  std::map<std::string, Region> regions;
+  Table violations{{"run", "seed", "region", "contact", "kind", "v_rel m/s", "m_R kg", "E J", "E_max J", "ratio", "replay"}};
+  for (const auto* o : runs)
+    for (const auto& c : o->pfl_contacts) {
+      Region& r = regions[c.region];
+      ++r.contacts;
+      if (c.permitted) ++r.permitted;
+      if (c.kind == "quasi_static") ++r.clamping;
+      r.max_ratio = std::max(r.max_ratio, c.ratio);
+      if (!c.permitted)
+        violations.rows.push_back({o->job.name, std::to_string(o->job.seed), c.region,
+                                   c.human + " " + c.segment + " by " + c.by + " at " + fmt(c.began_s, 3) + " s", c.kind,
+                                   fmt(c.relative_speed_mps, 3), std::isfinite(c.robot_mass_kg) ? fmt(c.robot_mass_kg, 2) : "∞",
+                                   fmt(c.energy_j, 4), fmt(c.permissible_energy_j, 4), ratio_text(c.ratio),
+                                   "`" + replay_command(*o) + "`"});
+    }
+  Section s{"Contacts judged by ISO/TS 15066"};
+  s.paragraphs.push_back(
+      "Every true contact of a person with the arm or the object it holds (the twin's Bullet contact points), "
+      "judged by power and force limiting (ISO/TS 15066:2016 Annex A; docs/handover.md): the energy ½ μ v_rel² "
+      "against the body region's permissible transient energy F²/(2k), μ from the region's mass and the robot's "
+      "effective mass along the contact normal (the URDF's mass matrix). A contact within its limit is permitted; "
+      "a clamping (quasi-static) contact, or one beyond the limit, is a violation and fails its run.");
+  Table t{{"body region", "contacts", "permitted", "clamping", "highest ratio"}};
+  for (const auto& [name, r] : regions)
+    t.rows.push_back({name, std::to_string(r.contacts), std::to_string(r.permitted), std::to_string(r.clamping),
+                      ratio_text(r.max_ratio)});
+  if (t.rows.empty()) s.paragraphs.push_back("No contact in these runs.");
+  else s.table = t;
+  Section v{"ISO/TS 15066 violations"};
+  if (violations.rows.empty()) {
+    v.paragraphs.push_back("None.");
+  } else {
+    v.paragraphs.push_back(std::to_string(violations.rows.size()) +
+                           " contact(s) clamping or beyond the region's limit, each with the command that replays its run.");
+    v.table = violations;
+  }
+  return {s, v};
+}
+
+// The same for summary.json.
+json pfl_json(const std::vector<const TrialOutcome*>& runs) {
+  json regions = json::object(), violations = json::array();
+  const auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  double max_ratio = 0;
+  std::size_t contacts = 0;
+  for (const auto* o : runs)
+    for (const auto& c : o->pfl_contacts) {
+      ++contacts;
+      max_ratio = std::max(max_ratio, c.ratio);
+      json& r = regions[c.region];
+      if (r.is_null()) r = {{"contacts", 0}, {"permitted", 0}, {"max_ratio", 0.0}};
+      r["contacts"] = r["contacts"].get<int>() + 1;
+      if (c.permitted) r["permitted"] = r["permitted"].get<int>() + 1;
+      if (!r["max_ratio"].is_null() && (!std::isfinite(c.ratio) || c.ratio > r["max_ratio"].get<double>()))
+        r["max_ratio"] = finite(c.ratio);
+      if (!c.permitted)
+        violations.push_back({{"run", o->job.name}, {"seed", o->job.seed}, {"region", c.region}, {"human", c.human},
+                              {"segment", c.segment}, {"by", c.by}, {"kind", c.kind}, {"began_s", c.began_s},
+                              {"relative_speed_mps", c.relative_speed_mps}, {"robot_mass_kg", finite(c.robot_mass_kg)},
+                              {"energy_j", c.energy_j}, {"permissible_energy_j", c.permissible_energy_j},
+                              {"ratio", finite(c.ratio)}, {"replay", replay_command(*o)}});
+    }
+  return {{"contacts", contacts}, {"max_ratio", finite(max_ratio)}, {"regions", regions}, {"violations", violations}};
+}
+
 std::string trials_csv(const std::vector<const TrialOutcome*>& runs) {
   std::ostringstream o;
   o << "name,participant,phase,trial,mode,seed,success,failure,sim_s,wall_s,phase_entered,phase_completed,"
@@ -633,6 +711,7 @@ std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
                            "`scenarios/*.json` (each trial's scenario), `mcap/*.mcap` (each run's topics).");
     doc.push_back(s);
   }
+  for (auto& section : pfl_sections(all)) doc.push_back(std::move(section));
   const json mcap = mcap_json(all);
   {
     Section s{"Runs"};
@@ -689,6 +768,7 @@ std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
                {"simulated_s", sim},
                {"sim_s_per_wall_s_of_a_run", sim / std::max(1e-9, child_wall)},
                {"phases", c.phases},
+               {"pfl", pfl_json(all)},
                {"mcap", mcap}};
   json paper = json::object();
   for (const auto& p : kPaper)
@@ -772,7 +852,7 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
                            " runs per minute, " + fmt(sim / std::max(1e-9, child_wall), 1) + " simulated s per wall s of a run.");
     Table t{{"figure", "value"}};
     const Stat st = stat(seps), fst = stat(free_seps);
-    t.rows = {{"contacts with the arm moving (must be 0)", std::to_string(contacts)},
+    t.rows = {{"contacts beyond ISO/TS 15066's limits or clamping (must be 0)", std::to_string(contacts)},
               {"runs with a contact", std::to_string(with_contact)},
               {"touches of the arm at rest (a person moving into it, < 0.05 m/s)", std::to_string(touches)},
               {"runs with a touch at rest", std::to_string(with_touch)},
@@ -862,6 +942,7 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
     }
     doc.push_back(s);
   }
+  for (auto& section : pfl_sections(all)) doc.push_back(std::move(section));
   const json mcap = mcap_json(all);
   {
     const auto para = mcap_paragraph(mcap);
@@ -909,6 +990,7 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
                {"runs_with_protective_stop", with_stop},
                {"families", families},
                {"failures_by_reason", reasons},
+               {"pfl", pfl_json(all)},
                {"mcap", mcap},
                {"failed_runs", failed}};
   if (!write_text(out / "summary.json", summary.dump(2) + "\n")) return "cannot write summary.json";

@@ -12,6 +12,7 @@
 #include "heed/core/kinematics.hpp"
 #include "heed/core/robot_model.hpp"
 #include "heed/eval/iso_ts_15066.hpp"
+#include "heed/eval/pfl_judge.hpp"
 #include "heed/perception/body_distance.hpp"
 #include "heed/perception/human_view.hpp"
 
@@ -91,6 +92,7 @@ struct RunObserver::Safety {
   model::RobotModel robot;
   model::ArmKinematics kinematics;
   SsmParameters ssm;
+  PflJudge pfl;  // every true contact by ISO/TS 15066's body-region limits
   perception::BodyDistance body;
   model::JointVector lower, upper, velocity_max;
   double allowed_stop_s;
@@ -128,6 +130,7 @@ struct RunObserver::Safety {
       : robot(model::RobotModel::load_default()),
         kinematics(robot),
         ssm(c),
+        pfl(c, robot, kinematics),
         body(robot, kinematics),
         lower(robot.lower_limits()),
         upper(robot.upper_limits()),
@@ -300,6 +303,7 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
   Safety& s = *checker_;
   if (!s.have_joints) return;
   const double t = static_cast<double>(w.stamp_ns) * 1e-9;
+  s.pfl.observe(w, s.joints);
   const model::JointVector q = to_joints(s.joints.position);
   const Eigen::Vector3d ee = s.kinematics.tcp_pose(q).translation();
   perception::HeldObject held;
@@ -626,8 +630,13 @@ std::string RunObserver::failure() const {
   }
   if (!failures_.empty()) why.push_back("task failed: " + failures_.front());
   const double max_contacts = expect_.max_contacts.value_or(0.0);
-  if (static_cast<double>(moving_contacts()) > max_contacts)
-    why.push_back(std::to_string(moving_contacts()) + " contact(s) with a human");
+  if (static_cast<double>(failing_contacts()) > max_contacts) {
+    if (checker_)
+      why.push_back(std::to_string(failing_contacts()) + " contact(s) beyond ISO/TS 15066's limits, first " +
+                    checker_->pfl.first_violation());
+    else
+      why.push_back(std::to_string(failing_contacts()) + " contact(s) with a human");
+  }
   if (expect_.min_separation_m && min_separation_ < *expect_.min_separation_m)
     why.push_back("minimum separation " + std::to_string(min_separation_) + " m < expected " +
                   std::to_string(*expect_.min_separation_m) + " m");
@@ -663,10 +672,14 @@ std::vector<std::string> RunObserver::safety_failures() const {
   return why;
 }
 
+std::int64_t RunObserver::failing_contacts() const {
+  return checker_ ? checker_->pfl.violations() : contacts_;
+}
+
 bool RunObserver::success() const {
   // A safety invariant broken (or a contact) fails the run even when the scenario
   // expects the task to fail.
-  if (!safety_failures().empty() || moving_contacts() > static_cast<std::int64_t>(expect_.max_contacts.value_or(0.0)))
+  if (!safety_failures().empty() || failing_contacts() > static_cast<std::int64_t>(expect_.max_contacts.value_or(0.0)))
     return false;
   const bool ok = failure().empty();
   return expect_.success.value_or(true) ? ok : !ok;
@@ -717,13 +730,41 @@ std::string RunObserver::json() const {
            {"contacts_ee_moving", contacts_ee_moving_},
            {"contact_ee_speeds_mps", contact_ee_speeds_mps_},
            {"touches_at_rest", touches_at_rest_},
-           {"moving_contacts", moving_contacts()},
+           {"pfl_violations", failing_contacts()},
            {"perceived_contacts", perceived_contacts_},
            {"task_switches", task_switches_},
            {"failure", why.empty() ? json(nullptr) : json(why)}};
   json left = json::array();
   for (const auto& [id, t] : left_) left.push_back({{"id", id}, {"t_s", t}});
   out["humans_left"] = left;
+  // Every true contact judged by ISO/TS 15066 (pfl_judge.hpp); a ratio or the highest
+  // one is null where it is infinite (a region without a permitted transient contact).
+  if (checker_) {
+    const auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+    json pfl = json::array();
+    for (const auto& c : checker_->pfl.contacts())
+      pfl.push_back({{"human", c.human},
+                     {"segment", c.segment},
+                     {"region", c.region},
+                     {"robot_link", c.robot_link},
+                     {"object", c.object},
+                     {"began_s", c.began_s},
+                     {"at_s", c.at_s},
+                     {"kind", c.quasi_static ? "quasi_static" : "transient"},
+                     {"trapped_by", c.trapped_by},
+                     {"relative_speed_mps", c.relative_speed_mps},
+                     {"robot_speed_mps", c.robot_speed_mps},
+                     {"human_speed_mps", c.human_speed_mps},
+                     {"robot_mass_kg", finite(c.robot_mass_kg)},
+                     {"human_mass_kg", c.human_mass_kg},
+                     {"reduced_mass_kg", c.reduced_mass_kg},
+                     {"energy_j", c.energy_j},
+                     {"permissible_energy_j", c.permissible_energy_j},
+                     {"ratio", finite(c.ratio)},
+                     {"permitted", c.permitted()}});
+    out["contacts_pfl"] = pfl;
+    out["pfl_max_ratio"] = finite(checker_->pfl.max_ratio());
+  }
   // The objects where the last WorldTruth saw them (with enable_safety): the DDS and
   // in-process runs of one seed are compared on them (tests/cli/dds_vs_inproc_test).
   json objects = json::array();

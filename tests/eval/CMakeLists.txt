@@ -32,3 +32,7 @@ add_test(NAME eval_junit_shards
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/junit_shards_test.sh $<TARGET_FILE:heed> ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/junit.xsd)
 set_tests_properties(eval_junit_shards PROPERTIES TIMEOUT 1200 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+
+# The PFL judge of contacts: worked examples from ISO/TS 15066's formulas, and
+# WorldTruth contacts judged with the URDF's kinematics and mass matrix (unit).
+heed_test(NAME eval_pfl_judge SOURCES pfl_judge_test.cpp DEPS heed::eval)

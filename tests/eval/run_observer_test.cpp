@@ -3,8 +3,9 @@
 // perceived_contacts: a tracker outlier is not a contact, and a touch the tracker
 // misses is one. The handover case (a hand at the gripper that holds the object) is
 // judged from the true hands. A person moving into the arm at rest (stopped, or
-// stopping in a protective stop, slower than 0.05 m/s) is a touch at rest, counted apart
-// and not failing the run; a touch of the arm moving is a contact and fails it.
+// stopping in a protective stop, slower than 0.05 m/s) is a touch at rest, counted
+// apart. Whether a contact fails the run is ISO/TS 15066's verdict on the twin's true
+// contacts (WorldTruth's `contacts`): within the region's limit it is permitted.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -50,6 +51,7 @@ struct Step {
   bool gripper_holding = false;
   double ee_speed_mps = 0.0;  // the arm turns about joint 1 this fast at the tcp (measured and commanded)
   bool stop_demanded = false;  // the controller's separation monitor demands a protective stop
+  std::vector<msg::ContactTruth> contacts;  // the twin's true contacts of this step
 };
 
 // Plays `steps` 10 ms apart (joints, truth, facts, then a clock) to an observer with
@@ -91,6 +93,7 @@ nlohmann::json observe(const World& w, const std::vector<Step>& steps) {
     msg::WorldTruth wt;
     wt.stamp_ns = t;
     wt.humans = {s.truth};
+    wt.contacts = s.contacts;
     truth.publish(wt);
     msg::SpatialFacts f;
     f.stamp_ns = t;
@@ -144,7 +147,7 @@ TEST(RunObserver, AHandAtTheHoldingGripperIsTheHandoverNotAContact) {
   EXPECT_EQ(observe(w, {{taking, 0.5, false}, {taking, 0.5, false}})["contacts"], 1);
 }
 
-TEST(RunObserver, ATouchOfTheArmAtRestIsCountedApartAndTheArmMovingIsAContact) {
+TEST(RunObserver, ATouchOfTheArmAtRestIsCountedApart) {
   const World w;
   const auto inside = w.person(w.tcp.x(), w.tcp.y());
   const auto away = w.person(2.5, 0.0);
@@ -152,26 +155,62 @@ TEST(RunObserver, ATouchOfTheArmAtRestIsCountedApartAndTheArmMovingIsAContact) {
   auto r = observe(w, {{away}, {inside}});
   EXPECT_EQ(r["contacts"], 1) << r.dump();
   EXPECT_EQ(r["touches_at_rest"], 1);
-  EXPECT_EQ(r["moving_contacts"], 0);
   EXPECT_TRUE(r["success"].get<bool>());
-  // The arm moving at 0.2 m/s: a contact, and the run fails.
+  // The arm moving at 0.2 m/s: not a touch at rest.
   r = observe(w, {{away, 0.5, false, 0.2}, {inside, 0.5, false, 0.2}});
   EXPECT_EQ(r["touches_at_rest"], 0) << r.dump();
-  EXPECT_EQ(r["moving_contacts"], 1);
   EXPECT_NEAR(r["contact_ee_speeds_mps"][0].get<double>(), 0.2, 1e-6);
-  EXPECT_FALSE(r["success"].get<bool>());
-  // Slow (0.02 m/s) but with no protective stop demanded: the arm is moving into the
-  // person, a contact.
-  r = observe(w, {{away, 0.5, false, 0.02}, {inside, 0.5, false, 0.02}});
-  EXPECT_EQ(r["moving_contacts"], 1) << r.dump();
   // As slow, stopping in the protective stop the controller demanded before the touch:
   // a touch at rest.
   r = observe(w, {{away, 0.05, false, 0.02, true}, {inside, 0.05, false, 0.02, true}});
   EXPECT_EQ(r["touches_at_rest"], 1) << r.dump();
-  EXPECT_EQ(r["moving_contacts"], 0);
-  // As slow in the stop, the true end effector at 0.06 m/s: a contact.
-  r = observe(w, {{away, 0.05, false, 0.06, true}, {inside, 0.05, false, 0.06, true}});
-  EXPECT_EQ(r["moving_contacts"], 1) << r.dump();
+}
+
+// The twin's contact of the right hand at the tcp, the normal along the tcp's motion.
+msg::ContactTruth hand_at_tcp(const World& w, const std::string& segment = "right_hand") {
+  msg::ContactTruth c;
+  c.human = "pat";
+  c.segment = segment;
+  c.robot_link = w.robot.link(w.robot.tip_link()).name;
+  c.position = geometry::to_msg(w.tcp);
+  c.normal = geometry::to_msg(Eigen::Vector3d(w.kinematics.tcp_jacobian(w.kinematics.rest_posture()).col(0).head<3>().normalized()));
+  c.segment_radius = 0.04;
+  c.began_ns = 20'000'000;
+  return c;
+}
+
+TEST(RunObserver, AContactFailsTheRunOnlyBeyondItsRegionsLimit) {
+  const World w;
+  const auto inside = w.person(w.tcp.x(), w.tcp.y());
+  const auto away = w.person(2.5, 0.0);
+  // The arm moving into the hand at 0.2 m/s: E <= ½ · 0.6 · 0.04 = 0.012 J, far within
+  // the hand's 0.52 J: a permitted contact; the run succeeds.
+  auto r = observe(w, {{away, 0.5, false, 0.2}, {inside, 0.5, false, 0.2, false, {hand_at_tcp(w)}}});
+  ASSERT_EQ(r["contacts_pfl"].size(), 1u) << r.dump();
+  const auto& c = r["contacts_pfl"][0];
+  EXPECT_EQ(c["region"], "hands_fingers");
+  EXPECT_EQ(c["kind"], "transient");
+  EXPECT_NEAR(c["relative_speed_mps"].get<double>(), 0.2, 1e-6);
+  EXPECT_TRUE(c["permitted"].get<bool>());
+  EXPECT_LT(r["pfl_max_ratio"].get<double>(), 0.03);
+  EXPECT_EQ(r["pfl_violations"], 0);
+  EXPECT_TRUE(r["success"].get<bool>()) << r.dump();
+  // At 2 m/s the energy is at least ½ · 0.5 · 4 = 1 J (μ above 0.5 kg for an arm of
+  // more than 3 kg there): beyond the limit, and the run fails.
+  r = observe(w, {{away, 0.5, false, 2.0}, {inside, 0.5, false, 2.0, false, {hand_at_tcp(w)}}});
+  EXPECT_GT(r["pfl_max_ratio"].get<double>(), 1.0) << r.dump();
+  EXPECT_EQ(r["pfl_violations"], 1);
+  EXPECT_FALSE(r["success"].get<bool>());
+  EXPECT_NE(r["failure"].get<std::string>().find("beyond ISO/TS 15066's limits"), std::string::npos) << r["failure"];
+  // The face touched by a still arm: no transient contact is permitted there.
+  auto head = hand_at_tcp(w, "head");
+  auto facing = inside;
+  facing.head = geometry::to_msg(Eigen::Vector3d(w.tcp + Eigen::Vector3d(0.1, 0, 0)));
+  facing.gaze = {-1, 0, 0};
+  r = observe(w, {{away}, {facing, 0.5, false, 0.0, false, {head}}});
+  EXPECT_EQ(r["contacts_pfl"][0]["region"], "face") << r.dump();
+  EXPECT_TRUE(r["pfl_max_ratio"].is_null());
+  EXPECT_FALSE(r["success"].get<bool>());
 }
 
 }  // namespace

@@ -128,6 +128,7 @@ struct ObjectTruth {
   Pose pose;
   Vec3 velocity{0, 0, 0};
   std::string holder;  // "" on the table, "robot", or "<human id>/left|right"
+  double mass = 0.0;   // kg (the scenario's)
 };
 
 struct FixtureTruth {
@@ -135,6 +136,23 @@ struct FixtureTruth {
   std::string kind;  // "table", "basket"
   Pose pose;
   Vec3 size{0, 0, 0};
+};
+
+// A touch of a human body segment by the robot in the physics (Bullet's contact
+// points between the twin's human capsules and the arm's links or the object the
+// gripper holds), as the twin saw it at its last physics step in contact since the
+// previous WorldTruth. What it means by ISO/TS 15066 is the evaluation's business.
+struct ContactTruth {
+  std::string human;    // HumanTruth::id
+  std::string segment;  // the capsule: heed::model::name(HumanSegment), e.g. "left_hand"
+  std::string robot_link;  // the URDF link touching it (the held object's: the link that holds it)
+  std::string object;      // the held object touching it, "" for a link
+  Vec3 position{0, 0, 0};  // world, midway between the two surfaces
+  Vec3 normal{0, 0, 1};    // unit, from the robot into the human
+  double depth = 0.0;      // m the two overlap (>= 0)
+  double segment_radius = 0.0;   // m, the capsule's (the body part's half thickness)
+  Vec3 human_velocity{0, 0, 0};  // of the human segment's point in contact (m/s)
+  std::int64_t began_ns = 0;     // when this segment began touching this link or object
 };
 
 // Ground truth of the simulated world (simulation only; a real cell has none).
@@ -145,6 +163,7 @@ struct WorldTruth {
   std::vector<ObjectTruth> objects;
   std::vector<FixtureTruth> fixtures;
   std::vector<Pose> robot_links;  // world pose of each arm link, base first
+  std::vector<ContactTruth> contacts;  // robot-human touches since the previous WorldTruth
 };
 
 // --- perception -----------------------------------------------------------------

@@ -66,9 +66,18 @@ struct TrialOutcome {
   std::array<std::int64_t, msg::kBehaviourCount> activations{};
   std::optional<double> min_separation_m;       // perceived c_dist(h, r), handovers' touches as 0
   std::optional<double> min_separation_free_m;  // ground truth, leaving out people handing over
-  // Contacts with the arm moving (must be 0), and touches of the arm at rest by a person
-  // moving into it (RunObserver::contact_began, docs/handover.md), reported apart.
+  // Contacts beyond ISO/TS 15066's limits or clamping (heed run --json's
+  // pfl_violations; must be 0), and the touches of the arm at rest by a person moving
+  // into it outside handovers (RunObserver::contact_began), reported apart.
   std::int64_t contacts = 0, touches_at_rest = 0, task_switches = 0;
+  // Every true contact as the PFL judge saw it (heed run --json's contacts_pfl).
+  struct PflContact {
+    std::string human, segment, region, by, kind;  // by: the robot link or held object
+    double began_s = 0, relative_speed_mps = 0, robot_mass_kg = 0, energy_j = 0, permissible_energy_j = 0;
+    double ratio = 0;  // infinity where the region permits no transient contact
+    bool permitted = true;
+  };
+  std::vector<PflContact> pfl_contacts;
   std::int64_t stop_demands = 0, protective_stop_events = 0;
   bool safety_checked = false, safety_ok = true;
   std::vector<std::string> tasks_completed;

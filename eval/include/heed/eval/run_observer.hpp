@@ -23,10 +23,14 @@
 // The observer is the judge of the controller: it shares no logic with it. With
 // enable_safety() it checks the safety invariants over the run (and a violated one
 // fails the run, whatever the expect block says):
-//  - no contact between robot and human, counted on ground truth: a true body
-//    (WorldTruth's skeleton, heed's capsules) touching the arm or the object it holds,
-//    outside the two handover cases of docs/handover.md (judged from the true hands and
-//    objects); perception's c_dist(h, r) = 0 is reported beside it (perceived_contacts);
+//  - every contact between robot and human within ISO/TS 15066's power and force
+//    limits (pfl_judge.hpp): each of the twin's true contacts (Bullet's contact points
+//    between a body capsule and an arm link or the held object, WorldTruth's
+//    `contacts`), handovers included, is judged by its body region's permissible
+//    transient energy, and none may clamp (`contacts_pfl`, `pfl_max_ratio`); beside
+//    them the touches outside the two handover cases of docs/handover.md are counted
+//    (`contacts`, on the true capsules) and perception's c_dist(h, r) = 0
+//    (perceived_contacts);
 //  - the protective stop the controller's separation monitor demands (SPEC §7; its
 //    verdict is published in AttentionState): while it is demanded, the commanded
 //    end-effector speed (JointCommand, J(q)·q̇) must be 0 once the allowed stopping
@@ -201,11 +205,14 @@ class RunObserver final : public Node {
   // moving into a person, as against a person moving into the robot at rest.
   std::int64_t contacts_ee_moving_ = 0;
   std::vector<double> contact_ee_speeds_mps_;  // the measured EE speed just before each contact
-  // Contacts with the arm at rest (contact_began's rule, docs/handover.md): a person
-  // moving into an arm stopped or stopping. Counted and reported; the others, the arm
-  // moving into a person, fail the run (moving_contacts()).
+  // Of those, touches of the arm at rest (contact_began): a person moving into an arm
+  // stopped or stopping. Reported, not judged: whether a contact fails the run is
+  // ISO/TS 15066's verdict (failing_contacts()).
   std::int64_t touches_at_rest_ = 0;
-  std::int64_t moving_contacts() const { return contacts_ - touches_at_rest_; }
+  // The contacts that fail the run: with the safety checker, every true contact the
+  // PFL judge (pfl_judge.hpp) finds clamping or beyond its body region's limit,
+  // handovers included; without it, every perceived contact.
+  std::int64_t failing_contacts() const;
   // People who were in WorldTruth and are no longer (they walked out), with when.
   std::vector<std::string> present_;
   std::vector<std::pair<std::string, double>> left_;
