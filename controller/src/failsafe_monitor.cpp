@@ -100,6 +100,12 @@ FailsafeStep FailsafeMonitor::step(const msg::Clock& clock) {
 
 void FailsafeMonitor::on_status(Watched stream, const transport::ReaderStatus& status) {
   if (!parameters_.enabled || !realtime_ || paused_) return;
+  // The planner's writers alive again (a restarted process, or a stall that ended):
+  // it can answer; a data stream is back only with its next sample.
+  if (stream == Watched::Planner && status.kind == transport::StatusKind::LivelinessRegained) {
+    on_sample(Watched::Planner);
+    return;
+  }
   const bool missed = status.kind == transport::StatusKind::DeadlineMissed ||
                       (status.kind == transport::StatusKind::LivelinessLost && status.alive_writers == 0);
   if (!missed) return;

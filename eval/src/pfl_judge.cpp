@@ -106,6 +106,10 @@ PflJudge::PflJudge(const config::Config& config, const model::RobotModel& robot,
       clamp_gap_m_(config.number("safety.pfl.clamp_gap_m")) {}
 
 void PflJudge::observe(const msg::WorldTruth& truth, const msg::JointState& joints) {
+  if (opening_stamp_ns_ >= 0 && joints.stamp_ns > opening_stamp_ns_)
+    opening_rate_mps_ = (joints.gripper_opening - opening_m_) / (static_cast<double>(joints.stamp_ns - opening_stamp_ns_) * 1e-9);
+  opening_m_ = joints.gripper_opening;
+  opening_stamp_ns_ = joints.stamp_ns;
   if (truth.contacts.empty()) return;
   const model::JointVector q = joints_of(joints.position), qd = joints_of(joints.velocity);
   // The held object: a point mass at its centre, rigid with the tcp.
@@ -130,6 +134,11 @@ void PflJudge::observe(const msg::WorldTruth& truth, const msg::JointState& join
     s.normal = n;
     const Eigen::Vector3d local = kinematics_.link_pose(q, link).inverse() * p;
     s.robot_velocity = kinematics_.jacobian(q, link, local).topRows<3>() * qd;
+    // A finger also moves with the gripper: each by half the opening's rate along its
+    // prismatic joint's axis (positive opens).
+    for (const int g : robot_.gripper_joints())
+      if (robot_.joint(g).child_link == link)
+        s.robot_velocity += kinematics_.link_pose(q, link).linear() * robot_.joint(g).axis * (0.5 * opening_rate_mps_);
     s.human_velocity = geometry::to_eigen(c.human_velocity);
     s.robot_mass_kg = inertia_.effective_mass(q, link, p, n, payload);
     // Trapped: behind the body part (from its middle to beyond its far side by the

@@ -9,7 +9,9 @@
 //     regions; the head's and the trunk's front or back from the gaze and the pelvis's
 //     heading);
 //   - the relative speed along the contact normal: the robot point's velocity J(q)·q̇
-//     at the contact (URDF kinematics) less the human point's, closing speeds only;
+//     at the contact (URDF kinematics; on a finger, plus half the rate of the gripper's
+//     opening along the finger's joint axis, from consecutive JointStates) less the
+//     human point's, closing speeds only;
 //   - the robot's effective mass along the normal at that point, from the URDF's
 //     inertias (the Cartesian mass matrix, with the held object as a point mass at the
 //     tcp), and the reduced mass with the region's m_H;
@@ -94,6 +96,8 @@ class PflJudge {
   PflJudge(const config::Config& config, const model::RobotModel& robot, const model::ArmKinematics& kinematics);
 
   // Judges the contacts of one WorldTruth with the arm at `joints` (the same step).
+  // Called with every WorldTruth (the gripper's opening rate comes from consecutive
+  // calls).
   void observe(const msg::WorldTruth& truth, const msg::JointState& joints);
 
   const std::vector<JudgedContact>& contacts() const { return contacts_; }
@@ -109,6 +113,8 @@ class PflJudge {
   const model::ArmKinematics& kinematics_;
   model::pfl::RobotInertia inertia_;
   double clamp_gap_m_ = 0;
+  double opening_m_ = 0, opening_rate_mps_ = 0;  // the gripper's, at the last call
+  std::int64_t opening_stamp_ns_ = -1;
   std::vector<JudgedContact> contacts_;
   std::vector<std::int64_t> began_ns_;  // per contact, for finding its episode
 };
