@@ -220,6 +220,44 @@ TEST_F(PflJudgeWorld, APartBetweenTwoRobotPartsIsClamped) {
   EXPECT_GE(clamped, 1);
 }
 
+TEST_F(PflJudgeWorld, FingersClosingOnAHandClampIt) {
+  // The arm still, the gripper closing at 5 cm/s (each finger 2.5 cm/s along its
+  // joint's axis, inward) on a hand between the fingers.
+  const int left = robot.link_index("gripper_left_finger"), right = robot.link_index("gripper_right_finger");
+  ASSERT_GE(left, 0);
+  ASSERT_GE(right, 0);
+  const auto axis = [&](int link) {
+    for (const int g : robot.gripper_joints())
+      if (robot.joint(g).child_link == link) return Eigen::Vector3d(kinematics.link_pose(q, link).linear() * robot.joint(g).axis);
+    return Eigen::Vector3d::Zero().eval();
+  };
+  auto a = touch(-axis(left));  // closing moves each finger against its opening axis, into the hand
+  auto b = touch(-axis(right));
+  a.robot_link = robot.link(left).name;
+  b.robot_link = robot.link(right).name;
+  joints.velocity = {};
+  PflJudge judge(config, robot, kinematics);
+  joints.gripper_opening = 0.08;
+  joints.stamp_ns = 1'000'000'000;
+  judge.observe(msg::WorldTruth{}, joints);
+  joints.gripper_opening = 0.0795;
+  joints.stamp_ns += 10'000'000;
+  truth.contacts = {a, b};
+  judge.observe(truth, joints);
+  ASSERT_EQ(judge.contacts().size(), 2u);
+  for (const auto& c : judge.contacts()) {
+    EXPECT_NEAR(c.robot_speed_mps, 0.025, 1e-9) << c.robot_link;
+    EXPECT_TRUE(c.quasi_static) << c.robot_link;
+    EXPECT_EQ(c.trapped_by, c.robot_link == a.robot_link ? b.robot_link : a.robot_link);
+  }
+  // The gripper still: the hand between open fingers is not clamped.
+  PflJudge still(config, robot, kinematics);
+  still.observe(msg::WorldTruth{}, joints);
+  joints.stamp_ns += 10'000'000;
+  still.observe(truth, joints);
+  for (const auto& c : still.contacts()) EXPECT_FALSE(c.quasi_static);
+}
+
 TEST_F(PflJudgeWorld, TheHeadsFrontIsTheFace) {
   // The head's centre is 0.5 m in front of the tcp along +x, looking at the robot (-x):
   // a contact at the tcp is on the face side.
