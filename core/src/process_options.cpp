@@ -54,6 +54,7 @@ transport::DdsOptions dds_options(const ProcessOptions& options, std::string nod
   dds.domain_id = options.domain.value_or(options.config.integer("transport.domain_id"));
   if (!options.dds_config.empty()) dds.config_file = options.dds_config;
   dds.lockstep = options.lockstep;
+  dds.liveliness_lease_s = options.config.number("transport.liveliness_lease_s");
   return dds;
 }
 
