@@ -267,6 +267,84 @@ std::string mcap_paragraph(const json& m) {
 
 // --- the raw CSV ----------------------------------------------------------------------
 
+// --- contacts judged by ISO/TS 15066 (power and force limiting) ---------------------------
+
+std::string ratio_text(double r) { return std::isfinite(r) ? fmt(r, 3) : "∞"; }
+
+// Per body region: the contacts, how many were permitted, the highest ratio of energy
+// to the region's permissible transient energy; then every violation with its run,
+// seed and replay command (RunObserver, pfl_judge.hpp).
+std::vector<Section> pfl_sections(const std::vector<const TrialOutcome*>& runs) {
+  struct Region {
+    std::size_t contacts = 0, permitted = 0, clamping = 0;
+    double max_ratio = 0;
+  };
+  std::map<std::string, Region> regions;
+  Table violations{{"run", "seed", "region", "contact", "kind", "v_rel m/s", "m_R kg", "E J", "E_max J", "ratio", "replay"}};
+  for (const auto* o : runs)
+    for (const auto& c : o->pfl_contacts) {
+      Region& r = regions[c.region];
+      ++r.contacts;
+      if (c.permitted) ++r.permitted;
+      if (c.kind == "quasi_static") ++r.clamping;
+      r.max_ratio = std::max(r.max_ratio, c.ratio);
+      if (!c.permitted)
+        violations.rows.push_back({o->job.name, std::to_string(o->job.seed), c.region,
+                                   c.human + " " + c.segment + " by " + c.by + " at " + fmt(c.began_s, 3) + " s", c.kind,
+                                   fmt(c.relative_speed_mps, 3), std::isfinite(c.robot_mass_kg) ? fmt(c.robot_mass_kg, 2) : "∞",
+                                   fmt(c.energy_j, 4), fmt(c.permissible_energy_j, 4), ratio_text(c.ratio),
+                                   "`" + replay_command(*o) + "`"});
+    }
+  Section s{"Contacts judged by ISO/TS 15066"};
+  s.paragraphs.push_back(
+      "Every true contact of a person with the arm or the object it holds (the twin's Bullet contact points), "
+      "judged by power and force limiting (ISO/TS 15066:2016 Annex A; docs/handover.md): the energy ½ μ v_rel² "
+      "against the body region's permissible transient energy F²/(2k), μ from the region's mass and the robot's "
+      "effective mass along the contact normal (the URDF's mass matrix). A contact within its limit is permitted; "
+      "a clamping (quasi-static) contact, or one beyond the limit, is a violation and fails its run.");
+  Table t{{"body region", "contacts", "permitted", "clamping", "highest ratio"}};
+  for (const auto& [name, r] : regions)
+    t.rows.push_back({name, std::to_string(r.contacts), std::to_string(r.permitted), std::to_string(r.clamping),
+                      ratio_text(r.max_ratio)});
+  if (t.rows.empty()) s.paragraphs.push_back("No contact in these runs.");
+  else s.table = t;
+  Section v{"ISO/TS 15066 violations"};
+  if (violations.rows.empty()) {
+    v.paragraphs.push_back("None.");
+  } else {
+    v.paragraphs.push_back(std::to_string(violations.rows.size()) +
+                           " contact(s) clamping or beyond the region's limit, each with the command that replays its run.");
+    v.table = violations;
+  }
+  return {s, v};
+}
+
+// The same for summary.json.
+json pfl_json(const std::vector<const TrialOutcome*>& runs) {
+  json regions = json::object(), violations = json::array();
+  const auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  double max_ratio = 0;
+  std::size_t contacts = 0;
+  for (const auto* o : runs)
+    for (const auto& c : o->pfl_contacts) {
+      ++contacts;
+      max_ratio = std::max(max_ratio, c.ratio);
+      json& r = regions[c.region];
+      if (r.is_null()) r = {{"contacts", 0}, {"permitted", 0}, {"max_ratio", 0.0}};
+      r["contacts"] = r["contacts"].get<int>() + 1;
+      if (c.permitted) r["permitted"] = r["permitted"].get<int>() + 1;
+      if (!r["max_ratio"].is_null() && (!std::isfinite(c.ratio) || c.ratio > r["max_ratio"].get<double>()))
+        r["max_ratio"] = finite(c.ratio);
+      if (!c.permitted)
+        violations.push_back({{"run", o->job.name}, {"seed", o->job.seed}, {"region", c.region}, {"human", c.human},
+                              {"segment", c.segment}, {"by", c.by}, {"kind", c.kind}, {"began_s", c.began_s},
+                              {"relative_speed_mps", c.relative_speed_mps}, {"robot_mass_kg", finite(c.robot_mass_kg)},
+                              {"energy_j", c.energy_j}, {"permissible_energy_j", c.permissible_energy_j},
+                              {"ratio", finite(c.ratio)}, {"replay", replay_command(*o)}});
+    }
+  return {{"contacts", contacts}, {"max_ratio", finite(max_ratio)}, {"regions", regions}, {"violations", violations}};
+}
+
 std::string trials_csv(const std::vector<const TrialOutcome*>& runs) {
   std::ostringstream o;
   o << "name,participant,phase,trial,mode,seed,success,failure,sim_s,wall_s,phase_entered,phase_completed,"
@@ -730,6 +808,7 @@ json paper_summary(const PaperCampaign& c, const PaperFigures& f, const json& mc
                {"simulated_s", f.time.sim},
                {"sim_s_per_wall_s_of_a_run", f.time.sim_per_wall()},
                {"phases", c.phases},
+               {"pfl", pfl_json(f.all)},
                {"mcap", mcap}};
   json paper = json::object();
   for (const auto& p : kPaper)
@@ -760,6 +839,7 @@ Status write_paper_report(const fs::path& out, const PaperCampaign& c) {
   std::string plot_error;
   if (auto p = plot_phase_bars(out / "phase_bars.png", f.adaptive, f.fixed); !p) plot_error = p.message();
   doc.push_back(traces_section(out, c, plot_error));
+  for (auto& section : pfl_sections(f.all)) doc.push_back(std::move(section));
   const json mcap = mcap_json(f.all);
   doc.push_back(paper_runs_section(f.all, mcap));
   if (auto s = write_documents(out, kPaperTitle, doc, f.all); !s) return s;
@@ -843,7 +923,7 @@ SafetyFigures safety_figures(const SafetyCampaign& c) {
 std::vector<std::vector<std::string>> sweep_rows(const SafetyFigures& f) {
   const Stat st = stat(f.seps), fst = stat(f.free_seps);
   const double n = static_cast<double>(f.all.size());
-  return {{"contacts with the arm moving (must be 0)", std::to_string(f.contacts)},
+  return {{"contacts beyond ISO/TS 15066's limits or clamping (must be 0)", std::to_string(f.contacts)},
           {"runs with a contact", std::to_string(f.with_contact)},
           {"touches of the arm at rest (a person moving into it, < 0.05 m/s)", std::to_string(f.touches)},
           {"runs with a touch at rest", std::to_string(f.with_touch)},
@@ -984,6 +1064,7 @@ json safety_summary(const SafetyCampaign& c, const SafetyFigures& f, const json&
               {"runs_with_protective_stop", f.with_stop},
               {"families", families_json(f.by_family)},
               {"failures_by_reason", reasons},
+              {"pfl", pfl_json(f.all)},
               {"mcap", mcap},
               {"failed_runs", failed_runs_json(f.all)}};
 }
@@ -1002,6 +1083,7 @@ Status write_safety_report(const fs::path& out, const SafetyCampaign& c) {
         return {o.job.name, std::to_string(o.job.seed), o.failure, std::to_string(o.contacts),
                 o.min_separation_m ? fmt(*o.min_separation_m, 3) : "–", "`" + replay_command(o) + "`", mcap_link(o)};
       }));
+  for (auto& section : pfl_sections(f.all)) doc.push_back(std::move(section));
   const json mcap = mcap_json(f.all);
   doc.push_back(mcap_section(mcap));
   if (auto s = write_documents(out, "heed: safety sweep", doc, f.all); !s) return s;

@@ -46,3 +46,6 @@ heed_test(NAME eval_world_truth_readers SOURCES world_truth_readers_test.cpp
 # arm from behind (in process, lock step, generated cells).
 heed_test(NAME eval_people_at_any_bearing SOURCES people_at_any_bearing_test.cpp
   DEPS heed::eval nlohmann_json::nlohmann_json LABELS integration TIMEOUT 1800)
+# The PFL judge of contacts: worked examples from ISO/TS 15066's formulas, and
+# WorldTruth contacts judged with the URDF's kinematics and mass matrix (unit).
+heed_test(NAME eval_pfl_judge SOURCES pfl_judge_test.cpp DEPS heed::eval)
