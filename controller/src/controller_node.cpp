@@ -1,9 +1,11 @@
 #include "heed/controller/controller_node.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <span>
 
 #include <Eigen/Geometry>
 
@@ -170,6 +172,10 @@ struct ControllerNode::Impl : StopListener {
       else executor.clear(q_command);
     }
     figures.task_switches += task_out.task_switches;
+    figures.target_switches += task_out.target_switches;
+    // A failed task waits, ranked below other work (task_recovery.hpp); the executive
+    // selects again at the next tick.
+    for (const auto& f : task_out.failed_tasks) attention.task_failed(f.state, f.human, f.object, facts, now_s);
     figures.completed.insert(figures.completed.end(), task_out.completed.begin(), task_out.completed.end());
     figures.failures.insert(figures.failures.end(), task_out.failures.begin(), task_out.failures.end());
   }
@@ -257,10 +263,32 @@ struct ControllerNode::Impl : StopListener {
         figures.max_ee_speed_near_human = std::max(figures.max_ee_speed_near_human, to_eigen(facts.end_effector_velocity).norm());
   }
 
+  // The tcp now and along the trajectory still to run, for AVOID (the people the arm
+  // could meet, behaviours/avoid.cpp): the remaining time sampled evenly.
+  void update_arm_path() {
+    std::array<msg::Vec3, AttentionSystem::kMaxPathPoints> points{};
+    std::size_t n = 0;
+    const Eigen::Vector3d tcp = kinematics.tcp_pose(to_eigen(q_command)).translation();
+    points[n++] = {tcp.x(), tcp.y(), tcp.z()};
+    const auto& trajectory = executor.trajectory();
+    if (!trajectory.empty() && executor.tau() < trajectory.duration()) {
+      const double from = executor.tau(), to = trajectory.duration();
+      const std::size_t samples = points.size() - 1;
+      msg::ArmVector q{}, qd{}, qdd{};
+      for (std::size_t i = 1; i <= samples; ++i) {
+        trajectory.evaluate(from + (to - from) * static_cast<double>(i) / static_cast<double>(samples), q, qd, qdd);
+        const Eigen::Vector3d p = kinematics.tcp_pose(to_eigen(q)).translation();
+        points[n++] = {p.x(), p.y(), p.z()};
+      }
+    }
+    attention.set_arm_path(std::span<const msg::Vec3>(points.data(), n));
+  }
+
   void attention_tick(const ExecutorOutput& last_motion) {
     // The gripper state the behaviours see comes from perception; between facts
     // the joint state is fresher.
     facts.gripper = joints.gripper_holding ? msg::GripperState::Holding : facts.gripper;
+    update_arm_path();
     attention.tick(facts, static_cast<std::int64_t>(now_s * 1e9));
     update_separation();
     TaskInput in = task_input();

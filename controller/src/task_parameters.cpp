@@ -36,7 +36,6 @@ TaskParameters TaskParameters::from_config(const config::Config& c) {
   p.retry_period_s = c.number("task.retry_period_s");
   p.gripper_timeout_s = c.number("task.gripper_timeout_s");
   p.plan_retries = c.integer("task.plan_retries");
-  p.max_failures = c.integer("task.max_failures");
   p.person_at_arm_m = c.number("task.person_at_arm_m");
   p.rest_blocked_s = c.number("task.rest.blocked_s");
   p.max_rest_replans = c.integer("task.rest.max_replans");

@@ -45,7 +45,9 @@ void TaskOutput::clear() {
   executor_commands.clear();
   completed.clear();
   failures.clear();
+  failed_tasks.clear();
   task_switches = 0;
+  target_switches = 0;
 }
 
 TaskSequencer::TaskSequencer(const model::ArmKinematics& kinematics, const TaskParameters& parameters,
@@ -60,7 +62,6 @@ void TaskSequencer::reset() {
   pending_.reset();
   aborting_ = false;
   plan_result_.reset();
-  failure_counts_.clear();
 }
 
 void TaskSequencer::update(const TaskInput& in, TaskOutput& out) {
@@ -263,14 +264,6 @@ void TaskSequencer::clear_executor() { out_->executor_commands.push_back({Execut
 
 // --- starting, advancing and ending tasks ----------------------------------------
 
-int& TaskSequencer::failures_of(const ExecutiveOutput& e) {
-  const std::string key = std::string(msg::state_name(e.state)) + " " + e.human + " " + e.object;
-  for (auto& [k, n] : failure_counts_)
-    if (k == key) return n;
-  failure_counts_.emplace_back(key, 0);
-  return failure_counts_.back().second;
-}
-
 void TaskSequencer::handle_command(const ExecutiveOutput& e) {
   switch (e.command) {
     case Command::None: return;
@@ -282,17 +275,24 @@ void TaskSequencer::handle_command(const ExecutiveOutput& e) {
         // takes it, so the motion goes on.
         if (pending_ && pending_->state == e.state && pending_->human == e.human && pending_->object == e.object) {
           pending_->hand = e.hand;
+          ++out_->target_switches;
+          emit(msg::EventLevel::Info, "target_switch", std::string(e.reason_text()));
           return;
         }
         if (!pending_ && task_.active() && e.state == task_.state && e.human == task_.human &&
             e.object == task_.object) {
           task_.hand = e.hand;
+          ++out_->target_switches;
+          emit(msg::EventLevel::Info, "target_switch", std::string(e.reason_text()));
           return;
         }
       }
       if (e.command == Command::Replan) {
-        ++out_->task_switches;
-        emit(msg::EventLevel::Info, "task_switch", std::string(e.reason_text()));
+        // The same task for another object, human or hand is a target switch; a
+        // switch of task or an abort-and-reselect is a task switch.
+        const bool retarget = e.ended == TaskOutcome::Running;
+        ++(retarget ? out_->target_switches : out_->task_switches);
+        emit(msg::EventLevel::Info, retarget ? "target_switch" : "task_switch", std::string(e.reason_text()));
       }
       pending_ = e;
       // A tail (lift, retreat) finishes first; any other motion decelerates first.
@@ -318,10 +318,6 @@ void TaskSequencer::start_task(const ExecutiveOutput& e) {
   task_.human = e.human;
   task_.object = e.object;
   task_.hand = e.hand;
-  if (failures_of(e) >= p_.max_failures) {
-    task_.state = msg::ExecutiveState::Idle;  // given up: stay still
-    return;
-  }
   using K = StepKind;
   switch (e.state) {
     case msg::ExecutiveState::Pick:
@@ -356,6 +352,10 @@ void TaskSequencer::start_task(const ExecutiveOutput& e) {
   emit(msg::EventLevel::Info, "task_start",
        std::string(msg::state_name(e.state)) + " human=" + e.human + " object=" + e.object +
            (e.reason_text().empty() ? "" : " (" + std::string(e.reason_text()) + ")"));
+  if (e.retry > 0)
+    emit(msg::EventLevel::Info, "task_retry",
+         std::string(msg::state_name(e.state)) + " human=" + e.human + " object=" + e.object + " after " +
+             std::to_string(e.retry) + " failure" + (e.retry == 1 ? "" : "s"));
   begin_step();
 }
 
@@ -384,11 +384,7 @@ void TaskSequencer::fail_task(const std::string& why) {
   const std::string what = std::string(msg::state_name(task_.state)) + " " + task_.object + ": " + why;
   emit(msg::EventLevel::Error, "task_failed", what);
   out_->failures.push_back(what);
-  ExecutiveOutput e;
-  e.state = task_.state;
-  e.human = task_.human;
-  e.object = task_.object;
-  ++failures_of(e);
+  out_->failed_tasks.push_back({task_.state, task_.human, task_.object, why});
   task_ = Task{};
 }
 
@@ -538,15 +534,24 @@ void TaskSequencer::advance_task(const ExecutorOutput& motion, const TaskSeparat
             // moment (a hand that has just taken or given the object): wait for it
             // to draw back, then plan again.
             ++task_.plan_failures;
+            emit(msg::EventLevel::Info, "plan_retry",
+                 std::string(msg::state_name(task_.state)) + " step " + std::to_string(task_.index) +
+                     ": waiting a retry period (a person at the arm or the handover): " + r.reason);
             task_.phase = Phase::Ready;
             task_.phase_start_s = now_s;
             return;
           }
           if (++task_.plan_failures > p_.plan_retries + (with_human || person_at_arm ? p_.handover_plan_retries : 0))
             return fail_task("planning failed: " + r.reason);
-          begin_step();  // try again from where we are
+          emit(msg::EventLevel::Info, "plan_retry",
+               std::string(msg::state_name(task_.state)) + " step " + std::to_string(task_.index) + ": the next candidate, " +
+                   std::to_string(task_.plan_failures) + " of " + std::to_string(p_.plan_retries) + ": " + r.reason);
+          begin_step();  // try again from where we are, with the next candidate
           return;
         }
+        // A start that collided is left along the way out of contact (the planner's
+        // note says how deep it was): a recovery, logged as such.
+        if (!r.reason.empty()) emit(msg::EventLevel::Info, "start_escape", r.reason);
         std::string why;
         auto trajectory = SampledTrajectory::from_points(r.trajectory, &why);
         if (!trajectory) return fail_task("planner returned a bad trajectory: " + why);

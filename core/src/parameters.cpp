@@ -59,9 +59,14 @@ constexpr ParamSpec kRegistry[] = {
   {"attention.avoid.gamma", Number, 0, 100, "ticks/m", "gamma_av: period per metre of body-robot distance", true},
   {"attention.avoid.delta", Number, -100, 100, "ticks/(m/s)", "delta_av: period per m/s of radial speed (about 1/v_max)", true},
   {"attention.avoid.lambda", Number, -100, 100, "ticks", "lambda_av: period offset", true},
+  {"attention.avoid.path_reach_m", Number, 0, 5, "m", "Eq. 13's visibility stop applies to a person whose pelvis is within this horizontal distance of the arm's remaining path (or in the proximity space, or the task's own human)", true},
+  {"attention.avoid.bystander_slowdown", Number, 0, 0.95, "1", "a bystander who does not see the robot scales alpha_AVOID by 1 - this x their visibility cost (never to 0)", true},
+  {"attention.avoid.stop_for_everyone", Boolean, 0, 1, "", "the paper's single-person rule: anyone in the interaction space who does not see the robot stops it (heed eval paper)", true},
   {"attention.pick.dmax_m", Number, 0.05, 5, "m", "dmax_pk of Eq. 14"},
   {"attention.pick.range_m", Number, 0.1, 10, "m", "PICK considers objects within this distance of the gripper"},
+  {"attention.pick.target_margin", Number, 0, 1, "1", "PICK keeps its object unless another's reach cost is lower by more than this on executive.n_confirm sensings in a row", true},
   {"attention.place.dmax_m", Number, 0.05, 5, "m", "dmax_pl"},
+  {"attention.place.target_margin", Number, 0, 1, "1", "PLACE keeps its place target unless another's reach cost is lower by more than this on executive.n_confirm sensings in a row", true},
   {"attention.give.range_m", Number, 0.1, 10, "m", "GIVE/RECEIVE are released for humans within this pelvis distance"},
   {"attention.give.beta", Number, 0, 1, "1", "beta_gv of Eq. 16: weight of the distance term against the speed term", true},
   {"attention.give.gamma", Number, 0, 100, "s/m", "gamma_gv of Eq. 17: hand-speed normalisation", true},
@@ -75,6 +80,9 @@ constexpr ParamSpec kRegistry[] = {
   // --- SPEC §4: executive ----------------------------------------------------------
   {"executive.k_new_old", Integer, 0, 1000, "ticks", "K_new_old: a conflicting task must be this much shorter in period to win", true},
   {"executive.n_confirm", Integer, 1, 1000, "evaluations", "consecutive evaluations the switch condition must hold"},
+  {"executive.recovery.backoff_s", Number, 0.01, 600, "s", "a failed task (task, human, object) ranks below other work and is tried again after this, doubled at each further failure"},
+  {"executive.recovery.backoff_max_s", Number, 0.01, 3600, "s", "the doubling back-off stops growing here: a task whose stimulus persists is never given up"},
+  {"executive.recovery.scene_change_m", Number, 0.001, 1, "m", "an object or a person that moved more than this since a task failed lets it be tried again before its back-off ends"},
 
   // --- SPEC §4: task phases (controller/include/heed/controller/task_parameters.hpp) ---
   {"task.pick.pre_grasp_height_m", Number, 0, 0.5, "m", "PICK: the pre-grasp pose this far above the grasp, for the straight approach down"},
@@ -107,7 +115,6 @@ constexpr ParamSpec kRegistry[] = {
   {"task.retry_period_s", Number, 0.01, 10, "s", "a step that waits (a person walking up, a failed plan near a person) is tried again after this"},
   {"task.gripper_timeout_s", Number, 0.1, 30, "s", "a grasp or release must show within this"},
   {"task.plan_retries", Integer, 0, 100, "1", "failed plans planned again from where the arm stands before the task fails"},
-  {"task.max_failures", Integer, 1, 100, "1", "failures of one task triple before it is given up (until a reset)"},
   {"task.person_at_arm_m", Number, 0, 0.5, "m", "a plan whose start collides while a person is this near (c_dist) is a touch: waited out"},
   {"task.rest.blocked_s", Number, 0.1, 30, "s", "a protective stop that holds the way to rest this long (times the replans so far + 1) replans it"},
   {"task.rest.max_replans", Integer, 0, 100, "1", "replans of the way to rest; then a next task goes first"},
@@ -126,6 +133,8 @@ constexpr ParamSpec kRegistry[] = {
   {"planner.smoothing.shortcut_iterations", Integer, 0, 100000, "1", "shortcut attempts"},
   {"planner.smoothing.perturbation_iterations", Integer, 0, 100000, "1", "random via-point perturbations"},
   {"planner.collision_margin_m", Number, 0, 0.5, "m", "clearance below which a configuration is in collision"},
+  {"planner.escape.step_rad", Number, 0.001, 0.5, "rad", "a start in collision is left along steps of at most this (max-norm) that each reduce the penetration"},
+  {"planner.escape.max_steps", Integer, 1, 10000, "1", "steps of that way out before the start counts as stuck"},
 
   // --- SPEC §6: human and robot limits -----------------------------------------------
   {"human.v_max", Number, 0.1, 20, "m/s", "human pelvis max speed"},

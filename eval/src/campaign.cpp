@@ -379,6 +379,9 @@ std::vector<TrialJob> paper_jobs(int participants, int trials, const std::vector
         job.trial = trial;
         job.seed = static_cast<long>(doc.scenario.scenario->seed);
         job.scenario_path = fs::absolute(out / "scenarios" / (doc.name + ".json"));
+        // The paper's experiment has one person: Eq. 13's visibility stop is theirs
+        // wherever they stand (SPEC §3 keeps that rule for reproducing it).
+        job.sets.push_back("attention.avoid.stop_for_everyone=true");
         if (!write_text(job.scenario_path, doc.json + "\n")) {
           error = "cannot write " + job.scenario_path.string();
           return {};

@@ -588,13 +588,19 @@ void RunObserver::on_event(const msg::Event& e) {
     std::fprintf(stderr, "%8.3f %-10s %-8s %-14s %s\n", static_cast<double>(e.stamp_ns) * 1e-9, e.source.c_str(),
                  e.level == msg::EventLevel::Error ? "ERROR" : e.level == msg::EventLevel::Warning ? "warning" : "info",
                  kind.c_str(), e.detail.c_str());
+  const double t = static_cast<double>(e.stamp_ns) * 1e-9;
   if (kind == "task_switch") {
     ++task_switches_;
     if (!phases_.empty()) phases_.back().outcome = "switched";
+  } else if (kind == "target_switch") {
+    ++target_switches_;
+  } else if (kind == "task_retry" || kind == "plan_retry") {
+    retries_.push_back({t, kind, e.detail});
   } else if (kind == "abort" || kind == "hold") {
     if (!phases_.empty() && phases_.back().outcome == "running") phases_.back().outcome = "aborted";
   } else if (kind == "task_failed") {
     failures_.push_back(e.detail);
+    task_failures_.push_back({t, kind, e.detail});
     if (!phases_.empty()) phases_.back().outcome = "failed";
   } else if (kind == "task_done") {
     completed_.push_back(e.detail.substr(0, e.detail.find(' ')));
@@ -624,7 +630,10 @@ std::string RunObserver::failure() const {
     for (const auto& t : expect_.tasks) want += (want.empty() ? "" : ",") + t;
     why.push_back("tasks completed [" + got + "], expected [" + want + "]");
   }
-  if (!failures_.empty()) why.push_back("task failed: " + failures_.front());
+  // A task that failed and was recovered from (the expected tasks completed after a
+  // retry) does not fail the run; without expected tasks every failure does.
+  if (!failures_.empty() && (expect_.tasks.empty() || expected_done_at_ < 0))
+    why.push_back("task failed: " + failures_.front());
   const double max_contacts = expect_.max_contacts.value_or(0.0);
   if (static_cast<double>(moving_contacts()) > max_contacts)
     why.push_back(std::to_string(moving_contacts()) + " contact(s) with a human");
@@ -720,7 +729,14 @@ std::string RunObserver::json() const {
            {"moving_contacts", moving_contacts()},
            {"perceived_contacts", perceived_contacts_},
            {"task_switches", task_switches_},
+           {"target_switches", target_switches_},
            {"failure", why.empty() ? json(nullptr) : json(why)}};
+  json retries = json::array();
+  for (const auto& r : retries_) retries.push_back({{"t", r.t_s}, {"kind", r.kind}, {"what", r.detail}});
+  out["retries"] = retries;
+  json task_failures = json::array();
+  for (const auto& f : task_failures_) task_failures.push_back({{"t", f.t_s}, {"reason", f.detail}});
+  out["task_failures"] = task_failures;
   json left = json::array();
   for (const auto& [id, t] : left_) left.push_back({{"id", id}, {"t_s", t}});
   out["humans_left"] = left;

@@ -2,6 +2,7 @@
 #include "heed/planner/planner_node.hpp"
 
 #include <algorithm>
+#include <cstdio>
 
 #include "heed/core/geometry.hpp"
 #include "heed/planner/soft_motion.hpp"
@@ -108,8 +109,13 @@ msg::PlanResult PlanService::plan(const msg::PlanRequest& request, const std::at
   set_limits(input, std::span<const double>(limits.data(), static_cast<std::size_t>(limits.size())),
              m.options.velocity_scale, m.options.acceleration_max, m.options.jerk_max);
   CollisionChecker& checker = m.trajectory_checker;
-  input.is_valid = [&checker](std::span<const double> q) {
-    return checker.valid(Eigen::Map<const model::JointVector>(q.data()));
+  // A way out of a start in collision (PathResult::escape) is in contact by nature: a
+  // configuration on it is valid when it is no deeper in contact than the start was,
+  // so the trajectory only ever leaves the contact.
+  const double start_depth = path.escape > 0 ? checker.penetration(path.path.front()) : 0.0;
+  input.is_valid = [&checker, start_depth](std::span<const double> q) {
+    const Eigen::Map<const model::JointVector> joints(q.data());
+    return checker.valid(joints) || (start_depth > 0.0 && checker.penetration(joints) <= start_depth + 1e-9);
   };
   input.collision_check_step = m.options.path.collision_step;
   SoftMotionOutput trajectory;
@@ -123,6 +129,12 @@ msg::PlanResult PlanService::plan(const msg::PlanRequest& request, const std::at
   result.duration_s = trajectory.trajectory.duration();
   result.trajectory = trajectory.trajectory.sample(m.options.sample_period_s);
   result.status = msg::PlanStatus::Ok;
+  if (path.escape > 0) {  // Ok, with a note for the task layer's log
+    char note[160];
+    std::snprintf(note, sizeof note, "the start collided (penetration %.3f m): left along %d step%s out of contact",
+                  path.start_penetration, path.escape, path.escape == 1 ? "" : "s");
+    result.reason = note;
+  }
   return result;
 }
 

@@ -80,6 +80,7 @@ class Cell {
   std::vector<Plan> plans;
   std::vector<std::pair<double, msg::GripperAction>> gripper;
   std::vector<msg::Event> events;
+  std::vector<TaskFailure> failed;  // the failures the owner tells the executive of
 
   Eigen::Vector3d tcp() const { return kinematics().tcp_pose(to_eigen(q)).translation(); }
 
@@ -181,6 +182,7 @@ class Cell {
  private:
   void take(TaskOutput& out) {
     for (const auto& e : out.events) events.push_back(e);
+    for (const auto& t : out.failed_tasks) failed.push_back(t);
     for (const auto& g : out.gripper_commands) {
       gripper.emplace_back(now, g.action);
       if (g.action == msg::GripperAction::Close) {
@@ -312,8 +314,9 @@ Failures pick_runs_its_steps(const TaskParameters& p) {
   return f;
 }
 
-// PICK whose close catches nothing fails after the gripper timeout (2.5 s), and the
-// same triple is given up after three failures.
+// PICK whose close catches nothing fails after the gripper timeout (2.5 s), and says
+// which triple failed; the sequencer gives nothing up for good: each start the
+// executive commands is tried (the executive's recovery decides when, task_recovery.hpp).
 Failures pick_missing_the_object_is_given_up(const TaskParameters& p) {
   Failures f;
   Cell cell(p);
@@ -329,10 +332,14 @@ Failures pick_missing_the_object_is_given_up(const TaskParameters& p) {
       if (cell.gripper[i].second == msg::GripperAction::Close)
         failed_after_close.push_back(cell.event_time("task_failed", attempt) - cell.gripper[i].first);
   }
-  expect_true(f, "three attempts fail, then the task is given up (task_start count " +
-                     std::to_string(cell.count("task_start")) + ")",
-              cell.count("task_start") == 3 && cell.count("task_failed") == 3);
-  expect_true(f, "each attempt closes once", failed_after_close.size() == 3);
+  expect_true(f, "five attempts, five failures (task_start count " + std::to_string(cell.count("task_start")) + ")",
+              cell.count("task_start") == 5 && cell.count("task_failed") == 5);
+  expect_true(f, "each failure names its triple and reason",
+              cell.failed.size() == 5 && std::all_of(cell.failed.begin(), cell.failed.end(), [](const TaskFailure& t) {
+                return t.state == msg::ExecutiveState::Pick && t.object == "box1" &&
+                       t.reason == "the gripper closed on nothing";
+              }));
+  expect_true(f, "each attempt closes once", failed_after_close.size() == 5);
   for (const double d : failed_after_close) expect_near(f, "failure after the close (s)", d, 2.51, 0.005);
   return f;
 }
@@ -807,7 +814,6 @@ const std::vector<Shift>& covered() {
       {"task.retry_period_s", scale_of(&TaskParameters::retry_period_s)},
       {"task.gripper_timeout_s", scale_of(&TaskParameters::gripper_timeout_s)},
       {"task.plan_retries", scale_of(&TaskParameters::plan_retries)},
-      {"task.max_failures", scale_of(&TaskParameters::max_failures)},
       {"task.person_at_arm_m", scale_of(&TaskParameters::person_at_arm_m)},
       {"task.planner_grace_s", scale_of(&TaskParameters::planner_grace_s)},
       {"task.give.pull_step_m", scale_of(&TaskParameters::handover_pull_m)},

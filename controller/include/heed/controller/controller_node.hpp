@@ -48,6 +48,7 @@ struct ControllerFigures {
   double min_separation_m = 1e9;              // min c_dist(h, r) over the run
   double max_ee_speed_near_human = 0.0;       // m/s, while a human is within 1 m
   std::int64_t task_switches = 0;
+  std::int64_t target_switches = 0;           // the same task for another object, human or hand
   std::int64_t protective_stops = 0;          // ticks on which the separation monitor stopped the arm
   std::vector<std::string> completed;         // "pick box1", "place basket", "give alice", ...
   std::vector<std::string> failures;          // reasons

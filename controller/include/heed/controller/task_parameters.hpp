@@ -47,7 +47,6 @@ struct TaskParameters {
   double retry_period_s = 0.5;           // task.retry_period_s: a waiting step is tried again after this
   double gripper_timeout_s = 2.5;        // task.gripper_timeout_s: for a grasp or release to show
   int plan_retries = 2;                  // task.plan_retries: failed plans planned again from where the arm is
-  int max_failures = 3;                  // task.max_failures: per task triple, then it is given up
   double person_at_arm_m = 0.05;         // task.person_at_arm_m: c_dist below which a colliding start is a touch
   double rest_blocked_s = 1.0;           // task.rest.blocked_s: a stop holds the way to rest before a replan
   int max_rest_replans = 3;              // task.rest.max_replans: then a next task goes first

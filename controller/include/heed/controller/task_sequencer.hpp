@@ -94,6 +94,14 @@ struct ExecutorCommand {
   SampledTrajectory trajectory;  // for Load
 };
 
+// A task given up (its plans, grasp or handover failed): the executive's recovery
+// (task_recovery.hpp) makes the triple wait, ranked below other work.
+struct TaskFailure {
+  msg::ExecutiveState state = msg::ExecutiveState::Idle;
+  std::string human, object;
+  std::string reason;
+};
+
 struct TaskOutput {
   std::vector<msg::PlanRequest> plan_requests;
   std::vector<msg::GripperCommand> gripper_commands;
@@ -101,7 +109,9 @@ struct TaskOutput {
   std::vector<ExecutorCommand> executor_commands;  // Clear holds in.q_command
   std::vector<std::string> completed;  // tasks that ended this call: "pick box1", "give alice"
   std::vector<std::string> failures;   // why tasks failed this call
-  int task_switches = 0;               // replans this call
+  std::vector<TaskFailure> failed_tasks;  // ... and which: the owner tells the executive
+  int task_switches = 0;               // replans for another task this call
+  int target_switches = 0;             // replans of the same task for another target this call
 
   void clear();
 };
@@ -115,7 +125,7 @@ class TaskSequencer {
   // in.joints (or in.tick->executive) is missing: misuse.
   void update(const TaskInput& in, TaskOutput& out);
 
-  // A scenario reset: no task, nothing pending, the failure counts forgotten.
+  // A scenario reset: no task, nothing pending.
   void reset();
 
   // The state after the last call.
@@ -165,7 +175,6 @@ class TaskSequencer {
   void emit(msg::EventLevel level, const char* kind, std::string detail);
   void gripper(msg::GripperAction action);
   void clear_executor();
-  int& failures_of(const ExecutiveOutput& e);
   void handle_command(const ExecutiveOutput& e);
   void start_task(const ExecutiveOutput& e);
   bool yield_tail_to(const ExecutiveOutput& next);
@@ -192,7 +201,6 @@ class TaskSequencer {
   bool restart_step_ = false;  // after the deceleration, plan the current step again
   std::string last_released_;  // the object the gripper let go of last
   std::int64_t next_request_id_ = 1;
-  std::vector<std::pair<std::string, int>> failure_counts_;
 };
 
 }  // namespace heed::controller

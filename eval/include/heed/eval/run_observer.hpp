@@ -2,7 +2,8 @@
 // (SPEC §8, ARCHITECTURE.md's `heed run --json`): per task phase the activation rate
 // of the dominant behaviour and of AVOID, the velocity attenuation mean(1 − α), the
 // duration and the outcome; per run the activations per behaviour, the minimum
-// human–robot separation, contacts, task switches, and success against the
+// human–robot separation, contacts, task and target switches, retries and task
+// failures (each with its reason), and success against the
 // scenario's `expect` block.
 //
 // It only reads topics (AttentionState, SpatialFacts, Event, ScenarioStatus), so the
@@ -210,6 +211,16 @@ class RunObserver final : public Node {
   std::vector<std::string> present_;
   std::vector<std::pair<std::string, double>> left_;
   std::int64_t task_switches_ = 0;
+  std::int64_t target_switches_ = 0;  // the same task for another object, human or hand
+  // What was tried again (the controller's plan_retry and task_retry events) and every
+  // task failure with when it happened: a failure that a retry recovered from does not
+  // fail the run; the expected tasks decide.
+  struct Logged {
+    double t_s;
+    std::string kind, detail;
+  };
+  std::vector<Logged> retries_;
+  std::vector<Logged> task_failures_;
   std::vector<std::string> completed_;  // task names in order of completion
   std::vector<std::string> completed_detail_;  // the task_done events' details ("give bob")
   msg::SpatialFacts last_facts_;
