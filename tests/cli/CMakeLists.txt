@@ -136,6 +136,21 @@ add_test(NAME scenario_abrupt_hands_inproc
     "r.phases.some(p => p.task === 'give' && p.samples_hand_fast > 0 && p.samples_hand_still > 0 && p.period_mean_hand_fast < p.period_mean_hand_still)")
 set_tests_properties(scenario_abrupt_hands_inproc PROPERTIES TIMEOUT 300 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+# two-boxes: two equally reachable boxes, nobody around: PICK keeps the box it chose
+# (target commitment: at most one target switch), both boxes are picked and placed.
+add_test(NAME scenario_two_boxes_inproc
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/safety_scenario_test.sh $<TARGET_FILE:heed> two-boxes pick,place,pick,place
+    "r.target_switches <= 1 && Array.isArray(r.retries) && Array.isArray(r.task_failures)")
+set_tests_properties(scenario_two_boxes_inproc PROPERTIES TIMEOUT 300 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+# bystander-looks-away: a person 1.5 m to the side, away from the arm's path, looking
+# away: the arm is slowed but never held (alpha never 0 while picking, where the
+# paper's rule holds it at 0); the pick and the place complete.
+add_test(NAME scenario_bystander_looks_away_inproc
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/safety_scenario_test.sh $<TARGET_FILE:heed> bystander-looks-away pick,place
+    "r.phases.filter(p => p.task === 'pick').every(p => p.alpha_min > 0)")
+set_tests_properties(scenario_bystander_looks_away_inproc PROPERTIES TIMEOUT 300 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
 # Known failing today (the controller's, not the observer's): a test listed here is
 # registered but DISABLED (ctest reports it "Not Run (Disabled)"); take it off the

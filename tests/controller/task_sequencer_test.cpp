@@ -357,6 +357,41 @@ Failures pick_fails_after_plan_retries(const TaskParameters& p) {
   return f;
 }
 
+// A Replan of the same task for another object is a target switch, one for another
+// task a task switch (the run report counts them apart); each failed plan that is
+// planned again is logged as a retry, and the failure names its reason.
+Failures replans_and_retries_are_told_apart(const TaskParameters& p) {
+  Failures f;
+  Cell cell(p);
+  cell.facts.objects.push_back(box(kBoxAt));
+  auto other = box(Eigen::Vector3d(0.45, 0.1, 0.05));
+  other.id = "box2";
+  cell.facts.objects.push_back(other);
+  cell.command(Command::StartTask, msg::ExecutiveState::Pick, "", "box1");
+  cell.run_until(0.1);
+  cell.command(Command::Replan, msg::ExecutiveState::Pick, "", "box2");  // ended: Running
+  cell.run_until(0.2);
+  expect_true(f, "another object: one target switch, no task switch",
+              cell.count("target_switch") == 1 && cell.count("task_switch") == 0);
+  cell.command(Command::Replan, msg::ExecutiveState::Receive, "alice", "cup");
+  cell.executive.ended = TaskOutcome::Switched;
+  cell.run_until(0.3);
+  cell.executive.ended = TaskOutcome::Running;
+  expect_true(f, "another task: a task switch", cell.count("task_switch") == 1 && cell.count("target_switch") == 1);
+  Cell failing(p);
+  failing.facts.objects.push_back(box(kBoxAt));
+  failing.plan_statuses.assign(10, msg::PlanStatus::GoalInCollision);
+  failing.command(Command::StartTask, msg::ExecutiveState::Pick, "", "box1");
+  failing.run_until_event("task_failed", 10.0);
+  expect_true(f, "each plan planned again is a retry (plan_retries of them), got " +
+                     std::to_string(failing.count("plan_retry")),
+              failing.count("plan_retry") == p.plan_retries);
+  expect_true(f, "the failure names its triple and reason",
+              failing.failed.size() == 1 && failing.failed[0].object == "box1" &&
+                  failing.failed[0].reason == "planning failed: scripted");
+  return f;
+}
+
 // A plan whose start collides while a person touches the arm (c_dist below 5 cm) is
 // waited out like a handover's: retried every 0.5 s, 20 times, then the usual 2.
 Failures colliding_start_with_a_person_at_the_arm(const TaskParameters& p, double person_m, bool touching) {
@@ -729,6 +764,7 @@ const Scenario kScenarios[] = {
     {"pick_runs_its_steps", pick_runs_its_steps},
     {"pick_missing_the_object_is_given_up", pick_missing_the_object_is_given_up},
     {"pick_fails_after_plan_retries", pick_fails_after_plan_retries},
+    {"replans_and_retries_are_told_apart", replans_and_retries_are_told_apart},
     {"start_collides_with_a_person_touching", start_collides_with_a_person_touching},
     {"start_collides_with_a_person_near", start_collides_with_a_person_near},
     {"planner_silence_fails_the_task", planner_silence_fails_the_task},
