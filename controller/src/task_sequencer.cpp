@@ -552,6 +552,12 @@ void TaskSequencer::advance_task(const ExecutorOutput& motion, const TaskSeparat
         // A start that collided is left along the way out of contact (the planner's
         // note says how deep it was): a recovery, logged as such.
         if (!r.reason.empty()) emit(msg::EventLevel::Info, "start_escape", r.reason);
+        if (r.trajectory.size() == 1) {
+          // The arm is at the goal already (a step tried again from where the last
+          // attempt left it): nothing to move, the step is done.
+          next_step();
+          return;
+        }
         std::string why;
         auto trajectory = SampledTrajectory::from_points(r.trajectory, &why);
         if (!trajectory) return fail_task("planner returned a bad trajectory: " + why);
