@@ -102,7 +102,9 @@ struct HandoverModel {
     if (kept_human != nullptr && (kept_human != best_human || best_hand != previous_hand)) {
       const double kept_cost = kept_human->hands[static_cast<std::size_t>(previous_hand)].reach_cost;
       const double best_cost = best_human->hands[static_cast<std::size_t>(best_hand)].reach_cost;
-      const bool kept_ok = kept_rank <= best_rank;
+      // A kept hand out of reach (c_reach ≥ K_reachability: the enabling condition
+      // fails for it) or ranked below the best gives way at once.
+      const bool kept_ok = kept_rank <= best_rank && kept_cost < k_reach;
       if (commitment.keep(kept_ok, kept_cost, best_human->id, best_hand, best_cost, kept_human->id, previous_hand)) {
         best_human = kept_human;
         best_hand = previous_hand;
