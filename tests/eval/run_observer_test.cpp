@@ -174,5 +174,61 @@ TEST(RunObserver, ATouchOfTheArmAtRestIsCountedApartAndTheArmMovingIsAContact) {
   EXPECT_EQ(r["moving_contacts"], 1) << r.dump();
 }
 
+
+// The controller's events: a target switch (the same task for another object) is
+// counted apart from a task switch; plan and task retries are listed with what was
+// tried; every task failure is listed with its reason, and one that a retry recovered
+// from (the expected tasks completed after it) does not fail the run.
+nlohmann::json observe_events(const std::vector<std::pair<std::string, std::string>>& events, Expectations expect) {
+  auto bus = transport::make_bus();
+  transport::InprocTransport observer_bus(bus, "observer"), controller(bus, "controller");
+  RunObserver observer(observer_bus, "unit", 1, std::move(expect), 100.0);
+  auto writer = controller.writer<msg::Event>();
+  std::int64_t t = 0;
+  for (const auto& [kind, detail] : events) {
+    t += 10'000'000;
+    msg::Event e;
+    e.stamp_ns = t;
+    e.source = "controller";
+    e.kind = kind;
+    e.detail = detail;
+    writer.publish(e);
+    observer_bus.poll();
+    observer.on_clock(msg::Clock{t, 0});
+  }
+  return nlohmann::json::parse(observer.json());
+}
+
+TEST(RunObserver, CountsTargetSwitchesApartAndListsRetriesAndEveryFailure) {
+  Expectations expect;
+  expect.tasks = {"pick", "place"};
+  const std::vector<std::pair<std::string, std::string>> recovered = {
+      {"task_start", "pick human= object=boxa"},
+      {"target_switch", "PICK target changed: object 'boxb'"},
+      {"target_switch", "PICK target changed: object 'boxa'"},
+      {"task_switch", "switch PICK -> RECEIVE"},
+      {"plan_retry", "pick step 1: the next candidate, 1 of 2: goal collides"},
+      {"task_failed", "pick boxa: the gripper closed on nothing"},
+      {"task_retry", "pick human= object=boxa after 1 failure"},
+      {"task_done", "pick boxa"},
+      {"task_done", "place basket"}};
+  const auto r = observe_events(recovered, expect);
+  EXPECT_EQ(r["target_switches"], 2);
+  EXPECT_EQ(r["task_switches"], 1);
+  ASSERT_EQ(r["retries"].size(), 2u);
+  EXPECT_EQ(r["retries"][0]["kind"], "plan_retry");
+  EXPECT_EQ(r["retries"][1]["what"], "pick human= object=boxa after 1 failure");
+  ASSERT_EQ(r["task_failures"].size(), 1u);
+  EXPECT_EQ(r["task_failures"][0]["reason"], "pick boxa: the gripper closed on nothing");
+  EXPECT_TRUE(r["success"]) << r["failure"];
+
+  const std::vector<std::pair<std::string, std::string>> not_recovered(recovered.begin(), recovered.end() - 2);
+  const auto failed = observe_events(not_recovered, expect);
+  EXPECT_FALSE(failed["success"]);
+  EXPECT_NE(failed["failure"].get<std::string>().find("task failed: pick boxa: the gripper closed on nothing"),
+            std::string::npos)
+      << failed["failure"];
+}
+
 }  // namespace
 }  // namespace heed::eval
