@@ -402,6 +402,9 @@ Result<std::vector<TrialJob>> paper_jobs(int participants, int trials, const std
         job.trial = trial;
         job.seed = static_cast<long>(doc.scenario.scenario->seed);
         job.scenario_path = fs::absolute(out / "scenarios" / (doc.name + ".json"));
+        // The paper's experiment has one person: Eq. 13's visibility stop is theirs
+        // wherever they stand (SPEC §3 keeps that rule for reproducing it).
+        job.sets.push_back("attention.avoid.stop_for_everyone=true");
         if (auto s = write_text(job.scenario_path, doc.json + "\n"); !s) return s;
         // The two modes side by side, so that a short or interrupted campaign pairs them.
         all.push_back(job);
