@@ -78,7 +78,7 @@ struct ControllerNode::Impl : StopListener {
         robot(model::RobotModel::load_default()),
         kinematics(robot),
         attention(AttentionSystem::from_config(c)),
-        executor(AlphaLimits{c.number("motion.alpha_rate_max"), c.number("motion.alpha_accel_max")}),
+        executor(MotionLimits::from_config(c, robot), &kinematics),
         separation(SeparationParameters::from_config(c)),
         retreat(robot, kinematics, SeparationParameters::from_config(c)),
         tasks(kinematics, TaskParameters::from_config(c)),
@@ -167,6 +167,7 @@ struct ControllerNode::Impl : StopListener {
     for (const auto& r : task_out.plan_requests) plan_request.publish(r);
     for (auto& c : task_out.executor_commands) {
       if (c.kind == ExecutorCommand::Kind::Load) executor.load(std::move(c.trajectory));
+      else if (c.kind == ExecutorCommand::Kind::StopSmoothly) executor.stop_smoothly();
       else executor.clear(q_command);
     }
     figures.task_switches += task_out.task_switches;
@@ -191,7 +192,7 @@ struct ControllerNode::Impl : StopListener {
     // The robot's speed at α_s = 1 on its current path: J(q)·TR'(τ).
     const auto jac = kinematics.tcp_jacobian(to_eigen(q_command));
     const double robot_full = (jac.topRows<3>() * to_eigen(qd_full)).norm();
-    SeparationInput in{min_separation, approach, robot_full, executor.alpha_s()};
+    SeparationInput in{min_separation, approach, robot_full, executor.alpha_s(), &executor};
     const auto out = separation.update(in);
     if (out.protective_stop && !separation_demand)
       emit(msg::EventLevel::Warning, "protective_stop",
@@ -237,7 +238,7 @@ struct ControllerNode::Impl : StopListener {
           held_ptr = &held;
         }
       const auto verdict = retreat.check(executor.trajectory(), executor.tau(), direction, human_parts, held_ptr,
-                                         separation.protective_distance(in, 0.0));
+                                         separation.protective_distance(in, 0.0), &executor);
       if (verdict.allowed) {
         retreating = true;
         separation_stop = false;

@@ -260,6 +260,9 @@ void TaskSequencer::gripper(msg::GripperAction action) {
 
 // The executor forgets its trajectory and holds the commanded position.
 void TaskSequencer::clear_executor() { out_->executor_commands.push_back({ExecutorCommand::Kind::Clear, {}}); }
+void TaskSequencer::stop_executor_smoothly() {
+  out_->executor_commands.push_back({ExecutorCommand::Kind::StopSmoothly, {}});
+}
 
 // --- starting, advancing and ending tasks ----------------------------------------
 
@@ -572,7 +575,7 @@ void TaskSequencer::advance_task(const ExecutorOutput& motion, const TaskSeparat
         // slows the last centimetres, and stops the arm for a hand that comes
         // close): it is presented where it is.
         if (hand_at_object(human(task_.human))) {
-          clear_executor();  // while the arm moves
+          stop_executor_smoothly();  // the arm moves: it comes to rest within its limits
           next_step();
           return;
         }
@@ -582,7 +585,7 @@ void TaskSequencer::advance_task(const ExecutorOutput& motion, const TaskSeparat
         // monitor slows the last centimetres): it is presented where it is.
         if (const auto* o = object(task_.object)) {
           if ((grasp_point(to_eigen(o->pose.position), p_) - tcp).norm() < p_.receive_arrived_m) {
-            clear_executor();  // while the arm moves
+            stop_executor_smoothly();  // the arm moves: it comes to rest within its limits
             next_step();
             return;
           }

@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "heed/core/config.hpp"
+#include "heed/core/kinematics.hpp"
+#include "heed/core/robot_model.hpp"
+
 namespace heed::controller {
 
 std::optional<SampledTrajectory> SampledTrajectory::from_points(std::vector<msg::TrajectoryPoint> points,
@@ -25,49 +29,92 @@ std::optional<SampledTrajectory> SampledTrajectory::from_points(std::vector<msg:
   }
   SampledTrajectory t;
   t.points_ = std::move(points);
+  t.coefficients_.resize(t.points_.size() - 1);
+  for (std::size_t i = 0; i + 1 < t.points_.size(); ++i) {
+    const auto& a = t.points_[i];
+    const auto& b = t.points_[i + 1];
+    const double h = b.time - a.time;
+    for (std::size_t j = 0; j < msg::kArmJoints; ++j) {
+      // Quintic Hermite: matches position, velocity and acceleration at both ends.
+      const double dp = b.position[j] - a.position[j];
+      const double v0 = a.velocity[j] * h, v1 = b.velocity[j] * h;
+      const double a0 = a.acceleration[j] * h * h, a1 = b.acceleration[j] * h * h;
+      t.coefficients_[i][j] = {a.position[j],
+                               v0,
+                               0.5 * a0,
+                               10 * dp - 6 * v0 - 4 * v1 - 1.5 * a0 + 0.5 * a1,
+                               -15 * dp + 8 * v0 + 7 * v1 + 1.5 * a0 - a1,
+                               6 * dp - 3 * v0 - 3 * v1 - 0.5 * a0 + 0.5 * a1};
+    }
+  }
   return t;
+}
+
+std::size_t SampledTrajectory::segment_of(double t, std::size_t hint) const {
+  const std::size_t last = points_.size() - 2;
+  if (hint > last) hint = last;
+  // Near the hint (τ moves little between calls): walk; else binary search.
+  for (int k = 0; k < 4; ++k) {
+    if (t < points_[hint].time && hint > 0) {
+      --hint;
+    } else if (t > points_[hint + 1].time && hint < last) {
+      ++hint;
+    } else {
+      return hint;
+    }
+  }
+  auto it = std::upper_bound(points_.begin(), points_.end(), t,
+                             [](double value, const msg::TrajectoryPoint& p) { return value < p.time; });
+  std::size_t i = it == points_.begin() ? 0 : static_cast<std::size_t>(it - points_.begin()) - 1;
+  return std::min(i, last);
 }
 
 void SampledTrajectory::evaluate(double t, msg::ArmVector& position, msg::ArmVector& velocity,
                                  msg::ArmVector& acceleration) const {
   if (points_.empty()) return;
   t = std::clamp(t, 0.0, duration());
-  // Binary search for the segment [i, i+1] holding t.
-  auto it = std::upper_bound(points_.begin(), points_.end(), t,
-                             [](double value, const msg::TrajectoryPoint& p) { return value < p.time; });
-  std::size_t i = it == points_.begin() ? 0 : static_cast<std::size_t>(it - points_.begin()) - 1;
-  if (i + 1 >= points_.size()) i = points_.size() - 2;
-  const auto& a = points_[i];
-  const auto& b = points_[i + 1];
-  const double h = b.time - a.time;
-  const double s = (t - a.time) / h;
-  const double s2 = s * s, s3 = s2 * s, s4 = s3 * s, s5 = s4 * s;
-  for (int j = 0; j < msg::kArmJoints; ++j) {
-    // Quintic Hermite: matches position, velocity and acceleration at both ends.
-    const double dp = b.position[j] - a.position[j];
-    const double v0 = a.velocity[j] * h, v1 = b.velocity[j] * h;
-    const double a0 = a.acceleration[j] * h * h, a1 = b.acceleration[j] * h * h;
-    const double c0 = a.position[j], c1 = v0, c2 = 0.5 * a0;
-    const double c3 = 10 * dp - 6 * v0 - 4 * v1 - 1.5 * a0 + 0.5 * a1;
-    const double c4 = -15 * dp + 8 * v0 + 7 * v1 + 1.5 * a0 - a1;
-    const double c5 = 6 * dp - 3 * v0 - 3 * v1 - 0.5 * a0 + 0.5 * a1;
-    position[j] = c0 + c1 * s + c2 * s2 + c3 * s3 + c4 * s4 + c5 * s5;
-    velocity[j] = (c1 + 2 * c2 * s + 3 * c3 * s2 + 4 * c4 * s3 + 5 * c5 * s4) / h;
-    acceleration[j] = (2 * c2 + 6 * c3 * s + 12 * c4 * s2 + 20 * c5 * s3) / (h * h);
+  const std::size_t i = segment_of(t, points_.size() / 2);
+  const double h = points_[i + 1].time - points_[i].time;
+  const double s = (t - points_[i].time) / h;
+  for (std::size_t j = 0; j < msg::kArmJoints; ++j) {
+    const auto& c = coefficients_[i][j];
+    position[j] = c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))));
+    velocity[j] = (c[1] + s * (2 * c[2] + s * (3 * c[3] + s * (4 * c[4] + s * 5 * c[5])))) / h;
+    acceleration[j] = (2 * c[2] + s * (6 * c[3] + s * (12 * c[4] + s * 20 * c[5]))) / (h * h);
   }
+}
+
+void SampledTrajectory::velocity(double t, msg::ArmVector& velocity, std::size_t& segment) const {
+  if (points_.empty()) {
+    velocity = {};
+    return;
+  }
+  t = std::clamp(t, 0.0, duration());
+  segment = segment_of(t, segment);
+  const std::size_t i = segment;
+  const double h = points_[i + 1].time - points_[i].time;
+  const double s = (t - points_[i].time) / h;
+  for (std::size_t j = 0; j < msg::kArmJoints; ++j) {
+    const auto& c = coefficients_[i][j];
+    velocity[j] = (c[1] + s * (2 * c[2] + s * (3 * c[3] + s * (4 * c[4] + s * 5 * c[5])))) / h;
+  }
+}
+
+double AlphaFilter::desired_rate(double error, const AlphaLimits& limits, double dt) {
+  const double a = limits.accel_max;
+  // The fastest rate from which we can still brake to zero rate exactly at the
+  // target, braking by a·dt per step: v²/(2a) + v·dt/2 = |e| (the discrete form of
+  // v = sqrt(2·a·|e|)), capped by rate_max.
+  const double reachable = a * (std::sqrt(dt * dt / 4.0 + 2.0 * std::abs(error) / a) - dt / 2.0);
+  return std::copysign(std::min(limits.rate_max, reachable), error);
 }
 
 double AlphaFilter::update(double target, double dt) {
   target = std::clamp(target, -1.0, 1.0);
-  const double a = limits_.accel_max;
   const double error = target - value_;
-  // The fastest rate from which we can still brake to zero rate exactly at the
-  // target, braking by a·dt per step: v²/(2a) + v·dt/2 = |e| (the discrete form of
-  // v = sqrt(2·a·|e|)), capped by rate_max. Step the rate toward it by at most
-  // a·dt: a bounded second derivative.
-  const double reachable = a * (std::sqrt(dt * dt / 4.0 + 2.0 * std::abs(error) / a) - dt / 2.0);
-  const double desired = std::copysign(std::min(limits_.rate_max, reachable), error);
-  const double max_change = a * dt;
+  // Step the rate toward the braking curve by at most a·dt: a bounded second derivative.
+  const double desired = desired_rate(error, limits_, dt);
+  const double max_change = limits_.accel_max * dt;
   rate_ += std::clamp(desired - rate_, -max_change, max_change);
   double next = value_ + rate_ * dt;
   // Arrive without overshoot: close enough to stop within one step.
@@ -80,45 +127,355 @@ double AlphaFilter::update(double target, double dt) {
   return value_;
 }
 
-TrajectoryExecutor::TrajectoryExecutor(AlphaLimits limits) : filter_(limits, 0.0) {}
+MotionLimits MotionLimits::from_config(const config::Config& c, const model::RobotModel& robot) {
+  MotionLimits m;
+  const model::JointVector v = robot.velocity_limits();
+  const double scale = c.number("motion.velocity_scale");
+  for (int j = 0; j < msg::kArmJoints; ++j) m.velocity_max[static_cast<std::size_t>(j)] = v[j] * scale;
+  m.acceleration_max = c.number("motion.acceleration_max");
+  m.jerk_max = c.number("motion.jerk_max");
+  m.ee_speed_max = c.number("motion.ee_speed_max");
+  m.alpha = AlphaLimits{c.number("motion.alpha_rate_max"), c.number("motion.alpha_accel_max")};
+  return m;
+}
 
-void TrajectoryExecutor::load(SampledTrajectory trajectory) {
+namespace {
+// The speed law's α bounds are a little below what the fastest joint can follow, so
+// that its braking curve is one the joint-clamped steps can keep to.
+constexpr double kLawMargin = 0.95;
+// The look-ahead's extra trajectory time per unit α_s (s), beyond R/U.
+constexpr double kLookAheadExtra = 0.05;
+// The longest stop the shield simulates (steps): beyond it a stop counts as infeasible.
+constexpr int kMaxStopSteps = 20000;
+// Tolerance of the shield's checks on the command stream (rad/s): rounding and the
+// error of the speed law's τ' estimate (≈ |TR″|·Δu·Δt³, below 1e-10), 1e-5 of j_max·Δt²
+// (1e-5 rad/s at 10 rad/s³ and 1 ms).
+constexpr double kStreamTolerance = 1e-10;
+}  // namespace
+
+TrajectoryExecutor::TrajectoryExecutor(MotionLimits limits, const model::ArmKinematics* kinematics)
+    : limits_(limits), kinematics_(kinematics), effective_(limits.alpha) {}
+
+void TrajectoryExecutor::start_loaded(SampledTrajectory trajectory) {
   trajectory_ = std::move(trajectory);
   tau_ = 0.0;
+  segment_ = 0;
+  stopping_ = false;
+  // The speed law's bounds: what the fastest joint of this trajectory can follow.
+  double v_peak = 0.0;
+  ee_full_max_ = 0.0;
+  const double T = trajectory_.duration();
+  const int n = std::max(2, static_cast<int>(std::ceil(T / 0.002)));
+  msg::ArmVector q{}, qd{}, qdd{};
+  for (int i = 0; i <= n; ++i) {
+    trajectory_.evaluate(T * i / n, q, qd, qdd);
+    for (double x : qd) v_peak = std::max(v_peak, std::abs(x));
+    if (kinematics_) {
+      model::JointVector qj, qdj;
+      for (int j = 0; j < msg::kArmJoints; ++j) {
+        qj[j] = q[static_cast<std::size_t>(j)];
+        qdj[j] = qd[static_cast<std::size_t>(j)];
+      }
+      ee_full_max_ = std::max(ee_full_max_, (kinematics_->tcp_jacobian(qj).topRows<3>() * qdj).norm());
+    }
+  }
+  effective_ = limits_.alpha;
+  if (v_peak > 1e-9) {
+    effective_.rate_max = kLawMargin * std::min(limits_.alpha.rate_max, limits_.acceleration_max / v_peak);
+    effective_.accel_max = kLawMargin * std::min(limits_.alpha.accel_max, limits_.jerk_max / v_peak);
+  }
+  // Between the 2 ms checks the speed may be a little higher: 1 % margin.
+  alpha_cap_ = ee_full_max_ > 1e-9 ? std::min(1.0, limits_.ee_speed_max / (1.01 * ee_full_max_)) : 1.0;
+}
+
+void TrajectoryExecutor::load(SampledTrajectory trajectory) {
+  const bool moving = !trajectory_.empty() &&
+                      std::any_of(y0_.begin(), y0_.end(), [](double x) { return x != 0.0; });
+  if (moving) {
+    next_ = std::move(trajectory);
+    stopping_ = true;
+    return;
+  }
+  next_.reset();
+  start_loaded(std::move(trajectory));
 }
 
 void TrajectoryExecutor::clear(const msg::ArmVector& hold_position) {
   trajectory_ = SampledTrajectory{};
+  next_.reset();
   tau_ = 0.0;
+  segment_ = 0;
+  stopping_ = false;
   hold_ = hold_position;
+  y0_ = {};
+  y1_ = {};
+  effective_ = limits_.alpha;
+  alpha_cap_ = 1.0;
+}
+
+void TrajectoryExecutor::stop_smoothly() {
+  if (!trajectory_.empty()) stopping_ = true;
+}
+
+double TrajectoryExecutor::control(const State& s, double target, double dt) const {
+  const AlphaLimits& law = effective_;
+  const double desired_free = AlphaFilter::desired_rate(target - s.v, law, dt);
+  // Look-ahead on the acceleration bound: over the trajectory time the arm covers
+  // while α̇_s could still be brought to zero (R/U ahead, in the direction of motion),
+  // α̇_s stays where every joint's TR″·α_s² + TR′·α̇_s is within a_max at every sample:
+  // a braking that a joint's own braking phase ahead would push beyond its bound
+  // eases off before it gets there.
+  double desired = desired_free;
+  if (!trajectory_.empty()) {
+    const auto& points = trajectory_.points();
+    const double reach = std::abs(s.v) * (law.rate_max / law.accel_max + kLookAheadExtra);
+    const double from = s.v >= 0 ? s.tau : s.tau - reach, to = s.v >= 0 ? s.tau + reach : s.tau;
+    std::size_t i = trajectory_.segment_of(std::max(0.0, from), s.segment);
+    double a_lo = -law.rate_max, a_hi = law.rate_max;
+    const double v2 = s.v * s.v;
+    for (; i < points.size() && points[i].time <= to + 1e-12; ++i) {
+      const bool has_next = i + 1 < points.size();
+      const double h = has_next ? points[i + 1].time - points[i].time : 1.0;
+      for (std::size_t j = 0; j < msg::kArmJoints; ++j) {
+        const double f1 = points[i].velocity[j];
+        const double f2 = points[i].acceleration[j];
+        // Acceleration: TR″·α_s² + TR′·α̇_s within a_max.
+        if (std::abs(f1) > 1e-9) {
+          const double f2v2 = f2 * v2;
+          double lo = (-limits_.acceleration_max - f2v2) / f1, hi = (limits_.acceleration_max - f2v2) / f1;
+          if (f1 < 0) std::swap(lo, hi);
+          a_lo = std::max(a_lo, std::min(lo, 0.0));
+          a_hi = std::min(a_hi, std::max(hi, 0.0));
+        }
+        // Jerk: TR‴·α_s³ + 3·TR″·α_s·α̇_s within j_max plus what half the α bound on
+        // α̈_s can cancel through TR′ (TR‴ from the samples' accelerations).
+        const double cross = 3 * f2 * s.v;
+        if (std::abs(cross) > 1e-9) {
+          const double f3 = has_next ? (points[i + 1].acceleration[j] - f2) / h : 0.0;
+          const double f3v3 = f3 * v2 * s.v;
+          const double room = limits_.jerk_max + 0.5 * limits_.alpha.accel_max * std::abs(f1);
+          double lo = (-room - f3v3) / cross, hi = (room - f3v3) / cross;
+          if (cross < 0) std::swap(lo, hi);
+          a_lo = std::max(a_lo, std::min(lo, 0.0));
+          a_hi = std::min(a_hi, std::max(hi, 0.0));
+        }
+      }
+    }
+    desired = std::clamp(desired, a_lo, a_hi);
+  }
+
+  const double U = law.accel_max;
+  const double u_law = std::clamp((desired - s.a) / dt, -U, U);
+  if (trajectory_.empty()) return u_law;
+  // The joints: the next command is y = TR'(τ')·w with w = v + (a + u·dt)·dt and
+  // τ' = τ + w·dt. For a given τ' it is linear in u; τ' is taken at the law's u, then
+  // again at the clamped u (u moves τ' by u·dt³, so the second pass is exact to
+  // rounding).
+  const double w0 = s.v + s.a * dt;
+  const double k_dt2 = dt * dt;
+  const double A = limits_.acceleration_max * dt;
+  const double J = limits_.jerk_max * dt * dt;
+  double u = u_law;
+  for (int pass = 0; pass < 2; ++pass) {
+    const double tau_next = std::clamp(s.tau + (w0 + u * k_dt2) * dt, 0.0, trajectory_.duration());
+    msg::ArmVector g{};
+    std::size_t segment = s.segment;
+    trajectory_.velocity(tau_next, g, segment);
+    // Beyond the law's own U the joints may ask for up to the α bounds themselves
+    // (to cancel the TR‴·α_s³ and 3·TR″·α_s·α̇_s terms of a joint that TR′ barely moves).
+    const double U_alpha = limits_.alpha.accel_max, R_alpha = limits_.alpha.rate_max;
+    double lo = std::max(-U_alpha, (-R_alpha - s.a) / dt), hi = std::min(U_alpha, (R_alpha - s.a) / dt);
+    for (std::size_t j = 0; j < msg::kArmJoints; ++j) {
+      const double k = g[j] * k_dt2;
+      if (std::abs(k) < 1e-15) continue;
+      const double V = limits_.velocity_max[j];
+      const double extrapolated = 2 * s.y0[j] - s.y1[j];
+      double y_lo = std::max({-V, s.y0[j] - A, extrapolated - J});
+      double y_hi = std::min({V, s.y0[j] + A, extrapolated + J});
+      if (y_lo > y_hi) y_lo = y_hi = 0.5 * (y_lo + y_hi);  // no step keeps this joint inside: the nearest
+      const double base = g[j] * w0;
+      double u_lo = (y_lo - base) / k, u_hi = (y_hi - base) / k;
+      if (k < 0) std::swap(u_lo, u_hi);
+      lo = std::max(lo, u_lo);
+      hi = std::min(hi, u_hi);
+    }
+    u = lo <= hi ? std::clamp(u_law, lo, hi) : 0.5 * (lo + hi);
+  }
+  return u;
+}
+
+void TrajectoryExecutor::advance(State& s, double u, double target, double dt, msg::ArmVector& y, bool& ok) const {
+  const double before = s.v;
+  const double tau_before = s.tau;
+  s.a += u * dt;
+  s.v += s.a * dt;
+  const double duration = trajectory_.duration();
+  const double A = limits_.acceleration_max * dt + kStreamTolerance;
+  const double J = limits_.jerk_max * dt * dt + kStreamTolerance;
+  // The command for α_s = v after this step, and whether it keeps the bounds.
+  const auto command = [&](double v, std::size_t& segment, double& tau, msg::ArmVector& out) {
+    if (trajectory_.empty()) {
+      out = {};
+      return true;
+    }
+    tau = std::clamp(tau_before + v * dt, 0.0, duration);
+    msg::ArmVector g{};
+    trajectory_.velocity(tau, g, segment);
+    // Held at an end (the trajectory is at rest there): no motion.
+    if ((tau >= duration && v >= 0.0) || (tau <= 0.0 && v <= 0.0)) g = {};
+    bool within = true;
+    for (std::size_t j = 0; j < msg::kArmJoints; ++j) {
+      out[j] = g[j] * v;
+      if (std::abs(out[j]) > limits_.velocity_max[j] + kStreamTolerance || std::abs(out[j] - s.y0[j]) > A ||
+          std::abs(out[j] - 2 * s.y0[j] + s.y1[j]) > J)
+        within = false;
+    }
+    return within;
+  };
+  // Arrive without overshoot (AlphaFilter's rule): a step that reaches or crosses the
+  // target ends on it, at rest in α̇_s, if that landing keeps the command within the
+  // bounds; otherwise it goes on past the target and turns round.
+  const bool reached = (before - target) * (s.v - target) <= 0.0;
+  if (reached) {
+    std::size_t segment = s.segment;
+    double tau = s.tau;
+    msg::ArmVector landed{};
+    if (command(target, segment, tau, landed)) {
+      s.v = target;
+      s.a = 0.0;
+      s.tau = tau;
+      s.segment = segment;
+      y = landed;
+      s.y1 = s.y0;
+      s.y0 = y;
+      return;
+    }
+  }
+  // |α_s| ≤ 1 too: beyond it a joint at its velocity bound on the trajectory would exceed it.
+  if (!command(s.v, s.segment, s.tau, y)) ok = false;
+  s.y1 = s.y0;
+  s.y0 = y;
+}
+
+bool TrajectoryExecutor::at_rest_state(const State& s) const { return s.v == 0.0 && s.a == 0.0; }
+
+bool TrajectoryExecutor::stop_is_feasible(State s, double dt, StopProfile* profile) const {
+  bool ok = true;
+  msg::ArmVector y{};
+  const double tau0 = s.tau;
+  int steps = 0;
+  while (!at_rest_state(s) && steps < kMaxStopSteps) {
+    advance(s, control(s, 0.0, dt), 0.0, dt, y, ok);
+    ++steps;
+    if (!ok && !profile) return false;
+  }
+  if (profile) {
+    profile->time_s = steps * dt;
+    profile->tau_advance = trajectory_.empty() ? std::abs(s.v) : std::abs(s.tau - tau0);
+  }
+  return ok && at_rest_state(s);
+}
+
+StopProfile TrajectoryExecutor::stop_profile(double alpha, double dt) const {
+  State s;
+  s.tau = tau_;
+  s.v = alpha;
+  s.segment = segment_;
+  if (alpha == alpha_s_) {
+    s.a = alpha_rate_;
+    s.y0 = y0_;
+    s.y1 = y1_;
+  } else if (!trajectory_.empty()) {
+    // Cruising at α_s = alpha: the last two commands at that speed.
+    msg::ArmVector g{};
+    std::size_t segment = segment_;
+    trajectory_.velocity(tau_, g, segment);
+    for (std::size_t j = 0; j < msg::kArmJoints; ++j) s.y0[j] = s.y1[j] = g[j] * alpha;
+  }
+  StopProfile profile;
+  if (trajectory_.empty()) {
+    // No path: the α law alone; τ would advance by ∫α_s dt.
+    double covered = 0.0;
+    int steps = 0;
+    msg::ArmVector y{};
+    bool ok = true;
+    while (!at_rest_state(s) && steps < kMaxStopSteps) {
+      advance(s, control(s, 0.0, dt), 0.0, dt, y, ok);
+      covered += std::abs(s.v) * dt;
+      ++steps;
+    }
+    return {steps * dt, covered};
+  }
+  (void)stop_is_feasible(s, dt, &profile);
+  return profile;
 }
 
 ExecutorOutput TrajectoryExecutor::step(double alpha, bool emergency_stop, double dt) {
   ExecutorOutput out;
-  const double target = emergency_stop ? 0.0 : alpha;
-  const double alpha_s = filter_.update(target, dt);
-  out.alpha_s = alpha_s;
+  if (!std::isfinite(alpha)) alpha = 0.0;
+  const double target = (emergency_stop || stopping_) ? 0.0 : std::clamp(alpha, -alpha_cap_, alpha_cap_);
+  State s;
+  s.tau = tau_;
+  s.v = alpha_s_;
+  s.a = alpha_rate_;
+  s.y0 = y0_;
+  s.y1 = y1_;
+  s.segment = segment_;
+  // The stop law's step keeps the invariant; the speed law's only if a stop stays
+  // feasible after it.
+  double u = control(s, 0.0, dt);
+  double applied_target = 0.0;
+  if (target != 0.0) {
+    const double u_track = control(s, target, dt);
+    State next = s;
+    msg::ArmVector y{};
+    bool ok = true;
+    advance(next, u_track, target, dt, y, ok);
+    if (ok && stop_is_feasible(next, dt)) {
+      u = u_track;
+      applied_target = target;
+    }
+  }
+  msg::ArmVector y{};
+  bool ok = true;
+  advance(s, u, applied_target, dt, y, ok);
+  tau_ = s.tau;
+  alpha_s_ = s.v;
+  alpha_rate_ = s.a;
+  y1_ = s.y1;
+  y0_ = s.y0;
+  segment_ = s.segment;
+  out.alpha_s = alpha_s_;
   if (trajectory_.empty()) {
     out.position = hold_;
     out.at_rest = true;
     return out;
   }
   const double duration = trajectory_.duration();
-  tau_ = std::clamp(tau_ + alpha_s * dt, 0.0, duration);  // Eq. 20
   msg::ArmVector velocity{}, acceleration{};
   trajectory_.evaluate(tau_, out.position, velocity, acceleration);
-  const bool clamped = (tau_ <= 0.0 && alpha_s <= 0.0) || (tau_ >= duration && alpha_s >= 0.0);
-  const double speed = clamped ? 0.0 : alpha_s;
-  const double rate = clamped ? 0.0 : filter_.rate();
-  for (int j = 0; j < msg::kArmJoints; ++j) {
-    out.velocity[j] = velocity[j] * speed;
-    out.acceleration[j] = acceleration[j] * speed * speed + velocity[j] * rate;
+  const bool clamped = (tau_ <= 0.0 && alpha_s_ <= 0.0) || (tau_ >= duration && alpha_s_ >= 0.0);
+  for (std::size_t j = 0; j < msg::kArmJoints; ++j) {
+    out.velocity[j] = y[j];
+    out.acceleration[j] = clamped ? 0.0 : acceleration[j] * alpha_s_ * alpha_s_ + velocity[j] * alpha_rate_;
   }
   out.tau = tau_;
   out.progress = duration > 0 ? tau_ / duration : 1.0;
   out.active = true;
   out.finished = tau_ >= duration;
-  out.at_rest = clamped || (alpha_s == 0.0 && filter_.rate() == 0.0);
+  out.at_rest = clamped || (alpha_s_ == 0.0 && alpha_rate_ == 0.0);
+  if (stopping_ && out.at_rest && std::all_of(y0_.begin(), y0_.end(), [](double x) { return x == 0.0; })) {
+    // Brought to rest: start the trajectory loaded meanwhile, or hold here.
+    if (next_) {
+      SampledTrajectory t = std::move(*next_);
+      next_.reset();
+      start_loaded(std::move(t));
+    } else {
+      const msg::ArmVector here = out.position;
+      clear(here);
+    }
+    out.finished = false;
+  }
   return out;
 }
 

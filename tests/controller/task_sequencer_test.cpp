@@ -68,6 +68,7 @@ class Cell {
   double open_width = 0.1;                // the opening an Open reaches
   TaskSeparation separation;              // the separation monitor's state, as the test sets it
   int clears_while_moving = 0;            // the sequencer stopped a motion before its end
+  int hard_clears_while_moving = 0;       // ... by a Clear, which zeroes the velocity at once (never allowed)
   std::function<void(Cell&)> script;      // moves the world before each tick
 
   struct Plan {
@@ -228,6 +229,7 @@ class Cell {
         arrive_s_ = now + c.trajectory.duration();
       } else {
         clears_while_moving += moving_;
+        if (c.kind == ExecutorCommand::Kind::Clear) hard_clears_while_moving += moving_;
         moving_ = false;
         finished_ = false;
       }
@@ -646,6 +648,8 @@ Failures receive_object_arrives_early(const TaskParameters& p, double gap, bool 
   expect_true(f, std::string("the arm ") + (stops ? "stops for" : "goes on past") + " an object " + std::to_string(gap) +
                      " m away",
               (cell.clears_while_moving > 0) == stops);
+  expect_true(f, "the arm is brought to rest within its limits, never cleared while it moves",
+              cell.hard_clears_while_moving == 0);
   return f;
 }
 Failures receive_object_at_9cm_stops_the_arm(const TaskParameters& p) { return receive_object_arrives_early(p, 0.09, true); }

@@ -90,7 +90,9 @@ struct TaskInput {
 
 // What the executor is told, in order.
 struct ExecutorCommand {
-  enum class Kind { Clear, Load } kind = Kind::Clear;
+  // Clear: hold in.q_command (the arm at rest); StopSmoothly: bring the moving arm to
+  // rest within the motion limits and hold where it stops; Load: a new trajectory.
+  enum class Kind { Clear, StopSmoothly, Load } kind = Kind::Clear;
   SampledTrajectory trajectory;  // for Load
 };
 
@@ -165,6 +167,7 @@ class TaskSequencer {
   void emit(msg::EventLevel level, const char* kind, std::string detail);
   void gripper(msg::GripperAction action);
   void clear_executor();
+  void stop_executor_smoothly();
   int& failures_of(const ExecutiveOutput& e);
   void handle_command(const ExecutiveOutput& e);
   void start_task(const ExecutiveOutput& e);
