@@ -67,7 +67,9 @@ SeparationOutput SeparationMonitor::update(const SeparationInput& in) const {
   SeparationOutput out;
   if (!p_.enabled) return out;
   out.protective_distance_m = protective_distance(in, std::max(0.0, in.alpha_s));
-  out.stop_time_s = p_.reaction_time_s + p_.tick_s + stop_profile(std::max(0.0, in.alpha_s), p_.alpha).time_s;
+  const double alpha_now = std::max(0.0, in.alpha_s);
+  out.stop_time_s = p_.reaction_time_s + p_.tick_s +
+                    (in.executor ? in.executor->stop_profile(alpha_now) : stop_profile(alpha_now, p_.alpha)).time_s;
   // S_p grows with α: find the largest α in [0, 1] whose S_p fits the separation.
   if (protective_distance(in, 1.0) <= in.separation_m) {
     out.alpha_cap = 1.0;

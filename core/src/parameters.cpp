@@ -120,6 +120,7 @@ constexpr ParamSpec kRegistry[] = {
   {"motion.alpha_rate_max", Number, 0.1, 1000, "1/s", "bound on d(alpha_s)/dt"},
   {"motion.alpha_accel_max", Number, 1, 100000, "1/s^2", "bound on d^2(alpha_s)/dt^2"},
   {"motion.ee_speed_max", Number, 0.01, 10, "m/s", "end-effector max speed (SPEC §6: 2 m/s)"},
+  {"motion.limit_tolerance", Number, 0, 1e-6, "1", "relative excess of a commanded motion ratio over its limit that the run judge counts as rounding"},
   {"planner.timeout_s", Number, 0.01, 60, "s", "a plan request fails with Timeout after this long"},
   {"planner.trrt.temperature", Number, 1e-6, 1e6, "1", "T-RRT initial temperature"},
   {"planner.trrt.range", Number, 0.01, 10, "rad", "T-RRT extension step"},

@@ -100,6 +100,7 @@ struct RunObserver::Safety {
   int history = 0;              // consecutive commands 1 step apart in the two above
   std::int64_t previous_stamp_ns = 0;
   double acceleration_max = 0, jerk_max = 0, ee_speed_max = 0;
+  double limit_tolerance = 0;  // motion.limit_tolerance: relative rounding allowed over a limit
   double demand_allowance_s = 0;  // the allowance of the demand under way
 
   double alpha_s = 0.0;  // the executor's, from the last AttentionState
@@ -142,6 +143,7 @@ struct RunObserver::Safety {
     acceleration_max = c.number("motion.acceleration_max");
     jerk_max = c.number("motion.jerk_max");
     ee_speed_max = c.number("motion.ee_speed_max");
+    limit_tolerance = c.number("motion.limit_tolerance");
   }
 
   double ee_speed(const msg::ArmVector& q, const msg::ArmVector& qd) const {
@@ -250,8 +252,8 @@ void RunObserver::check_motion_limits(const msg::JointCommand& c, double ee_spee
   const model::JointVector v = to_joints(c.velocity);
   const double gap_s = static_cast<double>(c.stamp_ns - s.previous_stamp_ns) * 1e-9;
   if (s.history > 0 && std::abs(gap_s - s.step_s) > 0.5 * s.step_s) s.history = 0;  // a gap in the stream
-  // A ratio beyond 1 by more than rounding of the finite differences is a violation.
-  constexpr double kRatioTolerance = 1e-3;
+  // A ratio beyond 1 by more than rounding of the finite differences
+  // (motion.limit_tolerance) is a violation.
   double worst = 0;
   std::string what;
   const auto note = [&](double ratio, double& max, const char* name) {
@@ -272,7 +274,7 @@ void RunObserver::check_motion_limits(const msg::JointCommand& c, double ee_spee
            safety_.max_joint_jerk_ratio, "jerk");
   }
   note(ee_speed / s.ee_speed_max, safety_.max_ee_speed_ratio, "end-effector speed");
-  if (worst > 1.0 + kRatioTolerance && safety_.motion_limit_violations++ == 0)
+  if (worst > 1.0 + s.limit_tolerance && safety_.motion_limit_violations++ == 0)
     safety_.first_motion_limit_violation = "commanded " + what + " " + std::to_string(worst) + "x its limit at " +
                                            std::to_string(static_cast<double>(c.stamp_ns) * 1e-9) + " s";
   s.before_previous_velocity = s.previous_velocity;
@@ -660,6 +662,9 @@ std::vector<std::string> RunObserver::safety_failures() const {
   if (safety_.limit_violations > 0)
     why.push_back("safety: " + std::to_string(safety_.limit_violations) + " joint limit violation(s), first " +
                   safety_.first_limit_violation);
+  if (safety_.motion_limit_violations > 0)
+    why.push_back("safety: " + std::to_string(safety_.motion_limit_violations) +
+                  " command(s) beyond the motion limits, first " + safety_.first_motion_limit_violation);
   return why;
 }
 

@@ -28,15 +28,14 @@ using heed::msg::ArmVector;
 
 namespace {
 constexpr double kDt = 0.001;
-// Finite differences of a stream the executor bounds to 1e-10 rad/s (1e-5 of
-// j_max·Δt²): 1e-4 of each limit.
-constexpr double kRelativeTolerance = 1e-4;
 
 struct Cell {
   heed::config::Config config = heed::config::Config::load_default();
   heed::model::RobotModel robot = heed::model::RobotModel::load_default();
   heed::model::ArmKinematics kinematics{robot};
   ctl::MotionLimits limits = ctl::MotionLimits::from_config(config, robot);
+  // The rounding a ratio may exceed its limit by (the run judge's, at most 1e-6).
+  double tolerance = config.number("motion.limit_tolerance");
 };
 
 Cell& cell() {
@@ -129,7 +128,7 @@ struct StreamCheck {
     ++samples;
   }
   bool within() const {
-    const double limit = 1 + kRelativeTolerance;
+    const double limit = 1 + cell().tolerance;
     return velocity <= limit && acceleration <= limit && jerk <= limit && ee_speed <= limit;
   }
 };
@@ -168,8 +167,12 @@ TEST(MotionLimits, FullSpeedTrajectoryIsWithinItsLimits) {
     alpha_min = std::min(alpha_min, ex.alpha_s());
   }
   EXPECT_TRUE(check.within()) << describe(check);
-  EXPECT_GT(check.velocity, 0.85) << "the move must come near a joint's velocity bound";
-  EXPECT_GT(check.acceleration, 0.9) << "and reach its acceleration bound";
+  // Its fastest joint reaches 0.86 of its bound at α = 1; α_s is capped at load
+  // (measured 0.95 on this move: its interpolated jerk between the 10 ms samples).
+  std::printf("alpha cap %.4f\n", ex.alpha_cap());
+  EXPECT_GT(ex.alpha_cap(), 0.9);
+  EXPECT_GT(check.velocity, 0.85 * ex.alpha_cap()) << "the move must come near a joint's velocity bound";
+  EXPECT_GT(check.acceleration, 0.85) << "and near its acceleration bound";
   std::printf("%.3f s trajectory executed in %.3f s at alpha = 1, least alpha_s %.3f\n", ex.trajectory().duration(),
               steps * kDt, alpha_min);
   // α_s stays 1 except where a stop from full speed could not be made within the
@@ -189,7 +192,7 @@ TEST(MotionLimits, AlphaStepsAtPeakVelocityStayWithinTheLimits) {
   int i = 0;
   for (; i < 30000 && ex.tau() < tau_peak; ++i) check.add(ex.step(1.0, false, kDt), m);
   ASSERT_GE(ex.tau(), tau_peak);
-  EXPECT_GT(ex.alpha_s(), 0.98);
+  EXPECT_GT(ex.alpha_s(), 0.98 * ex.alpha_cap());
   // α = 0: a stop within the limits, to rest (measured 1.1 s from this peak velocity).
   bool rested = false;
   for (int k = 0; k < 1600; ++k) {
@@ -199,6 +202,7 @@ TEST(MotionLimits, AlphaStepsAtPeakVelocityStayWithinTheLimits) {
   }
   EXPECT_TRUE(rested);
   EXPECT_EQ(ex.alpha_s(), 0.0);
+  EXPECT_EQ(ex.step(0.0, false, kDt).velocity, ArmVector{}) << "a stop ends at exactly zero velocity";
   const double stopped_at = ex.tau();
   for (int k = 0; k < 800; ++k) check.add(ex.step(-1.0, false, kDt), m);
   EXPECT_LT(ex.tau(), stopped_at) << "α = −1 runs back";
@@ -336,4 +340,80 @@ TEST(MotionLimits, TheAlphaFilterAloneBreaksTheLimits) {
   std::printf("the alpha filter alone: %s\n", describe(check).c_str());
   EXPECT_FALSE(check.within()) << describe(check);
   EXPECT_GT(check.acceleration, 1.2) << describe(check);
+}
+
+// A trajectory started from rest with α_s already 1 (the controller keeps α_s between
+// trajectories): its first second is within the limits. Sampled every 10 ms and
+// interpolated, a soft-motion trajectory's own jerk at α_s = 1 can exceed j_max a
+// little; the executor caps α_s at load so that it does not. The control: the same
+// trajectories' interpolated TR' at α = 1, 1 ms apart, exceed the jerk limit.
+TEST(MotionLimits, TrajectoriesStartedFromRestAreWithinTheLimits) {
+  const unsigned seed = seed_from_environment();
+  std::printf("seed %u (HEED_PROPERTY_SEED to replay)\n", seed);
+  std::mt19937 rng(seed);
+  const auto& m = cell().limits;
+  double uncapped_jerk = 0.0;
+  for (int run = 0; run < 6; ++run) {
+    const auto trajectory = run == 0 ? long_move() : random_move(rng);
+    ctl::TrajectoryExecutor ex(m, &cell().kinematics);
+    for (int i = 0; i < 1000; ++i) ex.step(1.0, false, kDt);
+    ex.load(trajectory);
+    EXPECT_LE(ex.alpha_cap(), 1.0);
+    StreamCheck check;
+    for (int i = 0; i < 1000; ++i) check.add(ex.step(1.0, false, kDt), m);
+    EXPECT_TRUE(check.within()) << "seed " << seed << " run " << run << ": " << describe(check);
+    // The trajectory itself at α = 1.
+    ArmVector v0{}, v1{}, v2{}, q{}, qdd{};
+    for (int i = 0; i * kDt <= trajectory.duration(); ++i) {
+      v2 = v1;
+      v1 = v0;
+      trajectory.evaluate(i * kDt, q, v0, qdd);
+      if (i >= 2)
+        for (std::size_t j = 0; j < 7; ++j)
+          uncapped_jerk = std::max(uncapped_jerk, std::abs(v0[j] - 2 * v1[j] + v2[j]) / (kDt * kDt) / m.jerk_max);
+    }
+  }
+  std::printf("the trajectories' own jerk at alpha = 1: %.4f of the limit\n", uncapped_jerk);
+  EXPECT_GT(uncapped_jerk, 1.0 + cell().tolerance) << "the control: without the cap the limit is exceeded";
+}
+
+// The stop the separation monitor is given grows with α_s, and is the executed stop:
+// from cruising at α at the peak velocity, the stop ends within 2 ms of stop_profile.
+TEST(MotionLimits, StopTimeGrowsWithAlphaAndIsTheExecutedOne) {
+  const auto& m = cell().limits;
+  const auto trajectory = long_move();
+  const double tau_peak = peak_velocity_tau(trajectory);
+  double previous_predicted = 0.0, previous_executed = 0.0;
+  for (double alpha : {0.2, 0.4, 0.6, 0.8, 1.0}) {
+    ctl::TrajectoryExecutor ex(m, &cell().kinematics);
+    ex.load(trajectory);
+    for (int i = 0; i < 40000 && ex.tau() < tau_peak; ++i) ex.step(alpha, false, kDt);
+    ASSERT_GE(ex.tau(), tau_peak);
+    const double alpha_s = ex.alpha_s();
+    const auto predicted = ex.stop_profile(alpha_s);
+    // The model for other speeds: monotone in α.
+    double last = 0.0;
+    for (double a = 0.0; a <= 1.0; a += 0.05) {
+      const double t = ex.stop_profile(a).time_s;
+      EXPECT_GE(t, last) << "alpha " << a;
+      last = t;
+    }
+    StreamCheck check;
+    int steps = 0;
+    ctl::ExecutorOutput out;
+    do {
+      out = ex.step(0.0, false, kDt);
+      check.add(out, m);
+      ++steps;
+    } while (!(out.at_rest && out.velocity == ArmVector{}) && steps < 10000);
+    const double executed = steps * kDt;
+    std::printf("alpha %.1f (alpha_s %.3f): stop predicted %.3f s, executed %.3f s\n", alpha, alpha_s,
+                predicted.time_s, executed);
+    EXPECT_TRUE(check.within()) << describe(check);
+    EXPECT_NEAR(predicted.time_s, executed, 2 * kDt) << "alpha " << alpha;
+    EXPECT_GE(predicted.time_s, previous_predicted) << "alpha " << alpha;
+    EXPECT_GE(executed, previous_executed - 2 * kDt) << "alpha " << alpha;
+    previous_predicted = predicted.time_s;
+    previous_executed = executed;
+  }
 }

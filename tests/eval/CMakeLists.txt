@@ -32,3 +32,17 @@ add_test(NAME eval_junit_shards
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/junit_shards_test.sh $<TARGET_FILE:heed> ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/junit.xsd)
 set_tests_properties(eval_junit_shards PROPERTIES TIMEOUT 1200 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+
+# The commanded motion of a recorded run against the motion limits, read back from the
+# MCAP file apart from the run observer: mcap_motion_limits F.mcap prints the largest
+# joint velocity, acceleration, jerk and end-effector speed ratios and fails above
+# 1 + motion.limit_tolerance; the test records pick-and-give in process and checks it.
+add_executable(mcap_motion_limits mcap_motion_limits.cpp)
+target_link_libraries(mcap_motion_limits PRIVATE heed::core heed::mcap nlohmann_json::nlohmann_json)
+heed_warnings(mcap_motion_limits)
+add_test(NAME eval_mcap_motion_limits
+  COMMAND sh -c "f=$(mktemp -d)/run.mcap && \"$1\" run pick-and-give --inproc --lockstep --until-done --record \"$f\" >/dev/null && \"$2\" \"$f\"; rc=$?; rm -rf \"$(dirname \"$f\")\"; exit $rc"
+    sh $<TARGET_FILE:heed> $<TARGET_FILE:mcap_motion_limits>)
+set_tests_properties(eval_mcap_motion_limits PROPERTIES TIMEOUT 600 LABELS integration
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+add_dependencies(mcap_motion_limits heed)

@@ -20,22 +20,32 @@
 //    α bounds (motion.alpha_rate_max, alpha_accel_max) reduced to what the fastest
 //    joint of this trajectory can follow: R ≤ a_max / max|TR'|, U ≤ j_max / max|TR'|.
 //    α̈_s is then clamped, joint by joint, to the interval that keeps the next
-//    commanded velocity within the three bounds above (with a margin);
+//    commanded velocity within the three bounds above;
 //  - the stop law is the speed law toward 0;
-//  - invariant: from the current state the stop law brings the arm to rest with every
-//    commanded velocity within the bounds. Each step applies the speed law toward the
-//    executive's α only if, after that step, the stop law still brings the arm to rest
-//    within the bounds (simulated step by step on the exact command stream, from the
-//    last two commanded velocities); otherwise the step applies the stop law, whose
-//    continuation was verified the step before. A stop is therefore always reachable
-//    and every commanded velocity is within the bounds, whatever α does.
+//  - invariant: from the current state there is a verified plan — n ≥ 0 more steps of
+//    the speed law toward a target, then the stop law to rest — whose every commanded
+//    velocity is within the bounds (simulated step by step on the exact command
+//    stream, from the last two commanded velocities; the steps are deterministic, so
+//    what was simulated is what is executed). A step follows the executive's target
+//    when a plan toward it verifies (tried with n = 32, then 6, then 1 steps; a plan
+//    is refreshed only when half of it is used, so a cruising arm simulates a stop
+//    about every 16 ms, not every ms); a stop (α = 0, AVOID's stop, stop_smoothly)
+//    takes the stop law at once when it verifies from here, else follows the plan
+//    (at most 32 ms) until it does. A stop is therefore always reachable and every
+//    commanded velocity is within the bounds, whatever α does.
+//  - α_s is capped at load so that the trajectory itself, at a constant α_s, is within
+//    the bounds: |α| ≤ v_max/max|TR'|, and the command stream's own differences at
+//    that α_s (averages of α_s²·TR″ and α_s³·TR‴ over 1–2 steps) within a_max and
+//    j_max — the interpolated trajectory, sampled every 10 ms, exceeds the planner's
+//    jerk a little between its samples — and the end-effector bound below.
 // α = −1 runs the trajectory backwards (τ never below 0); α = 0 brings it to rest
 // as fast as the bounds allow. AVOID's stop (`emergency_stop`) sets the target to 0
 // in the same step, whatever the executive says. A trajectory starts and ends at
 // rest (TR'(0) = TR'(T) = 0), so clamping τ to [0, T] never makes a jump.
 // The end-effector bound: `load` computes the largest end-effector speed of the
-// trajectory at α_s = 1 (|J(q)·TR'|, every 2 ms) and caps |α| so that it is at most
-// ee_speed_max (at a constant α_s the speed is |α_s| times the full-speed one).
+// trajectory at α_s = 1 (|J(q)·TR'|, every 2 ms, with a 1 % margin for between the
+// checks) and caps |α| so that it is at most ee_speed_max (at a constant α_s the
+// speed is |α_s| times the full-speed one); a plan never takes |α_s| past the cap.
 //
 // Real-time safe: step() allocates nothing; load() copies the samples (call it
 // outside the 1 ms loop, or accept one allocation per new trajectory).
@@ -80,6 +90,10 @@ class SampledTrajectory {
   // The segment [i, i+1] holding t; `hint` is where to start looking. Real-time safe.
   std::size_t segment_of(double t, std::size_t hint) const;
   const msg::TrajectoryPoint& front() const { return points_.front(); }
+  // The quintic of `segment` for `joint`: coefficients in s = (t − t_i)/h_i.
+  const std::array<double, 6>& coefficients(std::size_t segment, std::size_t joint) const {
+    return coefficients_[segment][joint];
+  }
   const msg::TrajectoryPoint& back() const { return points_.back(); }
 
  private:
@@ -168,11 +182,21 @@ class TrajectoryExecutor {
   const MotionLimits& limits() const { return limits_; }
   // The α bounds of the speed law on the current trajectory (see above).
   const AlphaLimits& effective_alpha_limits() const { return effective_; }
-  // The stop the executor would make from α_s = `alpha` at the current τ (with the
-  // current α̇_s when `alpha` is the current α_s, else at rest in α̇_s): the same
-  // law and limits step() applies, simulated with step `dt`. Used by the separation
-  // monitor for its T_s and S_s. Real-time safe.
-  StopProfile stop_profile(double alpha, double dt = 0.001) const;
+  // The stop the executor makes when a stop is demanded now: simulated from the current
+  // state with the law, bounds and plan step() applies (once per step, cached). For an
+  // α_s other than the current one, the α law's closed-form stop from `alpha` with the
+  // effective bounds, stretched by the ratio of the executed stop to the closed form at
+  // the current α_s (at least 1): monotone in |alpha|, and the executed stop at the
+  // current α_s. Used by the separation monitor for its T_s and S_s. Real-time safe.
+  StopProfile stop_profile(double alpha) const;
+  // |α| the executor follows at most on the current trajectory (the load-time cap).
+  double alpha_cap() const { return alpha_cap_; }
+  // The shield's work: stops simulated and their steps (for benchmarks).
+  struct Counters {
+    long simulations = 0;
+    long simulated_steps = 0;
+  };
+  const Counters& counters() const { return counters_; }
   // The largest end-effector speed of the trajectory at α_s = 1 (0 without kinematics).
   double full_speed_ee_max() const { return ee_full_max_; }
 
@@ -187,11 +211,31 @@ class TrajectoryExecutor {
   // Applies α̈_s = u for one step of the law toward `target`; returns the commanded
   // velocity in `y` and sets `ok` to false when that velocity breaks a bound.
   void advance(State& s, double u, double target, double dt, msg::ArmVector& y, bool& ok) const;
-  // Runs the stop law from `s` until rest; false when a commanded velocity on the
-  // way breaks a bound (or the stop takes longer than a bound on steps).
-  bool stop_is_feasible(State s, double dt, StopProfile* profile = nullptr) const;
+  // Runs `track` steps of the speed law toward `target`, then the stop law until
+  // rest; false when a commanded velocity on the way breaks a bound (or the stop takes
+  // longer than a bound on steps). `profile` gets the time to rest and the trajectory
+  // time covered.
+  bool simulate(State s, double target, int track, double dt, StopProfile* profile = nullptr) const;
+  // At rest: α_s and α̇_s zero, or held at the end it moves toward with a zero command
+  // (the law then brings α_s to 0 with every command zero).
   bool at_rest_state(const State& s) const;
   void start_loaded(SampledTrajectory trajectory);
+  State state() const;
+  // The largest |first| and |second| differences of TR' with step `delta`, over every
+  // τ, divided by δ and δ²: the stream's q̈ and q⃛ at a constant α_s = δ/Δt, over α_s².
+  void stream_peaks(double delta, double& accel, double& jerk) const;
+
+  // Per trajectory sample and joint, the speed law's look-ahead bounds on α̇_s as
+  // lines in α_s²: TR″·α_s² + TR′·α̇_s within a_max gives
+  // α̇_s ∈ −(TR″/TR′)·α_s² ± a_max/|TR′|; TR‴·α_s³ + 3·TR″·α_s·α̇_s within j_max (plus
+  // what half the α bound on α̈_s can cancel through TR′) gives
+  // α̇_s ∈ −(TR‴/3TR″)·α_s² ± (j_max + ½·U_α·|TR′|)/|3TR″·α_s| (TR‴ from the samples'
+  // accelerations). Eight lanes (the eighth never binds), for the compiler to vectorise.
+  static constexpr std::size_t kLanes = 8;
+  struct LookAhead {
+    std::array<double, kLanes> accel_slope{}, accel_offset{}, jerk_slope{}, jerk_offset{};
+  };
+  std::vector<LookAhead> lookahead_;
 
   MotionLimits limits_;
   const model::ArmKinematics* kinematics_;
@@ -204,6 +248,16 @@ class TrajectoryExecutor {
   double alpha_cap_ = 1.0;  // |α| at which the end effector reaches ee_speed_max
   double ee_full_max_ = 0.0;
   bool stopping_ = false;
+  // The verified plan: plan_left_ more steps toward plan_target_, then the stop law.
+  int plan_left_ = 0;
+  int plan_length_ = 0;
+  double plan_target_ = 0.0;
+  double plan_dt_ = 0.001;  // the step the plan was verified with (the controller's 1 ms until step() says)
+  int long_wait_ = 0, short_wait_ = 0;  // steps before a failed plan length is tried again
+  long step_count_ = 0;
+  mutable long cached_step_ = -1;       // stop_profile's cache of the executed stop
+  mutable StopProfile cached_stop_{};
+  mutable Counters counters_{};
   msg::ArmVector y0_{}, y1_{};
   std::size_t segment_ = 0;
   msg::ArmVector hold_{};

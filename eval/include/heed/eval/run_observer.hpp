@@ -89,9 +89,8 @@ struct SafetyFigures {
   // The commanded motion against the limits the trajectories are generated with
   // (motion.*), from consecutive 1 kHz JointCommands (finite differences of the
   // commanded velocities; pairs across a stop or a gap in the stream are skipped):
-  // ratios > 1 leave the limits. Reported, not yet judged: the executor bounds only
-  // α_s's own rate and second derivative, so a changing α takes the commanded
-  // acceleration and jerk past the limits (README, "Not yet").
+  // ratios > 1 leave the limits, and one beyond 1 + motion.limit_tolerance (rounding)
+  // fails the run.
   double max_joint_velocity_ratio = 0;      // |q̇| / (URDF velocity × motion.velocity_scale)
   double max_joint_acceleration_ratio = 0;  // |Δq̇/Δt| / motion.acceleration_max
   double max_joint_jerk_ratio = 0;          // |Δ²q̇/Δt²| / motion.jerk_max
