@@ -154,7 +154,7 @@ constexpr double kAimInside = 1e-7;
 // The checks on the command stream allow this fraction of each bound for rounding.
 constexpr double kCheckTolerance = 1e-9;
 // The plan lengths tried (steps), and how long a failed length waits before it is tried again.
-constexpr int kLongPlan = 32, kShortPlan = 6;
+constexpr int kLongPlan = 64, kShortPlan = 8;
 constexpr int kLongWait = 8, kShortWait = 2;
 // The load-time cap on α_s: its margin over the grid's largest differences, and how
 // often it is lowered at most.
@@ -334,23 +334,22 @@ double TrajectoryExecutor::control(const State& s, double target, double dt) con
     double a_lo = -law.rate_max, a_hi = law.rate_max;
     const double v2 = s.v * s.v;
     // 1/|α_s| for the jerk bound's offset; near α_s = 0 the bound is void.
-    const double inv_v = std::abs(s.v) > kNegligible ? 1.0 / std::abs(s.v) : kUnbounded;
-    std::array<double, kLanes> lo{}, hi{};
-    lo.fill(a_lo);
-    hi.fill(a_hi);
+    const double inv_v = std::abs(s.v) > kNegligible ? 1.0 / std::abs(s.v) : 1.0 / kNegligible;
+    // Every bound is an interval around 0 at worst clamped to 0 (the law may always
+    // hold α̇_s), so the largest lower end and the smallest upper end are taken first
+    // and clamped after: max_i min(x_i, 0) = min(max_i x_i, 0).
+    double x_max = -kUnbounded, y_min = kUnbounded;
     for (; i < points.size() && points[i].time <= to + 1e-12; ++i) {
       const LookAhead& d = lookahead_[i];
-      for (std::size_t k = 0; k < kLanes; ++k) {
-        const double c1 = -d.accel_slope[k] * v2, c2 = -d.jerk_slope[k] * v2;
-        const double w2 = std::min(d.jerk_offset[k] * inv_v, kUnbounded);
-        lo[k] = std::max(lo[k], std::max(std::min(c1 - d.accel_offset[k], 0.0), std::min(c2 - w2, 0.0)));
-        hi[k] = std::min(hi[k], std::min(std::max(c1 + d.accel_offset[k], 0.0), std::max(c2 + w2, 0.0)));
+      for (std::size_t k = 0; k < msg::kArmJoints; ++k) {
+        const double c1 = d.accel_slope[k] * v2, c2 = d.jerk_slope[k] * v2;
+        const double w2 = d.jerk_offset[k] * inv_v;
+        x_max = std::max(x_max, std::max(-c1 - d.accel_offset[k], -c2 - w2));
+        y_min = std::min(y_min, std::min(-c1 + d.accel_offset[k], -c2 + w2));
       }
     }
-    for (std::size_t k = 0; k < kLanes; ++k) {
-      a_lo = std::max(a_lo, lo[k]);
-      a_hi = std::min(a_hi, hi[k]);
-    }
+    a_lo = std::max(a_lo, std::min(x_max, 0.0));
+    a_hi = std::min(a_hi, std::max(y_min, 0.0));
     desired = std::clamp(desired, a_lo, a_hi);
   }
 

@@ -27,11 +27,11 @@
 //    velocity is within the bounds (simulated step by step on the exact command
 //    stream, from the last two commanded velocities; the steps are deterministic, so
 //    what was simulated is what is executed). A step follows the executive's target
-//    when a plan toward it verifies (tried with n = 32, then 6, then 1 steps; a plan
+//    when a plan toward it verifies (tried with n = 64, then 8, then 1 steps; a plan
 //    is refreshed only when half of it is used, so a cruising arm simulates a stop
-//    about every 16 ms, not every ms); a stop (α = 0, AVOID's stop, stop_smoothly)
+//    about every 32 ms, not every ms); a stop (α = 0, AVOID's stop, stop_smoothly)
 //    takes the stop law at once when it verifies from here, else follows the plan
-//    (at most 32 ms) until it does. A stop is therefore always reachable and every
+//    (at most 64 ms) until it does. A stop is therefore always reachable and every
 //    commanded velocity is within the bounds, whatever α does.
 //  - α_s is capped at load so that the trajectory itself, at a constant α_s, is within
 //    the bounds: |α| ≤ v_max/max|TR'|, and the command stream's own differences at
@@ -230,10 +230,9 @@ class TrajectoryExecutor {
   // α̇_s ∈ −(TR″/TR′)·α_s² ± a_max/|TR′|; TR‴·α_s³ + 3·TR″·α_s·α̇_s within j_max (plus
   // what half the α bound on α̈_s can cancel through TR′) gives
   // α̇_s ∈ −(TR‴/3TR″)·α_s² ± (j_max + ½·U_α·|TR′|)/|3TR″·α_s| (TR‴ from the samples'
-  // accelerations). Eight lanes (the eighth never binds), for the compiler to vectorise.
-  static constexpr std::size_t kLanes = 8;
+  // accelerations). A joint whose TR′ (TR″) is negligible has an offset that never binds.
   struct LookAhead {
-    std::array<double, kLanes> accel_slope{}, accel_offset{}, jerk_slope{}, jerk_offset{};
+    msg::ArmVector accel_slope{}, accel_offset{}, jerk_slope{}, jerk_offset{};
   };
   std::vector<LookAhead> lookahead_;
 
