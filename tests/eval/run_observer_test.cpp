@@ -176,3 +176,46 @@ TEST(RunObserver, ATouchOfTheArmAtRestIsCountedApartAndTheArmMovingIsAContact) {
 
 }  // namespace
 }  // namespace heed::eval
+
+namespace heed::eval {
+namespace {
+// A 1 kHz command stream whose joint 1 moves at a constant jerk (q̇ = ½·j·t²) for 100 ms.
+nlohmann::json observe_jerk(double jerk) {
+  const model::RobotModel robot = model::RobotModel::load_default();
+  const model::ArmKinematics kinematics(robot);
+  auto bus = transport::make_bus();
+  transport::InprocTransport observer_bus(bus, "observer"), controller(bus, "controller");
+  RunObserver observer(observer_bus, "unit", 1, Expectations{}, 100.0);
+  observer.enable_safety(config::Config::load_default());
+  auto commands = controller.writer<msg::JointCommand>();
+  const auto& rest = kinematics.rest_posture();
+  for (int k = 1; k <= 100; ++k) {
+    const double t = k * 0.001;
+    msg::JointCommand c;
+    c.stamp_ns = k * 1'000'000LL;
+    c.source = "controller";
+    c.mode = msg::JointCommandMode::Position;
+    for (int i = 0; i < model::kArmDof; ++i) c.position[static_cast<std::size_t>(i)] = rest[i];
+    c.velocity[0] = 0.5 * jerk * t * t;
+    commands.publish(c);
+    observer_bus.poll();
+    observer.on_clock(msg::Clock{c.stamp_ns, 0});
+  }
+  return nlohmann::json::parse(observer.json());
+}
+}  // namespace
+
+// The commanded motion is judged against the motion limits: a jerk at the limit
+// passes, one beyond it by more than motion.limit_tolerance (rounding) fails the run.
+TEST(RunObserver, ACommandBeyondTheMotionLimitsFailsTheRun) {
+  const double jerk_max = config::Config::load_default().number("motion.jerk_max");
+  const auto within = observe_jerk(jerk_max * (1 - 1e-7));
+  EXPECT_NEAR(within["safety"]["max_joint_jerk_ratio"].get<double>(), 1.0, 1e-6);
+  EXPECT_EQ(within["safety"]["motion_limit_violations"], 0);
+  const auto beyond = observe_jerk(jerk_max * (1 + 1e-5));
+  EXPECT_GT(beyond["safety"]["max_joint_jerk_ratio"].get<double>(), 1.0 + 5e-6);
+  EXPECT_GT(beyond["safety"]["motion_limit_violations"].get<int>(), 0);
+  EXPECT_FALSE(beyond["success"].get<bool>());
+  EXPECT_NE(beyond["failure"].dump().find("motion limits"), std::string::npos) << beyond["failure"].dump();
+}
+}  // namespace heed::eval
