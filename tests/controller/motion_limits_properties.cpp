@@ -359,6 +359,7 @@ TEST(MotionLimits, TrajectoriesStartedFromRestAreWithinTheLimits) {
     for (int i = 0; i < 1000; ++i) ex.step(1.0, false, kDt);
     ex.load(trajectory);
     EXPECT_LE(ex.alpha_cap(), 1.0);
+    std::printf("run %d: %.3f s, alpha cap %.4f\n", run, trajectory.duration(), ex.alpha_cap());
     StreamCheck check;
     for (int i = 0; i < 1000; ++i) check.add(ex.step(1.0, false, kDt), m);
     EXPECT_TRUE(check.within()) << "seed " << seed << " run " << run << ": " << describe(check);
