@@ -70,6 +70,8 @@ struct ControllerNode::Impl : StopListener {
   ControllerFigures figures;
   msg::AttentionState published;
   std::unique_ptr<FailsafeMonitor> failsafe;  // stop when a watched stream goes silent
+  bool failsafe_stopping = false;             // its stop still under way, or just ended
+  double failsafe_rest_since_s = -1.0;        // when that stop came to rest
   config::Config config;  // the parameters, with the live edits applied
   std::vector<std::string> pending_parameters;  // SetParameter edits, applied at the next step
 
@@ -132,6 +134,7 @@ struct ControllerNode::Impl : StopListener {
   void reset() {
     attention.reset();
     executor.clear(joints.position);
+    failsafe_stopping = false;
     q_command = joints.position;
     tasks.reset();
     plan_results.clear();
@@ -335,7 +338,18 @@ struct ControllerNode::Impl : StopListener {
     if (tasks.aborting()) alpha = 0.0;
     if (alpha >= 0) alpha = std::min(alpha, separation_cap);
     else alpha = std::max(alpha, -separation_cap);
-    const bool stop = avoid_stop || separation_stop || fs.stop;
+    // A fail-safe stop, once begun, ends at rest (a zero command) and holds there for
+    // an attention tick (the executive decides the resume at a tick) before the arm
+    // resumes, even when the stream comes back sooner than the stop takes.
+    const bool resting = executor.alpha_s() == 0.0 && executor.alpha_rate() == 0.0;
+    if (fs.stop) {
+      failsafe_stopping = true;
+      failsafe_rest_since_s = -1.0;
+    } else if (failsafe_stopping && resting) {
+      if (failsafe_rest_since_s < 0) failsafe_rest_since_s = now_s;
+      if (now_s - failsafe_rest_since_s >= tick_s) failsafe_stopping = false;
+    }
+    const bool stop = avoid_stop || separation_stop || fs.stop || failsafe_stopping;
     const auto motion = executor.step(alpha, stop, physics_step_s);
     q_command = motion.position;
     if (!executor.trajectory().empty()) {
