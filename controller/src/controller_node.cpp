@@ -76,6 +76,8 @@ struct ControllerNode::Impl : StopListener {
   ControllerFigures figures;
   msg::AttentionState published;
   std::unique_ptr<FailsafeMonitor> failsafe;  // stop when a watched stream goes silent
+  bool failsafe_stopping = false;             // its stop still under way, or just ended
+  double failsafe_rest_since_s = -1.0;        // when that stop came to rest
   config::Config config;  // the parameters, with the live edits applied
   std::vector<std::string> pending_parameters;  // SetParameter edits, applied at the next step
 
@@ -84,7 +86,7 @@ struct ControllerNode::Impl : StopListener {
         robot(model::RobotModel::load_default()),
         kinematics(robot),
         attention(AttentionSystem::from_config(c)),
-        executor(AlphaLimits{c.number("motion.alpha_rate_max"), c.number("motion.alpha_accel_max")}),
+        executor(MotionLimits::from_config(c, robot), &kinematics),
         separation(SeparationParameters::from_config(c)),
         retreat(robot, kinematics, SeparationParameters::from_config(c)),
         unseen(robot, kinematics, UnseenParameters::from_config(c)),
@@ -140,6 +142,7 @@ struct ControllerNode::Impl : StopListener {
   void reset() {
     attention.reset();
     executor.clear(joints.position);
+    failsafe_stopping = false;
     q_command = joints.position;
     tasks.reset();
     unseen.reset();
@@ -176,6 +179,7 @@ struct ControllerNode::Impl : StopListener {
     for (const auto& r : task_out.plan_requests) plan_request.publish(r);
     for (auto& c : task_out.executor_commands) {
       if (c.kind == ExecutorCommand::Kind::Load) executor.load(std::move(c.trajectory));
+      else if (c.kind == ExecutorCommand::Kind::StopSmoothly) executor.stop_smoothly();
       else executor.clear(q_command);
     }
     figures.task_switches += task_out.task_switches;
@@ -204,7 +208,7 @@ struct ControllerNode::Impl : StopListener {
     // The robot's speed at α_s = 1 on its current path: J(q)·TR'(τ).
     const auto jac = kinematics.tcp_jacobian(to_eigen(q_command));
     const double robot_full = (jac.topRows<3>() * to_eigen(qd_full)).norm();
-    SeparationInput in{min_separation, approach, robot_full, executor.alpha_s()};
+    SeparationInput in{min_separation, approach, robot_full, executor.alpha_s(), &executor};
     SeparationOutput out = separation.update(in);
     // The held object, as perceived, belongs to the robot's geometry.
     perception::HeldObject held;
@@ -220,7 +224,8 @@ struct ControllerNode::Impl : StopListener {
     // unseen speed; the most restrictive verdict stands.
     unseen.update(now_s, facts, to_eigen(joints.position), held_ptr, Eigen::Vector3d::Zero(), ee, unseen_sources);
     for (const UnseenSource& u : unseen_sources) {
-      const SeparationInput unseen_in{u.separation_m, unseen.parameters().speed_mps, robot_full, executor.alpha_s()};
+      const SeparationInput unseen_in{u.separation_m, unseen.parameters().speed_mps, robot_full, executor.alpha_s(),
+                                       &executor};
       const SeparationOutput unseen_out = separation.update(unseen_in);
       if (unseen_out.alpha_cap < out.alpha_cap ||
           (unseen_out.alpha_cap == out.alpha_cap && unseen_in.separation_m < in.separation_m)) {
@@ -266,7 +271,7 @@ struct ControllerNode::Impl : StopListener {
         }
       }
       const auto verdict = retreat.check(executor.trajectory(), executor.tau(), direction, human_parts, held_ptr,
-                                         separation.protective_distance(in, 0.0));
+                                         separation.protective_distance(in, 0.0), &executor);
       if (verdict.allowed) {
         retreating = true;
         separation_stop = false;
@@ -385,7 +390,18 @@ struct ControllerNode::Impl : StopListener {
     if (tasks.aborting()) alpha = 0.0;
     if (alpha >= 0) alpha = std::min(alpha, separation_cap);
     else alpha = std::max(alpha, -separation_cap);
-    const bool stop = avoid_stop || separation_stop || fs.stop;
+    // A fail-safe stop, once begun, ends at rest (a zero command) and holds there for
+    // an attention tick (the executive decides the resume at a tick) before the arm
+    // resumes, even when the stream comes back sooner than the stop takes.
+    const bool resting = executor.alpha_s() == 0.0 && executor.alpha_rate() == 0.0;
+    if (fs.stop) {
+      failsafe_stopping = true;
+      failsafe_rest_since_s = -1.0;
+    } else if (failsafe_stopping && resting) {
+      if (failsafe_rest_since_s < 0) failsafe_rest_since_s = now_s;
+      if (now_s - failsafe_rest_since_s >= tick_s) failsafe_stopping = false;
+    }
+    const bool stop = avoid_stop || separation_stop || fs.stop || failsafe_stopping;
     const auto motion = executor.step(alpha, stop, physics_step_s);
     q_command = motion.position;
     if (!executor.trajectory().empty()) {
