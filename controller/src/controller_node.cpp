@@ -9,6 +9,7 @@
 
 #include "heed/controller/attention_system.hpp"
 #include "heed/controller/failsafe_monitor.hpp"
+#include "heed/controller/handover_pose.hpp"
 #include "heed/controller/separation_monitor.hpp"
 #include "heed/controller/task_sequencer.hpp"
 #include "heed/controller/trajectory_executor.hpp"
@@ -41,6 +42,7 @@ struct ControllerNode::Impl : StopListener {
   TrajectoryExecutor executor;
   SeparationMonitor separation;
   RetreatCheck retreat;  // motion away from a person inside S_p (separation_monitor.hpp)
+  std::shared_ptr<HandoverPlanner> handover;  // GIVE's handover pose (handover_pose.hpp)
   TaskSequencer tasks;   // the task phases (task_sequencer.hpp)
   double physics_step_s;
   double tick_s;
@@ -73,7 +75,7 @@ struct ControllerNode::Impl : StopListener {
   config::Config config;  // the parameters, with the live edits applied
   std::vector<std::string> pending_parameters;  // SetParameter edits, applied at the next step
 
-  Impl(transport::Transport& t, const config::Config& c)
+  Impl(transport::Transport& t, const config::Config& c, std::shared_ptr<const perception::Costmaps> costmaps)
       : transport(t),
         robot(model::RobotModel::load_default()),
         kinematics(robot),
@@ -81,7 +83,9 @@ struct ControllerNode::Impl : StopListener {
         executor(AlphaLimits{c.number("motion.alpha_rate_max"), c.number("motion.alpha_accel_max")}),
         separation(SeparationParameters::from_config(c)),
         retreat(robot, kinematics, SeparationParameters::from_config(c)),
-        tasks(kinematics, TaskParameters::from_config(c)),
+        handover(std::make_shared<HandoverPlanner>(robot, kinematics, separation, TaskParameters::from_config(c).handover,
+                                                   model::HumanModel(), std::move(costmaps))),
+        tasks(kinematics, TaskParameters::from_config(c), model::HumanModel(), handover),
         physics_step_s(c.number("clock.physics_step_s")),
         tick_s(c.number("clock.attention_tick_s")),
         config(c) {
@@ -232,7 +236,8 @@ struct ControllerNode::Impl : StopListener {
       const perception::HeldObject* held_ptr = nullptr;
       if (joints.gripper_holding)
         if (const auto* o = held_object_facts()) {
-          held.size = Eigen::Vector3d(0.05, 0.05, 0.1);  // the facts carry no size: a 10 cm object
+          held.shape = o->shape;  // as perceived
+          held.size = to_eigen(o->size);
           held.pose = geometry::to_eigen(o->pose);
           held_ptr = &held;
         }
@@ -301,6 +306,7 @@ struct ControllerNode::Impl : StopListener {
       separation = SeparationMonitor(SeparationParameters::from_config(next));
       retreat = RetreatCheck(robot, kinematics, SeparationParameters::from_config(next));
       tasks.set_parameters(TaskParameters::from_config(next));
+      handover->set_monitor(separation);
       config = std::move(next);
       emit(msg::EventLevel::Info, "parameter", "applied " + edit);
     }
@@ -357,8 +363,9 @@ struct ControllerNode::Impl : StopListener {
   }
 };
 
-ControllerNode::ControllerNode(transport::Transport& transport, const config::Config& config)
-    : impl_(std::make_unique<Impl>(transport, config)) {}
+ControllerNode::ControllerNode(transport::Transport& transport, const config::Config& config,
+                               std::shared_ptr<const perception::Costmaps> costmaps)
+    : impl_(std::make_unique<Impl>(transport, config, std::move(costmaps))) {}
 
 ControllerNode::~ControllerNode() = default;
 

@@ -4,17 +4,25 @@
 
 namespace heed::controller {
 
+HandoverParameters HandoverParameters::from_config(const config::Config& c) {
+  HandoverParameters p;
+  p.grid_step_m = c.number("task.handover.grid_step_m");
+  p.separation_margin_m = c.number("task.handover.separation_margin_m");
+  p.candidates = c.integer("task.handover.candidates");
+  p.reach_threshold = c.number("costmap.reach.threshold");
+  p.visibility_threshold = c.number("costmap.visibility.threshold");
+  p.w_reach = c.number("planner.cost.w_reach");
+  p.w_visibility = c.number("planner.cost.w_visibility");
+  p.robot_reach_m = c.number("robot.reach_m");
+  return p;
+}
+
 TaskParameters TaskParameters::from_config(const config::Config& c) {
   TaskParameters p;
   p.pre_grasp_height_m = c.number("task.pick.pre_grasp_height_m");
   p.lift_height_m = c.number("task.pick.lift_height_m");
   p.grasp_depth_m = c.number("task.grasp_depth_m");
   p.above_place_m = c.number("task.place.above_m");
-  p.side_held_place_height_m = c.number("task.place.side_held_height_m");
-  p.handover_forward_m = c.number("task.give.forward_m");
-  p.handover_height_m = c.number("task.give.height_m");
-  p.handover_pull_m = c.number("task.give.pull_step_m");
-  p.handover_pull_max_m = c.number("task.give.pull_max_m");
   p.grasped_distance_m = c.number("task.give.grasped_distance_m");
   p.grasped_time_s = c.number("task.give.grasped_time_s");
   p.receive_clearance_m = c.number("task.receive.clearance_m");
@@ -43,6 +51,7 @@ TaskParameters TaskParameters::from_config(const config::Config& c) {
   p.planner_timeout_s = c.number("planner.timeout_s");
   p.planner_grace_s = c.number("task.planner_grace_s");
   p.interaction_max_m = c.number("spaces.interaction_max_m");
+  p.handover = HandoverParameters::from_config(c);
   return p;
 }
 

@@ -15,8 +15,6 @@ using geometry::to_eigen;
 using geometry::to_msg;
 using model::JointVector;
 
-double yaw_of(const msg::Quat& q) { return geometry::yaw_of(geometry::to_eigen(q)); }
-
 msg::PlanTask plan_task(msg::ExecutiveState s) {
   switch (s) {
     case msg::ExecutiveState::Pick: return msg::PlanTask::Pick;
@@ -49,11 +47,22 @@ void TaskOutput::clear() {
 }
 
 TaskSequencer::TaskSequencer(const model::ArmKinematics& kinematics, const TaskParameters& parameters,
-                             const model::HumanModel& human)
+                             const model::HumanModel& human, std::shared_ptr<HandoverPlanner> handover)
     : kinematics_(kinematics),
       p_(parameters),
       pelvis_height_(human.pelvis_height()),
-      human_body_(human.dimensions()) {}
+      human_body_(human.dimensions()),
+      hand_radius_(human.compute(human.rest_posture()).capsule(model::HumanSegment::RightHand).radius),
+      handover_(std::move(handover)) {
+  if (!handover_) {
+    own_robot_ = std::make_unique<model::RobotModel>(model::RobotModel::load_default());
+    handover_ = std::make_shared<HandoverPlanner>(*own_robot_, kinematics_, SeparationMonitor(SeparationParameters{}),
+                                                  p_.handover, human);
+  }
+  handover_->set_parameters(p_.handover);
+}
+
+TaskSequencer::~TaskSequencer() = default;
 
 void TaskSequencer::reset() {
   task_ = Task{};
@@ -127,7 +136,8 @@ bool TaskSequencer::person_within(double d) const {
 // The point a GIVE or RECEIVE follows: the handover point or the offered object.
 std::optional<Eigen::Vector3d> TaskSequencer::follow_point() const {
   if (task_.state == msg::ExecutiveState::Give) {
-    if (const auto* h = human(task_.human)) return give_point(*h, p_, pelvis_height_);
+    // The handover point moves with the person (planned relative to the pelvis).
+    if (const auto* h = human(task_.human)) return to_eigen(h->pelvis) + task_.handover_offset;
     return std::nullopt;
   }
   if (task_.state == msg::ExecutiveState::Receive) {
@@ -136,15 +146,52 @@ std::optional<Eigen::Vector3d> TaskSequencer::follow_point() const {
   return std::nullopt;
 }
 
-// A tcp pose the arm can reach, first of `candidates` (after skipping `skip` reachable
-// ones, cycling: a plan to the first failed), else the first one.
-Eigen::Isometry3d TaskSequencer::first_reachable(const std::vector<Eigen::Isometry3d>& candidates, int skip) const {
-  const auto options = ik_options();
-  std::vector<const Eigen::Isometry3d*> reachable;
-  for (const auto& c : candidates)
-    if (kinematics_.solve_pose(c, to_eigen(in_->q_command), options).converged) reachable.push_back(&c);
-  if (reachable.empty()) return candidates.front();
-  return *reachable[static_cast<std::size_t>(skip) % reachable.size()];
+// Where the object PICK grasps goes next, for the planner to keep only the grasps
+// that can put it there: the handover point when the pick is for a person (the
+// executive names them), else the place target.
+std::optional<Eigen::Isometry3d> TaskSequencer::next_pose_of_pick() const {
+  if (const auto* h = task_.human.empty() ? nullptr : human(task_.human)) {
+    if (const auto point = handover_->point(*h, HandoverPlanner::chosen_hand(*h, task_.hand))) {
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.translation() = *point;
+      return pose;
+    }
+  }
+  if (const auto* t = target(task_.object)) return geometry::to_eigen(t->pose);
+  return std::nullopt;
+}
+
+// GIVE's way to the person: several handover poses where the chosen hand reaches
+// comfortably and the arm may stop (handover_pose.hpp), each a goal.
+void TaskSequencer::begin_give() {
+  const auto& joints = *in_->joints;
+  const auto* h = human(task_.human);
+  if (!h) return fail_task("human '" + task_.human + "' is not seen");
+  const auto* o = object(joints.gripper_holding ? joints.held_object : task_.object);
+  if (!o) return fail_task("object '" + task_.object + "' is not seen");
+  const JointVector q = to_eigen(in_->q_command);
+  const int hand = HandoverPlanner::chosen_hand(*h, task_.hand);
+  const Eigen::Isometry3d object_in_tcp = kinematics_.tcp_pose(q).inverse() * geometry::to_eigen(o->pose);
+  const auto candidates = handover_->give(*h, hand, *o, object_in_tcp, q);
+  if (candidates.empty()) {
+    // The person is out of the arm's reach, or too near to stop beside (walking up):
+    // try again every retry period; the executive aborts if they leave.
+    task_.phase = Phase::Ready;
+    task_.phase_start_s = in_->now_s;
+    return;
+  }
+  std::vector<JointVector> goals;
+  for (const auto& c : candidates) goals.push_back(c.q);
+  const auto& best = candidates.front();
+  char detail[200];
+  std::snprintf(detail, sizeof detail,
+                "%s hand, object at (%.2f, %.2f, %.2f), reach cost %.2f, separation %.2f m (S_p %.2f m), %zu goals",
+                hand == 0 ? "left" : "right", best.point.x(), best.point.y(), best.point.z(), best.reach_cost,
+                best.separation_m, best.protective_m, candidates.size());
+  emit(msg::EventLevel::Info, "handover_pose", detail);
+  task_.handover_offset = best.point - to_eigen(h->pelvis);
+  task_.planned_hand_index = hand;
+  request_plan(std::span<const JointVector>(goals), &best.tcp);
 }
 
 // The tcp pose of the current task's MovePose step `index`, or the reason there is none.
@@ -170,69 +217,31 @@ std::optional<Eigen::Isometry3d> TaskSequencer::pose_for_step(std::size_t index,
         pose.translation() += back * p_.receive_retreat_m + Eigen::Vector3d(0, 0, 0.05);
         return pose;
       }
-      if (nth >= 2) {  // lift straight up from where the tcp is
-        return top_down(tcp.translation() + Eigen::Vector3d(0, 0, p_.lift_height_m),
-                        std::atan2(tcp.linear()(1, 0), tcp.linear()(0, 0)));
-      }
-      const Eigen::Vector3d grasp = grasp_point(to_eigen(o->pose.position), p_);
-      const double yaw = yaw_of(o->pose.orientation);
-      if (task_.state == msg::ExecutiveState::Receive) {
-        why = "no pre-receive pose";  // begin_step asks receive_pose() itself
-        return std::nullopt;
-      }
-      return top_down(nth == 0 ? grasp + Eigen::Vector3d(0, 0, p_.pre_grasp_height_m) : grasp, yaw);
-    }
-    case msg::ExecutiveState::Place: {
-      const auto* t = target(task_.object);
-      if (!t) {
-        why = "no place target";
-        return std::nullopt;
-      }
-      const Eigen::Vector3d p = to_eigen(t->pose.position);
-      // An object received from a person is held from the side (RECEIVE's side
-      // grasp, fingers horizontal): it is placed upright with the approach kept
-      // horizontal, pointing away from the base, and lowered further (it hangs
-      // below the tcp); turned top-down it would lie across the fingers.
-      if (tcp.linear().col(2).z() > -0.5) {
-        Eigen::Vector3d out(p.x(), p.y(), 0.0);
-        out = out.norm() > 1e-6 ? out.normalized() : Eigen::Vector3d::UnitX();
-        const Eigen::Vector3d across = Eigen::Vector3d::UnitZ().cross(out);
-        if (nth <= 1) {
-          // The first approach the arm reaches: over the target toward the base
-          // (the wrist beyond it), across, or away from the base.
-          const Eigen::Vector3d at = p + Eigen::Vector3d(0, 0, nth == 0 ? p_.above_place_m : p_.side_held_place_height_m);
-          std::vector<Eigen::Isometry3d> candidates;
-          for (const Eigen::Vector3d& a :
-               {Eigen::Vector3d(-out), Eigen::Vector3d(across), Eigen::Vector3d(-across), Eigen::Vector3d(out)})
-            candidates.push_back(facing(at, a));
-          if (nth == 1) {
-            // Keep the approach of the first place pose (the arm only goes down).
-            const Eigen::Vector3d a = tcp.linear().col(2);
-            candidates.insert(candidates.begin(), facing(at, Eigen::Vector3d(a.x(), a.y(), 0.0)));
-          }
-          return first_reachable(candidates, task_.plan_failures);
-        }
+      if (nth >= 2) {  // lift straight up from where the tcp is, the grasp kept
         Eigen::Isometry3d up = tcp;
-        up.translation() += Eigen::Vector3d(0, 0, p_.above_place_m * 0.5);
+        up.translation().z() += p_.lift_height_m;
         return up;
       }
-      if (nth == 0) return top_down(p + Eigen::Vector3d(0, 0, p_.above_place_m), 0.0);
-      if (nth == 1) return top_down(p + Eigen::Vector3d(0, 0, p_.above_place_m * 0.5), 0.0);
-      return top_down(tcp.translation() + Eigen::Vector3d(0, 0, p_.above_place_m * 0.5), 0.0);
-    }
-    case msg::ExecutiveState::Give: {
-      const auto* h = human(task_.human);
-      if (!h) {
-        why = "human '" + task_.human + "' is not seen";
+      if (task_.state == msg::ExecutiveState::Receive || nth == 0) {
+        // begin_step asks receive_pose() itself; PICK's pre-grasp is the planner's.
+        why = nth == 0 ? "the pre-grasp is the planner's" : "no pre-receive pose";
         return std::nullopt;
       }
-      // The object's centre at the handover point: the tcp holds it grasp_depth_m
-      // below its top.
-      const double yaw = std::atan2(tcp.linear()(1, 0), tcp.linear()(0, 0));
-      std::vector<Eigen::Isometry3d> candidates;
-      for (double pull = 0.0; pull <= p_.handover_pull_max_m + 1e-9; pull += p_.handover_pull_m)
-        candidates.push_back(top_down(grasp_point(give_point(*h, p_, pelvis_height_, pull), p_), yaw));
-      return first_reachable(candidates);
+      // From the pre-grasp the planner chose, straight along its approach (the tcp's z).
+      Eigen::Isometry3d grasp = tcp;
+      grasp.translation() += tcp.linear().col(2) * p_.pre_grasp_height_m;
+      return grasp;
+    }
+    case msg::ExecutiveState::Place: {
+      if (nth == 0) {
+        why = "the pre-place pose is the planner's";
+        return std::nullopt;
+      }
+      // From the pre-place pose the planner chose, straight down to the release, and
+      // back up after it, the grasp kept.
+      Eigen::Isometry3d pose = tcp;
+      pose.translation().z() += nth == 1 ? -p_.above_place_m : p_.above_place_m;
+      return pose;
     }
     default: why = "no task"; return std::nullopt;
   }
@@ -277,9 +286,8 @@ void TaskSequencer::handle_command(const ExecutiveOutput& e) {
     case Command::StartTask:
     case Command::Replan:
       if (e.command == Command::Replan && handover(e.state)) {
-        // Only the hand changed (two hands at rest cost the same, and noise flips the
-        // choice): the handover point is in front of the person, whichever hand
-        // takes it, so the motion goes on.
+        // Only the hand changed: the task goes on with it (GIVE's way to the person
+        // is planned again for that hand's reach, see advance_task).
         if (pending_ && pending_->state == e.state && pending_->human == e.human && pending_->object == e.object) {
           pending_->hand = e.hand;
           return;
@@ -405,6 +413,10 @@ void TaskSequencer::next_step() {
 }
 
 void TaskSequencer::request_plan(const JointVector& goal, const Eigen::Isometry3d* pose) {
+  request_plan(std::span<const JointVector>(&goal, 1), pose);
+}
+
+void TaskSequencer::request_plan(std::span<const JointVector> goals, const Eigen::Isometry3d* pose) {
   const msg::SpatialFacts& facts = *in_->facts;
   const msg::JointState& joints = *in_->joints;
   msg::PlanRequest r;
@@ -415,7 +427,7 @@ void TaskSequencer::request_plan(const JointVector& goal, const Eigen::Isometry3
   r.task = after_release || task_.steps[task_.index].kind == StepKind::MoveRest ? msg::PlanTask::Retreat
                                                                                 : plan_task(task_.state);
   r.start = in_->q_command;
-  r.goals.push_back(to_msg(goal));
+  for (const auto& goal : goals) r.goals.push_back(to_msg(goal));
   if (pose) {
     r.target.position = {pose->translation().x(), pose->translation().y(), pose->translation().z()};
     const Eigen::Quaterniond q(pose->linear());
@@ -449,7 +461,9 @@ void TaskSequencer::begin_step() {
         const auto* person = human(task_.human);
         const bool standing = person && to_eigen(person->pelvis_velocity).norm() < p_.receive_standing_mps;
         const auto present =
-            standing ? receive_pose(*o, *person, p_, human_body_, kinematics_, to_eigen(in_->q_command)) : std::nullopt;
+            standing ? receive_pose(*o, *person, p_, human_body_, hand_radius_, handover_->protective_distance(), kinematics_,
+                                   to_eigen(in_->q_command))
+                     : std::nullopt;
         if (!present) {
           // No pose yet outside the protective distance and within both arms' reach
           // (the person is walking up): try again every retry period; the executive
@@ -464,6 +478,25 @@ void TaskSequencer::begin_step() {
                       present->pose.translation().z(), present->clearance);
         emit(msg::EventLevel::Info, "receive_pose", detail);
         request_plan(present->q, &present->pose);
+        return;
+      }
+      if (task_.state == msg::ExecutiveState::Give && !step.tail) return begin_give();
+      const bool first_move = std::none_of(task_.steps.begin(), task_.steps.begin() + static_cast<std::ptrdiff_t>(task_.index),
+                                           [](const Step& s) { return s.kind == StepKind::MovePose; });
+      if (first_move && task_.state == msg::ExecutiveState::Pick) {
+        // The planner chooses the grasp (task_goals.hpp): the request names the object
+        // and where it goes next.
+        if (!object(task_.object)) return fail_task("object '" + task_.object + "' is not seen");
+        const auto next = next_pose_of_pick();
+        request_plan(std::span<const JointVector>(), next ? &*next : nullptr);
+        return;
+      }
+      if (first_move && task_.state == msg::ExecutiveState::Place) {
+        // The planner chooses the place pose inside the target, or on the table.
+        const auto* t = target(task_.object);
+        if (!t) return fail_task("no place target");
+        const Eigen::Isometry3d at = geometry::to_eigen(t->pose);
+        request_plan(std::span<const JointVector>(), &at);
         return;
       }
       std::string why;
@@ -581,12 +614,19 @@ void TaskSequencer::advance_task(const ExecutorOutput& motion, const TaskSeparat
         // The person brings the object to the gripper before the arm stopped (the
         // monitor slows the last centimetres): it is presented where it is.
         if (const auto* o = object(task_.object)) {
-          if ((grasp_point(to_eigen(o->pose.position), p_) - tcp).norm() < p_.receive_arrived_m) {
+          if ((grasp_point(*o, p_) - tcp).norm() < p_.receive_arrived_m) {
             clear_executor();  // while the arm moves
             next_step();
             return;
           }
         }
+      }
+      if (!step.tail && task_.state == msg::ExecutiveState::Give && task_.hand >= 0 &&
+          task_.planned_hand_index >= 0 && task_.hand != task_.planned_hand_index) {
+        // The executive chose the other hand: the handover point is that arm's.
+        aborting_ = true;
+        restart_step_ = true;
+        return;
       }
       if (!step.tail && handover(task_.state)) {
         const auto point = follow_point();
@@ -663,7 +703,7 @@ void TaskSequencer::advance_task(const ExecutorOutput& motion, const TaskSeparat
         bool in = false;
         if (o && open) {
           const Eigen::Vector3d tcp = kinematics_.tcp_pose(to_eigen(in_->q_command)).translation();
-          in = (grasp_point(to_eigen(o->pose.position), p_) - tcp).norm() < p_.in_gripper_tolerance_m;
+          in = (grasp_point(*o, p_) - tcp).norm() < p_.in_gripper_tolerance_m;
         }
         if (!in) {
           task_.grasped_since_s = -1;

@@ -88,7 +88,7 @@ int run_inproc(const InprocRunOptions& o) {
   // (as heed-planner loads them in processes mode); planning stays synchronous (lock step).
   planner::PlannerNode planner(system.make_transport("planner"), robot, planner::PlanServiceOptions::from_config(config),
                                planner::PlannerNodeOptions{.worker_thread = false, .costmaps = shared_costmaps});
-  controller::ControllerNode controller(system.make_transport("controller"), config);
+  controller::ControllerNode controller(system.make_transport("controller"), config, shared_costmaps);
   RunObserver observer(system.make_transport("observer"), scenario.name, seed, expectations_of(scenario),
                        scenario.duration_limit_s);
   observer.set_print_events(o.print_events);

@@ -2,9 +2,11 @@
 #include "heed/planner/planner_node.hpp"
 
 #include <algorithm>
+#include <chrono>
 
 #include "heed/core/geometry.hpp"
 #include "heed/planner/soft_motion.hpp"
+#include "heed/planner/task_goals.hpp"
 
 namespace heed::planner {
 
@@ -14,6 +16,8 @@ PlanServiceOptions PlanServiceOptions::from_config(const config::Config& config)
   o.velocity_scale = config.number("motion.velocity_scale");
   o.acceleration_max = config.number("motion.acceleration_max");
   o.jerk_max = config.number("motion.jerk_max");
+  o.grasp = GraspPlannerOptions::from_config(config);
+  o.goals = TaskGoalOptions::from_config(config);
   return o;
 }
 
@@ -25,18 +29,18 @@ struct PlanService::Impl {
   // The trajectory is checked with the configured margin only: the path was planned
   // with the discretisation pad on top, so its straight segments pass this check.
   CollisionChecker trajectory_checker;
+  GraspPlanner grasps;  // the goals of PICK and PLACE requests without goals (task_goals.hpp)
   msg::WorldTruth world;
 
   Impl(const model::RobotModel& m, PlanServiceOptions o, std::shared_ptr<const perception::Costmaps> costmaps)
       : model(&m), kinematics(m), options(o), planner(m, kinematics, o.path),
-        trajectory_checker(m, kinematics, o.path.collision_margin) {
+        trajectory_checker(m, kinematics, o.path.collision_margin), grasps(m, kinematics, o.grasp) {
     if (costmaps) planner.set_costmaps(std::move(costmaps));
   }
 
   PlanningScene scene_for(const msg::PlanRequest& request) const {
     PlanningScene scene;
-    for (const auto& f : world.fixtures)
-      for (auto& s : solids_from_fixture(f)) scene.fixtures.push_back(std::move(s));
+    for (const auto& f : world.fixtures) add_fixture(scene, f);
     const bool holding = request.task == msg::PlanTask::Place || request.task == msg::PlanTask::Give;
     for (const auto& o : world.objects) {
       if (!o.holder.empty() && o.holder != "robot") continue;  // in a human's hand: the body covers it
@@ -87,7 +91,37 @@ msg::PlanResult PlanService::plan(const msg::PlanRequest& request, const std::at
   for (const auto& g : request.goals) query.goals.push_back(geometry::to_eigen(g));
   if (query.goals.empty()) query.goal_pose = geometry::to_eigen(request.target);
   query.use_cost = request.use_cost;
-  const PathResult path = m.planner.plan(query, cancel);
+  PathResult path;
+  if (wants_task_goals(request)) {
+    // The goals from the grasp or place planner, best first: each planned in turn
+    // within an equal share of the time left, the next when one fails.
+    const auto clock_start = std::chrono::steady_clock::now();
+    const auto goals = task_goals(request, scene, m.grasps, m.options.goals);
+    if (!goals) {
+      result.status = msg::PlanStatus::NoIk;
+      result.reason = goals.message();
+      result.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+      return result;
+    }
+    query.goal_pose.reset();
+    std::string reasons;
+    for (std::size_t i = 0; i < goals->size(); ++i) {
+      const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+      query.goals = {(*goals)[i].q};
+      query.timeout_s = std::max(0.0, m.options.path.timeout_s - spent) / static_cast<double>(goals->size() - i);
+      path = m.planner.plan(query, cancel);
+      if (path.status == msg::PlanStatus::Ok || path.status == msg::PlanStatus::Cancelled ||
+          path.status == msg::PlanStatus::StartInCollision)
+        break;
+      reasons += (reasons.empty() ? "" : "; ") + (*goals)[i].what + ": " + path.reason;
+    }
+    if (path.status != msg::PlanStatus::Ok && path.status != msg::PlanStatus::Cancelled) {
+      if (path.status != msg::PlanStatus::StartInCollision) path.reason = "every goal failed: " + reasons;
+    }
+    path.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+  } else {
+    path = m.planner.plan(query, cancel);
+  }
   result.planning_time_s = path.planning_time_s;
   if (cancel && cancel->load()) {
     result.status = msg::PlanStatus::Cancelled;

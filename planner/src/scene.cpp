@@ -58,4 +58,11 @@ std::vector<Solid> solids_from_fixture(const msg::FixtureTruth& fixture) {
   return parts;
 }
 
+void add_fixture(PlanningScene& scene, const msg::FixtureTruth& fixture) {
+  for (auto& s : solids_from_fixture(fixture)) scene.fixtures.push_back(std::move(s));
+  const Solid outer{fixture.id, SolidShape::Box, geometry::to_eigen(fixture.size), geometry::to_eigen(fixture.pose)};
+  if (fixture.kind == "basket") scene.containers.push_back(outer);
+  if (fixture.kind == "table") scene.supports.push_back(outer);
+}
+
 }  // namespace heed::planner

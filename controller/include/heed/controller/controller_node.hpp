@@ -35,6 +35,10 @@
 #include "heed/core/node.hpp"
 #include "heed/core/transport.hpp"
 
+namespace heed::perception {
+class Costmaps;
+}
+
 namespace heed::config {
 class Config;
 }
@@ -55,7 +59,11 @@ struct ControllerFigures {
 
 class ControllerNode final : public Node {
  public:
-  ControllerNode(transport::Transport& transport, const config::Config& config);
+  // `costmaps`: the human reach grids GIVE's handover pose is scored with (as
+  // perception and the planner load them); without them, the stand-in of
+  // handover_pose.hpp.
+  ControllerNode(transport::Transport& transport, const config::Config& config,
+                 std::shared_ptr<const perception::Costmaps> costmaps = nullptr);
   ~ControllerNode() override;
   ControllerNode(const ControllerNode&) = delete;
   ControllerNode& operator=(const ControllerNode&) = delete;

@@ -10,7 +10,11 @@
 // stops where a blend collides) and samples it every sample_period_s. Every failure
 // is a status with its reason; planning never outlasts planner.timeout_s.
 //
-// Goals: request.goals (any of them) or, when empty, request.target as the tcp pose.
+// Goals: request.goals (any of them); when empty, a PICK or PLACE naming its object
+// gets its goals from the grasp and place planners (task_goals.hpp: grasps from the
+// object's shape and size, place poses from the held object and the target), planned
+// to one after the other, best first; any other request plans to request.target as
+// the tcp pose.
 // GIVE/RECEIVE follow a moving hand by re-planning: each new request with the hand's
 // new pose supersedes (and, on the worker thread, cancels) the one before.
 //
@@ -39,7 +43,9 @@
 #include "heed/core/kinematics.hpp"
 #include "heed/core/node.hpp"
 #include "heed/core/transport.hpp"
+#include "heed/planner/grasp_planner.hpp"
 #include "heed/planner/path_planner.hpp"
+#include "heed/planner/task_goals.hpp"
 
 namespace heed::planner {
 
@@ -49,6 +55,8 @@ struct PlanServiceOptions {
   double acceleration_max = 2.0;   // motion.acceleration_max
   double jerk_max = 10.0;          // motion.jerk_max
   double sample_period_s = 0.01;   // PlanResult.sample_period_s
+  GraspPlannerOptions grasp;       // the grasps of PICK requests without goals
+  TaskGoalOptions goals;           // and their place poses, candidates
 
   static PlanServiceOptions from_config(const config::Config& config);
 };
