@@ -41,14 +41,17 @@ double HandoverPlanner::protective_distance() const {
 double HandoverPlanner::reach_cost(const msg::HumanFacts& human, int hand, const Eigen::Vector3d& p) const {
   perception::HumanView view;
   perception::view_from_facts(human, view);
-  return reach_cost_at(view.shoulders[static_cast<std::size_t>(hand)], hand, p);
+  return reach_cost_at(view.shoulders[static_cast<std::size_t>(hand)], view.hands[static_cast<std::size_t>(hand)], hand, p);
 }
 
-double HandoverPlanner::reach_cost_at(const perception::ShoulderFrame& shoulder, int hand,
-                                      const Eigen::Vector3d& p) const {
+double HandoverPlanner::reach_cost_at(const perception::ShoulderFrame& shoulder, const Eigen::Vector3d& hand_now,
+                                      int hand, const Eigen::Vector3d& p) const {
   if (costmaps_) return costmaps_->human_reach_cost(shoulder, hand, p);
+  // The stand-in: the hand's displacement from where it is, as a share of the arm's
+  // length (out of the arm's reach: 1).
   const double arm = body_.upper_arm + body_.forearm + body_.grasp;
-  return std::min(1.0, (p - shoulder.shoulder).norm() / arm);
+  if ((p - shoulder.shoulder).norm() > arm) return 1.0;
+  return std::min(1.0, (p - hand_now).norm() / arm);
 }
 
 std::vector<HandoverPlanner::Scored> HandoverPlanner::scored_points(const msg::HumanFacts& human, int hand) const {
@@ -72,15 +75,19 @@ std::vector<HandoverPlanner::Scored> HandoverPlanner::scored_points(const msg::H
                                   Eigen::Vector3d::UnitZ() * (u * p_.grid_step_m);
         if ((p - shoulder).norm() > arm) continue;
         if (p.head<2>().norm() > p_.robot_reach_m) continue;
-        const double reach = reach_cost_at(frame, hand, p);
+        const double reach = reach_cost_at(frame, view.hands[static_cast<std::size_t>(hand)], hand, p);
         if (!(reach < p_.reach_threshold)) continue;
-        // The person sees what they take: kept within their view (c_visib < K_vis),
-        // ranked by reach and visibility weighted as in Eq. 19.
+        // The person sees what they take: kept within their view (c_visib < K_vis).
         const double visibility = perception::visibility_cost(view.eyes, view.gaze, p);
         if (!(visibility < p_.visibility_threshold)) continue;
-        scored.push_back({p, p_.w_reach * reach + p_.w_visibility * visibility, reach});
+        const int other = 1 - hand;
+        const double other_reach = reach_cost_at(view.shoulders[static_cast<std::size_t>(other)],
+                                                 view.hands[static_cast<std::size_t>(other)], other, p);
+        scored.push_back({p, reach, std::floor(reach / std::max(1e-6, p_.reach_band)), other_reach});
       }
-  std::stable_sort(scored.begin(), scored.end(), [](const Scored& a, const Scored& b) { return a.cost < b.cost; });
+  std::stable_sort(scored.begin(), scored.end(), [](const Scored& a, const Scored& b) {
+    return a.band != b.band ? a.band < b.band : a.other_reach < b.other_reach;
+  });
   return scored;
 }
 

@@ -9,10 +9,9 @@ HandoverParameters HandoverParameters::from_config(const config::Config& c) {
   p.grid_step_m = c.number("task.handover.grid_step_m");
   p.separation_margin_m = c.number("task.handover.separation_margin_m");
   p.candidates = c.integer("task.handover.candidates");
+  p.reach_band = c.number("task.handover.reach_band");
   p.reach_threshold = c.number("costmap.reach.threshold");
   p.visibility_threshold = c.number("costmap.visibility.threshold");
-  p.w_reach = c.number("planner.cost.w_reach");
-  p.w_visibility = c.number("planner.cost.w_visibility");
   p.robot_reach_m = c.number("robot.reach_m");
   return p;
 }

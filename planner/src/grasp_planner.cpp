@@ -244,13 +244,17 @@ std::vector<Grasp> GraspPlanner::plan(const Solid& object, const PlanningScene& 
     g.q = at.q;
     g.q_pregrasp = pre.q;
     g.clearance = m.without_object.clearance(at.q);
-    if (next && (next->container || next->handover)) {
+    if (next && (next->container || next->support || next->handover)) {
       HeldSolid held;
       held.solid = object;
       held.in_tcp = g.tcp.inverse() * object.pose;
       bool can = false;
-      if (next->container) {
-        can = !place(*next->container, held, next_scene, at.q, next_place).empty();
+      if (next->container || next->support) {
+        if (next->container) can = !place(*next->container, held, next_scene, at.q, next_place).empty();
+        if (!can && next->support) {
+          const Eigen::Vector3d near = next->container ? next->container->pose.translation() : object.pose.translation();
+          can = !place_on(*next->support, held, next_scene, at.q, near, next_place).empty();
+        }
       } else {
         PlanningScene with_held = next_scene;
         with_held.held = held;
@@ -407,15 +411,19 @@ std::vector<PlacePose> GraspPlanner::place_on(const Solid& support, const HeldSo
         p.q = at.q;
         p.q_pre_place = pre.q;
         p.clearance = checker.clearance(at.q);
+        if (options.max_results > 0) {  // any will do (a grasp's accessibility check)
+          places.push_back(p);
+          if (static_cast<int>(places.size()) >= options.max_results) return places;
+          break;
+        }
         const double key = std::floor(p.clearance / options.clearance_band) - 1e-3 * (centre - near).head<2>().norm();
         ranked.emplace_back(key, p);
         break;  // one yaw per position: the first the arm reaches
       }
     }
+  if (options.max_results > 0) return places;
   std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-  const std::size_t keep = options.max_results > 0 ? std::min<std::size_t>(ranked.size(), static_cast<std::size_t>(options.max_results))
-                                                   : ranked.size();
-  for (std::size_t i = 0; i < keep; ++i) places.push_back(ranked[i].second);
+  for (auto& [key, p] : ranked) places.push_back(p);
   return places;
 }
 

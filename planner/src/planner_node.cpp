@@ -32,9 +32,16 @@ struct PlanService::Impl {
   GraspPlanner grasps;  // the goals of PICK and PLACE requests without goals (task_goals.hpp)
   msg::WorldTruth world;
 
+  // Grasp and place poses are checked as the path planner checks its goals (the
+  // margin and the discretisation pad), so that none it is given collides there.
+  static PlanServiceOptions with_goal_margin(PlanServiceOptions o) {
+    o.grasp.collision_margin = o.goals.place.collision_margin = o.path.collision_margin + o.path.discretisation_pad;
+    return o;
+  }
+
   Impl(const model::RobotModel& m, PlanServiceOptions o, std::shared_ptr<const perception::Costmaps> costmaps)
-      : model(&m), kinematics(m), options(o), planner(m, kinematics, o.path),
-        trajectory_checker(m, kinematics, o.path.collision_margin), grasps(m, kinematics, o.grasp) {
+      : model(&m), kinematics(m), options(with_goal_margin(o)), planner(m, kinematics, o.path),
+        trajectory_checker(m, kinematics, o.path.collision_margin), grasps(m, kinematics, options.grasp) {
     if (costmaps) planner.set_costmaps(std::move(costmaps));
   }
 

@@ -96,10 +96,14 @@ Result<std::vector<TaskGoal>> task_goals(const msg::PlanRequest& request, const 
     const Solid& object = *it;
     NextPose next;
     next.place = options.place;
-    const Solid* container = container_at(scene, target);
+    // For a person (the request names them): presented at the handover point;
+    // else into the container at the place target, when there is one.
     const bool has_target = target.norm() > 1e-9;
-    if (has_target && container && inside(*container, target)) next.container = *container;
-    else if (has_target) next.handover = target;
+    const Solid* container = container_at(scene, target);
+    if (has_target && !request.human.empty()) next.handover = target;
+    else if (has_target && container && inside(*container, target)) next.container = *container;
+    if (next.container)
+      if (const Solid* support = support_under(scene, target)) next.support = *support;
     const HumanModel* receiver = receiver_of(request, scene, options.receiver_range_m);
     const auto found = grasps.plan(object, scene, start, receiver, &next);
     if (found.empty()) {

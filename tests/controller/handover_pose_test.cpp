@@ -42,18 +42,20 @@ std::shared_ptr<const perception::Costmaps> costmaps() {
   return maps;
 }
 
-// A person standing with the pelvis at (x, y), facing the robot, hands at the sides.
+// A person standing on the floor 0.72 m below the table top with the pelvis at (x, y),
+// facing the robot, hands at the sides.
 msg::HumanFacts person(double x, double y) {
   const model::HumanModel model;
   const double yaw = std::atan2(-y, -x);
-  const auto frames = model.compute(model.rest_posture({x, y, -0.72}, yaw));
+  const auto frames = model.compute(model.rest_posture({x, y, 0.0}, yaw));
+  const Eigen::Vector3d floor(0, 0, -0.72);
   msg::HumanFacts h;
   h.id = "bob";
   h.tracked = true;
-  h.pelvis = geometry::to_msg(frames[model::HumanJoint::Pelvis]);
+  h.pelvis = geometry::to_msg(Eigen::Vector3d(frames[model::HumanJoint::Pelvis] + floor));
   h.gaze = geometry::to_msg(Eigen::Vector3d(-x, -y, -0.5).normalized());
-  h.hands[0].position = geometry::to_msg(frames.hand(model::Side::Left));
-  h.hands[1].position = geometry::to_msg(frames.hand(model::Side::Right));
+  h.hands[0].position = geometry::to_msg(Eigen::Vector3d(frames.hand(model::Side::Left) + floor));
+  h.hands[1].position = geometry::to_msg(Eigen::Vector3d(frames.hand(model::Side::Right) + floor));
   h.hands[0].reach_cost = 0.3;
   h.hands[1].reach_cost = 0.2;
   return h;
@@ -151,15 +153,20 @@ TEST(HandoverPose, ALargerProtectiveDistanceKeepsThePoseFurtherFromThePerson) {
   EXPECT_GT(b.front().separation_m, a.front().separation_m);
 }
 
-// The hand decides: the left arm's point lies on the person's left of the right arm's.
+// The hand decides: each arm's point is at least as comfortable for that arm as the
+// other arm's point, and comfortable (c_reach < K).
 TEST(HandoverPose, EachHandGetsItsOwnPoint) {
   const auto h = person(1.0, 0.0);
   auto hp = planner();
   const auto left = hp.point(h, 0);
   const auto right = hp.point(h, 1);
   ASSERT_TRUE(left && right);
-  // Facing the robot (−x), the person's left is −y.
-  EXPECT_LT(left->y(), right->y());
+  EXPECT_LT(hp.reach_cost(h, 0, *left), HandoverParameters{}.reach_threshold);
+  EXPECT_LT(hp.reach_cost(h, 1, *right), HandoverParameters{}.reach_threshold);
+  EXPECT_LE(std::floor(hp.reach_cost(h, 0, *left) / HandoverParameters{}.reach_band),
+            std::floor(hp.reach_cost(h, 0, *right) / HandoverParameters{}.reach_band));
+  EXPECT_LE(std::floor(hp.reach_cost(h, 1, *right) / HandoverParameters{}.reach_band),
+            std::floor(hp.reach_cost(h, 1, *left) / HandoverParameters{}.reach_band));
 }
 
 TEST(HandoverPose, APersonOutOfTheRobotsReachGetsNoPose) {

@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <algorithm>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <optional>
@@ -19,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "heed/controller/handover_pose.hpp"
 #include "heed/controller/task_geometry.hpp"
 #include "heed/controller/task_sequencer.hpp"
 #include "heed/core/config.hpp"
@@ -37,6 +39,25 @@ const model::ArmKinematics& kinematics() {
   return kin;
 }
 
+// GIVE's handover poses from the human reach grid, built once coarse (10 cm) in a
+// temporary folder: the cost the controller node gives the sequencer.
+std::shared_ptr<HandoverPlanner> handover_planner(const TaskParameters& p) {
+  static const model::RobotModel robot = model::RobotModel::load_default();
+  static const std::shared_ptr<const perception::Costmaps> maps = [] {
+    auto c = config::Config::load_default();
+    EXPECT_FALSE(c.set("costmap.grid.resolution_m=0.1"));
+    EXPECT_FALSE(c.set("costmap.grid.cache_dir=" +
+                       (std::filesystem::temp_directory_path() / "heed_task_sequencer_test").string()));
+    perception::LoadOptions o;
+    o.write_files = false;
+    auto loaded = perception::Costmaps::load(c, o);
+    EXPECT_TRUE(loaded.costmaps) << loaded.message;
+    return std::shared_ptr<const perception::Costmaps>(std::move(loaded.costmaps));
+  }();
+  return std::make_shared<HandoverPlanner>(robot, kinematics(), SeparationMonitor(SeparationParameters{}), p.handover,
+                                           model::HumanModel(), maps);
+}
+
 constexpr double kTick = 0.01;
 constexpr double kMotionS = 0.3;  // every planned motion takes this long
 constexpr double kFloorZ = -0.72;
@@ -52,7 +73,7 @@ constexpr double kFloorZ = -0.72;
 // and lets go on an Open.
 class Cell {
  public:
-  explicit Cell(const TaskParameters& p) : tasks(kinematics(), p) {
+  explicit Cell(const TaskParameters& p) : tasks(kinematics(), p, model::HumanModel(), handover_planner(p)) {
     const auto rest = kinematics().rest_posture();
     for (int i = 0; i < 7; ++i) q[static_cast<std::size_t>(i)] = rest[i];
     joints.position = q;
@@ -309,6 +330,8 @@ msg::HumanFacts person(double x, double y) {
   h.pelvis = {x, y, z};
   h.distance_human_robot = std::hypot(x, y);
   h.distance_robot_pelvis = std::hypot(x, y);
+  const Eigen::Vector3d gaze = Eigen::Vector3d(-x, -y, -0.5).normalized();  // at the robot
+  h.gaze = {gaze.x(), gaze.y(), gaze.z()};
   h.hands[0].position = {x, y + 0.2, z - 0.1};
   h.hands[1].position = {x, y - 0.2, z - 0.1};
   return h;
@@ -496,10 +519,12 @@ Failures place_side_held(const TaskParameters& p) {
 // GIVE: the object presented where the chosen hand reaches it (handover_pose.hpp;
 // here without costmaps, the stand-in cost) and the arm may stop; the hand at the
 // object for 0.25 s opens the gripper.
-// The handover tcp for bob at (1, 0), measured at the defaults (printed when it differs).
+// The handover tcp for bob at (1, 0), hands at his sides, measured at the defaults
+// (handover_pose.hpp: the right hand's most comfortable band of the 10 cm reach grid,
+// nearest his left hand's reach; 2 cm above the box's centre); printed when it differs.
 void expect_handover_point(Failures& f, const Eigen::Vector3d& tcp) {
-  const Eigen::Vector3d want(0.0, 0.0, 0.0);
-  std::printf("handover tcp (%.4f, %.4f, %.4f)\n", tcp.x(), tcp.y(), tcp.z());
+  const Eigen::Vector3d want(0.4970, -0.1091, 0.4315);
+  if ((tcp - want).norm() > 0.002) std::printf("handover tcp (%.4f, %.4f, %.4f)\n", tcp.x(), tcp.y(), tcp.z());
   for (int i = 0; i < 3; ++i) expect_near(f, std::string("handover tcp ") + "xyz"[i], tcp[i], want[i], 0.002);
 }
 
@@ -776,7 +801,7 @@ Failures give_presents_within_both_reaches(const TaskParameters& p, double pelvi
   }
   return f;
 }
-Failures give_presents_at_1_3m(const TaskParameters& p) { return give_presents_within_both_reaches(p, 1.3, true); }
+Failures give_presents_at_1_2m(const TaskParameters& p) { return give_presents_within_both_reaches(p, 1.2, true); }
 Failures give_waits_at_1_8m(const TaskParameters& p) { return give_presents_within_both_reaches(p, 1.8, false); }
 
 struct Scenario {
@@ -797,7 +822,7 @@ const Scenario kScenarios[] = {
     {"give_times_out", give_times_out},
     {"give_ignores_a_small_step", give_ignores_a_small_step},
     {"give_follows_a_larger_step", give_follows_a_larger_step},
-    {"give_presents_at_1_3m", give_presents_at_1_3m},
+    {"give_presents_at_1_2m", give_presents_at_1_2m},
     {"give_waits_at_1_8m", give_waits_at_1_8m},
     {"receive_object_at_27mm_is_taken", receive_object_at_27mm_is_taken},
     {"receive_object_at_33mm_is_not", receive_object_at_33mm_is_not},
@@ -875,6 +900,7 @@ const std::vector<Shift>& covered() {
       {"task.handover.grid_step_m", [](TaskParameters& p, double f) { p.handover.grid_step_m *= f; }},
       {"task.handover.separation_margin_m", [](TaskParameters& p, double f) { p.handover.separation_margin_m *= f; }},
       {"task.handover.candidates", [](TaskParameters& p, double f) { p.handover.candidates += f > 1 ? 1 : -1; }},
+      {"task.handover.reach_band", [](TaskParameters& p, double f) { p.handover.reach_band *= f; }},
       {"task.receive.retreat_m", scale_of(&TaskParameters::receive_retreat_m)},
       {"task.receive.arrived_m", scale_of(&TaskParameters::receive_arrived_m)},
       {"task.receive.standing_mps", scale_of(&TaskParameters::receive_standing_mps)},

@@ -158,7 +158,7 @@ TEST_F(GraspPlannerTest, AFlatBoxGraspIsBackedOffUntilTheFingertipsClearTheTable
   for (const auto& g : grasps) {
     EXPECT_TRUE(checker.valid(g.q));
     EXPECT_GE(g.depth, GraspPlannerOptions{}.min_depth - 1e-9);
-    EXPECT_LT(g.depth, 0.02 + 1e-9);  // shallower than the centre: it was backed off
+    EXPECT_LT(g.depth, 0.02 - 1e-9);  // shallower than the centre: it was backed off
   }
 }
 
@@ -259,8 +259,8 @@ TEST_F(GraspPlannerTest, PlacePosesGoAboveWhatIsInTheBasket) {
   PlanningScene scene;
   scene.fixtures.push_back(box("table", {0.4, 0.0, -0.4}, {1.2, 1.6, 0.8}));
   add_fixture(scene, basket);
-  // A 10 × 10 × 6 cm box already in the middle of the basket.
-  const Solid inside = box("inside", {0.45, -0.35, 0.01 + 0.03}, {0.1, 0.1, 0.06});
+  // A 6 × 6 × 6 cm box already in the middle of the basket.
+  const Solid inside = box("inside", {0.45, -0.35, 0.01 + 0.03}, {0.06, 0.06, 0.06});
   scene.objects.push_back(inside);
   HeldSolid held;
   held.solid = box("cup", {0, 0, 0}, {0.05, 0.05, 0.12});
@@ -279,7 +279,7 @@ TEST_F(GraspPlannerTest, PlacePosesGoAboveWhatIsInTheBasket) {
       const Eigen::Vector3d local((corner & 1 ? 0.5 : -0.5) * 0.05, (corner & 2 ? 0.5 : -0.5) * 0.05, (corner & 4 ? 0.5 : -0.5) * 0.12);
       radius = std::max(radius, (r * local).head<2>().norm());
     }
-    const bool over = (c - inside.pose.translation()).head<2>().norm() < radius + 0.5 * std::hypot(0.1, 0.1);
+    const bool over = (c - inside.pose.translation()).head<2>().norm() < radius + 0.5 * std::hypot(0.06, 0.06);
     const double bottom = c.z() - half_up;
     if (over) {
       ++above;
@@ -289,6 +289,8 @@ TEST_F(GraspPlannerTest, PlacePosesGoAboveWhatIsInTheBasket) {
     }
   }
   std::printf("%zu place poses, %d above the box inside\n", places.size(), above);
+  EXPECT_GT(above, 0);
+  EXPECT_LT(above, static_cast<int>(places.size()));
 }
 
 // A basket too small for the object: free table positions instead, clear of what

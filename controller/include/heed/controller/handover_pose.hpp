@@ -12,8 +12,10 @@
 // object's centre) is kept when
 //   - the chosen arm reaches it comfortably: c_reach(h, p) < K_reachability, from the
 //     human reachability costmap of SPEC §2.3 (Eq. 4–7; the grid perception uses);
-//     without costmaps (unit tests of the task layer), the share of the arm's length
-//     from the shoulder stands in for that cost;
+//     without costmaps (unit tests of the task layer), the hand's displacement from
+//     where it is, as a share of the arm's length, stands in for that cost (like the
+//     costmap's, least at the hand's rest); and the person sees it there
+//     (c_visib(h, p) < K_visibility, SPEC §2.2);
 //   - the robot reaches it: p within robot.reach_m of the base and an IK of the tcp
 //     that holds the object there as it is held now;
 //   - the arm may stop there: c_dist(h, r) of that configuration (robot links and the
@@ -23,10 +25,10 @@
 //     (so a change of the monitor carries over), plus separation_margin_m. (The
 //     object's bounding sphere is tested first, so that no IK is solved for a point
 //     that cannot pass.)
-// and the person sees it there (c_visib(h, p) < K_visibility, SPEC §2.2). They come
-// ranked by w_reach·c_reach + w_visibility·c_visib (the weights of the planner's
-// Eq. 19), lowest first; at most `candidates` of them (each a goal for the planner,
-// which drops the ones that collide).
+// They come ranked by c_reach, lowest first (the most comfortable for that arm), in
+// bands of reach_band; within a band, the point the other hand reaches more easily
+// first (a person may still take it with either); at most `candidates` of them (each
+// a goal for the planner, which drops the ones that collide).
 //
 // Not real-time safe (IK, FCL). Not thread-safe (the distance query keeps scratch).
 #pragma once
@@ -93,12 +95,14 @@ class HandoverPlanner {
  private:
   struct Scored {
     Eigen::Vector3d point;
-    double cost;   // w_reach·c_reach + w_visibility·c_visib
-    double reach;  // c_reach
+    double reach;        // c_reach of the chosen arm
+    double band;         // its band of reach_band
+    double other_reach;  // c_reach of the other arm
   };
   // The grid's points that pass the reach, visibility and robot-reach tests, best first.
   std::vector<Scored> scored_points(const msg::HumanFacts& human, int hand) const;
-  double reach_cost_at(const perception::ShoulderFrame& shoulder, int hand, const Eigen::Vector3d& p) const;
+  double reach_cost_at(const perception::ShoulderFrame& shoulder, const Eigen::Vector3d& hand_now, int hand,
+                       const Eigen::Vector3d& p) const;
 
   const model::ArmKinematics& kinematics_;
   SeparationMonitor monitor_;

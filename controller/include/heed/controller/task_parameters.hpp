@@ -15,10 +15,9 @@ struct HandoverParameters {
   double grid_step_m = 0.05;          // task.handover.grid_step_m
   double separation_margin_m = 0.02;  // task.handover.separation_margin_m: beyond the stopped arm's S_p
   int candidates = 4;                 // task.handover.candidates: goals given to the planner
+  double reach_band = 0.05;           // task.handover.reach_band: reach costs this close rank by the other hand's
   double reach_threshold = 0.5;       // costmap.reach.threshold: K_reachability
   double visibility_threshold = 0.5;  // costmap.visibility.threshold: K_visibility
-  double w_reach = 0.5;               // planner.cost.w_reach: Eq. 19's weights rank the points
-  double w_visibility = 1.0;          // planner.cost.w_visibility
   double robot_reach_m = 0.793;       // robot.reach_m
 
   static HandoverParameters from_config(const config::Config& config);

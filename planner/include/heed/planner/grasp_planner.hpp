@@ -16,8 +16,9 @@
 // The tcp goes grasp_depth past the face it approaches (at most to the centre). A side
 // grasp holds the object near its top (top_margin below it), so the hand stays clear
 // of the table. A grasp whose configuration collides (a flat box: the fingertips reach
-// the table) is backed off along its approach in depth_step steps while the fingers
-// still overlap the object by min_depth.
+// the table) is backed off along its approach in depth_step steps down to min_depth
+// past the face (negative: the tcp short of the face, the fingertips beyond it still
+// around the object).
 //
 // Filters. The grasp pose and the pre-grasp pose (backed off along the approach by
 // pregrasp_distance) must have an IK solution within the joint limits, the grasp
@@ -51,7 +52,7 @@ struct GraspPlannerOptions {
   double max_opening = 0.08;        // m, twin.gripper.max_opening_m
   double opening_margin = 0.0;      // m, planner.grasp.opening_margin_m: room left beside the object
   double grasp_depth = 0.03;        // m, task.grasp_depth_m: how far the tcp goes past the face
-  double min_depth = 0.01;          // m, planner.grasp.min_depth_m: the least a backed-off grasp keeps
+  double min_depth = -0.01;         // m, planner.grasp.min_depth_m: the least a backed-off grasp keeps (< 0: short of the face)
   double depth_step = 0.005;        // m, planner.grasp.depth_step_m
   double pregrasp_distance = 0.10;  // m, task.pick.pre_grasp_height_m: backed off along the approach
   double top_margin = 0.02;         // m, planner.grasp.side_top_margin_m: a side grasp this far below the top
@@ -100,8 +101,8 @@ double free_face_score(const Grasp& g, const Eigen::Vector3d& to_human);
 // clearance and then by nearness to `near` (the place target).
 struct PlaceOptions {
   double wall_thickness = 0.01;  // m, as solids_from_fixture builds the basket
-  double wall_margin = 0.01;     // m, planner.place.wall_margin_m
-  double drop_height = 0.02;     // m, planner.place.drop_m
+  double wall_margin = 0.02;     // m, planner.place.wall_margin_m
+  double drop_height = 0.03;     // m, planner.place.drop_m
   double grid_step = 0.04;       // m, planner.place.grid_step_m
   int yaws = 4;                  // planner.place.yaws
   double approach_height = 0.10; // m, task.place.above_m
@@ -115,9 +116,11 @@ struct PlaceOptions {
 };
 
 // Where a grasped object goes next (GraspPlanner::plan keeps only the grasps that
-// can put it there): into `container`, or presented with its centre at `handover`.
+// can put it there): into `container` or, when it cannot take the object, onto
+// `support` (near the container); or presented with its centre at `handover`.
 struct NextPose {
   std::optional<Solid> container;
+  std::optional<Solid> support;
   std::optional<Eigen::Vector3d> handover;
   PlaceOptions place;
 };

@@ -4,9 +4,10 @@
 //   PICK   the grasps of request.object from its perceived shape, size and pose
 //          (GraspPlanner::plan), each goal the grasp's pre-grasp configuration. A
 //          grasp is kept only if the object held with it can go where it goes next:
-//          request.target is that place, the place target's pose (a container there:
-//          a place pose in it with the same grasp) or, for an object meant for a
-//          person, the handover point (the object presented there). Near a person
+//          request.target is that place: for an object meant for a person (the
+//          request names them) the handover point (the object presented there with
+//          a collision-free IK), else the place target's pose (a container there: a
+//          place pose in it with the same grasp). Near a person
 //          (request.human, else the nearest tracked one within receiver_range_m of
 //          the robot's base) the grasps that leave a face free for their hand come
 //          first.
