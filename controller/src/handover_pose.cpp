@@ -118,7 +118,7 @@ std::vector<HandoverCandidate> HandoverPlanner::give(const msg::HumanFacts& huma
   // near the body cannot pass the test of the whole configuration.
   const Eigen::Vector3d size = to_eigen(object.size);
   const double radius = held.shape == msg::ObjectShape::Cylinder ? std::hypot(size.x(), 0.5 * size.z()) : 0.5 * size.norm();
-  const double needed = protective + p_.separation_margin_m;
+  const double needed = protective + p_.clearance_m;
   for (const Scored& s : scored) {
     if (static_cast<int>(out.size()) >= p_.candidates) break;
     double nearest = 1e9;

@@ -97,7 +97,7 @@ std::optional<ReceivePose> receive_pose(const msg::ObjectFacts& object, const ms
         double clearance = 1e9;
         for (const double along : {0.02, 0.0, -0.05, -0.10})
           clearance = std::min(clearance, to_hand(point + approach * along));
-        if (clearance < protective_m + p.receive_clearance_m) continue;
+        if (clearance < protective_m + p.handover.clearance_m) continue;
         const auto pose = facing(point, approach);
         // Seeded from the rest posture: the same arm configuration however the arm
         // stands (a RECEIVE may begin away from rest, rest_skipped), so the retreat and

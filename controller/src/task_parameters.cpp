@@ -7,7 +7,7 @@ namespace heed::controller {
 HandoverParameters HandoverParameters::from_config(const config::Config& c) {
   HandoverParameters p;
   p.grid_step_m = c.number("task.handover.grid_step_m");
-  p.separation_margin_m = c.number("task.handover.separation_margin_m");
+  p.clearance_m = c.number("task.handover.clearance_m");
   p.candidates = c.integer("task.handover.candidates");
   p.reach_band = c.number("task.handover.reach_band");
   p.reach_threshold = c.number("costmap.reach.threshold");
@@ -24,7 +24,6 @@ TaskParameters TaskParameters::from_config(const config::Config& c) {
   p.above_place_m = c.number("task.place.above_m");
   p.grasped_distance_m = c.number("task.give.grasped_distance_m");
   p.grasped_time_s = c.number("task.give.grasped_time_s");
-  p.receive_clearance_m = c.number("task.receive.clearance_m");
   p.receive_gripper_half_width_m = c.number("task.receive.gripper_half_width_m");
   p.receive_grasp_above_hand_m = c.number("task.receive.grasp_above_hand_m");
   p.receive_reach_margin_m = c.number("task.receive.reach_margin_m");

@@ -229,18 +229,27 @@ std::vector<Grasp> GraspPlanner::plan(const Solid& object, const PlanningScene& 
   const double step = std::max(1e-3, m.options.depth_step);
   std::vector<std::pair<double, Grasp>> ranked;
   for (Grasp g : grasp_candidates(object, m.options)) {
-    const model::IkResult pre = m.solve(g.pregrasp, seed, object.pose.translation(), 4);
+    model::IkResult pre = m.solve(g.pregrasp, seed, object.pose.translation(), 4);
     if (!pre.converged) continue;
     // The grasp, backed off along the approach while it collides (fingertips on the
-    // table under a flat object) and the fingers still hold min_depth of the object.
+    // table under a flat object) down to min_depth; the pre-grasp backs off with it.
     model::IkResult at = m.kinematics->solve_pose(g.tcp, pre.q);
     const double least = std::min(m.options.min_depth, g.depth);
+    bool backed_off = false;
     while (at.converged && !m.without_object.valid(at.q) && g.depth - step >= least - 1e-9) {
       g.depth -= step;
       g.tcp.translation() -= g.approach * step;
       at = m.kinematics->solve_pose(g.tcp, at.q);
+      backed_off = true;
     }
-    if (!at.converged || !m.without_object.valid(at.q) || !m.with_object.valid(pre.q)) continue;
+    if (!at.converged || !m.without_object.valid(at.q)) continue;
+    if (backed_off) {
+      g.pregrasp = g.tcp;
+      g.pregrasp.translation() -= g.approach * m.options.pregrasp_distance;
+      pre = m.kinematics->solve_pose(g.pregrasp, pre.q);
+      if (!pre.converged) continue;
+    }
+    if (!m.with_object.valid(pre.q)) continue;
     g.q = at.q;
     g.q_pregrasp = pre.q;
     g.clearance = m.without_object.clearance(at.q);

@@ -130,7 +130,7 @@ TEST(HandoverPose, PosesAreWithinBothReachesAndOutsideTheProtectiveDistance) {
     object.pose = kinematics().tcp_pose(pose.q) * held.in_tcp;
     EXPECT_LT((object.pose.translation() - pose.point).norm(), 2e-3);
     const double d = distance.distance(pose.q, view.body, &object).distance;
-    EXPECT_GE(d, 0.20 + HandoverParameters{}.separation_margin_m - 1e-3);
+    EXPECT_GE(d, 0.20 + HandoverParameters{}.clearance_m - 1e-3);
     // Between the person and the robot.
     EXPECT_LT(pose.point.x(), to_eigen(h.pelvis).x());
   }
@@ -149,7 +149,7 @@ TEST(HandoverPose, ALargerProtectiveDistanceKeepsThePoseFurtherFromThePerson) {
   const auto b = far.give(h, 1, held.object, held.in_tcp, held.q);
   ASSERT_FALSE(a.empty());
   ASSERT_FALSE(b.empty());
-  EXPECT_GE(b.front().separation_m, 0.30 + HandoverParameters{}.separation_margin_m - 1e-3);
+  EXPECT_GE(b.front().separation_m, 0.30 + HandoverParameters{}.clearance_m - 1e-3);
   EXPECT_GT(b.front().separation_m, a.front().separation_m);
 }
 

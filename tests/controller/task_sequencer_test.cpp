@@ -551,8 +551,8 @@ Failures give_presents_and_releases(const TaskParameters& p, double hand_gap, bo
   expect_true(f, "one plan to the handover point", !cell.plans.empty() && cell.plans[0].task == msg::PlanTask::Give);
   if (!f.empty()) return f;
   expect_true(f, "a handover pose event", cell.count("handover_pose") == 1);
-  expect_true(f, "task.handover.candidates goals: " + std::to_string(cell.plans[0].goals),
-              static_cast<int>(cell.plans[0].goals) == p.handover.candidates);
+  expect_true(f, "the four best handover poses as goals: " + std::to_string(cell.plans[0].goals),
+              cell.plans[0].goals == 4);
   expect_handover_point(f, cell.plans[0].target);
   const bool opened = !cell.gripper.empty() && cell.gripper[0].second == msg::GripperAction::Open;
   expect_true(f, std::string("the gripper ") + (released ? "opens" : "stays closed"), opened == released);
@@ -898,7 +898,6 @@ const std::vector<Shift>& covered() {
       {"task.person_at_arm_m", scale_of(&TaskParameters::person_at_arm_m)},
       {"task.planner_grace_s", scale_of(&TaskParameters::planner_grace_s)},
       {"task.handover.grid_step_m", [](TaskParameters& p, double f) { p.handover.grid_step_m *= f; }},
-      {"task.handover.separation_margin_m", [](TaskParameters& p, double f) { p.handover.separation_margin_m *= f; }},
       {"task.handover.candidates", [](TaskParameters& p, double f) { p.handover.candidates += f > 1 ? 1 : -1; }},
       {"task.handover.reach_band", [](TaskParameters& p, double f) { p.handover.reach_band *= f; }},
       {"task.receive.retreat_m", scale_of(&TaskParameters::receive_retreat_m)},
@@ -910,7 +909,7 @@ const std::vector<Shift>& covered() {
       {"task.receive.max_missed_grasps", scale_of(&TaskParameters::max_missed_grasps)},
       {"task.rest.blocked_s", scale_of(&TaskParameters::rest_blocked_s)},
       {"task.rest.max_replans", scale_of(&TaskParameters::max_rest_replans)},
-      {"task.receive.clearance_m", scale_of(&TaskParameters::receive_clearance_m)},
+      {"task.handover.clearance_m", [](TaskParameters& p, double f) { p.handover.clearance_m *= f; }},
       {"task.receive.gripper_half_width_m", scale_of(&TaskParameters::receive_gripper_half_width_m)},
       {"task.receive.grasp_above_hand_m", scale_of(&TaskParameters::receive_grasp_above_hand_m)},
       {"task.receive.near_m", scale_of(&TaskParameters::receive_near_m)},

@@ -159,6 +159,9 @@ TEST_F(GraspPlannerTest, AFlatBoxGraspIsBackedOffUntilTheFingertipsClearTheTable
     EXPECT_TRUE(checker.valid(g.q));
     EXPECT_GE(g.depth, GraspPlannerOptions{}.min_depth - 1e-9);
     EXPECT_LT(g.depth, 0.02 - 1e-9);  // shallower than the centre: it was backed off
+    // The pre-grasp backed off with it: the straight approach ends at the grasp.
+    EXPECT_NEAR((g.tcp.translation() - g.pregrasp.translation()).norm(), GraspPlannerOptions{}.pregrasp_distance, 1e-9);
+    EXPECT_NEAR((g.tcp.translation() - g.pregrasp.translation()).normalized().dot(g.approach), 1.0, 1e-9);
   }
 }
 

@@ -22,7 +22,7 @@
 //     held object against the person's body capsules, perception::BodyDistance) is at
 //     least the protective separation distance of a stopped arm and a still person,
 //     computed by the separation monitor's own SeparationMonitor::protective_distance
-//     (so a change of the monitor carries over), plus separation_margin_m. (The
+//     (so a change of the monitor carries over), plus clearance_m. (The
 //     object's bounding sphere is tested first, so that no IK is solved for a point
 //     that cannot pass.)
 // They come ranked by c_reach, lowest first (the most comfortable for that arm), in

@@ -48,7 +48,7 @@ Eigen::Vector3d toward_robot(const Eigen::Vector3d& pelvis);
 // horizontal, between the robot and the offered object and above it. The pose is
 // chosen so that
 //  - the offering hand (palm to fingertips, `hand_radius` thick: heed's human model)
-//    is at least `protective_m` + receive_clearance_m from the gripper: beyond the
+//    is at least `protective_m` + task.handover.clearance_m from the gripper: beyond the
 //    protective separation distance of a stopped arm and a still hand (the separation
 //    monitor's own S_p) with room for the tracker's noise, so the monitor lets the arm
 //    arrive; a pose over the object held out at arm's length would be nearer;

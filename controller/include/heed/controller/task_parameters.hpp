@@ -13,7 +13,7 @@ namespace heed::controller {
 // GIVE's handover pose (handover_pose.hpp); each field names its key.
 struct HandoverParameters {
   double grid_step_m = 0.05;          // task.handover.grid_step_m
-  double separation_margin_m = 0.02;  // task.handover.separation_margin_m: beyond the stopped arm's S_p
+  double clearance_m = 0.06;          // task.handover.clearance_m: beyond the stopped arm's S_p (GIVE and RECEIVE)
   int candidates = 4;                 // task.handover.candidates: goals given to the planner
   double reach_band = 0.05;           // task.handover.reach_band: reach costs this close rank by the other hand's
   double reach_threshold = 0.5;       // costmap.reach.threshold: K_reachability
@@ -34,7 +34,6 @@ struct TaskParameters {
   double grasped_distance_m = 0.10;      // task.give.grasped_distance_m: the hand is at the object
   double grasped_time_s = 0.25;          // task.give.grasped_time_s: it stays there before the release
   // RECEIVE
-  double receive_clearance_m = 0.06;     // task.receive.clearance_m: hand surface to the gripper, beyond S_p
   double receive_gripper_half_width_m = 0.03;  // task.receive.gripper_half_width_m: fingers and palm about the tcp axis
   double receive_grasp_above_hand_m = 0.12;    // task.receive.grasp_above_hand_m: the object on the palm
   double receive_reach_margin_m = 0.05;  // task.receive.reach_margin_m: inside the person's stretched arm
