@@ -238,9 +238,13 @@ std::optional<Eigen::Isometry3d> TaskSequencer::pose_for_step(std::size_t index,
         return std::nullopt;
       }
       // From the pre-place pose the planner chose, straight down to the release, and
-      // back up after it, the grasp kept.
+      // back up after it, the grasp kept. A descent whose goal collides (the object
+      // sits lower in the gripper than when the place pose was chosen) is planned
+      // again shorter, by an equal share each time, over the plan retries.
       Eigen::Isometry3d pose = tcp;
-      pose.translation().z() += nth == 1 ? -p_.above_place_m : p_.above_place_m;
+      const double share = 1.0 - static_cast<double>(std::min(task_.plan_failures, p_.plan_retries)) /
+                                     static_cast<double>(p_.plan_retries + 1);
+      pose.translation().z() += nth == 1 ? -p_.above_place_m * share : p_.above_place_m;
       return pose;
     }
     default: why = "no task"; return std::nullopt;
@@ -506,7 +510,9 @@ void TaskSequencer::begin_step() {
       // After a failed plan (e.g. a goal that collides), the IK is seeded from the rest
       // posture: a task begun away from rest (rest_skipped) may otherwise land on an
       // arm configuration that reaches the pose through the basket or the table.
-      const JointVector seed = task_.plan_failures > 0 ? kinematics_.rest_posture() : to_eigen(in_->q_command);
+      const bool descent = task_.state == msg::ExecutiveState::Place && !step.tail;  // from the planner's pre-place
+      const JointVector seed =
+          task_.plan_failures > 0 && !descent ? kinematics_.rest_posture() : to_eigen(in_->q_command);
       auto ik = kinematics_.solve_pose(*pose, seed, options);
       if (!ik.converged && task_.plan_failures > 0) ik = kinematics_.solve_pose(*pose, to_eigen(in_->q_command), options);
       if (!ik.converged && handover(task_.state) && !step.tail) {

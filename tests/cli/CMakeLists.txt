@@ -137,6 +137,17 @@ add_test(NAME scenario_abrupt_hands_inproc
 set_tests_properties(scenario_abrupt_hands_inproc PROPERTIES TIMEOUT 300 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
+# flat-turned-box and tall-cylinder: the grasp from the object's shape, size and yaw
+# (a flat box turned 0.6 rad, a 20 cm bottle), the place pose from the held object and
+# its grasp: a pick, then the place in the basket.
+foreach(scenario flat-turned-box tall-cylinder)
+  string(REPLACE "-" "_" name ${scenario})
+  add_test(NAME scenario_${name}_inproc
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/safety_scenario_test.sh $<TARGET_FILE:heed> ${scenario} pick,place true)
+  set_tests_properties(scenario_${name}_inproc PROPERTIES TIMEOUT 300 LABELS integration
+    ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+endforeach()
+
 # Known failing today (the controller's, not the observer's): a test listed here is
 # registered but DISABLED (ctest reports it "Not Run (Disabled)"); take it off the
 # list when it passes. (noisy-threshold passes since GIVE keeps its target hand
