@@ -11,6 +11,7 @@
 
 #include "heed/controller/attention_system.hpp"
 #include "heed/controller/failsafe_monitor.hpp"
+#include "heed/controller/handover_pose.hpp"
 #include "heed/controller/separation_monitor.hpp"
 #include "heed/controller/task_sequencer.hpp"
 #include "heed/controller/trajectory_executor.hpp"
@@ -47,6 +48,7 @@ struct ControllerNode::Impl : StopListener {
   RetreatCheck retreat;  // motion away from a person inside S_p (separation_monitor.hpp)
   UnseenPeople unseen;   // people the cameras do not see (unseen_people.hpp)
   std::vector<UnseenSource> unseen_sources;  // scratch: this tick's
+  std::shared_ptr<HandoverPlanner> handover;  // GIVE's handover pose (handover_pose.hpp)
   TaskSequencer tasks;   // the task phases (task_sequencer.hpp)
   double physics_step_s;
   double tick_s;
@@ -81,7 +83,7 @@ struct ControllerNode::Impl : StopListener {
   config::Config config;  // the parameters, with the live edits applied
   std::vector<std::string> pending_parameters;  // SetParameter edits, applied at the next step
 
-  Impl(transport::Transport& t, const config::Config& c)
+  Impl(transport::Transport& t, const config::Config& c, std::shared_ptr<const perception::Costmaps> costmaps)
       : transport(t),
         robot(model::RobotModel::load_default()),
         kinematics(robot),
@@ -90,7 +92,9 @@ struct ControllerNode::Impl : StopListener {
         separation(SeparationParameters::from_config(c)),
         retreat(robot, kinematics, SeparationParameters::from_config(c)),
         unseen(robot, kinematics, UnseenParameters::from_config(c)),
-        tasks(kinematics, TaskParameters::from_config(c)),
+        handover(std::make_shared<HandoverPlanner>(robot, kinematics, separation, TaskParameters::from_config(c).handover,
+                                                   model::HumanModel(), std::move(costmaps))),
+        tasks(kinematics, TaskParameters::from_config(c), model::HumanModel(), handover),
         physics_step_s(c.number("clock.physics_step_s")),
         tick_s(c.number("clock.attention_tick_s")),
         config(c) {
@@ -357,6 +361,7 @@ struct ControllerNode::Impl : StopListener {
       separation = SeparationMonitor(SeparationParameters::from_config(next));
       retreat = RetreatCheck(robot, kinematics, SeparationParameters::from_config(next));
       tasks.set_parameters(TaskParameters::from_config(next));
+      handover->set_monitor(separation);
       config = std::move(next);
       emit(msg::EventLevel::Info, "parameter", "applied " + edit);
     }
@@ -424,8 +429,9 @@ struct ControllerNode::Impl : StopListener {
   }
 };
 
-ControllerNode::ControllerNode(transport::Transport& transport, const config::Config& config)
-    : impl_(std::make_unique<Impl>(transport, config)) {}
+ControllerNode::ControllerNode(transport::Transport& transport, const config::Config& config,
+                               std::shared_ptr<const perception::Costmaps> costmaps)
+    : impl_(std::make_unique<Impl>(transport, config, std::move(costmaps))) {}
 
 ControllerNode::~ControllerNode() = default;
 

@@ -2,10 +2,12 @@
 #include "heed/planner/planner_node.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 
 #include "heed/core/geometry.hpp"
 #include "heed/planner/soft_motion.hpp"
+#include "heed/planner/task_goals.hpp"
 
 namespace heed::planner {
 
@@ -15,6 +17,8 @@ PlanServiceOptions PlanServiceOptions::from_config(const config::Config& config)
   o.velocity_scale = config.number("motion.velocity_scale");
   o.acceleration_max = config.number("motion.acceleration_max");
   o.jerk_max = config.number("motion.jerk_max");
+  o.grasp = GraspPlannerOptions::from_config(config);
+  o.goals = TaskGoalOptions::from_config(config);
   return o;
 }
 
@@ -27,17 +31,24 @@ struct PlanService::Impl {
   // with the discretisation pad on top, so its straight segments pass this check.
   CollisionChecker trajectory_checker;
   msg::SpatialFacts facts;  // perception's latest: the cell map's fixtures, the objects
+  GraspPlanner grasps;  // the goals of PICK and PLACE requests without goals (task_goals.hpp)
+
+  // Grasp and place poses are checked as the path planner checks its goals (the
+  // margin and the discretisation pad), so that none it is given collides there.
+  static PlanServiceOptions with_goal_margin(PlanServiceOptions o) {
+    o.grasp.collision_margin = o.goals.place.collision_margin = o.path.collision_margin + o.path.discretisation_pad;
+    return o;
+  }
 
   Impl(const model::RobotModel& m, PlanServiceOptions o, std::shared_ptr<const perception::Costmaps> costmaps)
-      : model(&m), kinematics(m), options(o), planner(m, kinematics, o.path),
-        trajectory_checker(m, kinematics, o.path.collision_margin) {
+      : model(&m), kinematics(m), options(with_goal_margin(o)), planner(m, kinematics, o.path),
+        trajectory_checker(m, kinematics, o.path.collision_margin), grasps(m, kinematics, options.grasp) {
     if (costmaps) planner.set_costmaps(std::move(costmaps));
   }
 
   PlanningScene scene_for(const msg::PlanRequest& request) const {
     PlanningScene scene;
-    for (const auto& f : facts.fixtures)
-      for (auto& s : solids_from_fixture(f)) scene.fixtures.push_back(std::move(s));
+    for (const auto& f : facts.fixtures) add_fixture(scene, f);
     const bool holding = request.task == msg::PlanTask::Place || request.task == msg::PlanTask::Give;
     for (const auto& o : facts.objects) {
       if (!o.holder.empty() && o.holder != "robot") continue;  // in a human's hand: the body covers it
@@ -91,7 +102,37 @@ msg::PlanResult PlanService::plan(const msg::PlanRequest& request, const std::at
   for (const auto& g : request.goals) query.goals.push_back(geometry::to_eigen(g));
   if (query.goals.empty()) query.goal_pose = geometry::to_eigen(request.target);
   query.use_cost = request.use_cost;
-  const PathResult path = m.planner.plan(query, cancel);
+  PathResult path;
+  if (wants_task_goals(request)) {
+    // The goals from the grasp or place planner, best first: each planned in turn
+    // within an equal share of the time left, the next when one fails.
+    const auto clock_start = std::chrono::steady_clock::now();
+    const auto goals = task_goals(request, scene, m.grasps, m.options.goals);
+    if (!goals) {
+      result.status = msg::PlanStatus::NoIk;
+      result.reason = goals.message();
+      result.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+      return result;
+    }
+    query.goal_pose.reset();
+    std::string reasons;
+    for (std::size_t i = 0; i < goals->size(); ++i) {
+      const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+      query.goals = {(*goals)[i].q};
+      query.timeout_s = std::max(0.0, m.options.path.timeout_s - spent) / static_cast<double>(goals->size() - i);
+      path = m.planner.plan(query, cancel);
+      if (path.status == msg::PlanStatus::Ok || path.status == msg::PlanStatus::Cancelled ||
+          path.status == msg::PlanStatus::StartInCollision)
+        break;
+      reasons += (reasons.empty() ? "" : "; ") + (*goals)[i].what + ": " + path.reason;
+    }
+    if (path.status != msg::PlanStatus::Ok && path.status != msg::PlanStatus::Cancelled) {
+      if (path.status != msg::PlanStatus::StartInCollision) path.reason = "every goal failed: " + reasons;
+    }
+    path.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+  } else {
+    path = m.planner.plan(query, cancel);
+  }
   result.planning_time_s = path.planning_time_s;
   if (cancel && cancel->load()) {
     result.status = msg::PlanStatus::Cancelled;
