@@ -176,7 +176,8 @@ TEST(MessageJson, RandomSpatialFactsRoundTrip) {
       h.hands[0].holding = "x";
       f.humans.push_back(h);
     }
-    f.objects.push_back({"o", true, {{u(rng), u(rng), u(rng)}, {0, 0, 0, 1}}, {}, u(rng), u(rng), ""});
+    f.objects.push_back({"o", true, {{u(rng), u(rng), u(rng)}, {0, 0, 0, 1}}, ObjectShape::Cylinder,
+                         {u(rng), u(rng), u(rng)}, {}, u(rng), u(rng), ""});
     f.targets.push_back({"basket", {}, u(rng), u(rng)});
     const json j = f;
     const auto back = json::parse(j.dump()).get<SpatialFacts>();

@@ -13,7 +13,7 @@
 #include <cassert>
 #include <string>
 #include <utility>
-#include <variant>
+#include <optional>
 
 namespace heed {
 
@@ -40,32 +40,30 @@ class [[nodiscard]] Status {
 template <typename T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : state_(std::in_place_index<0>, std::move(value)) {}  // NOLINT: implicit
-  Result(Error e) : state_(std::in_place_index<1>, std::move(e)) {}      // NOLINT: implicit
+  Result(T value) : value_(std::move(value)) {}            // NOLINT: implicit by design
+  Result(Error e) : message_(std::move(e.message)) {}      // NOLINT: implicit by design
   // A failed Status carried on; a successful one cannot make a Result.
-  Result(const Status& s) : state_(std::in_place_index<1>, Error{s.message()}) { assert(!s.ok()); }
+  Result(const Status& s) : message_(s.message()) { assert(!s.ok()); }
 
-  [[nodiscard]] bool ok() const { return state_.index() == 0; }
+  [[nodiscard]] bool ok() const { return value_.has_value(); }
   explicit operator bool() const { return ok(); }
 
-  [[nodiscard]] T& value() & { assert(ok()); return std::get<0>(state_); }
-  [[nodiscard]] const T& value() const& { assert(ok()); return std::get<0>(state_); }
-  [[nodiscard]] T&& value() && { assert(ok()); return std::get<0>(std::move(state_)); }
+  [[nodiscard]] T& value() & { assert(ok()); return *value_; }
+  [[nodiscard]] const T& value() const& { assert(ok()); return *value_; }
+  [[nodiscard]] T&& value() && { assert(ok()); return std::move(*value_); }
   T& operator*() & { return value(); }
   const T& operator*() const& { return value(); }
   T* operator->() { return &value(); }
   const T* operator->() const { return &value(); }
 
   // The reason; empty on success.
-  [[nodiscard]] const std::string& message() const {
-    static const std::string kNone;
-    return ok() ? kNone : std::get<1>(state_).message;
-  }
+  [[nodiscard]] const std::string& message() const { return message_; }
   // The outcome without the value.
-  [[nodiscard]] Status status() const { return ok() ? Status{} : Status{std::get<1>(state_)}; }
+  [[nodiscard]] Status status() const { return ok() ? Status{} : Status{Error{message_}}; }
 
  private:
-  std::variant<T, Error> state_;
+  std::optional<T> value_;
+  std::string message_;
 };
 
 }  // namespace heed
