@@ -105,15 +105,15 @@ SafetyScannerOptions SafetyScannerOptions::from_config(const config::Config& c) 
   return o;
 }
 
-std::optional<std::string> SafetyScannerOptions::validate() const {
-  if (auto e = check("sensors.scanner.rate_hz", rate_hz, 1e-3, 1e6)) return e;
-  if (auto e = check("sensors.scanner.latency_s", latency_s, 0, 10)) return e;
-  if (auto e = check("sensors.scanner.range_m", range_m, 1e-3, 1e3)) return e;
-  if (auto e = check("sensors.scanner.resolution_deg", resolution_deg, 0.01, 90)) return e;
-  if (auto e = check("sensors.scanner.noise_m", noise_m, 0, 10)) return e;
-  if (auto e = check("sensors.scanner.leg_radius_m", leg_radius_m, 0, 1)) return e;
-  if (auto e = check("sensors.scanner.height_m", height_m, 0, 10)) return e;
-  return std::nullopt;
+Status SafetyScannerOptions::validate() const {
+  if (auto e = check("sensors.scanner.rate_hz", rate_hz, 1e-3, 1e6); !e) return e;
+  if (auto e = check("sensors.scanner.latency_s", latency_s, 0, 10); !e) return e;
+  if (auto e = check("sensors.scanner.range_m", range_m, 1e-3, 1e3); !e) return e;
+  if (auto e = check("sensors.scanner.resolution_deg", resolution_deg, 0.01, 90); !e) return e;
+  if (auto e = check("sensors.scanner.noise_m", noise_m, 0, 10); !e) return e;
+  if (auto e = check("sensors.scanner.leg_radius_m", leg_radius_m, 0, 1); !e) return e;
+  if (auto e = check("sensors.scanner.height_m", height_m, 0, 10); !e) return e;
+  return {};
 }
 
 int SafetyScannerOptions::beams() const { return std::max(1, static_cast<int>(std::lround(360.0 / resolution_deg))); }
@@ -315,7 +315,7 @@ SafetyScanner::SafetyScanner(const SafetyScannerOptions& options, std::uint64_t 
       random_(seed ^ 0x5afe5ca7e2d00b1eULL),
       period_ns_(period_of(options.rate_hz)),
       latency_ns_(static_cast<std::int64_t>(std::llround(options.latency_s * 1e9))) {
-  if (auto e = options.validate()) throw std::invalid_argument("SafetyScanner: " + *e);
+  if (auto s = options.validate(); !s) throw std::invalid_argument("SafetyScanner: " + s.message());
 }
 
 void SafetyScanner::step(const msg::WorldTruth* truth, std::int64_t now_ns, std::vector<msg::SafetyScan>& out) {

@@ -207,9 +207,9 @@ TEST(FailsafeParameters, TheInputDeadlineIsTheReactionTimeLessOnePhysicsStep) {
   const auto p = FailsafeParameters::from_config(c);
   EXPECT_NEAR(p.input_deadline_s, c.number("safety.ssm.reaction_time_s") - c.number("clock.physics_step_s"), 1e-12);
   // A reaction time no longer than one SpatialFacts period could not be kept.
-  ASSERT_FALSE(c.set("safety.ssm.reaction_time_s=0.03").has_value());
+  ASSERT_TRUE(c.set("safety.ssm.reaction_time_s=0.03").ok());
   EXPECT_THROW((void)FailsafeParameters::from_config(c), config::ConfigError);
-  ASSERT_FALSE(c.set("failsafe.enabled=false").has_value());
+  ASSERT_TRUE(c.set("failsafe.enabled=false").ok());
   EXPECT_NO_THROW((void)FailsafeParameters::from_config(c));
 }
 

@@ -37,8 +37,8 @@ int main(int argc, char** argv) {
   const double dt = config.number("clock.physics_step_s");
 
   mcap::Reader reader;
-  if (auto e = reader.open(argv[1])) {
-    std::fprintf(stderr, "%s: %s\n", argv[1], e->c_str());
+  if (auto s = reader.open(argv[1]); !s) {
+    std::fprintf(stderr, "%s: %s\n", argv[1], s.message().c_str());
     return 2;
   }
   const std::string topic(transport::topic_info(transport::Topic::JointCommand).name);

@@ -173,7 +173,7 @@ TEST_F(GraspPlannerTest, ATallCylinderKeepsOnlyGraspsThatCanPlaceIt) {
   bottle.shape = SolidShape::Cylinder;
   bottle.size = {0.03, 0.03, 0.20};
   bottle.pose.translation() = Eigen::Vector3d(0.5, -0.2, 0.10);
-  msg::FixtureTruth basket;
+  msg::FixtureFacts basket;
   basket.id = "basket";
   basket.kind = "basket";
   basket.pose.position = {0.35, 0.35, 0.05};
@@ -254,7 +254,7 @@ TEST_F(GraspPlannerTest, PlacePosesPutTheHeldObjectInsideTheBasketCollisionFree)
 // What is in the basket already raises the floor under it: a pose over it releases the
 // object above its top, and no pose puts the object into it.
 TEST_F(GraspPlannerTest, PlacePosesGoAboveWhatIsInTheBasket) {
-  msg::FixtureTruth basket;
+  msg::FixtureFacts basket;
   basket.id = "basket";
   basket.kind = "basket";
   basket.pose.position = {0.45, -0.35, 0.06};

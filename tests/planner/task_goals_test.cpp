@@ -21,9 +21,9 @@ class TaskGoalsTest : public ::testing::Test {
   TaskGoalOptions options = TaskGoalOptions::from_config(config);
   GraspPlanner grasps{model, kin, GraspPlannerOptions::from_config(config)};
 
-  PlanningScene cell(const msg::FixtureTruth* basket) {
+  PlanningScene cell(const msg::FixtureFacts* basket) {
     PlanningScene scene;
-    msg::FixtureTruth table;
+    msg::FixtureFacts table;
     table.id = "table";
     table.kind = "table";
     table.pose.position = {0.55, 0.0, -0.36};
@@ -32,8 +32,8 @@ class TaskGoalsTest : public ::testing::Test {
     if (basket) add_fixture(scene, *basket);
     return scene;
   }
-  static msg::FixtureTruth basket(double size) {
-    msg::FixtureTruth b;
+  static msg::FixtureFacts basket(double size) {
+    msg::FixtureFacts b;
     b.id = "basket";
     b.kind = "basket";
     b.pose.position = {0.35, 0.35, 0.05};

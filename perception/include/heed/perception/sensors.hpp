@@ -96,7 +96,7 @@ struct SafetyScannerOptions {
   double height_m = 0.3;
 
   static SafetyScannerOptions from_config(const config::Config& config);
-  std::optional<std::string> validate() const;
+  Status validate() const;
   int beams() const;  // 360° / resolution_deg, rounded
 };
 
