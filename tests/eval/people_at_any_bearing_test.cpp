@@ -145,7 +145,7 @@ TEST(PeopleAtAnyBearing, ThePlannerPlansAndTheMonitorKnowsThemAtEightBearingsNea
                            {"gaze", {x + 3 * std::cos(bearing), y + 3 * std::sin(bearing), 1.5}},
                            {"timeline", json::array()}};
       char name[64];
-      std::snprintf(name, sizeof name, "bearing-%03d-%.1fm", k * 45, distance);
+      std::snprintf(name, sizeof name, "bearing-%03d-%dcm", k * 45, static_cast<int>(std::lround(distance * 100)));
       const CellRun run = run_cell(write_cell(name, person, 60.0));
       const bool success = run.result.value("success", false);
       int ok = 0, start_collides = 0;
