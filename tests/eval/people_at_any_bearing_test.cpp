@@ -2,7 +2,7 @@
 // values).
 //
 // 1. A person standing at each of eight bearings around the robot, near (1.5 m) and
-//    far (3 m), looking away, while the robot picks box1 and places it in the basket
+//    far (3 m), watching, while the robot picks box1 and places it in the basket
 //    (the pick-and-place cell without its person): no plan fails because of them (a
 //    person the cameras never saw is no body at the robot's base), and the separation
 //    monitor knows them from the first second on, whether the cameras see them (in
@@ -139,14 +139,15 @@ TEST(PeopleAtAnyBearing, ThePlannerPlansAndTheMonitorKnowsThemAtEightBearingsNea
     for (int k = 0; k < 8; ++k) {
       const double bearing = k * M_PI / 4;
       const double x = distance * std::cos(bearing), y = distance * std::sin(bearing);
-      // Facing the robot, looking away from it (out along the bearing).
+      // Facing the robot, watching the box (as a bystander does in pick-and-place; one
+      // who looks away holds AVOID's visibility stop, SPEC §3).
       const json person = {{"id", "pat"},
-                           {"start", {{"position", {x, y}}, {"yaw", bearing + M_PI}}},
-                           {"gaze", {x + 3 * std::cos(bearing), y + 3 * std::sin(bearing), 1.5}},
+                           {"start", {{"position", {x, y}}, {"yaw", std::remainder(bearing + M_PI, 2 * M_PI)}}},
+                           {"gaze", "box1"},
                            {"timeline", json::array()}};
       char name[64];
       std::snprintf(name, sizeof name, "bearing-%03d-%dcm", k * 45, static_cast<int>(std::lround(distance * 100)));
-      const CellRun run = run_cell(write_cell(name, person, 60.0));
+      const CellRun run = run_cell(write_cell(name, person, 50.0));
       const bool success = run.result.value("success", false);
       int ok = 0, start_collides = 0;
       for (const auto& p : run.plans) {
