@@ -44,6 +44,7 @@ struct ControllerNode::Impl : StopListener {
   TaskSequencer tasks;   // the task phases (task_sequencer.hpp)
   double physics_step_s;
   double tick_s;
+  double failsafe_hold_s;  // a fail-safe stop holds at rest this long (failsafe.perception_timeout_s)
 
   msg::SpatialFacts facts;
   msg::JointState joints;
@@ -86,6 +87,7 @@ struct ControllerNode::Impl : StopListener {
         tasks(kinematics, TaskParameters::from_config(c)),
         physics_step_s(c.number("clock.physics_step_s")),
         tick_s(c.number("clock.attention_tick_s")),
+        failsafe_hold_s(c.number("failsafe.perception_timeout_s")),
         config(c) {
     joint_command = t.writer<msg::JointCommand>();
     gripper_command = t.writer<msg::GripperCommand>();
@@ -338,16 +340,17 @@ struct ControllerNode::Impl : StopListener {
     if (tasks.aborting()) alpha = 0.0;
     if (alpha >= 0) alpha = std::min(alpha, separation_cap);
     else alpha = std::max(alpha, -separation_cap);
-    // A fail-safe stop, once begun, ends at rest (a zero command) and holds there for
-    // an attention tick (the executive decides the resume at a tick) before the arm
-    // resumes, even when the stream comes back sooner than the stop takes.
+    // A fail-safe stop, once begun, ends at rest (a zero command), even when the stream
+    // comes back sooner than a stop within the motion limits takes, and the arm stays
+    // at rest for failsafe.perception_timeout_s (the time a new silence takes to be
+    // noticed) so that a stream that comes and goes does not start it between stops.
     const bool resting = executor.alpha_s() == 0.0 && executor.alpha_rate() == 0.0;
     if (fs.stop) {
       failsafe_stopping = true;
       failsafe_rest_since_s = -1.0;
     } else if (failsafe_stopping && resting) {
       if (failsafe_rest_since_s < 0) failsafe_rest_since_s = now_s;
-      if (now_s - failsafe_rest_since_s >= tick_s) failsafe_stopping = false;
+      if (now_s - failsafe_rest_since_s >= failsafe_hold_s) failsafe_stopping = false;
     }
     const bool stop = avoid_stop || separation_stop || fs.stop || failsafe_stopping;
     const auto motion = executor.step(alpha, stop, physics_step_s);
