@@ -172,11 +172,12 @@ option(HEED_SEED_CAMPAIGN "run every scenario over 20 seeds in ctest" ON)
 # the protective distance, docs/handover.md); receive-while-holding (seed 1020's PLACE
 # retreat to rest, stopped next to frank, now moves away from him: the monitor's
 # motion-away rule, docs/handover.md; and a gripper stopped on its way is not taken
-# as presented).
+# as presented); flat-turned-box and tall-cylinder (grasps and place poses from the
+# objects' shape and size).
 set(HEED_CAMPAIGN_VERIFIED)
 foreach(scenario pick-and-place pick-and-give give-human-leaves fast-intrusion cluttered-table
                  noisy-threshold place-switched-to-give look-away-during-give two-humans abrupt-hands
-                 receive-and-place receive-while-holding)
+                 receive-and-place receive-while-holding flat-turned-box tall-cylinder)
   list(APPEND HEED_CAMPAIGN_VERIFIED ${scenario}_1001_1010 ${scenario}_1011_1020)
 endforeach()
 if(HEED_SEED_CAMPAIGN)
