@@ -101,7 +101,8 @@ msg::PlanResult PlanService::plan(const msg::PlanRequest& request, const std::at
   PathResult path;
   if (wants_task_goals(request)) {
     // The goals from the grasp or place planner, best first: each planned in turn
-    // within an equal share of the time left, the next when one fails.
+    // within an equal share of planner.timeout_s (the time the goals took to find is
+    // not taken from it), the next when one fails.
     const auto clock_start = std::chrono::steady_clock::now();
     const auto goals = task_goals(request, scene, m.grasps, m.options.goals);
     if (!goals) {
@@ -113,9 +114,8 @@ msg::PlanResult PlanService::plan(const msg::PlanRequest& request, const std::at
     query.goal_pose.reset();
     std::string reasons;
     for (std::size_t i = 0; i < goals->size(); ++i) {
-      const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
       query.goals = {(*goals)[i].q};
-      query.timeout_s = std::max(0.0, m.options.path.timeout_s - spent) / static_cast<double>(goals->size() - i);
+      query.timeout_s = m.options.path.timeout_s / static_cast<double>(goals->size());
       path = m.planner.plan(query, cancel);
       if (path.status == msg::PlanStatus::Ok || path.status == msg::PlanStatus::Cancelled ||
           path.status == msg::PlanStatus::StartInCollision)
