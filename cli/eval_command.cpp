@@ -1,4 +1,4 @@
-// heed eval paper | safety | mirror | merge: the command line of the evaluation campaigns
+// heed eval paper | safety | cells | mirror | merge: the command line of the evaluation campaigns
 // (heed::eval runs them and writes their reports).
 #include <CLI/CLI.hpp>
 
@@ -11,6 +11,7 @@
 #include "heed/core/command_line.hpp"
 #include "heed/core/config.hpp"
 #include "heed/eval/campaign.hpp"
+#include "heed/eval/cells.hpp"
 #include "heed/eval/mirror_campaign.hpp"
 
 namespace heed::cli {
@@ -121,6 +122,55 @@ void add_mirror_options(CLI::App& sub, eval::MirrorCampaignOptions& a, std::stri
   command_line::format(sub);
 }
 
+void add_cells_options(CLI::App& sub, eval::CellsCampaignOptions& a, std::string& config_file,
+                       std::vector<std::string>& sets) {
+  sub.add_option("--count", a.count, "cells to generate and run (default: 100)")
+      ->type_name("N")
+      ->check(CLI::Range(1, 1000000));
+  sub.add_option("--seed", a.seed, "the campaign's seed: cell i of seed S is always the same cell (default: 1)")
+      ->type_name("S")
+      ->check(CLI::Range(0L, 2147483647L));
+  sub.add_option("--cells", a.indices, "run only these cells (comma-separated 0-based indices) instead of 0..N-1")
+      ->type_name("LIST")
+      ->delimiter(',')
+      ->allow_extra_args(false)
+      ->check(CLI::Range(0, 100000000));
+  sub.add_option("--jobs", a.jobs, "runs at once, each in its own child process (default: 2)")
+      ->type_name("J")
+      ->check(CLI::Range(1, 64));
+  sub.add_option("--out", a.out, "report directory (default: eval-cells)")->type_name("DIR");
+  sub.add_option("--config", config_file, "parameter file (default: config/heed.json)")->type_name("FILE");
+  sub.add_option("--set", sets, "override a parameter for every run (repeatable)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  sub.add_option("--timeout", a.timeout_s, "wall-clock limit of one run, s (default: 900)")
+      ->type_name("S")
+      ->check(CLI::Range(1.0, 86400.0));
+  sub.add_option("--mcap", a.mcap, "an MCAP log per run in DIR/mcap/: all, failed or none (default: failed)")
+      ->type_name("MODE")
+      ->check(CLI::IsMember({"all", "failed", "none"}));
+  sub.add_option("--mcap-rate", a.mcap_rate_hz, "the 1 kHz topics thinned to this rate in the MCAP logs, Hz (default: 100)")
+      ->type_name("HZ")
+      ->check(CLI::Range(0.0, 1000.0));
+  sub.add_flag("--quiet", a.quiet, "no progress bar");
+  sub.add_option_function<std::string>(
+         "--shard", [&a](const std::string& v) { (void)eval::parse_shard(v, a.shard, a.shards); },
+         "run only the K-th of N disjoint parts of the cell list (K in 1..N)")
+      ->type_name("K/N")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            int k = 0, n = 0;
+            return eval::parse_shard(v, k, n);
+          },
+          "K/N", "shard"));
+  sub.add_option("--junit", a.junit, "a JUnit XML report, one testcase per cell")->type_name("FILE");
+  sub.footer(
+      "Writes DIR/scenarios/ (the generated cells), DIR/summary.json (runs, succeeded, success_rate, "
+      "contacts_with_arm_moving, failures with seed, scenario and replay command, the per-intent table, the mix), "
+      "DIR/report.md and DIR/report.html. Exit code 1 only when a safety invariant failed or a cell is invalid.");
+  command_line::format(sub);
+}
+
 // How the campaign was started, for its report.
 std::string command_of(int argc, char** argv) {
   std::string command;
@@ -150,6 +200,12 @@ int eval_main(int argc, char** argv) {
                 "participant trials): contacts, minimum separation, protective stops, success rate, the seeds of "
                 "every failure with the command to replay it");
   add_campaign_options(*safety, campaign, config_file, sets, false);
+  eval::CellsCampaignOptions cells;
+  auto* generated = app.add_subcommand(
+      "cells", "N generated cells (1-4 objects of many shapes and sizes, the basket anywhere reachable, 0-3 people "
+               "from any bearing with random intents), each with the outcome derived from how it was built, run in "
+               "process and in lock step: success rate, failures by class, per-intent table, the mix of cells");
+  add_cells_options(*generated, cells, config_file, sets);
   auto* side_by_side = app.add_subcommand(
       "mirror", "side-by-side runs: for each perturbation level L, the scenario in process and in lock step, its "
                 "sim twin playing the robot with twin.perturbation.level = L, beside a mirror twin with the "
@@ -170,6 +226,10 @@ int eval_main(int argc, char** argv) {
   if (what == "merge") return eval::run_merge(merge_dirs, merge_out, merge_junit);
   const auto config = load_config(("heed eval " + what).c_str(), config_file, sets);
   if (!config) return command_line::kUsageError;
+  if (what == "cells") {
+    cells.command = command_of(argc, argv);
+    return eval::run_cells_campaign(cells, *config);
+  }
   if (what == "mirror") {
     mirror.command = command_of(argc, argv);
     return eval::run_mirror_campaign(mirror, *config);

@@ -34,6 +34,7 @@ Expectations expectations_of(const twin::Scenario& scenario) {
   Expectations e;
   if (!scenario.expect) return e;
   e.tasks = scenario.expect->tasks;
+  e.any_order = scenario.expect->any_order;
   e.success = scenario.expect->success;
   const auto& s = scenario.expect->safety;
   if (auto it = s.find("min_separation_m"); it != s.end()) e.min_separation_m = it->second;

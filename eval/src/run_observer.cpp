@@ -599,9 +599,17 @@ void RunObserver::on_event(const msg::Event& e) {
   } else if (kind == "task_done") {
     completed_.push_back(e.detail.substr(0, e.detail.find(' ')));
     completed_detail_.push_back(e.detail);
-    // The expected sequence, in order, as a prefix of what was completed.
-    if (!expect_.tasks.empty() && completed_.size() >= expect_.tasks.size() && expected_done_at_ < 0 &&
-        std::equal(expect_.tasks.begin(), expect_.tasks.end(), completed_.begin()))
+    // The expected sequence, in order, as a prefix of what was completed; or, in any
+    // order, each expected task completed at least as often as it is listed.
+    const auto covered = [&] {
+      if (!expect_.any_order)
+        return std::equal(expect_.tasks.begin(), expect_.tasks.end(), completed_.begin());
+      for (const auto& t : expect_.tasks)
+        if (std::count(completed_.begin(), completed_.end(), t) < std::count(expect_.tasks.begin(), expect_.tasks.end(), t))
+          return false;
+      return true;
+    };
+    if (!expect_.tasks.empty() && completed_.size() >= expect_.tasks.size() && expected_done_at_ < 0 && covered())
       expected_done_at_ = now_s_;
   } else if (kind == "contact") {
     ++contacts_;
@@ -622,7 +630,7 @@ std::string RunObserver::failure() const {
     std::string got, want;
     for (const auto& t : completed_) got += (got.empty() ? "" : ",") + t;
     for (const auto& t : expect_.tasks) want += (want.empty() ? "" : ",") + t;
-    why.push_back("tasks completed [" + got + "], expected [" + want + "]");
+    why.push_back("tasks completed [" + got + "], expected [" + want + "]" + (expect_.any_order ? " in any order" : ""));
   }
   if (!failures_.empty()) why.push_back("task failed: " + failures_.front());
   const double max_contacts = expect_.max_contacts.value_or(0.0);

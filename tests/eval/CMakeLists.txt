@@ -32,3 +32,15 @@ add_test(NAME eval_junit_shards
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/junit_shards_test.sh $<TARGET_FILE:heed> ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/junit.xsd)
 set_tests_properties(eval_junit_shards PROPERTIES TIMEOUT 1200 LABELS integration
   ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+
+# The generated cells of `heed eval cells`: every document passes the scenario check,
+# the mix of a few hundred cells meets the campaign's targets, each expectation follows
+# from the cell (generation only, no run); the expect block's "order": "any" (unit).
+heed_test(NAME eval_cells SOURCES cells_test.cpp DEPS heed::eval heed::twin nlohmann_json::nlohmann_json)
+
+# heed eval cells, short form: 20 generated cells (campaign seed 1) in process; asserts
+# the safety invariants, the scenario check and a complete summary.json, and prints the
+# success rate (not asserted: heed is still learning such cells).
+add_test(NAME eval_cells_campaign COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cells_campaign_test.sh $<TARGET_FILE:heed> 20 1)
+set_tests_properties(eval_cells_campaign PROPERTIES TIMEOUT 2400 LABELS "integration;campaign"
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")

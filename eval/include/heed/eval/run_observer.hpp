@@ -61,6 +61,7 @@ namespace heed::eval {
 
 struct Expectations {
   std::vector<std::string> tasks;  // completed tasks in order, e.g. {"pick", "give"}
+  bool any_order = false;          // tasks: each completed at least as often as listed, in any order
   std::optional<bool> success;     // false: the scenario is expected to fail
   std::optional<double> min_separation_m;
   std::optional<double> max_contacts;
