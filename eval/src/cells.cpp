@@ -276,6 +276,8 @@ struct CellGenerator::Impl {
   // The farthest IK-reachable tcp position (horizontal distance from the base) at a
   // few heights: beyond it plus a margin nothing can be grasped.
   std::vector<std::pair<double, double>> max_reach;  // (z, distance)
+  // ... and of a top-down tcp (a cheap first test before the IK of a top grasp).
+  std::vector<std::pair<double, double>> top_reach;  // (z, distance)
   // The skeleton sensor.
   V2 sensor{-0.5, 0.0};
   double sensor_yaw = 0, sensor_half_fov = kPi / 3, sensor_range = 6.0;
@@ -327,6 +329,14 @@ struct CellGenerator::Impl {
         (ik.converged ? lo : hi) = mid;
       }
       max_reach.emplace_back(z, lo);
+      lo = 0.2;
+      hi = 1.6;
+      for (int k = 0; k < 18; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        const auto ik = kin.solve_pose(top_down(Eigen::Vector3d(mid, 0, z), 0.0), rest);
+        (ik.converged ? lo : hi) = mid;
+      }
+      top_reach.emplace_back(z, lo);
     }
     sensor = V2(config.number("sensors.skeleton.x_m"), config.number("sensors.skeleton.y_m"));
     sensor_yaw = config.number("sensors.skeleton.yaw_deg") * kPi / 180;
@@ -335,12 +345,16 @@ struct CellGenerator::Impl {
     arm_reach = body.upper_arm + body.forearm + body.grasp;
   }
 
-  double reach_at(double z) const {
+  // The farthest of `table` over the heights within 0.11 m of z (the highest's above them).
+  static double farthest(const std::vector<std::pair<double, double>>& table, double z) {
     double best = 0;
-    for (const auto& [height, d] : max_reach)
+    for (const auto& [height, d] : table)
       if (std::abs(height - z) <= 0.11) best = std::max(best, d);
-    return best > 0 ? best : max_reach.back().second;
+    return best > 0 ? best : table.back().second;
   }
+  double reach_at(double z) const { return farthest(max_reach, z); }
+  // Beyond this a top-down tcp at height z has no IK (with a margin for the bisection's steps).
+  double top_reach_at(double z) const { return farthest(top_reach, z) + 0.03; }
 
   static Eigen::Isometry3d top_down(const Eigen::Vector3d& p, double yaw) {
     Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -378,7 +392,7 @@ struct CellGenerator::Impl {
   bool pickable(const Object& obj, const std::vector<Object>& others, const Basket* basket) const {
     const double z = grasp_height(obj);
     if (z > obj.position.z() + 0.5 * obj.size.z()) return false;
-    if (obj.position.head<2>().norm() > reach_at(z)) return false;  // no IK could converge
+    if (obj.position.head<2>().norm() > top_reach_at(z)) return false;  // no IK could converge
     for (int k = 0; k < 4; ++k) {
       const double yaw = obj.yaw + k * kPi / 2;
       const Eigen::Isometry3d grasp = top_down(Eigen::Vector3d(obj.position.x(), obj.position.y(), z), yaw);
@@ -452,6 +466,7 @@ struct CellGenerator::Impl {
         const Eigen::Vector3d shoulder(pelvis.x(), pelvis.y(), shoulder_z);
         if ((point - shoulder).norm() > 0.9 * arm_reach + body.shoulder_half_width) continue;
         if (on_table(p) && point.z() < table_z + 0.15) continue;
+        if (p.norm() > top_reach_at(point.z())) continue;
         if (reachable(top_down(point, bearing_of(toward)))) return true;
       }
     return false;

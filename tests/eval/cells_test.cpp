@@ -124,7 +124,9 @@ TEST(CellGenerator, TheExpectationFollowsFromWhatWasBuilt) {
           EXPECT_TRUE(p.visible) << cell.name << " " << p.id;
         }
       }
-      if (p.intent != Intent::Offer && p.intent != Intent::Take) EXPECT_FALSE(p.handover) << cell.name << " " << p.id;
+      if (p.intent != Intent::Offer && p.intent != Intent::Take) {
+        EXPECT_FALSE(p.handover) << cell.name << " " << p.id;
+      }
     }
     std::sort(holds.begin(), holds.end());
     EXPECT_EQ(std::adjacent_find(holds.begin(), holds.end()), holds.end()) << cell.name << ": two takers share a hold";
@@ -159,7 +161,9 @@ TEST(CellGenerator, ObjectsStandOnTheTableApartAndWithinTheSizes) {
       EXPECT_LE(std::abs(o.pose.position[0] - table.top.position[0]), 0.5 * table.size[0]) << cell.name << " " << o.id;
       EXPECT_LE(std::abs(o.pose.position[1] - table.top.position[1]), 0.5 * table.size[1]) << cell.name << " " << o.id;
     }
-    if (cell.min_object_gap_m >= 0) EXPECT_GE(cell.min_object_gap_m, 0.015 - 1e-3) << cell.name;
+    if (cell.min_object_gap_m >= 0) {
+      EXPECT_GE(cell.min_object_gap_m, 0.015 - 1e-3) << cell.name;
+    }
     const auto& b = *s.scene.basket;
     EXPECT_LE(std::abs(b.pose.position[0] - table.top.position[0]), 0.5 * table.size[0]) << cell.name;
     EXPECT_LE(std::abs(b.pose.position[1] - table.top.position[1]), 0.5 * table.size[1]) << cell.name;
