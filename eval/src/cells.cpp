@@ -947,12 +947,13 @@ std::vector<std::string> failure_classes(const TrialOutcome& o, const GeneratedC
         continue;
       }
       if (quoted) continue;
-      const bool d = (ch >= '0' && ch <= '9') || (digits && (ch == '.' || ch == '-' || ch == 'e'));
+      const bool d = (ch >= '0' && ch <= '9') || (digits && (ch == '.' || ch == 'e'));
       if (d && !digits) out += '#';
       if (!d) out += ch;
       digits = d;
     }
-    // Coordinates and vectors: "(#, #, #)" and "[#, #]" as one token.
+    // Signs, then coordinates and vectors ("(#, #, #)", "[#, #]") as one token.
+    for (std::size_t p = out.find("-#"); p != std::string::npos; p = out.find("-#")) out.erase(p, 1);
     for (const char* v : {"(#, #, #, #, #, #, #)", "(#, #, #)", "[#, #, #]", "[#, #]"})
       for (std::size_t p = out.find(v); p != std::string::npos; p = out.find(v)) out.replace(p, std::strlen(v), "(…)");
     classes.push_back(out);
