@@ -137,7 +137,7 @@ void add_cells_options(CLI::App& sub, eval::CellsCampaignOptions& a, std::string
       ->check(CLI::Validator(
           [](std::string& v) {
             int k = 0, n = 0;
-            return eval::parse_shard(v, k, n);
+            return eval::parse_shard(v, k, n).message();  // CLI11: "" accepts the value
           },
           "K/N", "shard"));
   sub.add_option("--junit", a.junit, "a JUnit XML report, one testcase per cell")->type_name("FILE");

@@ -1047,8 +1047,8 @@ int run_cells_campaign(const CellsCampaignOptions& a, const config::Config& conf
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
   if (!a.junit.empty())
-    if (auto e = write_junit(a.junit, who, junit_cases("cells", outcomes), wall_s); !e.empty()) {
-      std::fprintf(stderr, "%s: --junit: %s\n", who, e.c_str());
+    if (auto s = write_junit(a.junit, who, junit_cases("cells", outcomes), wall_s); !s) {
+      std::fprintf(stderr, "%s: --junit: %s\n", who, s.message().c_str());
       return 1;
     }
 

@@ -616,8 +616,9 @@ void RunObserver::on_event(const msg::Event& e) {
     const auto covered = [&] {
       if (!expect_.any_order)
         return std::equal(expect_.tasks.begin(), expect_.tasks.end(), completed_.begin());
-      for (const auto& t : expect_.tasks)
-        if (std::count(completed_.begin(), completed_.end(), t) < std::count(expect_.tasks.begin(), expect_.tasks.end(), t))
+      for (const auto& task : expect_.tasks)
+        if (std::count(completed_.begin(), completed_.end(), task) <
+            std::count(expect_.tasks.begin(), expect_.tasks.end(), task))
           return false;
       return true;
     };

@@ -30,9 +30,9 @@ const model::ArmKinematics& kinematics() {
 std::shared_ptr<const perception::Costmaps> costmaps() {
   static std::shared_ptr<const perception::Costmaps> maps = [] {
     auto c = config::Config::load_default();
-    EXPECT_FALSE(c.set("costmap.grid.resolution_m=0.1"));
-    EXPECT_FALSE(c.set("costmap.grid.cache_dir=" +
-                       (std::filesystem::temp_directory_path() / "heed_handover_pose_test").string()));
+    EXPECT_TRUE(c.set("costmap.grid.resolution_m=0.1").ok());
+    EXPECT_TRUE(c.set("costmap.grid.cache_dir=" +
+                       (std::filesystem::temp_directory_path() / "heed_handover_pose_test").string()).ok());
     perception::LoadOptions o;
     o.write_files = false;
     auto loaded = perception::Costmaps::load(c, o);

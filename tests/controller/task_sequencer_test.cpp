@@ -45,9 +45,9 @@ std::shared_ptr<HandoverPlanner> handover_planner(const TaskParameters& p) {
   static const model::RobotModel robot = model::RobotModel::load_default();
   static const std::shared_ptr<const perception::Costmaps> maps = [] {
     auto c = config::Config::load_default();
-    EXPECT_FALSE(c.set("costmap.grid.resolution_m=0.1"));
-    EXPECT_FALSE(c.set("costmap.grid.cache_dir=" +
-                       (std::filesystem::temp_directory_path() / "heed_task_sequencer_test").string()));
+    EXPECT_TRUE(c.set("costmap.grid.resolution_m=0.1").ok());
+    EXPECT_TRUE(c.set("costmap.grid.cache_dir=" +
+                       (std::filesystem::temp_directory_path() / "heed_task_sequencer_test").string()).ok());
     perception::LoadOptions o;
     o.write_files = false;
     auto loaded = perception::Costmaps::load(c, o);

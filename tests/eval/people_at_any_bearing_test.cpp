@@ -114,7 +114,7 @@ CellRun run_cell(const std::filesystem::path& file, const std::vector<std::strin
   eval::InprocRunOptions o;
   o.scenario = file.string();
   o.config = config::Config::load_default();
-  for (const auto& s : sets) EXPECT_FALSE(o.config.set(s)) << s;
+  for (const auto& s : sets) EXPECT_TRUE(o.config.set(s).ok()) << s;
   o.until_done = true;
   o.print_events = false;
   std::unique_ptr<Probe> probe;

@@ -51,9 +51,9 @@ std::string names(const std::set<Topic>& topics) {
 
 TEST(WorldTruthReaders, OnlyTheSimulationReadsTheGroundTruth) {
   auto config = config::Config::load_default();
-  ASSERT_FALSE(config.set("costmap.grid.resolution_m=0.2"));
-  ASSERT_FALSE(config.set("costmap.grid.cache_dir=" +
-                          (std::filesystem::temp_directory_path() / "heed_world_truth_readers").string()));
+  ASSERT_TRUE(config.set("costmap.grid.resolution_m=0.2").ok());
+  ASSERT_TRUE(config.set("costmap.grid.cache_dir=" +
+                          (std::filesystem::temp_directory_path() / "heed_world_truth_readers").string()).ok());
   perception::LoadOptions load;
   load.write_files = false;
   auto loaded = perception::Costmaps::load(config, load);
