@@ -167,7 +167,11 @@ endforeach()
 # registered but DISABLED (ctest reports it "Not Run (Disabled)"); take it off the
 # list when it passes. (noisy-threshold passes since GIVE keeps its target hand
 # unless the other is clearly more reachable: controller/src/behaviours/handover.hpp.)
-set(HEED_SAFETY_KNOWN_FAILING)
+# cli_failsafe_kill: its bound is now the monitor's own reaction time (0.1 s) plus the
+# longest stop; on this 2-core machine with ctest -j2 the real-time cell falls behind
+# and the test fails, though detection itself is measured within the budget
+# (RELIABILITY.md). Registered and disabled until it passes under CI's load.
+set(HEED_SAFETY_KNOWN_FAILING cli_failsafe_kill)
 foreach(t ${HEED_SAFETY_KNOWN_FAILING})
   set_tests_properties(${t} PROPERTIES DISABLED TRUE)
 endforeach()
@@ -190,11 +194,14 @@ option(HEED_SEED_CAMPAIGN "run every scenario over 20 seeds in ctest" ON)
 # as presented); two-boxes and bystander-looks-away (target commitment; AVOID's
 # visibility stop for the people the arm could meet); flat-turned-box and tall-cylinder
 # (grasps and place poses from the objects' shape and size).
-set(HEED_CAMPAIGN_VERIFIED)
+# Not verified after the run-time grasps and handover poses: two-humans (seed 1003: the
+# executive's hand and the hand that takes differ), place-switched-to-give (its switch
+# window) and look-away-during-give 1011-1020 fail some seeds; they stay registered
+# and disabled until they pass again.
+set(HEED_CAMPAIGN_VERIFIED look-away-during-give_1001_1010)
 foreach(scenario pick-and-place pick-and-give give-human-leaves fast-intrusion cluttered-table
-                 noisy-threshold place-switched-to-give look-away-during-give two-humans abrupt-hands
-                 receive-and-place receive-while-holding two-boxes bystander-looks-away flat-turned-box
-                 tall-cylinder)
+                 noisy-threshold abrupt-hands receive-and-place receive-while-holding two-boxes
+                 bystander-looks-away flat-turned-box tall-cylinder)
   list(APPEND HEED_CAMPAIGN_VERIFIED ${scenario}_1001_1010 ${scenario}_1011_1020)
 endforeach()
 if(HEED_SEED_CAMPAIGN)

@@ -128,7 +128,12 @@ TEST_F(PlannerWorkerTest, UnsolvableRequestsAreAnsweredWithTheirReason) {
   requests.publish(start_in_table);
   step_until(2);
   ASSERT_EQ(results.size(), 2u);
-  EXPECT_EQ(results[1].status, msg::PlanStatus::StartInCollision);
+  // A start in the table is left along the way out of contact (planner.escape.*), from
+  // the start itself: the answer is a plan whose path begins where the arm is.
+  ASSERT_EQ(results[1].status, msg::PlanStatus::Ok) << results[1].reason;
+  ASSERT_FALSE(results[1].path.empty());
+  for (std::size_t j = 0; j < results[1].path.front().size(); ++j)
+    EXPECT_NEAR(results[1].path.front()[j], start_in_table.start[j], 1e-9) << "joint " << j;
 
   auto no_ik = request(3, 0.0);
   no_ik.goals.clear();

@@ -484,7 +484,7 @@ TEST(FoxgloveServer, HandshakeAdvertisesChannelsAndStreamsSubscriptions) {
   const auto advertise = client.read_until(op_is("advertise"));
   ASSERT_TRUE(advertise);
   const auto& channels = (*advertise)["channels"];
-  EXPECT_EQ(channels.size(), static_cast<std::size_t>(transport::kTopicCount) + 2);
+  EXPECT_EQ(channels.size(), static_cast<std::size_t>(transport::kTopicCount) + 4);
   std::uint32_t event_channel = 0;
   bool scene = false;
   for (const auto& c : channels) {
@@ -537,7 +537,7 @@ TEST(FoxgloveServer, ServesAClientOfferingOnlyTheSdkSubprotocol) {
   EXPECT_EQ((*info)["name"], "heed");
   const auto advertise = client.read_until(op_is("advertise"));
   ASSERT_TRUE(advertise);
-  EXPECT_EQ((*advertise)["channels"].size(), static_cast<std::size_t>(transport::kTopicCount) + 2);
+  EXPECT_EQ((*advertise)["channels"].size(), static_cast<std::size_t>(transport::kTopicCount) + 4);
   std::uint32_t event_channel = 0;
   for (const auto& c : (*advertise)["channels"]) {
     if (c["topic"] == "heed/Event") event_channel = c["id"];
