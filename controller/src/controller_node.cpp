@@ -52,7 +52,7 @@ struct ControllerNode::Impl : StopListener {
   TaskSequencer tasks;   // the task phases (task_sequencer.hpp)
   double physics_step_s;
   double tick_s;
-  double failsafe_hold_s;  // a fail-safe stop holds at rest this long (failsafe.perception_timeout_s)
+  double failsafe_hold_s;  // a fail-safe stop holds at rest this long (the inputs' deadline)
 
   msg::SpatialFacts facts;
   msg::JointState joints;
@@ -98,7 +98,7 @@ struct ControllerNode::Impl : StopListener {
         tasks(kinematics, TaskParameters::from_config(c), model::HumanModel(), handover),
         physics_step_s(c.number("clock.physics_step_s")),
         tick_s(c.number("clock.attention_tick_s")),
-        failsafe_hold_s(c.number("failsafe.perception_timeout_s")),
+        failsafe_hold_s(FailsafeParameters::from_config(c).input_deadline_s),
         config(c) {
     joint_command = t.writer<msg::JointCommand>();
     gripper_command = t.writer<msg::GripperCommand>();
@@ -399,8 +399,8 @@ struct ControllerNode::Impl : StopListener {
     else alpha = std::max(alpha, -separation_cap);
     // A fail-safe stop, once begun, ends at rest (a zero command), even when the stream
     // comes back sooner than a stop within the motion limits takes, and the arm stays
-    // at rest for failsafe.perception_timeout_s (the time a new silence takes to be
-    // noticed) so that a stream that comes and goes does not start it between stops.
+    // at rest for the inputs' deadline (the time a new silence takes to be noticed) so
+    // that a stream that comes and goes does not start it between stops.
     const bool resting = executor.alpha_s() == 0.0 && executor.alpha_rate() == 0.0;
     if (fs.stop) {
       failsafe_stopping = true;
