@@ -24,9 +24,11 @@ const char* type_name(config::ParamType t) {
 }  // namespace
 
 int config_main(int argc, char** argv) {
-  CLI::App app("The parameter file (config/heed.json) and the registry of every parameter (core/src/parameters.cpp).",
+  CLI::App app("The parameter file (config/heed.json) and the registry of every parameter "
+               "(core/src/parameters.cpp).",
                "heed config");
-  command_line::format_commands(app);
+  command_line::format(app);
+  app.require_subcommand(1);
   std::string file;
   auto* show = app.add_subcommand("show", "print the parameter set, validated");
   show->add_option("FILE", file, "parameter file (default: config/heed.json)");
@@ -37,28 +39,34 @@ int config_main(int argc, char** argv) {
   for (auto* sub : {show, check}) command_line::format(*sub);
   if (auto exit = command_line::parse(app, argc, argv)) return *exit;
   const std::string sub = app.get_subcommands().front()->get_name();
-  if (sub == "show" || sub == "check") {
-    const auto c = config::load_with_sets(file);
-    if (!c) {
-      std::fprintf(stderr, "%s\n", c.message().c_str());
-      return 1;
+  try {
+    if (sub == "show") {
+      const auto c = file.empty() ? config::Config::load_default() : config::Config::load(file);
+      std::printf("%s\n", c.dump().c_str());
+      return 0;
     }
-    if (sub == "show") std::printf("%s\n", c->dump().c_str());
-    else std::printf("%s: valid\n", file.c_str());
-    return 0;
-  }
-  if (sub == "schema") {
-    nlohmann::json out = nlohmann::json::array();
-    for (const auto& s : config::registry()) {
-      nlohmann::json row{{"key", s.key}, {"type", type_name(s.type)}, {"unit", s.unit}, {"doc", s.doc}, {"live", s.live}};
-      if (s.type == config::ParamType::Number || s.type == config::ParamType::Integer) {
-        row["min"] = s.min;
-        row["max"] = s.max;
+    if (sub == "check") {
+      (void)config::Config::load(file);
+      std::printf("%s: valid\n", file.c_str());
+      return 0;
+    }
+    if (sub == "schema") {
+      nlohmann::json out = nlohmann::json::array();
+      for (const auto& s : config::registry()) {
+        nlohmann::json row{{"key", s.key}, {"type", type_name(s.type)}, {"unit", s.unit},
+                           {"doc", s.doc}, {"live", s.live}};
+        if (s.type == config::ParamType::Number || s.type == config::ParamType::Integer) {
+          row["min"] = s.min;
+          row["max"] = s.max;
+        }
+        out.push_back(row);
       }
-      out.push_back(row);
+      std::printf("%s\n", out.dump(2).c_str());
+      return 0;
     }
-    std::printf("%s\n", out.dump(2).c_str());
-    return 0;
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 1;
   }
   return command_line::usage_error(app, "unknown command '" + sub + "'");
 }

@@ -70,9 +70,12 @@ struct Spawned {
 };
 
 // Starts `spec` with its stdout and stderr on a pipe, in its own process group.
-Result<Spawned> spawn(const ProcessSpec& spec) {
+std::optional<Spawned> spawn(const ProcessSpec& spec, std::string& error) {
   int fds[2];
-  if (pipe2(fds, O_CLOEXEC) != 0) return Error{std::string("pipe: ") + std::strerror(errno)};
+  if (pipe2(fds, O_CLOEXEC) != 0) {
+    error = std::string("pipe: ") + std::strerror(errno);
+    return std::nullopt;
+  }
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
@@ -92,7 +95,8 @@ Result<Spawned> spawn(const ProcessSpec& spec) {
   close(fds[1]);
   if (rc != 0) {
     close(fds[0]);
-    return Error{"cannot start " + spec.exe + ": " + std::strerror(rc)};
+    error = "cannot start " + spec.exe + ": " + std::strerror(rc);
+    return std::nullopt;
   }
   fcntl(fds[0], F_SETFL, O_NONBLOCK);
   return Spawned{pid, fds[0]};
@@ -111,13 +115,14 @@ Supervisor::Supervisor(Policy policy, LogSink log, OutputSink output)
 
 Supervisor::~Supervisor() { stop_all(); }
 
-Status Supervisor::start(const std::vector<ProcessSpec>& plan) {
+bool Supervisor::start(const std::vector<ProcessSpec>& plan) {
   for (const auto& spec : plan) {
-    const auto s = spawn(spec);
+    std::string error;
+    const auto s = spawn(spec, error);
     if (!s) {
-      log_(s.message());
+      log_(error);
       stop_all();
-      return s.status();
+      return false;
     }
     Child c;
     c.spec = spec;
@@ -127,7 +132,7 @@ Status Supervisor::start(const std::vector<ProcessSpec>& plan) {
     children_.push_back(std::move(c));
     log_("started " + spec.name + " (pid " + std::to_string(s->pid) + ")");
   }
-  return {};
+  return true;
 }
 
 pid_t Supervisor::pid_of(const std::string& name) const {
@@ -212,13 +217,14 @@ void Supervisor::stop_all() {
     }
 }
 
-Status Supervisor::respawn(Child& c) {
+bool Supervisor::respawn(Child& c) {
   if (c.out_fd >= 0) close(c.out_fd);
   c.out_fd = -1;
-  const auto s = spawn(c.spec);
+  std::string error;
+  const auto s = spawn(c.spec, error);
   if (!s) {
-    log_(s.message());
-    return s.status();
+    log_(error);
+    return false;
   }
   c.pid = s->pid;
   c.out_fd = s->out_fd;
@@ -227,7 +233,7 @@ Status Supervisor::respawn(Child& c) {
   c.status = 0;
   c.handled = false;
   c.restart_pending = false;
-  return {};
+  return true;
 }
 
 // Restarts that are due: first stops what still runs of a cell restart (the last
@@ -238,7 +244,7 @@ bool Supervisor::do_due_restarts(Step& step) {
     if (it->restart_pending && now >= it->restart_at && !it->exited) stop_one(*it);
   for (auto& c : children_) {
     if (!c.restart_pending || now < c.restart_at) continue;
-    if (auto s = respawn(c); !s) {
+    if (!respawn(c)) {
       step.kind = Step::Kind::Failed;
       step.reason = "cannot start " + c.spec.exe + " again";
       return false;

@@ -5,14 +5,13 @@
 
 namespace heed::eval {
 
-Status write_text(const std::filesystem::path& path, const std::string& text) {
+bool write_text(const std::filesystem::path& path, const std::string& text) {
   std::error_code ec;
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
   f << text;
   f.close();
-  if (!f) return Error{"cannot write " + path.string()};
-  return {};
+  return static_cast<bool>(f);
 }
 
 }  // namespace heed::eval

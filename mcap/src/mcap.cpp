@@ -96,12 +96,11 @@ std::uint32_t crc32(std::string_view bytes, std::uint32_t crc) {
   return ~crc;
 }
 
-Status WriterOptions::validate() const {
-  if (chunk_bytes < 1024) return Error{"chunk_bytes = " + std::to_string(chunk_bytes) + ": must be >= 1024"};
-  if (chunk_duration_ns <= 0) return Error{"chunk_duration_ns must be > 0"};
-  if (!compression.empty() && compression != "zstd")
-    return Error{"compression = '" + compression + "': expected \"\" or zstd"};
-  return {};
+std::optional<std::string> WriterOptions::validate() const {
+  if (chunk_bytes < 1024) return "chunk_bytes = " + std::to_string(chunk_bytes) + ": must be >= 1024";
+  if (chunk_duration_ns <= 0) return "chunk_duration_ns must be > 0";
+  if (!compression.empty() && compression != "zstd") return "compression = '" + compression + "': expected \"\" or zstd";
+  return std::nullopt;
 }
 
 // --- writer ------------------------------------------------------------------------
@@ -110,9 +109,9 @@ Writer::~Writer() {
   if (out_.is_open()) (void)close();
 }
 
-Status Writer::open(const std::filesystem::path& file, WriterOptions options) {
-  if (out_.is_open()) return Error{"already open: " + path_.string()};
-  if (auto s = options.validate(); !s) return s;
+std::optional<std::string> Writer::open(const std::filesystem::path& file, WriterOptions options) {
+  if (out_.is_open()) return "already open: " + path_.string();
+  if (auto e = options.validate()) return e;
   options_ = std::move(options);
   path_ = file;
   offset_ = 0;
@@ -128,13 +127,13 @@ Status Writer::open(const std::filesystem::path& file, WriterOptions options) {
   chunk_indexes_.clear();
   failed_ = false;
   out_.open(file, std::ios::binary | std::ios::trunc);
-  if (!out_) return Error{"cannot open " + file.string() + " for writing"};
+  if (!out_) return "cannot open " + file.string() + " for writing";
   emit(std::string(kMagic));
   Bytes header;
   header.str(options_.profile).str(options_.library);
   emit(record(kHeader, header.s));
   out_.flush();
-  return {};
+  return std::nullopt;
 }
 
 void Writer::emit(const std::string& bytes) {
@@ -240,8 +239,8 @@ void Writer::flush_chunk() {
   out_.flush();
 }
 
-Status Writer::close() {
-  if (!out_.is_open()) return Error{"not open"};
+std::optional<std::string> Writer::close() {
+  if (!out_.is_open()) return "not open";
   flush_chunk();
   Bytes data_end;
   data_end.u32(data_crc_);
@@ -294,23 +293,23 @@ Status Writer::close() {
   out_.flush();
   const bool ok = static_cast<bool>(out_) && !failed_;
   out_.close();
-  if (!ok) return Error{"write to " + path_.string() + " failed"};
-  return {};
+  if (!ok) return "write to " + path_.string() + " failed";
+  return std::nullopt;
 }
 
 // --- reader ------------------------------------------------------------------------
 
-Status Reader::open(const std::filesystem::path& file) {
+std::optional<std::string> Reader::open(const std::filesystem::path& file) {
   in_.open(file, std::ios::binary);
-  if (!in_) return Error{"cannot open " + file.string()};
+  if (!in_) return "cannot open " + file.string();
   std::error_code ec;
   const auto size = std::filesystem::file_size(file, ec);
-  if (ec) return Error{file.string() + ": " + ec.message()};
+  if (ec) return file.string() + ": " + ec.message();
   std::string magic(8, '\0');
   in_.read(magic.data(), 8);
-  if (!in_ || magic != kMagic) return Error{file.string() + ": not an MCAP file (bad magic)"};
+  if (!in_ || magic != kMagic) return file.string() + ": not an MCAP file (bad magic)";
   remaining_ = size - 8;
-  return {};
+  return std::nullopt;
 }
 
 void Reader::stop(std::string reason) {

@@ -13,15 +13,14 @@ namespace {
 
 class Receive final : public Behaviour {
  public:
-  Receive(const AttentionParams& params, const BehaviourContext* context)
+  explicit Receive(const AttentionParams& params)
       : Behaviour(msg::BehaviourId::Receive, params.periods, params.tick_s),
-        model_(params.receive, params, msg::ExecutiveState::Receive, context) {}
+        model_{params.receive, params.periods, params.visibility_threshold, params.reach_threshold} {}
 
  protected:
   Sensing sense(const msg::SpatialFacts& facts, bool holding) const override {
     const msg::HandFacts* hand = nullptr;
-    Sensing s = model_.sense_hand(facts, detail::HandWanted::Holding, state().target_human, state().target_hand, "",
-                                  &hand);
+    Sensing s = model_.sense_hand(facts, detail::HandWanted::Holding, state().target_human, state().target_hand, &hand);
     if (hand == nullptr) return s;
     s.object = hand->holding;
     const auto* offered = detail::find_object(facts, hand->holding);
@@ -39,8 +38,6 @@ class Receive final : public Behaviour {
 
 }  // namespace
 
-std::unique_ptr<Behaviour> make_receive(const AttentionParams& params, const BehaviourContext* context) {
-  return std::make_unique<Receive>(params, context);
-}
+std::unique_ptr<Behaviour> make_receive(const AttentionParams& params) { return std::make_unique<Receive>(params); }
 
 }  // namespace heed::controller

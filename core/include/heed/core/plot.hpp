@@ -12,8 +12,6 @@
 #include <string>
 #include <vector>
 
-#include "heed/core/status.hpp"
-
 namespace heed::plot {
 
 struct Rgb {
@@ -130,8 +128,8 @@ class Figure {
 
   // The colour of pixel (x, y) as drawn so far.
   [[nodiscard]] Rgb pixel(int x, int y) const;
-  // Writes the figure as PNG; the error names the file and why it could not be written.
-  Status write_png(const std::filesystem::path& file) const;
+  // Empty on success, else why the file could not be written.
+  [[nodiscard]] std::string write_png(const std::filesystem::path& file) const;
 
  private:
   friend class Axes;

@@ -39,7 +39,6 @@
 #include <vector>
 
 #include "heed/core/messages.hpp"
-#include "heed/core/status.hpp"
 
 namespace heed::planner {
 
@@ -121,7 +120,7 @@ struct SoftMotionOutput {
 
 // Checks sizes, finiteness and limits. The message names the item, the value and
 // what is allowed: "max_jerk[3] = 0: must be a finite number > 0".
-Status validate(const SoftMotionInput& input);
+[[nodiscard]] std::optional<std::string> validate(const SoftMotionInput& input);
 
 // Builds the trajectory into output (reusing its storage). Never throws on bad input:
 // returns InvalidInput with the validator's message.

@@ -41,8 +41,6 @@
 #include <string_view>
 #include <vector>
 
-#include "heed/core/status.hpp"
-
 namespace heed::web {
 
 // The high-rate streams of a dashboard frame; each keeps only its latest value.
@@ -88,8 +86,8 @@ struct ServerOptions {
   std::vector<FoxgloveChannel> foxglove_channels;
   std::string server_name = "heed";
 
-  // The error says what is wrong ("web.stream_rate_hz = 0: must be in (0, 1000]").
-  Status validate() const;
+  // Empty when valid, else what is wrong ("web.stream_rate_hz = 0: must be > 0").
+  [[nodiscard]] std::optional<std::string> validate() const;
 };
 
 // Cumulative counts since start().
@@ -120,9 +118,9 @@ class WebServer {
   // Set before start().
   void set_message_handler(MessageHandler handler);
 
-  // Binds both ports and starts the io thread. The error on failure (invalid options,
-  // address in use).
-  Status start();
+  // Binds both ports and starts the io thread. Returns the error message on failure
+  // (invalid options, address in use).
+  [[nodiscard]] std::optional<std::string> start();
   // Closes every connection and joins the io thread. Idempotent.
   void stop();
 
@@ -146,7 +144,7 @@ class WebServer {
   struct Impl;
 
  private:
-  std::unique_ptr<Impl> impl_;
+  std::shared_ptr<Impl> impl_;
 };
 
 }  // namespace heed::web
