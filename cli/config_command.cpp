@@ -24,11 +24,9 @@ const char* type_name(config::ParamType t) {
 }  // namespace
 
 int config_main(int argc, char** argv) {
-  CLI::App app("The parameter file (config/heed.json) and the registry of every parameter "
-               "(core/src/parameters.cpp).",
+  CLI::App app("The parameter file (config/heed.json) and the registry of every parameter (core/src/parameters.cpp).",
                "heed config");
-  command_line::format(app);
-  app.require_subcommand(1);
+  command_line::format_commands(app);
   std::string file;
   auto* show = app.add_subcommand("show", "print the parameter set, validated");
   show->add_option("FILE", file, "parameter file (default: config/heed.json)");
@@ -39,34 +37,28 @@ int config_main(int argc, char** argv) {
   for (auto* sub : {show, check}) command_line::format(*sub);
   if (auto exit = command_line::parse(app, argc, argv)) return *exit;
   const std::string sub = app.get_subcommands().front()->get_name();
-  try {
-    if (sub == "show") {
-      const auto c = file.empty() ? config::Config::load_default() : config::Config::load(file);
-      std::printf("%s\n", c.dump().c_str());
-      return 0;
+  if (sub == "show" || sub == "check") {
+    const auto c = config::load_with_sets(file);
+    if (!c) {
+      std::fprintf(stderr, "%s\n", c.message().c_str());
+      return 1;
     }
-    if (sub == "check") {
-      (void)config::Config::load(file);
-      std::printf("%s: valid\n", file.c_str());
-      return 0;
-    }
-    if (sub == "schema") {
-      nlohmann::json out = nlohmann::json::array();
-      for (const auto& s : config::registry()) {
-        nlohmann::json row{{"key", s.key}, {"type", type_name(s.type)}, {"unit", s.unit},
-                           {"doc", s.doc}, {"live", s.live}};
-        if (s.type == config::ParamType::Number || s.type == config::ParamType::Integer) {
-          row["min"] = s.min;
-          row["max"] = s.max;
-        }
-        out.push_back(row);
+    if (sub == "show") std::printf("%s\n", c->dump().c_str());
+    else std::printf("%s: valid\n", file.c_str());
+    return 0;
+  }
+  if (sub == "schema") {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& s : config::registry()) {
+      nlohmann::json row{{"key", s.key}, {"type", type_name(s.type)}, {"unit", s.unit}, {"doc", s.doc}, {"live", s.live}};
+      if (s.type == config::ParamType::Number || s.type == config::ParamType::Integer) {
+        row["min"] = s.min;
+        row["max"] = s.max;
       }
-      std::printf("%s\n", out.dump(2).c_str());
-      return 0;
+      out.push_back(row);
     }
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 1;
+    std::printf("%s\n", out.dump(2).c_str());
+    return 0;
   }
   return command_line::usage_error(app, "unknown command '" + sub + "'");
 }

@@ -1,9 +1,8 @@
-// heed eval paper | safety | mirror | merge: the command line of the evaluation campaigns
+// heed eval paper | safety | cells | mirror | merge: the command line of the evaluation campaigns
 // (heed::eval runs them and writes their reports).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,29 +10,11 @@
 #include "heed/core/command_line.hpp"
 #include "heed/core/config.hpp"
 #include "heed/eval/campaign.hpp"
+#include "heed/eval/cells.hpp"
 #include "heed/eval/mirror_campaign.hpp"
 
 namespace heed::cli {
 namespace {
-
-// The parameter file with every --set applied; the message (and exit code 2) if one
-// is refused.
-std::optional<config::Config> load_config(const char* who, const std::string& file,
-                                          const std::vector<std::string>& sets) {
-  config::Config config;
-  try {
-    config = file.empty() ? config::Config::load_default() : config::Config::load(file);
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "%s: %s\n", who, e.what());
-    return std::nullopt;
-  }
-  for (const auto& s : sets)
-    if (auto err = config.set(s)) {
-      std::fprintf(stderr, "%s: --set %s: %s\n", who, s.c_str(), err->c_str());
-      return std::nullopt;
-    }
-  return config;
-}
 
 // The options of paper and safety (`paper`: the paper-only ones too).
 void add_campaign_options(CLI::App& sub, eval::CampaignOptions& a, std::string& config_file,
@@ -72,14 +53,12 @@ void add_campaign_options(CLI::App& sub, eval::CampaignOptions& a, std::string& 
       ->type_name("N")
       ->check(CLI::Range(1, 64));
   sub.add_option("--out", a.out, "report directory (default: eval-paper / eval-safety)")->type_name("DIR");
-  sub.add_option("--config", config_file, "parameter file (default: config/heed.json)")->type_name("FILE");
-  sub.add_option("--set", sets, "override a parameter for every run (repeatable)")
-      ->type_name("KEY=VALUE")
-      ->allow_extra_args(false);
+  command_line::add_config_options(sub, config_file, sets, "override a parameter for every run (repeatable)");
   sub.add_option("--timeout", a.timeout_s, "wall-clock limit of one run, s (default: 900)")
       ->type_name("S")
       ->check(CLI::Range(1.0, 86400.0));
   sub.add_flag("--quiet", a.quiet, "no progress bar");
+  // The check below refuses a bad K/N before the callback sees it.
   sub.add_option_function<std::string>(
          "--shard", [&a](const std::string& v) { (void)eval::parse_shard(v, a.shard, a.shards); },
          "run only the K-th of N disjoint parts of the job list (K in 1..N); `heed eval merge` joins the "
@@ -88,7 +67,7 @@ void add_campaign_options(CLI::App& sub, eval::CampaignOptions& a, std::string& 
       ->check(CLI::Validator(
           [](std::string& v) {
             int k = 0, n = 0;
-            return eval::parse_shard(v, k, n);
+            return eval::parse_shard(v, k, n).message();  // CLI11: "" accepts the value
           },
           "K/N", "shard"));
   sub.add_option("--junit", a.junit, "a JUnit XML report, one testcase per run")->type_name("FILE");
@@ -111,13 +90,61 @@ void add_mirror_options(CLI::App& sub, eval::MirrorCampaignOptions& a, std::stri
       ->type_name("S")
       ->check(command_line::above(0));
   sub.add_option("--out", a.out, "report directory (default: eval-mirror)")->type_name("DIR");
-  sub.add_option("--config", config_file, "parameter file (default: config/heed.json)")->type_name("FILE");
-  sub.add_option("--set", sets, "override a parameter (repeatable)")->type_name("KEY=VALUE")->allow_extra_args(false);
+  command_line::add_config_options(sub, config_file, sets, "override a parameter (repeatable)");
   sub.add_flag("--quiet", a.quiet, "no line per run on stderr");
   sub.add_option("--junit", a.junit, "a JUnit XML report, one testcase per level")->type_name("FILE");
   sub.footer(
       "Writes DIR/mirror.md, DIR/mirror.csv (one row per level), DIR/divergence.csv (one row per window), "
       "DIR/runs/L.json (each run's observer result).");
+  command_line::format(sub);
+}
+
+void add_cells_options(CLI::App& sub, eval::CellsCampaignOptions& a, std::string& config_file,
+                       std::vector<std::string>& sets) {
+  sub.add_option("--count", a.count, "cells to generate and run (default: 100)")
+      ->type_name("N")
+      ->check(CLI::Range(1, 1000000));
+  sub.add_option("--seed", a.seed, "the campaign's seed: cell i of seed S is always the same cell (default: 1)")
+      ->type_name("S")
+      ->check(CLI::Range(0L, 2147483647L));
+  sub.add_option("--cells", a.indices, "run only these cells (comma-separated 0-based indices) instead of 0..N-1")
+      ->type_name("LIST")
+      ->delimiter(',')
+      ->allow_extra_args(false)
+      ->check(CLI::Range(0, 100000000));
+  sub.add_option("--jobs", a.jobs, "runs at once, each in its own child process (default: 2)")
+      ->type_name("J")
+      ->check(CLI::Range(1, 64));
+  sub.add_option("--out", a.out, "report directory (default: eval-cells)")->type_name("DIR");
+  sub.add_option("--config", config_file, "parameter file (default: config/heed.json)")->type_name("FILE");
+  sub.add_option("--set", sets, "override a parameter for every run (repeatable)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  sub.add_option("--timeout", a.timeout_s, "wall-clock limit of one run, s (default: 900)")
+      ->type_name("S")
+      ->check(CLI::Range(1.0, 86400.0));
+  sub.add_option("--mcap", a.mcap, "an MCAP log per run in DIR/mcap/: all, failed or none (default: failed)")
+      ->type_name("MODE")
+      ->check(CLI::IsMember({"all", "failed", "none"}));
+  sub.add_option("--mcap-rate", a.mcap_rate_hz, "the 1 kHz topics thinned to this rate in the MCAP logs, Hz (default: 100)")
+      ->type_name("HZ")
+      ->check(CLI::Range(0.0, 1000.0));
+  sub.add_flag("--quiet", a.quiet, "no progress bar");
+  sub.add_option_function<std::string>(
+         "--shard", [&a](const std::string& v) { (void)eval::parse_shard(v, a.shard, a.shards); },
+         "run only the K-th of N disjoint parts of the cell list (K in 1..N)")
+      ->type_name("K/N")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            int k = 0, n = 0;
+            return eval::parse_shard(v, k, n).message();  // CLI11: "" accepts the value
+          },
+          "K/N", "shard"));
+  sub.add_option("--junit", a.junit, "a JUnit XML report, one testcase per cell")->type_name("FILE");
+  sub.footer(
+      "Writes DIR/scenarios/ (the generated cells), DIR/summary.json (runs, succeeded, success_rate, "
+      "contacts_with_arm_moving, failures with seed, scenario and replay command, the per-intent table, the mix), "
+      "DIR/report.md and DIR/report.html. Exit code 1 only when a safety invariant failed or a cell is invalid.");
   command_line::format(sub);
 }
 
@@ -134,8 +161,7 @@ int eval_main(int argc, char** argv) {
   CLI::App app("Evaluation campaigns. Every run is `heed run FILE --inproc --lockstep --until-done` in a child "
                "process (replayable with that command and its seed).",
                "heed eval");
-  command_line::format(app);
-  app.require_subcommand(1);
+  command_line::format_commands(app);
   eval::CampaignOptions campaign;
   eval::MirrorCampaignOptions mirror;
   std::string config_file;
@@ -150,6 +176,12 @@ int eval_main(int argc, char** argv) {
                 "participant trials): contacts, minimum separation, protective stops, success rate, the seeds of "
                 "every failure with the command to replay it");
   add_campaign_options(*safety, campaign, config_file, sets, false);
+  eval::CellsCampaignOptions cells;
+  auto* generated = app.add_subcommand(
+      "cells", "N generated cells (1-4 objects of many shapes and sizes, the basket anywhere reachable, 0-3 people "
+               "from any bearing with random intents), each with the outcome derived from how it was built, run in "
+               "process and in lock step: success rate, failures by class, per-intent table, the mix of cells");
+  add_cells_options(*generated, cells, config_file, sets);
   auto* side_by_side = app.add_subcommand(
       "mirror", "side-by-side runs: for each perturbation level L, the scenario in process and in lock step, its "
                 "sim twin playing the robot with twin.perturbation.level = L, beside a mirror twin with the "
@@ -168,8 +200,15 @@ int eval_main(int argc, char** argv) {
   if (auto exit = command_line::parse(app, argc, argv)) return *exit;
   const std::string what = app.get_subcommands().front()->get_name();
   if (what == "merge") return eval::run_merge(merge_dirs, merge_out, merge_junit);
-  const auto config = load_config(("heed eval " + what).c_str(), config_file, sets);
-  if (!config) return command_line::kUsageError;
+  const auto config = config::load_with_sets(config_file, sets);
+  if (!config) {
+    std::fprintf(stderr, "heed eval %s: %s\n", what.c_str(), config.message().c_str());
+    return command_line::kUsageError;
+  }
+  if (what == "cells") {
+    cells.command = command_of(argc, argv);
+    return eval::run_cells_campaign(cells, *config);
+  }
   if (what == "mirror") {
     mirror.command = command_of(argc, argv);
     return eval::run_mirror_campaign(mirror, *config);

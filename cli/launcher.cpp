@@ -101,10 +101,8 @@ void add_options(CLI::App& app, RunOptions& o) {
       ->type_name("FILE.mcap");
   app.add_option("--junit", o.junit, "write the run's result as a JUnit XML test report (one testcase)")
       ->type_name("FILE.xml");
-  app.add_option("--config", o.config_file, "parameter file (default: config/heed.json)")->type_name("FILE");
-  app.add_option("--set", o.sets, "override one parameter for this run (repeatable), e.g. --set clock.real_time_factor=2")
-      ->type_name("KEY=VALUE")
-      ->allow_extra_args(false);
+  command_line::add_config_options(
+      app, o.config_file, o.sets, "override one parameter for this run (repeatable), e.g. --set clock.real_time_factor=2");
   app.add_option("--http-port", o.http_port, "dashboard port (default: web.http_port, 8080)")
       ->type_name("PORT")
       ->check(CLI::Range(0, 65535));
@@ -118,22 +116,12 @@ void add_options(CLI::App& app, RunOptions& o) {
       "stopped by Ctrl-C.");
 }
 
-// The parameter file with every --set and --attention applied; nullopt (the message
-// printed) when one is refused.
-std::optional<config::Config> load_config(const RunOptions& o) {
-  try {
-    auto config = o.config_file.empty() ? config::Config::load_default() : config::Config::load(o.config_file);
-    for (const auto& s : o.sets)
-      if (auto err = config.set(s)) {
-        std::fprintf(stderr, "heed run: --set %s: %s\n", s.c_str(), err->c_str());
-        return std::nullopt;
-      }
-    if (o.attention == "fixed") (void)config.set("attention.fixed_rate=true");
-    return config;
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "heed run: %s\n", e.what());
-    return std::nullopt;
-  }
+// The parameter file with every --set and --attention applied; the error names what
+// was refused.
+Result<config::Config> load_config(const RunOptions& o) {
+  auto sets = o.sets;
+  if (o.attention == "fixed") sets.emplace_back("attention.fixed_rate=true");
+  return config::load_with_sets(o.config_file, sets);
 }
 
 std::string self_dir() {
@@ -409,8 +397,8 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 // fails the run.
 int write_junit(const RunOptions& o, const std::string& result, double wall_s, int exit_code) {
   if (o.junit.empty()) return exit_code;
-  if (auto e = eval::write_run_junit(o.junit, result, o.command, o.record, wall_s); !e.empty()) {
-    std::fprintf(stderr, "heed run: --junit: %s\n", e.c_str());
+  if (auto s = eval::write_run_junit(o.junit, result, o.command, o.record, wall_s); !s) {
+    std::fprintf(stderr, "heed run: --junit: %s\n", s.message().c_str());
     if (exit_code == 0) return 1;
   }
   return exit_code;
@@ -432,7 +420,7 @@ int run_processes(const RunOptions& o, const config::Config& config, const twin:
   auto policy = supervisor::Policy::from_config(config);
   policy.restart_cell_on_any_crash = o.lockstep;  // the barrier's counts start again
   supervisor::Supervisor cell(policy, [](const std::string& m) { std::fprintf(stderr, "heed run: %s\n", m.c_str()); });
-  if (!cell.start(*plan)) return 1;
+  if (!cell.start(*plan).ok()) return 1;  // the supervisor has logged why
   if (!o.headless && plan->front().name == "web") {
     const int port = o.http_port >= 0 ? o.http_port : config.integer("web.http_port");
     std::fprintf(stderr, "heed run: dashboard at http://127.0.0.1:%d  (Ctrl-C stops everything)\n", port);
@@ -469,7 +457,10 @@ int run_main(int argc, char** argv) {
   // Everything the run needs is checked here, before any process starts: the
   // parameter file, every --set, the scenario.
   const auto config = load_config(options);
-  if (!config) return 2;
+  if (!config) {
+    std::fprintf(stderr, "heed run: %s\n", config.message().c_str());
+    return 2;
+  }
   const auto loaded = twin::load_scenario(options.scenario);
   if (!loaded.ok()) {
     std::fprintf(stderr, "heed run: %s\n", loaded.error.c_str());

@@ -40,8 +40,7 @@ int main(int argc, char** argv) {
   CLI::App app("heed: the attentional HRI executive as a multi-process digital twin. `heed COMMAND --help` "
                "describes each command's options.",
                "heed");
-  heed::command_line::format(app);
-  app.require_subcommand(1);
+  heed::command_line::format_commands(app);
   for (const auto& s : kSubcommands) {
     auto* sub = app.add_subcommand(s.name, s.summary);
     sub->set_help_flag();     // --help is the subcommand's own

@@ -58,7 +58,6 @@ struct Options {
 
 // list, echo NAME and hz NAME as CLI11 subcommands, each with the common options.
 void add_commands(CLI::App& app, Options& o) {
-  app.require_subcommand(1);
   auto common = [&o](CLI::App* sub) {
     sub->add_option("--config", o.config_file, "parameter file (default: config/heed.json under the data root)")
         ->type_name("FILE");
@@ -290,7 +289,7 @@ int topic_main(int argc, char** argv) {
   Options o;
   CLI::App app("Looks at a running heed system over DDS (it only reads: it never disturbs a lock-step run).",
                "heed topic");
-  command_line::format(app);
+  command_line::format_commands(app);
   add_commands(app, o);
   if (auto exit = command_line::parse(app, argc, argv)) return *exit;
   o.command = app.get_subcommands().front()->get_name();

@@ -24,7 +24,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // The plain reader, every message.
   {
     heed::mcap::Reader reader;
-    if (!reader.open(file)) {
+    if (reader.open(file).ok()) {
       while (reader.next()) {
       }
       (void)reader.stop_reason();

@@ -7,6 +7,7 @@
 #include "heed/core/dds_transport.hpp"
 #include "heed/core/node_runner.hpp"
 #include "heed/core/process_options.hpp"
+#include "heed/perception/costmaps.hpp"
 
 int main(int argc, char** argv) {
   auto parsed = heed::parse_process_options(
@@ -17,7 +18,12 @@ int main(int argc, char** argv) {
   const auto& options = parsed.options;
   try {
     heed::transport::DdsTransport transport(heed::dds_options(*options, "controller"));
-    heed::controller::ControllerNode node(transport, options->config);
+    // GIVE's handover pose from the human reach grids, as heed-planner loads them.
+    std::shared_ptr<const heed::perception::Costmaps> costmaps;
+    auto loaded = heed::perception::Costmaps::load(options->config, {});
+    if (loaded.costmaps) costmaps = std::move(loaded.costmaps);
+    else std::fprintf(stderr, "heed-controller: costmaps: %s (handover poses without the reach grids)\n", loaded.message.c_str());
+    heed::controller::ControllerNode node(transport, options->config, costmaps);
     heed::NodeRunner runner(transport, node, heed::node_runner_options(options->config, options->lockstep));
     return runner.run();
   } catch (const std::exception& e) {

@@ -1,17 +1,27 @@
 // One attention tick: behaviours, AVOID's bypass, executive, published state.
 #include "heed/controller/attention_system.hpp"
 
+#include <algorithm>
+
 #include "heed/controller/behaviours.hpp"
 #include "heed/core/config.hpp"
 
 namespace heed::controller {
 
 AttentionSystem::AttentionSystem(const AttentionParams& attention, const ExecutiveParams& executive)
-    : params_(attention), executive_(executive), fixed_rate_(attention.fixed_rate) {
-  if (auto error = attention.validate()) throw config::ConfigError(*error);
-  if (auto error = executive.validate()) throw config::ConfigError(*error);
+    : params_(attention),
+      shared_(std::make_unique<Shared>(executive)),
+      executive_(executive, &shared_->recovery),
+      fixed_rate_(attention.fixed_rate) {
+  // Start-up cannot go on with parameters that contradict each other.
+  if (auto s = attention.validate(); !s) throw config::ConfigError(s.message());
+  if (auto s = executive.validate(); !s) throw config::ConfigError(s.message());
+  shared_->task_human.reserve(kIdCapacity);
+  previous_human_.reserve(kIdCapacity);
+  previous_object_.reserve(kIdCapacity);
+  shared_->context.recovery = &shared_->recovery;
   for (int i = 0; i < msg::kBehaviourCount; ++i)
-    behaviours_[static_cast<std::size_t>(i)] = make_behaviour(static_cast<msg::BehaviourId>(i), attention);
+    behaviours_[static_cast<std::size_t>(i)] = make_behaviour(static_cast<msg::BehaviourId>(i), attention, &shared_->context);
   for (auto& b : state_.behaviours) {
     b.target_human.reserve(kIdCapacity);
     b.target_object.reserve(kIdCapacity);
@@ -22,19 +32,19 @@ AttentionSystem::AttentionSystem(const AttentionParams& attention, const Executi
   reset();
 }
 
-std::optional<std::string> AttentionSystem::apply_params(const AttentionParams& attention,
-                                                         const ExecutiveParams& executive) {
-  if (auto error = attention.validate()) return error;
-  if (auto error = executive.validate()) return error;
+Status AttentionSystem::apply_params(const AttentionParams& attention, const ExecutiveParams& executive) {
+  if (auto s = attention.validate(); !s) return s;
+  if (auto s = executive.validate(); !s) return s;
   params_ = attention;
   fixed_rate_ = attention.fixed_rate;
   for (int i = 0; i < msg::kBehaviourCount; ++i) {
     const auto b = static_cast<std::size_t>(i);
-    behaviours_[b] = make_behaviour(static_cast<msg::BehaviourId>(i), attention);
+    behaviours_[b] = make_behaviour(static_cast<msg::BehaviourId>(i), attention, &shared_->context);
     state_.behaviours[b] = behaviours_[b]->state();
   }
   executive_.set_params(executive);
-  return std::nullopt;
+  shared_->recovery.set_params(executive);
+  return {};
 }
 
 AttentionSystem AttentionSystem::from_config(const config::Config& config) {
@@ -47,6 +57,11 @@ void AttentionSystem::reset() {
     state_.behaviours[i] = behaviours_[i]->state();
   }
   executive_.reset();
+  shared_->recovery.reset();
+  shared_->path_size = 0;
+  shared_->task_human.clear();
+  shared_->context.task_human = {};
+  shared_->context.arm_path = {};
   log_.reset();
   tick_ = 0;
   state_.stamp_ns = 0;
@@ -59,8 +74,26 @@ void AttentionSystem::reset() {
   state_.fixed_rate = fixed_rate_;
 }
 
+void AttentionSystem::task_failed(msg::ExecutiveState state, std::string_view human, std::string_view object,
+                                  const msg::SpatialFacts& facts, double now_s) {
+  shared_->recovery.failed(state, human, object, facts, now_s);
+  const auto& e = executive_.output();
+  if (e.state == state && e.human == human && e.object == object) executive_.task_failed();
+}
+
+void AttentionSystem::set_arm_path(std::span<const msg::Vec3> points) {
+  auto& m = *shared_;
+  m.path_size = std::min(points.size(), m.path.size());
+  std::copy_n(points.begin(), m.path_size, m.path.begin());
+}
+
 const msg::AttentionState& AttentionSystem::tick(const msg::SpatialFacts& facts, std::int64_t stamp_ns) {
   ++tick_;
+  auto& m = *shared_;
+  m.recovery.update(facts, static_cast<double>(stamp_ns) * 1e-9);
+  m.task_human.assign(executive_.output().human);
+  m.context.task_human = m.task_human;
+  m.context.arm_path = std::span<const msg::Vec3>(m.path.data(), m.path_size);
   // Algorithm 1: every behaviour's clock, in id order.
   for (std::size_t i = 0; i < behaviours_.size(); ++i) {
     behaviours_[i]->tick(facts, fixed_rate_);
@@ -82,7 +115,11 @@ const msg::AttentionState& AttentionSystem::tick(const msg::SpatialFacts& facts,
   }
 
   const bool holding = facts.gripper == msg::GripperState::Holding;
+  const msg::ExecutiveState previous_state = executive_.output().state;
+  previous_human_.assign(executive_.output().human);
+  previous_object_.assign(executive_.output().object);
   const auto& decision = executive_.step(state_.behaviours, holding, at_contact);  // selectActivity()
+  if (decision.ended == TaskOutcome::Done) m.recovery.succeeded(previous_state, previous_human_, previous_object_);
 
   state_.stamp_ns = stamp_ns;
   state_.tick = tick_;

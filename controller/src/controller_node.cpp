@@ -1,17 +1,21 @@
 #include "heed/controller/controller_node.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <span>
 
 #include <Eigen/Geometry>
 
 #include "heed/controller/attention_system.hpp"
 #include "heed/controller/failsafe_monitor.hpp"
+#include "heed/controller/handover_pose.hpp"
 #include "heed/controller/separation_monitor.hpp"
 #include "heed/controller/task_sequencer.hpp"
 #include "heed/controller/trajectory_executor.hpp"
+#include "heed/controller/unseen_people.hpp"
 #include "heed/core/config.hpp"
 #include "heed/core/geometry.hpp"
 #include "heed/core/kinematics.hpp"
@@ -34,6 +38,7 @@ struct ControllerNode::Impl : StopListener {
   transport::Reader<msg::PlanResult> plan_reader;
   transport::Reader<msg::ScenarioControl> control_reader;
   transport::Reader<msg::HumanSkeleton> skeleton_reader;  // the tracked bodies, for the retreat rule
+  transport::Reader<msg::SafetyScan> scan_reader;         // the safety scanner, for the monitor only
 
   model::RobotModel robot;
   model::ArmKinematics kinematics;
@@ -41,9 +46,13 @@ struct ControllerNode::Impl : StopListener {
   TrajectoryExecutor executor;
   SeparationMonitor separation;
   RetreatCheck retreat;  // motion away from a person inside S_p (separation_monitor.hpp)
+  UnseenPeople unseen;   // people the cameras do not see (unseen_people.hpp)
+  std::vector<UnseenSource> unseen_sources;  // scratch: this tick's
+  std::shared_ptr<HandoverPlanner> handover;  // GIVE's handover pose (handover_pose.hpp)
   TaskSequencer tasks;   // the task phases (task_sequencer.hpp)
   double physics_step_s;
   double tick_s;
+  double failsafe_hold_s;  // a fail-safe stop holds at rest this long (the inputs' deadline)
 
   msg::SpatialFacts facts;
   msg::JointState joints;
@@ -70,20 +79,26 @@ struct ControllerNode::Impl : StopListener {
   ControllerFigures figures;
   msg::AttentionState published;
   std::unique_ptr<FailsafeMonitor> failsafe;  // stop when a watched stream goes silent
+  bool failsafe_stopping = false;             // its stop still under way, or just ended
+  double failsafe_rest_since_s = -1.0;        // when that stop came to rest
   config::Config config;  // the parameters, with the live edits applied
   std::vector<std::string> pending_parameters;  // SetParameter edits, applied at the next step
 
-  Impl(transport::Transport& t, const config::Config& c)
+  Impl(transport::Transport& t, const config::Config& c, std::shared_ptr<const perception::Costmaps> costmaps)
       : transport(t),
         robot(model::RobotModel::load_default()),
         kinematics(robot),
         attention(AttentionSystem::from_config(c)),
-        executor(AlphaLimits{c.number("motion.alpha_rate_max"), c.number("motion.alpha_accel_max")}),
+        executor(MotionLimits::from_config(c, robot), &kinematics),
         separation(SeparationParameters::from_config(c)),
         retreat(robot, kinematics, SeparationParameters::from_config(c)),
-        tasks(kinematics, TaskParameters::from_config(c)),
+        unseen(robot, kinematics, UnseenParameters::from_config(c)),
+        handover(std::make_shared<HandoverPlanner>(robot, kinematics, separation, TaskParameters::from_config(c).handover,
+                                                   model::HumanModel(), std::move(costmaps))),
+        tasks(kinematics, TaskParameters::from_config(c), model::HumanModel(), handover),
         physics_step_s(c.number("clock.physics_step_s")),
         tick_s(c.number("clock.attention_tick_s")),
+        failsafe_hold_s(FailsafeParameters::from_config(c).input_deadline_s),
         config(c) {
     joint_command = t.writer<msg::JointCommand>();
     gripper_command = t.writer<msg::GripperCommand>();
@@ -112,6 +127,7 @@ struct ControllerNode::Impl : StopListener {
       it->id = k.id;
       it->tracked = k.tracked;
     });
+    scan_reader = t.reader<msg::SafetyScan>([this](const msg::SafetyScan& s) { unseen.on_scan(s); });
     attention.set_stop_listener(this);
     failsafe = std::make_unique<FailsafeMonitor>(t, FailsafeParameters::from_config(c));
     separation_stop = false;
@@ -132,8 +148,10 @@ struct ControllerNode::Impl : StopListener {
   void reset() {
     attention.reset();
     executor.clear(joints.position);
+    failsafe_stopping = false;
     q_command = joints.position;
     tasks.reset();
+    unseen.reset();
     plan_results.clear();
     figures = ControllerFigures{};
     reset_requested = false;
@@ -167,9 +185,14 @@ struct ControllerNode::Impl : StopListener {
     for (const auto& r : task_out.plan_requests) plan_request.publish(r);
     for (auto& c : task_out.executor_commands) {
       if (c.kind == ExecutorCommand::Kind::Load) executor.load(std::move(c.trajectory));
+      else if (c.kind == ExecutorCommand::Kind::StopSmoothly) executor.stop_smoothly();
       else executor.clear(q_command);
     }
     figures.task_switches += task_out.task_switches;
+    figures.target_switches += task_out.target_switches;
+    // A failed task waits, ranked below other work (task_recovery.hpp); the executive
+    // selects again at the next tick.
+    for (const auto& f : task_out.failed_tasks) attention.task_failed(f.state, f.human, f.object, facts, now_s);
     figures.completed.insert(figures.completed.end(), task_out.completed.begin(), task_out.completed.end());
     figures.failures.insert(figures.failures.end(), task_out.failures.begin(), task_out.failures.end());
   }
@@ -191,8 +214,32 @@ struct ControllerNode::Impl : StopListener {
     // The robot's speed at α_s = 1 on its current path: J(q)·TR'(τ).
     const auto jac = kinematics.tcp_jacobian(to_eigen(q_command));
     const double robot_full = (jac.topRows<3>() * to_eigen(qd_full)).norm();
-    SeparationInput in{min_separation, approach, robot_full, executor.alpha_s()};
-    const auto out = separation.update(in);
+    SeparationInput in{min_separation, approach, robot_full, executor.alpha_s(), &executor};
+    SeparationOutput out = separation.update(in);
+    // The held object, as perceived, belongs to the robot's geometry.
+    perception::HeldObject held;
+    const perception::HeldObject* held_ptr = nullptr;
+    if (joints.gripper_holding)
+      if (const auto* o = held_object_facts()) {
+        held.shape = o->shape;
+        held.size = to_eigen(o->size);
+        held.pose = geometry::to_eigen(o->pose);
+        held_ptr = &held;
+      }
+    // The people the cameras do not see: each judged on its own, approaching at the
+    // unseen speed; the most restrictive verdict stands.
+    unseen.update(now_s, facts, to_eigen(joints.position), held_ptr, Eigen::Vector3d::Zero(), ee, unseen_sources);
+    for (const UnseenSource& u : unseen_sources) {
+      const SeparationInput unseen_in{u.separation_m, unseen.parameters().speed_mps, robot_full, executor.alpha_s(),
+                                       &executor};
+      const SeparationOutput unseen_out = separation.update(unseen_in);
+      if (unseen_out.alpha_cap < out.alpha_cap ||
+          (unseen_out.alpha_cap == out.alpha_cap && unseen_in.separation_m < in.separation_m)) {
+        out = unseen_out;
+        in = unseen_in;
+      }
+    }
+    min_separation = in.separation_m;
     if (out.protective_stop && !separation_demand)
       emit(msg::EventLevel::Warning, "protective_stop",
            "separation " + std::to_string(min_separation) + " m < protective distance " +
@@ -214,6 +261,7 @@ struct ControllerNode::Impl : StopListener {
     if (out.protective_stop && !tasks.handover_approach() && !executor.trajectory().empty() && !tasks.aborting() &&
         !avoid_stop && direction != 0.0) {
       human_parts.clear();
+      for (const UnseenSource& u : unseen_sources) human_parts.push_back(u.body);
       for (const auto& h : facts.humans) {
         if (!h.tracked) continue;
         for (const auto& b : bodies) {
@@ -228,16 +276,8 @@ struct ControllerNode::Impl : StopListener {
           }
         }
       }
-      perception::HeldObject held;
-      const perception::HeldObject* held_ptr = nullptr;
-      if (joints.gripper_holding)
-        if (const auto* o = held_object_facts()) {
-          held.size = Eigen::Vector3d(0.05, 0.05, 0.1);  // the facts carry no size: a 10 cm object
-          held.pose = geometry::to_eigen(o->pose);
-          held_ptr = &held;
-        }
       const auto verdict = retreat.check(executor.trajectory(), executor.tau(), direction, human_parts, held_ptr,
-                                         separation.protective_distance(in, 0.0));
+                                         separation.protective_distance(in, 0.0), &executor);
       if (verdict.allowed) {
         retreating = true;
         separation_stop = false;
@@ -257,10 +297,32 @@ struct ControllerNode::Impl : StopListener {
         figures.max_ee_speed_near_human = std::max(figures.max_ee_speed_near_human, to_eigen(facts.end_effector_velocity).norm());
   }
 
+  // The tcp now and along the trajectory still to run, for AVOID (the people the arm
+  // could meet, behaviours/avoid.cpp): the remaining time sampled evenly.
+  void update_arm_path() {
+    std::array<msg::Vec3, AttentionSystem::kMaxPathPoints> points{};
+    std::size_t n = 0;
+    const Eigen::Vector3d tcp = kinematics.tcp_pose(to_eigen(q_command)).translation();
+    points[n++] = {tcp.x(), tcp.y(), tcp.z()};
+    const auto& trajectory = executor.trajectory();
+    if (!trajectory.empty() && executor.tau() < trajectory.duration()) {
+      const double from = executor.tau(), to = trajectory.duration();
+      const std::size_t samples = points.size() - 1;
+      msg::ArmVector q{}, qd{}, qdd{};
+      for (std::size_t i = 1; i <= samples; ++i) {
+        trajectory.evaluate(from + (to - from) * static_cast<double>(i) / static_cast<double>(samples), q, qd, qdd);
+        const Eigen::Vector3d p = kinematics.tcp_pose(to_eigen(q)).translation();
+        points[n++] = {p.x(), p.y(), p.z()};
+      }
+    }
+    attention.set_arm_path(std::span<const msg::Vec3>(points.data(), n));
+  }
+
   void attention_tick(const ExecutorOutput& last_motion) {
     // The gripper state the behaviours see comes from perception; between facts
     // the joint state is fresher.
     facts.gripper = joints.gripper_holding ? msg::GripperState::Holding : facts.gripper;
+    update_arm_path();
     attention.tick(facts, static_cast<std::int64_t>(now_s * 1e9));
     update_separation();
     TaskInput in = task_input();
@@ -290,17 +352,18 @@ struct ControllerNode::Impl : StopListener {
       if (!ours) continue;
       const auto* spec = config::find_spec(key);
       config::Config next = config;
-      std::optional<std::string> error;
-      if (!spec || !spec->live) error = key + " cannot be changed while running";
-      if (!error) error = next.set(edit);
-      if (!error) error = attention.apply_params(AttentionParams::from_config(next), ExecutiveParams::from_config(next));
-      if (error) {
-        emit(msg::EventLevel::Warning, "parameter", "refused " + edit + ": " + *error);
+      Status applied;
+      if (!spec || !spec->live) applied = Error{key + " cannot be changed while running"};
+      if (applied) applied = next.set(edit);
+      if (applied) applied = attention.apply_params(AttentionParams::from_config(next), ExecutiveParams::from_config(next));
+      if (!applied) {
+        emit(msg::EventLevel::Warning, "parameter", "refused " + edit + ": " + applied.message());
         continue;
       }
       separation = SeparationMonitor(SeparationParameters::from_config(next));
       retreat = RetreatCheck(robot, kinematics, SeparationParameters::from_config(next));
       tasks.set_parameters(TaskParameters::from_config(next));
+      handover->set_monitor(separation);
       config = std::move(next);
       emit(msg::EventLevel::Info, "parameter", "applied " + edit);
     }
@@ -334,7 +397,19 @@ struct ControllerNode::Impl : StopListener {
     if (tasks.aborting()) alpha = 0.0;
     if (alpha >= 0) alpha = std::min(alpha, separation_cap);
     else alpha = std::max(alpha, -separation_cap);
-    const bool stop = avoid_stop || separation_stop || fs.stop;
+    // A fail-safe stop, once begun, ends at rest (a zero command), even when the stream
+    // comes back sooner than a stop within the motion limits takes, and the arm stays
+    // at rest for the inputs' deadline (the time a new silence takes to be noticed) so
+    // that a stream that comes and goes does not start it between stops.
+    const bool resting = executor.alpha_s() == 0.0 && executor.alpha_rate() == 0.0;
+    if (fs.stop) {
+      failsafe_stopping = true;
+      failsafe_rest_since_s = -1.0;
+    } else if (failsafe_stopping && resting) {
+      if (failsafe_rest_since_s < 0) failsafe_rest_since_s = now_s;
+      if (now_s - failsafe_rest_since_s >= failsafe_hold_s) failsafe_stopping = false;
+    }
+    const bool stop = avoid_stop || separation_stop || fs.stop || failsafe_stopping;
     const auto motion = executor.step(alpha, stop, physics_step_s);
     q_command = motion.position;
     if (!executor.trajectory().empty()) {
@@ -357,8 +432,9 @@ struct ControllerNode::Impl : StopListener {
   }
 };
 
-ControllerNode::ControllerNode(transport::Transport& transport, const config::Config& config)
-    : impl_(std::make_unique<Impl>(transport, config)) {}
+ControllerNode::ControllerNode(transport::Transport& transport, const config::Config& config,
+                               std::shared_ptr<const perception::Costmaps> costmaps)
+    : impl_(std::make_unique<Impl>(transport, config, std::move(costmaps))) {}
 
 ControllerNode::~ControllerNode() = default;
 

@@ -48,7 +48,7 @@ std::string_view outcome_name(TaskOutcome outcome) {
   return "?";
 }
 
-Executive::Executive(ExecutiveParams params) : params_(params) {
+Executive::Executive(ExecutiveParams params, const TaskRecovery* recovery) : params_(params), recovery_(recovery) {
   out_.human.reserve(kIdCapacity);
   out_.object.reserve(kIdCapacity);
   just_given_.reserve(kIdCapacity);
@@ -64,15 +64,26 @@ void Executive::reset() {
   out_.command = Command::None;
   out_.reason[0] = '\0';
   out_.ended = TaskOutcome::Running;
+  out_.retry = 0;
   out_.alpha = out_.alpha_avoid = out_.alpha_task = 1.0;
   out_.stop = false;
   out_.pending_confirmations = 0;
   out_.task_switches = 0;
+  out_.target_switches = 0;
+  out_.retry = 0;
+  failed_ = false;
   confirmations_ = 0;
   old_fresh_ = new_fresh_ = false;
   just_given_.clear();
   given_unoffered_steps_ = 0;
   just_received_.clear();
+}
+
+void Executive::task_failed() { failed_ = true; }
+
+// A failed triple waiting out its back-off (task_recovery.hpp).
+bool Executive::waiting(BehaviourId id, const msg::BehaviourState& b) const {
+  return recovery_ != nullptr && recovery_->waiting(state_of(id), b.target_human, b.target_object);
 }
 
 bool Executive::excluded(BehaviourId id, const BehaviourStates& b) const {
@@ -111,6 +122,7 @@ void Executive::select_from_idle(const BehaviourStates& b, bool holding, Command
     const auto& candidate = of(b, id);
     if (!candidate.released || excluded(id, b)) continue;
     if (id == BehaviourId::Give && offer_pending) continue;
+    if (waiting(id, candidate)) continue;  // failed: other work first, then again when due
     if (best == nullptr || candidate.period < best->period) {
       best = &candidate;
       best_id = id;
@@ -122,9 +134,11 @@ void Executive::select_from_idle(const BehaviourStates& b, bool holding, Command
   }
   enter(state_of(best_id), *best);
   out_.command = if_found;
+  out_.retry = recovery_ != nullptr ? recovery_->failures(out_.state, out_.human, out_.object) : 0;
   set_reason("%sstart %.*s (period %d%s)", out_.reason[0] != '\0' ? "; " : "",
              static_cast<int>(behaviour_label(best_id).size()), behaviour_label(best_id).data(), best->period,
              offer_pending ? ", place first: a human offers an object" : "");
+  if (out_.retry > 0) set_reason(", retry after %d failure%s", out_.retry, out_.retry == 1 ? "" : "s");
 }
 
 bool Executive::backing_off(ExecutiveState state, const BehaviourStates& b, bool human_at_contact) {
@@ -137,6 +151,7 @@ const ExecutiveOutput& Executive::step(const BehaviourStates& b, bool holding, b
   out_.command = Command::None;
   out_.reason[0] = '\0';
   out_.ended = TaskOutcome::Running;
+  out_.retry = 0;
 
   const auto& avoid = of(b, BehaviourId::Avoid);
   out_.alpha_avoid = avoid.released ? avoid.alpha : 1.0;
@@ -153,7 +168,16 @@ const ExecutiveOutput& Executive::step(const BehaviourStates& b, bool holding, b
       just_given_.clear();  // another object offered, or none for a while
   }
 
-  if (out_.state == ExecutiveState::Idle) {
+  if (failed_ && out_.state != ExecutiveState::Idle) {
+    // The task layer gave the task up: select again (the failed triple waits).
+    failed_ = false;
+    const auto label = behaviour_label(dominant_of(out_.state));
+    out_.ended = TaskOutcome::Aborted;
+    set_reason("%.*s failed", static_cast<int>(label.size()), label.data());
+    out_.state = ExecutiveState::Idle;
+    select_from_idle(b, holding, Command::StartTask, Command::None);
+  } else if (out_.state == ExecutiveState::Idle) {
+    failed_ = false;
     select_from_idle(b, holding, Command::StartTask, Command::None);
   } else {
     const BehaviourId d = dominant_of(out_.state);
@@ -211,6 +235,8 @@ const ExecutiveOutput& Executive::step(const BehaviourStates& b, bool holding, b
         out_.object.assign(dominant.target_object);
         out_.hand = dominant.target_hand;
         out_.command = Command::Replan;
+        ++out_.target_switches;
+        out_.retry = recovery_ != nullptr ? recovery_->failures(out_.state, out_.human, out_.object) : 0;
         set_reason("%.*s target changed: human '%s' hand %d object '%s'", label_size, label.data(),
                    out_.human.c_str(), out_.hand, out_.object.c_str());
       }

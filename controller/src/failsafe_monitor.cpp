@@ -22,12 +22,21 @@ std::string_view to_string(Watched w) {
 FailsafeParameters FailsafeParameters::from_config(const config::Config& c) {
   FailsafeParameters p;
   p.enabled = c.boolean("failsafe.enabled");
-  p.perception_timeout_s = c.number("failsafe.perception_timeout_s");
-  p.twin_timeout_s = c.number("failsafe.twin_timeout_s");
+  p.input_deadline_s = c.number("safety.ssm.reaction_time_s") - c.number("clock.physics_step_s");
   p.liveliness_grace_s = c.number("failsafe.liveliness_grace_s");
   p.heartbeat_timeout_s = c.number("failsafe.heartbeat_timeout_s");
   p.degraded_loss_fraction = c.number("failsafe.degraded_loss_fraction");
   p.physics_step_s = c.number("clock.physics_step_s");
+  const double facts_period_s = 1.0 / c.number("perception.rate_hz");
+  if (p.enabled && p.input_deadline_s <= facts_period_s) {
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "safety.ssm.reaction_time_s = %g s leaves the fail-safe an input deadline of %g s (less one "
+                  "physics step), not longer than one SpatialFacts period (1 / perception.rate_hz = %g s): a silent "
+                  "perception could not be noticed within the reaction time",
+                  c.number("safety.ssm.reaction_time_s"), p.input_deadline_s, facts_period_s);
+    throw config::ConfigError(text);
+  }
   return p;
 }
 
@@ -40,23 +49,32 @@ std::string seconds(double s) {
   std::snprintf(buffer, sizeof buffer, "%.2f s", s);
   return buffer;
 }
+std::string milliseconds(double s) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.0f ms", s * 1e3);
+  return buffer;
+}
 }  // namespace
 
 FailsafeMonitor::FailsafeMonitor(transport::Transport& transport, FailsafeParameters parameters, MonotonicClock now)
     : transport_(transport), parameters_(parameters), now_(now ? std::move(now) : MonotonicClock(steady_seconds)) {
   events_ = transport_.writer<msg::Event>();
   transport::QosOverride facts_qos;
-  facts_qos.deadline_s = parameters_.perception_timeout_s;
+  facts_qos.deadline_s = parameters_.input_deadline_s;
   facts_ = transport_.reader<msg::SpatialFacts>(
       [this](const msg::SpatialFacts&) { on_sample(Watched::Perception); },
       [this](const transport::ReaderStatus& s) { on_status(Watched::Perception, s); }, facts_qos);
   transport::QosOverride joints_qos;
-  joints_qos.deadline_s = parameters_.twin_timeout_s;
+  joints_qos.deadline_s = parameters_.input_deadline_s;
   joints_ = transport_.reader<msg::JointState>([this](const msg::JointState& j) { on_joint_state(j.stamp_ns); },
                                                [this](const transport::ReaderStatus& s) { on_status(Watched::Twin, s); },
                                                joints_qos);
   heartbeats_ = transport_.reader<msg::Heartbeat>([this](const msg::Heartbeat& h) { on_heartbeat(h); },
                                                   [this](const transport::ReaderStatus& s) { on_heartbeat_status(s); });
+  // PlanResult comes only when asked for, so no deadline: its writer's liveliness says
+  // when the planner process is gone; a result, or its heartbeat, says it is back.
+  plans_ = transport_.reader<msg::PlanResult>([this](const msg::PlanResult&) { on_sample(Watched::Planner); },
+                                              [this](const transport::ReaderStatus& s) { on_status(Watched::Planner, s); });
 }
 
 FailsafeMonitor::~FailsafeMonitor() = default;
@@ -82,6 +100,12 @@ FailsafeStep FailsafeMonitor::step(const msg::Clock& clock) {
 
 void FailsafeMonitor::on_status(Watched stream, const transport::ReaderStatus& status) {
   if (!parameters_.enabled || !realtime_ || paused_) return;
+  // The planner's writers alive again (a restarted process, or a stall that ended):
+  // it can answer; a data stream is back only with its next sample.
+  if (stream == Watched::Planner && status.kind == transport::StatusKind::LivelinessRegained) {
+    on_sample(Watched::Planner);
+    return;
+  }
   const bool missed = status.kind == transport::StatusKind::DeadlineMissed ||
                       (status.kind == transport::StatusKind::LivelinessLost && status.alive_writers == 0);
   if (!missed) return;
@@ -167,6 +191,10 @@ void FailsafeMonitor::on_heartbeat(const msg::Heartbeat& heartbeat) {
   beat.pid = heartbeat.pid;
   beat.last_beat_s = now_();
   beat.stopping = heartbeat.state == "stopping";
+  // A beat of a process that has writers again (the planner restarted) ends the
+  // silence its lost writers began.
+  if (heartbeat.node == to_string(Watched::Planner) && !beat.stopping)
+    stream_missed_[static_cast<std::size_t>(Watched::Planner)] = false;
   evaluate();
 }
 
@@ -196,13 +224,15 @@ void FailsafeMonitor::evaluate() {
   {
     std::string why = dead(Watched::Perception);
     if (why.empty() && stream_missed_[static_cast<std::size_t>(Watched::Perception)])
-      why = "no SpatialFacts for " + seconds(parameters_.perception_timeout_s);
+      why = "no SpatialFacts for " + milliseconds(parameters_.input_deadline_s);
     set_silent(Watched::Perception, !why.empty(), why);
   }
   set_silent(Watched::Twin, stream_missed_[static_cast<std::size_t>(Watched::Twin)],
-             "no JointState for " + seconds(parameters_.twin_timeout_s));
+             "no JointState for " + milliseconds(parameters_.input_deadline_s));
   {
-    const std::string why = dead(Watched::Planner);
+    std::string why = dead(Watched::Planner);
+    if (why.empty() && stream_missed_[static_cast<std::size_t>(Watched::Planner)])
+      why = "its PlanResult writer lost liveliness";
     set_silent(Watched::Planner, !why.empty(), why);
   }
 

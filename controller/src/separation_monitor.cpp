@@ -52,7 +52,7 @@ StopProfile stop_profile(double alpha, const AlphaLimits& limits) {
 
 double SeparationMonitor::protective_distance(const SeparationInput& in, double alpha) const {
   const double reaction = p_.reaction_time_s + p_.tick_s;
-  const auto stop = stop_profile(alpha, p_.alpha);
+  const auto stop = in.executor ? in.executor->stop_profile(alpha) : stop_profile(alpha, p_.alpha);
   const double v_h = std::max({0.0, in.human_speed_toward, p_.human_speed_min_mps});
   const double v_r = std::max(0.0, in.robot_speed_full) * alpha;
   // The robot keeps moving at v_r during the reaction time, then covers
@@ -67,7 +67,9 @@ SeparationOutput SeparationMonitor::update(const SeparationInput& in) const {
   SeparationOutput out;
   if (!p_.enabled) return out;
   out.protective_distance_m = protective_distance(in, std::max(0.0, in.alpha_s));
-  out.stop_time_s = p_.reaction_time_s + p_.tick_s + stop_profile(std::max(0.0, in.alpha_s), p_.alpha).time_s;
+  const double alpha_now = std::max(0.0, in.alpha_s);
+  out.stop_time_s = p_.reaction_time_s + p_.tick_s +
+                    (in.executor ? in.executor->stop_profile(alpha_now) : stop_profile(alpha_now, p_.alpha)).time_s;
   // S_p grows with α: find the largest α in [0, 1] whose S_p fits the separation.
   if (protective_distance(in, 1.0) <= in.separation_m) {
     out.alpha_cap = 1.0;
@@ -79,7 +81,7 @@ SeparationOutput SeparationMonitor::update(const SeparationInput& in) const {
     return out;
   }
   double lo = 0.0, hi = 1.0;
-  for (int i = 0; i < 30; ++i) {
+  for (int i = 0; i < 20; ++i) {  // α to 1e-6
     const double mid = 0.5 * (lo + hi);
     (protective_distance(in, mid) <= in.separation_m ? lo : hi) = mid;
   }
@@ -121,13 +123,16 @@ model::JointVector joints_of(const msg::ArmVector& v) {
 
 RetreatVerdict RetreatCheck::check(const SampledTrajectory& trajectory, double tau, double direction,
                                    std::span<const geometry::Capsule> humans, const perception::HeldObject* held,
-                                   double protective_m) {
+                                   double protective_m, const TrajectoryExecutor* executor) {
   RetreatVerdict v;
   if (!p_.enabled || !p_.retreat_enabled || trajectory.empty() || humans.empty() || direction == 0.0) return v;
   const double sign = direction > 0 ? 1.0 : -1.0;
   const double reaction = p_.reaction_time_s + p_.tick_s;
   // The trajectory time covered in the reaction time and the stop from scale α.
-  const auto horizon = [&](double alpha) { return alpha * reaction + stop_profile(alpha, p_.alpha).tau_advance; };
+  const auto horizon = [&](double alpha) {
+    const StopProfile stop = executor ? executor->stop_profile(sign * alpha) : stop_profile(alpha, p_.alpha);
+    return alpha * reaction + stop.tau_advance;
+  };
   const auto at = [&](double t) { return std::clamp(t, 0.0, trajectory.duration()); };
   msg::ArmVector q{}, qd{}, qdd{};
   // Rule 3: the largest α whose end-effector speed on the path ahead (as far as

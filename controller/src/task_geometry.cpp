@@ -30,8 +30,21 @@ Eigen::Isometry3d top_down(const Eigen::Vector3d& position, double yaw) {
   return pose;
 }
 
-Eigen::Vector3d grasp_point(const Eigen::Vector3d& centre, const TaskParameters& p) {
-  return centre + Eigen::Vector3d(0, 0, kAssumedObjectHeight / 2 - p.grasp_depth_m);
+double half_height(const msg::ObjectFacts& object) {
+  const Eigen::Matrix3d r = geometry::to_eigen(object.pose.orientation).toRotationMatrix();
+  const Eigen::Vector3d size = to_eigen(object.size);
+  if (static_cast<msg::ObjectShape>(object.shape) == msg::ObjectShape::Cylinder) {
+    const double az = std::abs(r(2, 2));
+    return az * 0.5 * size.z() + std::sqrt(std::max(0.0, 1.0 - az * az)) * size.x();
+  }
+  double half = 0.0;
+  for (int k = 0; k < 3; ++k) half += 0.5 * std::abs(r(2, k)) * size[k];
+  return half;
+}
+
+Eigen::Vector3d grasp_point(const msg::ObjectFacts& object, const TaskParameters& p) {
+  const double half = half_height(object);
+  return to_eigen(object.pose.position) + Eigen::Vector3d(0, 0, half - std::min(half, p.grasp_depth_m));
 }
 
 Eigen::Vector3d toward_robot(const Eigen::Vector3d& pelvis) {
@@ -39,20 +52,13 @@ Eigen::Vector3d toward_robot(const Eigen::Vector3d& pelvis) {
   return toward.norm() > 1e-6 ? toward.normalized() : Eigen::Vector3d(-1, 0, 0);
 }
 
-Eigen::Vector3d give_point(const msg::HumanFacts& human, const TaskParameters& p, double pelvis_height,
-                           double pull) {
-  const Eigen::Vector3d pelvis = to_eigen(human.pelvis);
-  Eigen::Vector3d point = pelvis + toward_robot(pelvis) * (p.handover_forward_m + pull);
-  point.z() = pelvis.z() - pelvis_height + p.handover_height_m;
-  return point;
-}
-
 std::optional<ReceivePose> receive_pose(const msg::ObjectFacts& object, const msg::HumanFacts& human,
-                                        const TaskParameters& p, const model::HumanDimensions& body,
-                                        const model::ArmKinematics& kinematics, const model::JointVector& q_command) {
+                                        const TaskParameters& p, const model::HumanDimensions& body, double hand_radius,
+                                        double protective_m, const model::ArmKinematics& kinematics,
+                                        const model::JointVector& q_command) {
   const Eigen::Vector3d pelvis = to_eigen(human.pelvis);
   const Eigen::Vector3d centre = to_eigen(object.pose.position);
-  const Eigen::Vector3d grasp = grasp_point(centre, p);
+  const Eigen::Vector3d grasp = grasp_point(object, p);
   int k = human.hands[0].holding == object.id ? 0 : human.hands[1].holding == object.id ? 1 : -1;
   if (k < 0)
     k = (to_eigen(human.hands[0].position) - centre).norm() < (to_eigen(human.hands[1].position) - centre).norm() ? 0
@@ -71,7 +77,7 @@ std::optional<ReceivePose> receive_pose(const msg::ObjectFacts& object, const ms
   const auto to_hand = [&](const Eigen::Vector3d& point) {
     const Eigen::Vector3d ab = fingertips - hand;
     const double t = std::clamp((point - hand).dot(ab) / std::max(1e-9, ab.squaredNorm()), 0.0, 1.0);
-    return (point - (hand + t * ab)).norm() - kHandRadius - p.receive_gripper_half_width_m;
+    return (point - (hand + t * ab)).norm() - hand_radius - p.receive_gripper_half_width_m;
   };
   const double side_offset = (centre - pelvis).dot(lateral);
   model::IkOptions options;
@@ -91,7 +97,7 @@ std::optional<ReceivePose> receive_pose(const msg::ObjectFacts& object, const ms
         double clearance = 1e9;
         for (const double along : {0.02, 0.0, -0.05, -0.10})
           clearance = std::min(clearance, to_hand(point + approach * along));
-        if (clearance < p.receive_clearance_m) continue;
+        if (clearance < protective_m + p.handover.clearance_m) continue;
         const auto pose = facing(point, approach);
         // Seeded from the rest posture: the same arm configuration however the arm
         // stands (a RECEIVE may begin away from rest, rest_skipped), so the retreat and

@@ -4,20 +4,26 @@
 
 namespace heed::controller {
 
+HandoverParameters HandoverParameters::from_config(const config::Config& c) {
+  HandoverParameters p;
+  p.grid_step_m = c.number("task.handover.grid_step_m");
+  p.clearance_m = c.number("task.handover.clearance_m");
+  p.candidates = c.integer("task.handover.candidates");
+  p.reach_band = c.number("task.handover.reach_band");
+  p.reach_threshold = c.number("costmap.reach.threshold");
+  p.visibility_threshold = c.number("costmap.visibility.threshold");
+  p.robot_reach_m = c.number("robot.reach_m");
+  return p;
+}
+
 TaskParameters TaskParameters::from_config(const config::Config& c) {
   TaskParameters p;
   p.pre_grasp_height_m = c.number("task.pick.pre_grasp_height_m");
   p.lift_height_m = c.number("task.pick.lift_height_m");
   p.grasp_depth_m = c.number("task.grasp_depth_m");
   p.above_place_m = c.number("task.place.above_m");
-  p.side_held_place_height_m = c.number("task.place.side_held_height_m");
-  p.handover_forward_m = c.number("task.give.forward_m");
-  p.handover_height_m = c.number("task.give.height_m");
-  p.handover_pull_m = c.number("task.give.pull_step_m");
-  p.handover_pull_max_m = c.number("task.give.pull_max_m");
   p.grasped_distance_m = c.number("task.give.grasped_distance_m");
   p.grasped_time_s = c.number("task.give.grasped_time_s");
-  p.receive_clearance_m = c.number("task.receive.clearance_m");
   p.receive_gripper_half_width_m = c.number("task.receive.gripper_half_width_m");
   p.receive_grasp_above_hand_m = c.number("task.receive.grasp_above_hand_m");
   p.receive_reach_margin_m = c.number("task.receive.reach_margin_m");
@@ -36,13 +42,13 @@ TaskParameters TaskParameters::from_config(const config::Config& c) {
   p.retry_period_s = c.number("task.retry_period_s");
   p.gripper_timeout_s = c.number("task.gripper_timeout_s");
   p.plan_retries = c.integer("task.plan_retries");
-  p.max_failures = c.integer("task.max_failures");
   p.person_at_arm_m = c.number("task.person_at_arm_m");
   p.rest_blocked_s = c.number("task.rest.blocked_s");
   p.max_rest_replans = c.integer("task.rest.max_replans");
   p.planner_timeout_s = c.number("planner.timeout_s");
   p.planner_grace_s = c.number("task.planner_grace_s");
   p.interaction_max_m = c.number("spaces.interaction_max_m");
+  p.handover = HandoverParameters::from_config(c);
   return p;
 }
 

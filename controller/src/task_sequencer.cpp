@@ -15,8 +15,6 @@ using geometry::to_eigen;
 using geometry::to_msg;
 using model::JointVector;
 
-double yaw_of(const msg::Quat& q) { return geometry::yaw_of(geometry::to_eigen(q)); }
-
 msg::PlanTask plan_task(msg::ExecutiveState s) {
   switch (s) {
     case msg::ExecutiveState::Pick: return msg::PlanTask::Pick;
@@ -45,22 +43,34 @@ void TaskOutput::clear() {
   executor_commands.clear();
   completed.clear();
   failures.clear();
+  failed_tasks.clear();
   task_switches = 0;
+  target_switches = 0;
 }
 
 TaskSequencer::TaskSequencer(const model::ArmKinematics& kinematics, const TaskParameters& parameters,
-                             const model::HumanModel& human)
+                             const model::HumanModel& human, std::shared_ptr<HandoverPlanner> handover)
     : kinematics_(kinematics),
       p_(parameters),
       pelvis_height_(human.pelvis_height()),
-      human_body_(human.dimensions()) {}
+      human_body_(human.dimensions()),
+      hand_radius_(human.compute(human.rest_posture()).capsule(model::HumanSegment::RightHand).radius),
+      handover_(std::move(handover)) {
+  if (!handover_) {
+    own_robot_ = std::make_unique<model::RobotModel>(model::RobotModel::load_default());
+    handover_ = std::make_shared<HandoverPlanner>(*own_robot_, kinematics_, SeparationMonitor(SeparationParameters{}),
+                                                  p_.handover, human);
+  }
+  handover_->set_parameters(p_.handover);
+}
+
+TaskSequencer::~TaskSequencer() = default;
 
 void TaskSequencer::reset() {
   task_ = Task{};
   pending_.reset();
   aborting_ = false;
   plan_result_.reset();
-  failure_counts_.clear();
 }
 
 void TaskSequencer::update(const TaskInput& in, TaskOutput& out) {
@@ -127,7 +137,8 @@ bool TaskSequencer::person_within(double d) const {
 // The point a GIVE or RECEIVE follows: the handover point or the offered object.
 std::optional<Eigen::Vector3d> TaskSequencer::follow_point() const {
   if (task_.state == msg::ExecutiveState::Give) {
-    if (const auto* h = human(task_.human)) return give_point(*h, p_, pelvis_height_);
+    // The handover point moves with the person (planned relative to the pelvis).
+    if (const auto* h = human(task_.human)) return to_eigen(h->pelvis) + task_.handover_offset;
     return std::nullopt;
   }
   if (task_.state == msg::ExecutiveState::Receive) {
@@ -136,15 +147,52 @@ std::optional<Eigen::Vector3d> TaskSequencer::follow_point() const {
   return std::nullopt;
 }
 
-// A tcp pose the arm can reach, first of `candidates` (after skipping `skip` reachable
-// ones, cycling: a plan to the first failed), else the first one.
-Eigen::Isometry3d TaskSequencer::first_reachable(const std::vector<Eigen::Isometry3d>& candidates, int skip) const {
-  const auto options = ik_options();
-  std::vector<const Eigen::Isometry3d*> reachable;
-  for (const auto& c : candidates)
-    if (kinematics_.solve_pose(c, to_eigen(in_->q_command), options).converged) reachable.push_back(&c);
-  if (reachable.empty()) return candidates.front();
-  return *reachable[static_cast<std::size_t>(skip) % reachable.size()];
+// Where the object PICK grasps goes next, for the planner to keep only the grasps
+// that can put it there: the handover point when the pick is for a person (the
+// executive names them), else the place target.
+std::optional<Eigen::Isometry3d> TaskSequencer::next_pose_of_pick() const {
+  if (const auto* h = task_.human.empty() ? nullptr : human(task_.human)) {
+    if (const auto point = handover_->point(*h, HandoverPlanner::chosen_hand(*h, task_.hand))) {
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.translation() = *point;
+      return pose;
+    }
+  }
+  if (const auto* t = target(task_.object)) return geometry::to_eigen(t->pose);
+  return std::nullopt;
+}
+
+// GIVE's way to the person: several handover poses where the chosen hand reaches
+// comfortably and the arm may stop (handover_pose.hpp), each a goal.
+void TaskSequencer::begin_give() {
+  const auto& joints = *in_->joints;
+  const auto* h = human(task_.human);
+  if (!h) return fail_task("human '" + task_.human + "' is not seen");
+  const auto* o = object(joints.gripper_holding ? joints.held_object : task_.object);
+  if (!o) return fail_task("object '" + task_.object + "' is not seen");
+  const JointVector q = to_eigen(in_->q_command);
+  const int hand = HandoverPlanner::chosen_hand(*h, task_.hand);
+  const Eigen::Isometry3d object_in_tcp = kinematics_.tcp_pose(q).inverse() * geometry::to_eigen(o->pose);
+  const auto candidates = handover_->give(*h, hand, *o, object_in_tcp, q);
+  if (candidates.empty()) {
+    // The person is out of the arm's reach, or too near to stop beside (walking up):
+    // try again every retry period; the executive aborts if they leave.
+    task_.phase = Phase::Ready;
+    task_.phase_start_s = in_->now_s;
+    return;
+  }
+  std::vector<JointVector> goals;
+  for (const auto& c : candidates) goals.push_back(c.q);
+  const auto& best = candidates.front();
+  char detail[200];
+  std::snprintf(detail, sizeof detail,
+                "%s hand, object at (%.2f, %.2f, %.2f), reach cost %.2f, separation %.2f m (S_p %.2f m), %zu goals",
+                hand == 0 ? "left" : "right", best.point.x(), best.point.y(), best.point.z(), best.reach_cost,
+                best.separation_m, best.protective_m, candidates.size());
+  emit(msg::EventLevel::Info, "handover_pose", detail);
+  task_.handover_offset = best.point - to_eigen(h->pelvis);
+  task_.planned_hand_index = hand;
+  request_plan(std::span<const JointVector>(goals), &best.tcp);
 }
 
 // The tcp pose of the current task's MovePose step `index`, or the reason there is none.
@@ -170,69 +218,35 @@ std::optional<Eigen::Isometry3d> TaskSequencer::pose_for_step(std::size_t index,
         pose.translation() += back * p_.receive_retreat_m + Eigen::Vector3d(0, 0, 0.05);
         return pose;
       }
-      if (nth >= 2) {  // lift straight up from where the tcp is
-        return top_down(tcp.translation() + Eigen::Vector3d(0, 0, p_.lift_height_m),
-                        std::atan2(tcp.linear()(1, 0), tcp.linear()(0, 0)));
-      }
-      const Eigen::Vector3d grasp = grasp_point(to_eigen(o->pose.position), p_);
-      const double yaw = yaw_of(o->pose.orientation);
-      if (task_.state == msg::ExecutiveState::Receive) {
-        why = "no pre-receive pose";  // begin_step asks receive_pose() itself
-        return std::nullopt;
-      }
-      return top_down(nth == 0 ? grasp + Eigen::Vector3d(0, 0, p_.pre_grasp_height_m) : grasp, yaw);
-    }
-    case msg::ExecutiveState::Place: {
-      const auto* t = target(task_.object);
-      if (!t) {
-        why = "no place target";
-        return std::nullopt;
-      }
-      const Eigen::Vector3d p = to_eigen(t->pose.position);
-      // An object received from a person is held from the side (RECEIVE's side
-      // grasp, fingers horizontal): it is placed upright with the approach kept
-      // horizontal, pointing away from the base, and lowered further (it hangs
-      // below the tcp); turned top-down it would lie across the fingers.
-      if (tcp.linear().col(2).z() > -0.5) {
-        Eigen::Vector3d out(p.x(), p.y(), 0.0);
-        out = out.norm() > 1e-6 ? out.normalized() : Eigen::Vector3d::UnitX();
-        const Eigen::Vector3d across = Eigen::Vector3d::UnitZ().cross(out);
-        if (nth <= 1) {
-          // The first approach the arm reaches: over the target toward the base
-          // (the wrist beyond it), across, or away from the base.
-          const Eigen::Vector3d at = p + Eigen::Vector3d(0, 0, nth == 0 ? p_.above_place_m : p_.side_held_place_height_m);
-          std::vector<Eigen::Isometry3d> candidates;
-          for (const Eigen::Vector3d& a :
-               {Eigen::Vector3d(-out), Eigen::Vector3d(across), Eigen::Vector3d(-across), Eigen::Vector3d(out)})
-            candidates.push_back(facing(at, a));
-          if (nth == 1) {
-            // Keep the approach of the first place pose (the arm only goes down).
-            const Eigen::Vector3d a = tcp.linear().col(2);
-            candidates.insert(candidates.begin(), facing(at, Eigen::Vector3d(a.x(), a.y(), 0.0)));
-          }
-          return first_reachable(candidates, task_.plan_failures);
-        }
+      if (nth >= 2) {  // lift straight up from where the tcp is, the grasp kept
         Eigen::Isometry3d up = tcp;
-        up.translation() += Eigen::Vector3d(0, 0, p_.above_place_m * 0.5);
+        up.translation().z() += p_.lift_height_m;
         return up;
       }
-      if (nth == 0) return top_down(p + Eigen::Vector3d(0, 0, p_.above_place_m), 0.0);
-      if (nth == 1) return top_down(p + Eigen::Vector3d(0, 0, p_.above_place_m * 0.5), 0.0);
-      return top_down(tcp.translation() + Eigen::Vector3d(0, 0, p_.above_place_m * 0.5), 0.0);
-    }
-    case msg::ExecutiveState::Give: {
-      const auto* h = human(task_.human);
-      if (!h) {
-        why = "human '" + task_.human + "' is not seen";
+      if (task_.state == msg::ExecutiveState::Receive || nth == 0) {
+        // begin_step asks receive_pose() itself; PICK's pre-grasp is the planner's.
+        why = nth == 0 ? "the pre-grasp is the planner's" : "no pre-receive pose";
         return std::nullopt;
       }
-      // The object's centre at the handover point: the tcp holds it grasp_depth_m
-      // below its top.
-      const double yaw = std::atan2(tcp.linear()(1, 0), tcp.linear()(0, 0));
-      std::vector<Eigen::Isometry3d> candidates;
-      for (double pull = 0.0; pull <= p_.handover_pull_max_m + 1e-9; pull += p_.handover_pull_m)
-        candidates.push_back(top_down(grasp_point(give_point(*h, p_, pelvis_height_, pull), p_), yaw));
-      return first_reachable(candidates);
+      // From the pre-grasp the planner chose, straight along its approach (the tcp's z).
+      Eigen::Isometry3d grasp = tcp;
+      grasp.translation() += tcp.linear().col(2) * p_.pre_grasp_height_m;
+      return grasp;
+    }
+    case msg::ExecutiveState::Place: {
+      if (nth == 0) {
+        why = "the pre-place pose is the planner's";
+        return std::nullopt;
+      }
+      // From the pre-place pose the planner chose, straight down to the release, and
+      // back up after it, the grasp kept. A descent whose goal collides (the object
+      // sits lower in the gripper than when the place pose was chosen) is planned
+      // again shorter, by an equal share each time, over the plan retries.
+      Eigen::Isometry3d pose = tcp;
+      const double share = 1.0 - static_cast<double>(std::min(task_.plan_failures, p_.plan_retries)) /
+                                     static_cast<double>(p_.plan_retries + 1);
+      pose.translation().z() += nth == 1 ? -p_.above_place_m * share : p_.above_place_m;
+      return pose;
     }
     default: why = "no task"; return std::nullopt;
   }
@@ -260,16 +274,11 @@ void TaskSequencer::gripper(msg::GripperAction action) {
 
 // The executor forgets its trajectory and holds the commanded position.
 void TaskSequencer::clear_executor() { out_->executor_commands.push_back({ExecutorCommand::Kind::Clear, {}}); }
+void TaskSequencer::stop_executor_smoothly() {
+  out_->executor_commands.push_back({ExecutorCommand::Kind::StopSmoothly, {}});
+}
 
 // --- starting, advancing and ending tasks ----------------------------------------
-
-int& TaskSequencer::failures_of(const ExecutiveOutput& e) {
-  const std::string key = std::string(msg::state_name(e.state)) + " " + e.human + " " + e.object;
-  for (auto& [k, n] : failure_counts_)
-    if (k == key) return n;
-  failure_counts_.emplace_back(key, 0);
-  return failure_counts_.back().second;
-}
 
 void TaskSequencer::handle_command(const ExecutiveOutput& e) {
   switch (e.command) {
@@ -277,22 +286,28 @@ void TaskSequencer::handle_command(const ExecutiveOutput& e) {
     case Command::StartTask:
     case Command::Replan:
       if (e.command == Command::Replan && handover(e.state)) {
-        // Only the hand changed (two hands at rest cost the same, and noise flips the
-        // choice): the handover point is in front of the person, whichever hand
-        // takes it, so the motion goes on.
+        // Only the hand changed: the task goes on with it (GIVE's way to the person
+        // is planned again for that hand's reach, see advance_task).
         if (pending_ && pending_->state == e.state && pending_->human == e.human && pending_->object == e.object) {
           pending_->hand = e.hand;
+          ++out_->target_switches;
+          emit(msg::EventLevel::Info, "target_switch", std::string(e.reason_text()));
           return;
         }
         if (!pending_ && task_.active() && e.state == task_.state && e.human == task_.human &&
             e.object == task_.object) {
           task_.hand = e.hand;
+          ++out_->target_switches;
+          emit(msg::EventLevel::Info, "target_switch", std::string(e.reason_text()));
           return;
         }
       }
       if (e.command == Command::Replan) {
-        ++out_->task_switches;
-        emit(msg::EventLevel::Info, "task_switch", std::string(e.reason_text()));
+        // The same task for another object, human or hand is a target switch; a
+        // switch of task or an abort-and-reselect is a task switch.
+        const bool retarget = e.ended == TaskOutcome::Running;
+        ++(retarget ? out_->target_switches : out_->task_switches);
+        emit(msg::EventLevel::Info, retarget ? "target_switch" : "task_switch", std::string(e.reason_text()));
       }
       pending_ = e;
       // A tail (lift, retreat) finishes first; any other motion decelerates first.
@@ -318,10 +333,6 @@ void TaskSequencer::start_task(const ExecutiveOutput& e) {
   task_.human = e.human;
   task_.object = e.object;
   task_.hand = e.hand;
-  if (failures_of(e) >= p_.max_failures) {
-    task_.state = msg::ExecutiveState::Idle;  // given up: stay still
-    return;
-  }
   using K = StepKind;
   switch (e.state) {
     case msg::ExecutiveState::Pick:
@@ -356,6 +367,10 @@ void TaskSequencer::start_task(const ExecutiveOutput& e) {
   emit(msg::EventLevel::Info, "task_start",
        std::string(msg::state_name(e.state)) + " human=" + e.human + " object=" + e.object +
            (e.reason_text().empty() ? "" : " (" + std::string(e.reason_text()) + ")"));
+  if (e.retry > 0)
+    emit(msg::EventLevel::Info, "task_retry",
+         std::string(msg::state_name(e.state)) + " human=" + e.human + " object=" + e.object + " after " +
+             std::to_string(e.retry) + " failure" + (e.retry == 1 ? "" : "s"));
   begin_step();
 }
 
@@ -384,11 +399,7 @@ void TaskSequencer::fail_task(const std::string& why) {
   const std::string what = std::string(msg::state_name(task_.state)) + " " + task_.object + ": " + why;
   emit(msg::EventLevel::Error, "task_failed", what);
   out_->failures.push_back(what);
-  ExecutiveOutput e;
-  e.state = task_.state;
-  e.human = task_.human;
-  e.object = task_.object;
-  ++failures_of(e);
+  out_->failed_tasks.push_back({task_.state, task_.human, task_.object, why});
   task_ = Task{};
 }
 
@@ -405,6 +416,10 @@ void TaskSequencer::next_step() {
 }
 
 void TaskSequencer::request_plan(const JointVector& goal, const Eigen::Isometry3d* pose) {
+  request_plan(std::span<const JointVector>(&goal, 1), pose);
+}
+
+void TaskSequencer::request_plan(std::span<const JointVector> goals, const Eigen::Isometry3d* pose) {
   const msg::SpatialFacts& facts = *in_->facts;
   const msg::JointState& joints = *in_->joints;
   msg::PlanRequest r;
@@ -415,7 +430,7 @@ void TaskSequencer::request_plan(const JointVector& goal, const Eigen::Isometry3
   r.task = after_release || task_.steps[task_.index].kind == StepKind::MoveRest ? msg::PlanTask::Retreat
                                                                                 : plan_task(task_.state);
   r.start = in_->q_command;
-  r.goals.push_back(to_msg(goal));
+  for (const auto& goal : goals) r.goals.push_back(to_msg(goal));
   if (pose) {
     r.target.position = {pose->translation().x(), pose->translation().y(), pose->translation().z()};
     const Eigen::Quaterniond q(pose->linear());
@@ -449,7 +464,9 @@ void TaskSequencer::begin_step() {
         const auto* person = human(task_.human);
         const bool standing = person && to_eigen(person->pelvis_velocity).norm() < p_.receive_standing_mps;
         const auto present =
-            standing ? receive_pose(*o, *person, p_, human_body_, kinematics_, to_eigen(in_->q_command)) : std::nullopt;
+            standing ? receive_pose(*o, *person, p_, human_body_, hand_radius_, handover_->protective_distance(), kinematics_,
+                                   to_eigen(in_->q_command))
+                     : std::nullopt;
         if (!present) {
           // No pose yet outside the protective distance and within both arms' reach
           // (the person is walking up): try again every retry period; the executive
@@ -466,6 +483,25 @@ void TaskSequencer::begin_step() {
         request_plan(present->q, &present->pose);
         return;
       }
+      if (task_.state == msg::ExecutiveState::Give && !step.tail) return begin_give();
+      const bool first_move = std::none_of(task_.steps.begin(), task_.steps.begin() + static_cast<std::ptrdiff_t>(task_.index),
+                                           [](const Step& s) { return s.kind == StepKind::MovePose; });
+      if (first_move && task_.state == msg::ExecutiveState::Pick) {
+        // The planner chooses the grasp (task_goals.hpp): the request names the object
+        // and where it goes next.
+        if (!object(task_.object)) return fail_task("object '" + task_.object + "' is not seen");
+        const auto next = next_pose_of_pick();
+        request_plan(std::span<const JointVector>(), next ? &*next : nullptr);
+        return;
+      }
+      if (first_move && task_.state == msg::ExecutiveState::Place) {
+        // The planner chooses the place pose inside the target, or on the table.
+        const auto* t = target(task_.object);
+        if (!t) return fail_task("no place target");
+        const Eigen::Isometry3d at = geometry::to_eigen(t->pose);
+        request_plan(std::span<const JointVector>(), &at);
+        return;
+      }
       std::string why;
       const auto pose = pose_for_step(task_.index, why);
       if (!pose) return fail_task(why);
@@ -473,7 +509,9 @@ void TaskSequencer::begin_step() {
       // After a failed plan (e.g. a goal that collides), the IK is seeded from the rest
       // posture: a task begun away from rest (rest_skipped) may otherwise land on an
       // arm configuration that reaches the pose through the basket or the table.
-      const JointVector seed = task_.plan_failures > 0 ? kinematics_.rest_posture() : to_eigen(in_->q_command);
+      const bool descent = task_.state == msg::ExecutiveState::Place && !step.tail;  // from the planner's pre-place
+      const JointVector seed =
+          task_.plan_failures > 0 && !descent ? kinematics_.rest_posture() : to_eigen(in_->q_command);
       auto ik = kinematics_.solve_pose(*pose, seed, options);
       if (!ik.converged && task_.plan_failures > 0) ik = kinematics_.solve_pose(*pose, to_eigen(in_->q_command), options);
       if (!ik.converged && handover(task_.state) && !step.tail) {
@@ -538,13 +576,28 @@ void TaskSequencer::advance_task(const ExecutorOutput& motion, const TaskSeparat
             // moment (a hand that has just taken or given the object): wait for it
             // to draw back, then plan again.
             ++task_.plan_failures;
+            emit(msg::EventLevel::Info, "plan_retry",
+                 std::string(msg::state_name(task_.state)) + " step " + std::to_string(task_.index) +
+                     ": waiting a retry period (a person at the arm or the handover): " + r.reason);
             task_.phase = Phase::Ready;
             task_.phase_start_s = now_s;
             return;
           }
           if (++task_.plan_failures > p_.plan_retries + (with_human || person_at_arm ? p_.handover_plan_retries : 0))
             return fail_task("planning failed: " + r.reason);
-          begin_step();  // try again from where we are
+          emit(msg::EventLevel::Info, "plan_retry",
+               std::string(msg::state_name(task_.state)) + " step " + std::to_string(task_.index) + ": the next candidate, " +
+                   std::to_string(task_.plan_failures) + " of " + std::to_string(p_.plan_retries) + ": " + r.reason);
+          begin_step();  // try again from where we are, with the next candidate
+          return;
+        }
+        // A start that collided is left along the way out of contact (the planner's
+        // note says how deep it was): a recovery, logged as such.
+        if (!r.reason.empty()) emit(msg::EventLevel::Info, "start_escape", r.reason);
+        if (r.trajectory.size() == 1) {
+          // The arm is at the goal already (a step tried again from where the last
+          // attempt left it): nothing to move, the step is done.
+          next_step();
           return;
         }
         std::string why;
@@ -572,7 +625,7 @@ void TaskSequencer::advance_task(const ExecutorOutput& motion, const TaskSeparat
         // slows the last centimetres, and stops the arm for a hand that comes
         // close): it is presented where it is.
         if (hand_at_object(human(task_.human))) {
-          clear_executor();  // while the arm moves
+          stop_executor_smoothly();  // the arm moves: it comes to rest within its limits
           next_step();
           return;
         }
@@ -581,12 +634,19 @@ void TaskSequencer::advance_task(const ExecutorOutput& motion, const TaskSeparat
         // The person brings the object to the gripper before the arm stopped (the
         // monitor slows the last centimetres): it is presented where it is.
         if (const auto* o = object(task_.object)) {
-          if ((grasp_point(to_eigen(o->pose.position), p_) - tcp).norm() < p_.receive_arrived_m) {
-            clear_executor();  // while the arm moves
+          if ((grasp_point(*o, p_) - tcp).norm() < p_.receive_arrived_m) {
+            stop_executor_smoothly();  // the arm moves: it comes to rest within its limits
             next_step();
             return;
           }
         }
+      }
+      if (!step.tail && task_.state == msg::ExecutiveState::Give && task_.hand >= 0 &&
+          task_.planned_hand_index >= 0 && task_.hand != task_.planned_hand_index) {
+        // The executive chose the other hand: the handover point is that arm's.
+        aborting_ = true;
+        restart_step_ = true;
+        return;
       }
       if (!step.tail && handover(task_.state)) {
         const auto point = follow_point();
@@ -663,7 +723,7 @@ void TaskSequencer::advance_task(const ExecutorOutput& motion, const TaskSeparat
         bool in = false;
         if (o && open) {
           const Eigen::Vector3d tcp = kinematics_.tcp_pose(to_eigen(in_->q_command)).translation();
-          in = (grasp_point(to_eigen(o->pose.position), p_) - tcp).norm() < p_.in_gripper_tolerance_m;
+          in = (grasp_point(*o, p_) - tcp).norm() < p_.in_gripper_tolerance_m;
         }
         if (!in) {
           task_.grasped_since_s = -1;

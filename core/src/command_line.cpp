@@ -15,6 +15,11 @@ void format(CLI::App& app) {
   app.allow_extras(false);
 }
 
+void format_commands(CLI::App& app) {
+  format(app);
+  app.require_subcommand(1);
+}
+
 std::optional<int> parse(CLI::App& app, int argc, const char* const* argv) {
   try {
     app.parse(argc, argv);
@@ -52,6 +57,12 @@ CLI::Validator bound(double min, bool strict) {
 
 CLI::Validator at_least(double min) { return bound(min, false); }
 CLI::Validator above(double min) { return bound(min, true); }
+
+void add_config_options(CLI::App& app, std::string& config_file, std::vector<std::string>& sets,
+                        const std::string& set_help) {
+  app.add_option("--config", config_file, "parameter file (default: config/heed.json)")->type_name("FILE");
+  app.add_option("--set", sets, set_help)->type_name("KEY=VALUE")->allow_extra_args(false);
+}
 
 int usage_error(const CLI::App& app, const std::string& message) {
   std::fprintf(stderr, "%s: %s\n(%s --help lists the options)\n", app.get_name().c_str(), message.c_str(),

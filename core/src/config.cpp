@@ -51,39 +51,39 @@ std::string expected_text(const ParamSpec& spec) {
   return "";
 }
 
-// Returns the error, or nothing when `value` fits `spec`.
-std::optional<std::string> check(const ParamSpec& spec, const json& value, std::string_view origin) {
+// The error when `value` does not fit `spec`.
+Status check(const ParamSpec& spec, const json& value, std::string_view origin) {
   // dump() with replacement: a bare string from `set` may hold invalid UTF-8 (found by fuzzing).
-  const auto bad = [&] {
-    return describe_error(origin, spec.key, value.dump(-1, ' ', false, json::error_handler_t::replace),
-                          expected_text(spec));
+  const auto bad = [&]() -> Status {
+    return Error{describe_error(origin, spec.key, value.dump(-1, ' ', false, json::error_handler_t::replace),
+                                expected_text(spec))};
   };
   switch (spec.type) {
     case ParamType::Number: {
       if (!value.is_number()) return bad();
       const double v = value.get<double>();
       if (!std::isfinite(v) || v < spec.min || v > spec.max) return bad();
-      return std::nullopt;
+      return {};
     }
     case ParamType::Integer: {
       if (!value.is_number_integer() && !(value.is_number_float() && std::floor(value.get<double>()) == value.get<double>()))
         return bad();
       const double v = value.get<double>();
       if (v < spec.min || v > spec.max) return bad();
-      return std::nullopt;
+      return {};
     }
     case ParamType::Boolean:
       if (!value.is_boolean()) return bad();
-      return std::nullopt;
+      return {};
     case ParamType::String:
       if (!value.is_string()) return bad();
       try {
         (void)value.dump();  // invalid UTF-8 would make every later dump() throw
       } catch (const json::type_error&) {
-        return describe_error(origin, spec.key, value.dump(-1, ' ', false, json::error_handler_t::replace),
-                              "expected valid UTF-8 text");
+        return Error{describe_error(origin, spec.key, value.dump(-1, ' ', false, json::error_handler_t::replace),
+                                    "expected valid UTF-8 text")};
       }
-      return std::nullopt;
+      return {};
   }
   return bad();
 }
@@ -165,7 +165,7 @@ Config Config::parse(std::string_view text, std::string_view origin) {
     const auto ptr = pointer_of(spec.key);
     if (!j.contains(ptr))
       throw ConfigError(describe_error(origin, spec.key, "", "missing; " + expected_text(spec)));
-    if (auto err = check(spec, j.at(ptr), origin)) throw ConfigError(*err);
+    if (auto s = check(spec, j.at(ptr), origin); !s) throw ConfigError(s.message());
   }
   if (j.at(pointer_of("attention.period_min")).get<int>() > j.at(pointer_of("attention.period_max")).get<int>())
     throw ConfigError(describe_error(origin, "attention.period_min", j.at(pointer_of("attention.period_min")).dump(),
@@ -180,6 +180,18 @@ Config Config::load(const std::filesystem::path& file) { return parse(read_file(
 
 Config Config::load_default() { return load(default_config_path()); }
 
+Result<Config> load_with_sets(const std::filesystem::path& file, const std::vector<std::string>& sets) {
+  Config config;
+  try {
+    config = file.empty() ? Config::load_default() : Config::load(file);
+  } catch (const ConfigError& e) {
+    return Error{e.what()};
+  }
+  for (const auto& s : sets)
+    if (auto set = config.set(s); !set) return Error{"--set " + s + ": " + set.message()};
+  return config;
+}
+
 void Config::apply_overrides(const std::filesystem::path& file) {
   const std::string origin = file.string();
   json j = parse_text(read_file(file), origin);
@@ -190,24 +202,24 @@ void Config::apply_overrides(const std::filesystem::path& file) {
   for (const auto& [key, value] : found) {
     const ParamSpec* spec = find_spec(key);
     if (!spec) throw ConfigError(describe_error(origin, key, "", "unknown parameter"));
-    if (auto err = check(*spec, *value, origin)) throw ConfigError(*err);
+    if (auto s = check(*spec, *value, origin); !s) throw ConfigError(s.message());
     candidate[pointer_of(key)] = *value;
   }
   impl_->values = std::move(candidate);
 }
 
-std::optional<std::string> Config::set(std::string_view key, const json& value) {
+Status Config::set(std::string_view key, const json& value) {
   const ParamSpec* spec = find_spec(key);
-  if (!spec) return describe_error("set", key, "", "unknown parameter");
-  if (auto err = check(*spec, value, "set")) return err;
+  if (!spec) return Error{describe_error("set", key, "", "unknown parameter")};
+  if (auto s = check(*spec, value, "set"); !s) return s;
   impl_->values[pointer_of(key)] = value;
-  return std::nullopt;
+  return {};
 }
 
-std::optional<std::string> Config::set(std::string_view assignment) {
+Status Config::set(std::string_view assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string_view::npos || eq == 0)
-    return describe_error("set", assignment, "", "expected key=value");
+    return Error{describe_error("set", assignment, "", "expected key=value")};
   const auto key = assignment.substr(0, eq);
   const auto text = assignment.substr(eq + 1);
   json value = json::parse(text.begin(), text.end(), nullptr, false);

@@ -50,18 +50,21 @@ HEED_FIELDS(GripperCommand, X(stamp_ns) X(action) X(source))
 HEED_FIELDS(HumanJoint, X(name) X(position))
 HEED_FIELDS(HumanTruth, X(id) X(pelvis) X(pelvis_velocity) X(head) X(gaze) X(hands)
             X(hand_velocity) X(hand_holding) X(joints))
-HEED_FIELDS(ObjectTruth, X(id) X(shape) X(size) X(pose) X(velocity) X(holder))
+HEED_FIELDS(ObjectTruth, X(id) X(shape) X(size) X(pose) X(velocity) X(holder) X(mass))
 HEED_FIELDS(FixtureTruth, X(id) X(kind) X(pose) X(size))
-HEED_FIELDS(WorldTruth, X(stamp_ns) X(scenario) X(humans) X(objects) X(fixtures) X(robot_links))
+HEED_FIELDS(ContactTruth, X(human) X(segment) X(robot_link) X(object) X(position) X(normal) X(depth)
+            X(segment_radius) X(human_velocity) X(began_ns))
+HEED_FIELDS(WorldTruth, X(stamp_ns) X(scenario) X(humans) X(objects) X(fixtures) X(robot_links) X(contacts))
 HEED_FIELDS(HumanSkeleton, X(stamp_ns) X(id) X(tracked) X(joints) X(gaze))
 HEED_FIELDS(ObjectPose, X(stamp_ns) X(id) X(visible) X(pose) X(shape) X(size))
 HEED_FIELDS(HandFacts, X(position) X(velocity) X(reach_cost) X(distance_to_ee) X(holding))
-HEED_FIELDS(HumanFacts, X(id) X(tracked) X(pelvis) X(pelvis_velocity) X(distance_robot_pelvis)
+HEED_FIELDS(HumanFacts, X(id) X(tracked) X(last_seen_ns) X(pelvis) X(pelvis_velocity) X(distance_robot_pelvis)
             X(distance_human_robot) X(visibility_of_robot) X(gaze) X(hands))
 HEED_FIELDS(ObjectFacts, X(id) X(visible) X(pose) X(shape) X(size) X(velocity) X(distance_to_gripper)
             X(robot_reach_cost) X(holder))
 HEED_FIELDS(TargetFacts, X(id) X(pose) X(distance_to_gripper) X(robot_reach_cost))
-HEED_FIELDS(SpatialFacts, X(stamp_ns) X(humans) X(objects) X(targets) X(gripper) X(held_object)
+HEED_FIELDS(FixtureFacts, X(id) X(kind) X(pose) X(size))
+HEED_FIELDS(SpatialFacts, X(stamp_ns) X(humans) X(objects) X(targets) X(fixtures) X(gripper) X(held_object)
             X(end_effector) X(end_effector_velocity))
 HEED_FIELDS(BehaviourState, X(period) X(counter) X(activated) X(released) X(enabled) X(alpha)
             X(target_human) X(target_object) X(target_hand))
@@ -79,6 +82,7 @@ HEED_FIELDS(ScenarioStatus, X(stamp_ns) X(scenario) X(state) X(last_command_id)
 HEED_FIELDS(TwinDivergence, X(stamp_ns) X(joint_error) X(max_joint_error) X(end_effector_error)
             X(predicted_min_separation) X(actual_min_separation) X(horizon_s) X(predicted_links))
 HEED_FIELDS(Event, X(stamp_ns) X(source) X(level) X(kind) X(detail))
+HEED_FIELDS(SafetyScan, X(stamp_ns) X(origin) X(angle_min) X(angle_increment) X(range_max) X(ranges))
 // clang-format on
 #undef X
 #undef HEED_FIELDS
@@ -202,8 +206,9 @@ struct CodecTable {
     HEED_CODEC(ScenarioStatus);
     HEED_CODEC(TwinDivergence);
     HEED_CODEC(Event);
+    HEED_CODEC(SafetyScan);
 #undef HEED_CODEC
-    static_assert(kTopicCount == 17, "a topic was added: add its codec here and its IDL type");
+    static_assert(kTopicCount == 18, "a topic was added: add its codec here and its IDL type");
   }
 };
 

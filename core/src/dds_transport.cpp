@@ -192,6 +192,7 @@ struct DdsTransport::Impl {
   dds_entity_t waitset = 0;
   dds_guid_t participant_guid{};
   bool lockstep = false;
+  double writer_lease_s = 0.0;  // DdsOptions::liveliness_lease_s
   std::string node_name;
   std::array<dds_entity_t, kTopicCount> topics{};
   std::map<int, std::shared_ptr<ReaderSlot>> readers;
@@ -251,7 +252,7 @@ struct DdsTransport::Impl {
     if (!lockstep && deadline > 0) dds_qset_deadline(q.get(), to_duration(deadline));
     // Writers offer their lease; readers request an infinite one unless told, so they
     // match every writer and still hear of each writer's liveliness.
-    const double lease = writer ? o.liveliness_lease_s.value_or(p.liveliness_lease_s)
+    const double lease = writer ? o.liveliness_lease_s.value_or(p.liveliness_lease_s > 0 ? p.liveliness_lease_s : writer_lease_s)
                                 : o.liveliness_lease_s.value_or(0.0);
     if (lease > 0) dds_qset_liveliness(q.get(), DDS_LIVELINESS_AUTOMATIC, to_duration(lease));
     dds_qset_ignorelocal(q.get(), DDS_IGNORELOCAL_PARTICIPANT);
@@ -390,6 +391,7 @@ DdsTransport::DdsTransport(DdsOptions options) : options_(std::move(options)), i
   if (options_.config_file.empty()) options_.config_file = config::data_root() / "deploy/dds/loopback.xml";
   impl_->domain_id = options_.domain_id;
   impl_->lockstep = options_.lockstep;
+  impl_->writer_lease_s = options_.liveliness_lease_s;
   impl_->node_name = options_.node_name;
   const auto lease = DomainRegistry::instance().acquire(options_.domain_id, options_.config_file);
   impl_->applied_config = lease.config;
@@ -569,6 +571,7 @@ DdsOptions dds_options_from_config(std::string node_name, const config::Config& 
   DdsOptions o;
   o.node_name = std::move(node_name);
   o.domain_id = config.integer("transport.domain_id");
+  o.liveliness_lease_s = config.number("transport.liveliness_lease_s");
   if (!config_file.empty()) {
     o.config_file = config_file;
   } else {

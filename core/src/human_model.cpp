@@ -75,28 +75,23 @@ struct ArmChain {
 void arm_chain(const HumanDimensions& d, Side side, const HumanArmVector& q, const Eigen::Matrix3d& r0, ArmChain& c) {
   Eigen::Matrix3d r = r0;
   const Eigen::Vector3d down(0, 0, -1);
-  for (int i = 0; i < 3; ++i) {
-    const Eigen::Vector3d a = arm_axis(side, i);
-    c.axis[static_cast<std::size_t>(i)] = r * a;
-    c.origin[static_cast<std::size_t>(i)].setZero();
-    r = r * rot(a, q[i]);
-  }
+  // Joints first..last-1 turn at `at` (shoulder, elbow, wrist), each about its axis in
+  // the frame the joints before it leave.
+  auto joints = [&](int first, int last, const Eigen::Vector3d& at) {
+    for (int i = first; i < last; ++i) {
+      const Eigen::Vector3d a = arm_axis(side, i);
+      c.axis[static_cast<std::size_t>(i)] = r * a;
+      c.origin[static_cast<std::size_t>(i)] = at;
+      r = r * rot(a, q[i]);
+    }
+  };
+  joints(0, 3, Eigen::Vector3d::Zero());
   c.elbow = r * (down * d.upper_arm);
   c.upper_arm_com = d.upper_arm_com_fraction * c.elbow;
-  for (int i = 3; i < 5; ++i) {
-    const Eigen::Vector3d a = arm_axis(side, i);
-    c.axis[static_cast<std::size_t>(i)] = r * a;
-    c.origin[static_cast<std::size_t>(i)] = c.elbow;
-    r = r * rot(a, q[i]);
-  }
+  joints(3, 5, c.elbow);
   c.wrist = c.elbow + r * (down * d.forearm);
   c.forearm_com = c.elbow + d.forearm_com_fraction * (c.wrist - c.elbow);
-  for (int i = 5; i < 7; ++i) {
-    const Eigen::Vector3d a = arm_axis(side, i);
-    c.axis[static_cast<std::size_t>(i)] = r * a;
-    c.origin[static_cast<std::size_t>(i)] = c.wrist;
-    r = r * rot(a, q[i]);
-  }
+  joints(5, 7, c.wrist);
   c.hand = c.wrist + r * (down * d.grasp);
   c.fingertips = c.wrist + r * (down * d.hand);
   c.hand_rotation = r;

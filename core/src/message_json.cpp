@@ -99,20 +99,24 @@ HEED_DESCRIBE(GripperCommand, F(stamp_ns), F(action), F(source));
 HEED_DESCRIBE(HumanJoint, F(name), F(position));
 HEED_DESCRIBE(HumanTruth, F(id), F(pelvis), F(pelvis_velocity), F(head), F(gaze), F(hands),
               F(hand_velocity), F(hand_holding), F(joints));
-HEED_DESCRIBE(ObjectTruth, F(id), F(shape), F(size), F(pose), F(velocity), F(holder));
+HEED_DESCRIBE(ObjectTruth, F(id), F(shape), F(size), F(pose), F(velocity), F(holder), F(mass));
 HEED_DESCRIBE(FixtureTruth, F(id), F(kind), F(pose), F(size));
+HEED_DESCRIBE(ContactTruth, F(human), F(segment), F(robot_link), F(object), F(position), F(normal), F(depth),
+              F(segment_radius),
+              F(human_velocity), F(began_ns));
 HEED_DESCRIBE(WorldTruth, F(stamp_ns), F(scenario), F(humans), F(objects), F(fixtures),
-              F(robot_links));
+              F(robot_links), F(contacts));
 HEED_DESCRIBE(HumanSkeleton, F(stamp_ns), F(id), F(tracked), F(joints), F(gaze));
 HEED_DESCRIBE(ObjectPose, F(stamp_ns), F(id), F(visible), F(pose), F(shape), F(size));
 HEED_DESCRIBE(HandFacts, F(position), F(velocity), F(reach_cost), F(distance_to_ee), F(holding));
-HEED_DESCRIBE(HumanFacts, F(id), F(tracked), F(pelvis), F(pelvis_velocity),
+HEED_DESCRIBE(HumanFacts, F(id), F(tracked), F(last_seen_ns), F(pelvis), F(pelvis_velocity),
               F(distance_robot_pelvis), F(distance_human_robot), F(visibility_of_robot), F(gaze),
               F(hands));
 HEED_DESCRIBE(ObjectFacts, F(id), F(visible), F(pose), F(shape), F(size), F(velocity), F(distance_to_gripper),
               F(robot_reach_cost), F(holder));
 HEED_DESCRIBE(TargetFacts, F(id), F(pose), F(distance_to_gripper), F(robot_reach_cost));
-HEED_DESCRIBE(SpatialFacts, F(stamp_ns), F(humans), F(objects), F(targets), F(gripper),
+HEED_DESCRIBE(FixtureFacts, F(id), F(kind), F(pose), F(size));
+HEED_DESCRIBE(SpatialFacts, F(stamp_ns), F(humans), F(objects), F(targets), F(fixtures), F(gripper),
               F(held_object), F(end_effector), F(end_effector_velocity));
 HEED_DESCRIBE(BehaviourState, F(period), F(counter), F(activated), F(released), F(enabled),
               F(alpha), F(target_human), F(target_object), F(target_hand));
@@ -131,6 +135,7 @@ HEED_DESCRIBE(TwinDivergence, F(stamp_ns), F(joint_error), F(max_joint_error),
               F(end_effector_error), F(predicted_min_separation), F(actual_min_separation),
               F(horizon_s), F(predicted_links));
 HEED_DESCRIBE(Event, F(stamp_ns), F(source), F(level), F(kind), F(detail));
+HEED_DESCRIBE(SafetyScan, F(stamp_ns), F(origin), F(angle_min), F(angle_increment), F(range_max), F(ranges));
 #undef F
 #undef HEED_DESCRIBE
 
@@ -227,10 +232,12 @@ HEED_STRUCT_JSON(HumanJoint)
 HEED_STRUCT_JSON(HumanTruth)
 HEED_STRUCT_JSON(ObjectTruth)
 HEED_STRUCT_JSON(FixtureTruth)
+HEED_STRUCT_JSON(ContactTruth)
 HEED_STRUCT_JSON(HandFacts)
 HEED_STRUCT_JSON(HumanFacts)
 HEED_STRUCT_JSON(ObjectFacts)
 HEED_STRUCT_JSON(TargetFacts)
+HEED_STRUCT_JSON(FixtureFacts)
 HEED_STRUCT_JSON(BehaviourState)
 HEED_STRUCT_JSON(TrajectoryPoint)
 HEED_STRUCT_JSON(Clock)
@@ -250,6 +257,7 @@ HEED_STRUCT_JSON(ScenarioControl)
 HEED_STRUCT_JSON(ScenarioStatus)
 HEED_STRUCT_JSON(TwinDivergence)
 HEED_STRUCT_JSON(Event)
+HEED_STRUCT_JSON(SafetyScan)
 #undef HEED_STRUCT_JSON
 
 std::string_view enum_name(BehaviourId value) { return name_of(value); }

@@ -162,10 +162,10 @@ Rgb Figure::pixel(int x, int y) const {
   return {static_cast<std::uint8_t>(v >> 16), static_cast<std::uint8_t>(v >> 8), static_cast<std::uint8_t>(v)};
 }
 
-std::string Figure::write_png(const std::filesystem::path& file) const {
+Status Figure::write_png(const std::filesystem::path& file) const {
   cairo_surface_flush(impl_->surface);
   const cairo_status_t s = cairo_surface_write_to_png(impl_->surface, file.c_str());
-  if (s != CAIRO_STATUS_SUCCESS) return file.string() + ": " + cairo_status_to_string(s);
+  if (s != CAIRO_STATUS_SUCCESS) return Error{file.string() + ": " + cairo_status_to_string(s)};
   return {};
 }
 

@@ -16,10 +16,8 @@ ParsedProcessOptions parse_process_options(int argc, char** argv, const std::str
   std::vector<std::string> sets;
   CLI::App app(description, program);
   command_line::format(app);
-  app.add_option("--config", config_file, "parameter file (default: config/heed.json)")->type_name("FILE");
-  app.add_option("--set", sets, "override one parameter (repeatable), e.g. --set clock.real_time_factor=2")
-      ->type_name("KEY=VALUE")
-      ->allow_extra_args(false);
+  command_line::add_config_options(app, config_file, sets,
+                                   "override one parameter (repeatable), e.g. --set clock.real_time_factor=2");
   auto* realtime = app.add_flag_callback(
       "--realtime", [&o] { o.lockstep = false; }, "real-time mode: react to the clock as it comes (default)");
   app.add_flag("--lockstep", o.lockstep, "deterministic mode: react to every step, acknowledge it")->excludes(realtime);
@@ -34,17 +32,12 @@ ParsedProcessOptions parse_process_options(int argc, char** argv, const std::str
   if (add) add(app);
   app.footer("Exit status: 0 stopped, 1 runtime failure, 2 bad arguments or configuration.");
   if (auto exit = command_line::parse(app, argc, argv)) return {std::nullopt, *exit};
-  try {
-    o.config = config_file.empty() ? config::Config::load_default() : config::Config::load(config_file);
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "%s: %s\n", program.c_str(), e.what());
+  auto config = config::load_with_sets(config_file, sets);
+  if (!config) {
+    std::fprintf(stderr, "%s: %s\n", program.c_str(), config.message().c_str());
     return {std::nullopt, command_line::kUsageError};
   }
-  for (const auto& s : sets)
-    if (auto err = o.config.set(s)) {
-      std::fprintf(stderr, "%s: --set %s: %s\n", program.c_str(), s.c_str(), err->c_str());
-      return {std::nullopt, command_line::kUsageError};
-    }
+  o.config = std::move(config).value();
   return {std::move(o), 0};
 }
 
@@ -54,6 +47,7 @@ transport::DdsOptions dds_options(const ProcessOptions& options, std::string nod
   dds.domain_id = options.domain.value_or(options.config.integer("transport.domain_id"));
   if (!options.dds_config.empty()) dds.config_file = options.dds_config;
   dds.lockstep = options.lockstep;
+  dds.liveliness_lease_s = options.config.number("transport.liveliness_lease_s");
   return dds;
 }
 

@@ -70,12 +70,9 @@ struct Spawned {
 };
 
 // Starts `spec` with its stdout and stderr on a pipe, in its own process group.
-std::optional<Spawned> spawn(const ProcessSpec& spec, std::string& error) {
+Result<Spawned> spawn(const ProcessSpec& spec) {
   int fds[2];
-  if (pipe2(fds, O_CLOEXEC) != 0) {
-    error = std::string("pipe: ") + std::strerror(errno);
-    return std::nullopt;
-  }
+  if (pipe2(fds, O_CLOEXEC) != 0) return Error{std::string("pipe: ") + std::strerror(errno)};
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
@@ -95,8 +92,7 @@ std::optional<Spawned> spawn(const ProcessSpec& spec, std::string& error) {
   close(fds[1]);
   if (rc != 0) {
     close(fds[0]);
-    error = "cannot start " + spec.exe + ": " + std::strerror(rc);
-    return std::nullopt;
+    return Error{"cannot start " + spec.exe + ": " + std::strerror(rc)};
   }
   fcntl(fds[0], F_SETFL, O_NONBLOCK);
   return Spawned{pid, fds[0]};
@@ -115,14 +111,13 @@ Supervisor::Supervisor(Policy policy, LogSink log, OutputSink output)
 
 Supervisor::~Supervisor() { stop_all(); }
 
-bool Supervisor::start(const std::vector<ProcessSpec>& plan) {
+Status Supervisor::start(const std::vector<ProcessSpec>& plan) {
   for (const auto& spec : plan) {
-    std::string error;
-    const auto s = spawn(spec, error);
+    const auto s = spawn(spec);
     if (!s) {
-      log_(error);
+      log_(s.message());
       stop_all();
-      return false;
+      return s.status();
     }
     Child c;
     c.spec = spec;
@@ -132,7 +127,7 @@ bool Supervisor::start(const std::vector<ProcessSpec>& plan) {
     children_.push_back(std::move(c));
     log_("started " + spec.name + " (pid " + std::to_string(s->pid) + ")");
   }
-  return true;
+  return {};
 }
 
 pid_t Supervisor::pid_of(const std::string& name) const {
@@ -217,14 +212,13 @@ void Supervisor::stop_all() {
     }
 }
 
-bool Supervisor::respawn(Child& c) {
+Status Supervisor::respawn(Child& c) {
   if (c.out_fd >= 0) close(c.out_fd);
   c.out_fd = -1;
-  std::string error;
-  const auto s = spawn(c.spec, error);
+  const auto s = spawn(c.spec);
   if (!s) {
-    log_(error);
-    return false;
+    log_(s.message());
+    return s.status();
   }
   c.pid = s->pid;
   c.out_fd = s->out_fd;
@@ -233,7 +227,7 @@ bool Supervisor::respawn(Child& c) {
   c.status = 0;
   c.handled = false;
   c.restart_pending = false;
-  return true;
+  return {};
 }
 
 // Restarts that are due: first stops what still runs of a cell restart (the last
@@ -244,7 +238,7 @@ bool Supervisor::do_due_restarts(Step& step) {
     if (it->restart_pending && now >= it->restart_at && !it->exited) stop_one(*it);
   for (auto& c : children_) {
     if (!c.restart_pending || now < c.restart_at) continue;
-    if (!respawn(c)) {
+    if (auto s = respawn(c); !s) {
       step.kind = Step::Kind::Failed;
       step.reason = "cannot start " + c.spec.exe + " again";
       return false;

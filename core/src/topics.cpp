@@ -28,6 +28,7 @@ constexpr std::array<TopicInfo, kTopicCount> kTopics{{
   {Topic::ScenarioStatus, "heed/ScenarioStatus", "heed::msg::ScenarioStatus", 0, {R::Reliable, D::TransientLocal, 1, 0, 0}, "scenario state and the answer to the last command"},
   {Topic::TwinDivergence, "heed/TwinDivergence", "heed::msg::TwinDivergence", 10, {R::BestEffort, D::Volatile, 1, 0, 0}, "mirror twin: predicted vs reported, one per 100 ms window"},
   {Topic::Event, "heed/Event", "heed::msg::Event", 0, {R::Reliable, D::Volatile, 0, 0, 0}, "task switches, grasps, stops, faults"},
+  {Topic::SafetyScan, "heed/SafetyScan", "heed::msg::SafetyScan", 25, {R::BestEffort, D::Volatile, 1, 0, 0}, "360 deg safety laser scanner at shin height, for the separation monitor"},
 }};
 // clang-format on
 }  // namespace

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <limits>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -15,6 +16,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <random>
@@ -70,8 +72,8 @@ std::string mode_of(const TrialJob& job) { return job.fixed_rate ? "fixed" : "ad
   in.scenario = job.scenario_path.string();
   in.config = o.config;
   for (const auto& s : job.sets)
-    if (auto err = in.config.set(s)) {
-      std::fprintf(stderr, "heed eval: --set %s: %s\n", s.c_str(), err->c_str());
+    if (auto set = in.config.set(s); !set) {
+      std::fprintf(stderr, "heed eval: --set %s: %s\n", s.c_str(), set.message().c_str());
       std::_Exit(3);
     }
   if (job.fixed_rate) (void)in.config.set("attention.fixed_rate=true");
@@ -94,14 +96,14 @@ std::string mode_of(const TrialJob& job) { return job.fixed_rate ? "fixed" : "ad
       McapTrialOptions mo;
       mo.max_rate_hz = o.mcap_rate_hz;
       mcap = new McapTrialRecorder(m, mo);
-      if (auto e = mcap->open(paths.mcap)) mcap_error = *e;
+      if (auto s = mcap->open(paths.mcap); !s) mcap_error = s.message();
       system.add_node(*mcap, m);
     }
   };
   const auto start = std::chrono::steady_clock::now();
   const int rc = run_inproc(in);
   if (mcap != nullptr && mcap_error.empty())
-    if (auto e = mcap->close()) mcap_error = *e;
+    if (auto s = mcap->close(); !s) mcap_error = s.message();
   const double wall = seconds_since(start);
   if (result.empty()) std::_Exit(rc == 0 ? 4 : rc);
   json out;
@@ -121,7 +123,11 @@ std::string mode_of(const TrialJob& job) { return job.fixed_rate ? "fixed" : "ad
     f << out.dump(1) << "\n";
     if (!f) std::_Exit(6);
   }
-  if (recorder != nullptr && !recorder->write_csv(paths.trace_csv.string())) std::_Exit(7);
+  if (recorder != nullptr)
+    if (auto s = recorder->write_csv(paths.trace_csv.string()); !s) {
+      std::fprintf(stderr, "heed eval: %s\n", s.message().c_str());
+      std::_Exit(7);
+    }
   std::fflush(stderr);
   std::_Exit(0);
 }
@@ -188,7 +194,27 @@ void read_outcome(TrialOutcome& o) {
       o.activations[static_cast<std::size_t>(b)] =
           r["activations"].value(std::string(msg::behaviour_name(static_cast<msg::BehaviourId>(b))), std::int64_t{0});
   if (r.contains("min_separation_m") && r["min_separation_m"].is_number()) o.min_separation_m = r["min_separation_m"].get<double>();
-  o.contacts = r.value("moving_contacts", r.value("contacts", std::int64_t{0}));
+  o.contacts = r.value("pfl_violations", r.value("contacts", std::int64_t{0}));
+  if (r.contains("contacts_pfl") && r["contacts_pfl"].is_array())
+    for (const auto& c : r["contacts_pfl"]) {
+      TrialOutcome::PflContact p;
+      p.human = c.value("human", "");
+      p.segment = c.value("segment", "");
+      p.region = c.value("region", "");
+      p.by = c.value("object", "").empty() ? c.value("robot_link", "") : c.value("object", "");
+      p.kind = c.value("kind", "");
+      p.began_s = c.value("began_s", 0.0);
+      p.relative_speed_mps = c.value("relative_speed_mps", 0.0);
+      const auto number_or_inf = [&](const char* key) {
+        return c.contains(key) && c[key].is_number() ? c[key].get<double>() : std::numeric_limits<double>::infinity();
+      };
+      p.robot_mass_kg = number_or_inf("robot_mass_kg");
+      p.energy_j = c.value("energy_j", 0.0);
+      p.permissible_energy_j = c.value("permissible_energy_j", 0.0);
+      p.ratio = number_or_inf("ratio");
+      p.permitted = c.value("permitted", true);
+      o.pfl_contacts.push_back(std::move(p));
+    }
   o.touches_at_rest = r.value("touches_at_rest", std::int64_t{0});
   o.mcap_messages = r.value("mcap_messages", std::int64_t{0});
   o.task_switches = r.value("task_switches", std::int64_t{0});
@@ -359,8 +385,8 @@ twin::TrialPhase phase_of(const std::string& name) {
 
 }  // namespace
 
-std::vector<TrialJob> paper_jobs(int participants, int trials, const std::vector<std::string>& phases,
-                                 std::uint64_t seed, bool baseline, const fs::path& out, std::string& error) {
+Result<std::vector<TrialJob>> paper_jobs(int participants, int trials, const std::vector<std::string>& phases,
+                                         std::uint64_t seed, bool baseline, const fs::path& out) {
   fs::create_directories(out / "scenarios");
   const auto& people = twin::paper_participants();
   std::vector<TrialJob> all;
@@ -368,10 +394,7 @@ std::vector<TrialJob> paper_jobs(int participants, int trials, const std::vector
     for (const auto& phase : phases)
       for (int trial = 1; trial <= trials; ++trial) {
         auto doc = twin::participant_scenario(people[static_cast<std::size_t>(p)], phase_of(phase), trial, seed);
-        if (!doc.ok()) {
-          error = "generated scenario " + doc.name + " is invalid: " + doc.scenario.error;
-          return {};
-        }
+        if (!doc.ok()) return Error{"generated scenario " + doc.name + " is invalid: " + doc.scenario.error};
         TrialJob job;
         job.name = doc.name;
         job.participant = people[static_cast<std::size_t>(p)].id;
@@ -379,10 +402,10 @@ std::vector<TrialJob> paper_jobs(int participants, int trials, const std::vector
         job.trial = trial;
         job.seed = static_cast<long>(doc.scenario.scenario->seed);
         job.scenario_path = fs::absolute(out / "scenarios" / (doc.name + ".json"));
-        if (!write_text(job.scenario_path, doc.json + "\n")) {
-          error = "cannot write " + job.scenario_path.string();
-          return {};
-        }
+        // The paper's experiment has one person: Eq. 13's visibility stop is theirs
+        // wherever they stand (SPEC §3 keeps that rule for reproducing it).
+        job.sets.push_back("attention.avoid.stop_for_everyone=true");
+        if (auto s = write_text(job.scenario_path, doc.json + "\n"); !s) return s;
         // The two modes side by side, so that a short or interrupted campaign pairs them.
         all.push_back(job);
         if (baseline) {
@@ -396,10 +419,10 @@ std::vector<TrialJob> paper_jobs(int participants, int trials, const std::vector
 namespace {
 // The reach grids are built once here if they are missing or stale, so that the runs
 // (several at a time) only load them.
-std::optional<std::string> prepare_costmaps(const config::Config& config) {
+Status prepare_costmaps(const config::Config& config) {
   auto maps = perception::Costmaps::load(config, {});
-  if (!maps.costmaps) return maps.message;
-  return std::nullopt;
+  if (!maps.costmaps) return Error{"costmaps: " + maps.message};
+  return {};
 }
 }  // namespace
 
@@ -428,15 +451,13 @@ json job_json(const TrialOutcome& o, std::size_t index) {
               {"mcap", o.mcap.empty() ? std::string() : o.mcap.filename().string()}};
 }
 
-std::string write_manifest(const fs::path& out, const json& identity, const CampaignOptions& a, std::size_t total,
-                           const std::vector<std::size_t>& index, const std::vector<TrialOutcome>& outcomes,
-                           double wall_s) {
+Status write_manifest(const fs::path& out, const json& identity, const CampaignOptions& a, std::size_t total,
+                      const std::vector<std::size_t>& index, const std::vector<TrialOutcome>& outcomes, double wall_s) {
   json jobs = json::array();
   for (std::size_t i = 0; i < outcomes.size(); ++i) jobs.push_back(job_json(outcomes[i], index[i]));
   const json m{{"identity", identity}, {"shard", a.shard},     {"shards", a.shards}, {"total_jobs", total},
                {"jobs_at_once", a.jobs}, {"command", a.command}, {"wall_s", wall_s}, {"jobs", jobs}};
-  if (!write_text(out / "shard.json", m.dump(1) + "\n")) return "cannot write " + (out / "shard.json").string();
-  return "";
+  return write_text(out / "shard.json", m.dump(1) + "\n");
 }
 
 // This shard's part of `all`, and the jobs' indexes in it.
@@ -483,7 +504,7 @@ std::vector<JUnitCase> junit_cases(const std::string& campaign, const std::vecto
   return cases;
 }
 
-std::string parse_shard(const std::string& text, int& shard, int& shards) {
+Status parse_shard(const std::string& text, int& shard, int& shards) {
   const auto slash = text.find('/');
   auto whole = [](const std::string& s, long& v) {
     char* end = nullptr;
@@ -492,12 +513,12 @@ std::string parse_shard(const std::string& text, int& shard, int& shards) {
   };
   long k = 0, n = 0;
   if (slash == std::string::npos || !whole(text.substr(0, slash), k) || !whole(text.substr(slash + 1), n))
-    return "--shard '" + text + "': expected K/N, e.g. 2/8";
-  if (n < 1 || n > 100000) return "--shard '" + text + "': N must be in [1, 100000]";
-  if (k < 1 || k > n) return "--shard '" + text + "': K must be in [1, " + std::to_string(n) + "]";
+    return Error{"--shard '" + text + "': expected K/N, e.g. 2/8"};
+  if (n < 1 || n > 100000) return Error{"--shard '" + text + "': N must be in [1, 100000]"};
+  if (k < 1 || k > n) return Error{"--shard '" + text + "': K must be in [1, " + std::to_string(n) + "]"};
   shard = static_cast<int>(k);
   shards = static_cast<int>(n);
-  return "";
+  return {};
 }
 
 namespace {
@@ -515,14 +536,13 @@ int finish_paper(const fs::path& out, const CampaignOptions& a, std::vector<Tria
   c.jobs = a.jobs;
   c.command = a.command;
   if (!a.junit.empty())
-    if (auto e = write_junit(a.junit, "heed eval paper", junit_cases("paper", outcomes), wall_s); !e.empty()) {
-      std::fprintf(stderr, "%s: --junit: %s\n", who, e.c_str());
+    if (auto s = write_junit(a.junit, "heed eval paper", junit_cases("paper", outcomes), wall_s); !s) {
+      std::fprintf(stderr, "%s: --junit: %s\n", who, s.message().c_str());
       return 1;
     }
   for (auto& o : outcomes) (o.job.fixed_rate ? c.fixed : c.adaptive).push_back(std::move(o));
-  const std::string err = write_paper_report(out, c);
-  if (!err.empty()) {
-    std::fprintf(stderr, "%s: %s\n", who, err.c_str());
+  if (auto s = write_paper_report(out, c); !s) {
+    std::fprintf(stderr, "%s: %s\n", who, s.message().c_str());
     return 1;
   }
   std::size_t failed = 0;
@@ -546,8 +566,8 @@ int finish_safety(const fs::path& out, const CampaignOptions& a, std::vector<Tri
                   const char* who) {
   SafetyCampaign c;
   if (!a.junit.empty())
-    if (auto e = write_junit(a.junit, "heed eval safety", junit_cases("safety", outcomes), wall_s); !e.empty()) {
-      std::fprintf(stderr, "%s: --junit: %s\n", who, e.c_str());
+    if (auto s = write_junit(a.junit, "heed eval safety", junit_cases("safety", outcomes), wall_s); !s) {
+      std::fprintf(stderr, "%s: --junit: %s\n", who, s.message().c_str());
       return 1;
     }
   c.runs = std::move(outcomes);
@@ -556,9 +576,8 @@ int finish_safety(const fs::path& out, const CampaignOptions& a, std::vector<Tri
   c.seed = a.seed;
   c.jobs = a.jobs;
   c.command = a.command;
-  const std::string err = write_safety_report(out, c);
-  if (!err.empty()) {
-    std::fprintf(stderr, "%s: %s\n", who, err.c_str());
+  if (auto s = write_safety_report(out, c); !s) {
+    std::fprintf(stderr, "%s: %s\n", who, s.message().c_str());
     return 1;
   }
   std::int64_t contacts = 0, touches = 0;
@@ -573,7 +592,10 @@ int finish_safety(const fs::path& out, const CampaignOptions& a, std::vector<Tri
   return contacts == 0 ? 0 : 1;
 }
 
-RunnerOptions runner_options(const CampaignOptions& a, const config::Config& config, const char* label) {
+// The runner's options of a campaign; `default_mcap` is the --mcap mode when none was
+// given (all, failed or none).
+RunnerOptions runner_options(const CampaignOptions& a, const config::Config& config, const char* label,
+                             const std::string& default_mcap) {
   RunnerOptions ro;
   ro.out = a.out;
   ro.config = config;
@@ -581,12 +603,16 @@ RunnerOptions runner_options(const CampaignOptions& a, const config::Config& con
   ro.progress = !a.quiet;
   ro.trial_timeout_s = a.timeout_s;
   ro.label = label;
+  const std::string& mcap = a.mcap.empty() ? default_mcap : a.mcap;
+  ro.mcap = mcap != "none";
+  ro.mcap_failed_only = mcap == "failed";
+  ro.mcap_rate_hz = a.mcap_rate_hz;
   return ro;
 }
 
 // Runs this shard's part of `all`, writes shard.json; the outcomes.
-std::optional<std::vector<TrialOutcome>> run_shard(const std::vector<TrialJob>& all, const CampaignOptions& a,
-                                                   const RunnerOptions& ro, const json& identity, double& wall_s) {
+Result<std::vector<TrialOutcome>> run_shard(const std::vector<TrialJob>& all, const CampaignOptions& a,
+                                            const RunnerOptions& ro, const json& identity, double& wall_s) {
   std::vector<std::size_t> index;
   const auto part = shard_part(all, a, index);
   const auto start = std::chrono::steady_clock::now();
@@ -599,41 +625,16 @@ std::optional<std::vector<TrialOutcome>> run_shard(const std::vector<TrialJob>& 
       kept.push_back(index[i]);
       ran.push_back(std::move(outcomes[i]));
     }
-  if (auto e = write_manifest(ro.out, identity, a, all.size(), kept, ran, wall_s); !e.empty()) {
-    std::fprintf(stderr, "heed eval: %s\n", e.c_str());
-    return std::nullopt;
-  }
+  if (auto s = write_manifest(ro.out, identity, a, all.size(), kept, ran, wall_s); !s) return s;
   return ran;
 }
 
 }  // namespace
 
-int run_paper_campaign(const CampaignOptions& a, const config::Config& config) {
-  if (auto err = prepare_costmaps(config)) {
-    std::fprintf(stderr, "heed eval: costmaps: %s\n", err->c_str());
-    return 1;
-  }
-  const fs::path out = a.out;
-  std::string error;
-  const auto all = paper_jobs(a.participants, a.trials, a.phases, a.seed, a.baseline, out, error);
-  if (!error.empty()) {
-    std::fprintf(stderr, "heed eval: %s\n", error.c_str());
-    return 1;
-  }
-  RunnerOptions ro = runner_options(a, config, "heed eval paper");
-  ro.mcap = a.mcap != "none";
-  ro.mcap_failed_only = a.mcap == "failed";
-  ro.mcap_rate_hz = a.mcap_rate_hz;
-  double wall = 0;
-  auto outcomes = run_shard(all, a, ro, paper_identity(a), wall);
-  if (!outcomes) return 1;
-  return finish_paper(out, a, std::move(*outcomes), wall, "heed eval paper");
-}
-
 namespace {
 // The safety sweep's job list: the same for every shard of a campaign (jobs i with
 // i % shards == shard - 1 are this shard's, shard_part).
-std::optional<std::vector<TrialJob>> safety_jobs(const CampaignOptions& a, const fs::path& out) {
+Result<std::vector<TrialJob>> safety_jobs(const CampaignOptions& a, const fs::path& out) {
   fs::create_directories(out / "scenarios");
   const auto starters = twin::list_scenarios();
   const auto& people = twin::paper_participants();
@@ -655,27 +656,18 @@ std::optional<std::vector<TrialJob>> safety_jobs(const CampaignOptions& a, const
       const auto phase = phase_of(family.substr(12));
       const auto& who = people[static_cast<std::size_t>(rng() % people.size())];
       auto doc = twin::participant_scenario(who, phase, k + 1, static_cast<std::uint64_t>(seed));
-      if (!doc.ok()) {
-        std::fprintf(stderr, "heed eval: generated scenario %s is invalid: %s\n", doc.name.c_str(),
-                     doc.scenario.error.c_str());
-        return std::nullopt;
-      }
+      if (!doc.ok()) return Error{"generated scenario " + doc.name + " is invalid: " + doc.scenario.error};
       job.name = "s" + std::to_string(k + 1) + "-" + doc.name;
       job.phase = std::string(twin::to_string(phase));
       job.scenario_path = fs::absolute(out / "scenarios" / (job.name + ".json"));
       // Every shard draws the whole list (the seeds follow one another) but writes
       // only the scenarios of its own runs.
       const bool mine = k % a.shards == a.shard - 1;
-      if (mine && !write_text(job.scenario_path, doc.json + "\n")) {
-        std::fprintf(stderr, "heed eval: cannot write %s\n", job.scenario_path.c_str());
-        return std::nullopt;
-      }
+      if (mine)
+        if (auto s = write_text(job.scenario_path, doc.json + "\n"); !s) return s;
     } else {
       auto loaded = twin::load_scenario(family);
-      if (!loaded.ok()) {
-        std::fprintf(stderr, "heed eval: %s\n", loaded.error.c_str());
-        return std::nullopt;
-      }
+      if (!loaded.ok()) return Error{loaded.error};
       job.name = "s" + std::to_string(k + 1) + "-" + family;
       job.scenario_path = loaded.scenario->file;
       // Timing and speed variation of the scripted humans, from the run's seed.
@@ -687,22 +679,39 @@ std::optional<std::vector<TrialJob>> safety_jobs(const CampaignOptions& a, const
 }
 }  // namespace
 
-int run_safety_campaign(const CampaignOptions& a, const config::Config& config) {
-  if (auto err = prepare_costmaps(config)) {
-    std::fprintf(stderr, "heed eval: costmaps: %s\n", err->c_str());
+namespace {
+using Finish = int (*)(const fs::path& out, const CampaignOptions& a, std::vector<TrialOutcome> outcomes,
+                       double wall_s, const char* who);
+
+// The course of a campaign: the reach grids, the job list, this shard's runs and its
+// manifest, then `finish` (the report); the exit code.
+int run_campaign(const CampaignOptions& a, const config::Config& config, const char* who,
+                 const std::string& default_mcap, const json& identity,
+                 const std::function<Result<std::vector<TrialJob>>()>& make_jobs, Finish finish) {
+  auto fail = [](const std::string& why) {
+    std::fprintf(stderr, "heed eval: %s\n", why.c_str());
     return 1;
-  }
-  const fs::path out = a.out;
-  const auto jobs = safety_jobs(a, out);
-  if (!jobs) return 1;
-  RunnerOptions ro = runner_options(a, config, "heed eval safety");
-  ro.mcap = a.mcap != "none";
-  ro.mcap_failed_only = a.mcap.empty() || a.mcap == "failed";
-  ro.mcap_rate_hz = a.mcap_rate_hz;
+  };
+  if (auto s = prepare_costmaps(config); !s) return fail(s.message());
+  const auto jobs = make_jobs();
+  if (!jobs) return fail(jobs.message());
+  const RunnerOptions ro = runner_options(a, config, who, default_mcap);
   double wall = 0;
-  auto outcomes = run_shard(*jobs, a, ro, safety_identity(a), wall);
-  if (!outcomes) return 1;
-  return finish_safety(out, a, std::move(*outcomes), wall, "heed eval safety");
+  auto outcomes = run_shard(*jobs, a, ro, identity, wall);
+  if (!outcomes) return fail(outcomes.message());
+  return finish(a.out, a, std::move(*outcomes), wall, who);
+}
+}  // namespace
+
+int run_paper_campaign(const CampaignOptions& a, const config::Config& config) {
+  return run_campaign(
+      a, config, "heed eval paper", "all", paper_identity(a),
+      [&a] { return paper_jobs(a.participants, a.trials, a.phases, a.seed, a.baseline, a.out); }, finish_paper);
+}
+
+int run_safety_campaign(const CampaignOptions& a, const config::Config& config) {
+  return run_campaign(a, config, "heed eval safety", "failed", safety_identity(a), [&a] { return safety_jobs(a, a.out); },
+                      finish_safety);
 }
 
 // --- heed eval merge ---------------------------------------------------------------

@@ -5,13 +5,14 @@
 
 namespace heed::eval {
 
-bool write_text(const std::filesystem::path& path, const std::string& text) {
+Status write_text(const std::filesystem::path& path, const std::string& text) {
   std::error_code ec;
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
   f << text;
   f.close();
-  return static_cast<bool>(f);
+  if (!f) return Error{"cannot write " + path.string()};
+  return {};
 }
 
 }  // namespace heed::eval

@@ -4,9 +4,12 @@
 #include <filesystem>
 #include <string>
 
+#include "heed/core/status.hpp"
+
 namespace heed::eval {
 
-// Writes `text` to `path`, creating its folder; false if the file cannot be written.
-[[nodiscard]] bool write_text(const std::filesystem::path& path, const std::string& text);
+// Writes `text` to `path`, creating its folder; the error names the file that could
+// not be written.
+Status write_text(const std::filesystem::path& path, const std::string& text);
 
 }  // namespace heed::eval

@@ -34,6 +34,7 @@ Expectations expectations_of(const twin::Scenario& scenario) {
   Expectations e;
   if (!scenario.expect) return e;
   e.tasks = scenario.expect->tasks;
+  e.any_order = scenario.expect->any_order;
   e.success = scenario.expect->success;
   const auto& s = scenario.expect->safety;
   if (auto it = s.find("min_separation_m"); it != s.end()) e.min_separation_m = it->second;
@@ -53,8 +54,8 @@ int run_inproc(const InprocRunOptions& o) {
   const twin::Scenario& scenario = *loaded.scenario;
   const long seed = o.seed.value_or(scenario.seed);
   config::Config config = o.config;
-  if (auto err = config.set("sensors.seed=" + std::to_string(seed))) {
-    std::fprintf(stderr, "heed run: %s\n", err->c_str());
+  if (auto s = config.set("sensors.seed=" + std::to_string(seed)); !s) {
+    std::fprintf(stderr, "heed run: %s\n", s.message().c_str());
     return 2;
   }
   InprocSystem system;
@@ -64,8 +65,8 @@ int run_inproc(const InprocRunOptions& o) {
     McapTrialOptions record_options;
     record_options.max_rate_hz = o.record_rate_hz;
     recorder = std::make_unique<McapTrialRecorder>(system.make_transport("recorder"), record_options);
-    if (auto err = recorder->open(o.record)) {
-      std::fprintf(stderr, "heed run: --record %s: %s\n", o.record.c_str(), err->c_str());
+    if (auto s = recorder->open(o.record); !s) {
+      std::fprintf(stderr, "heed run: --record %s: %s\n", o.record.c_str(), s.message().c_str());
       return 2;
     }
   }
@@ -88,7 +89,7 @@ int run_inproc(const InprocRunOptions& o) {
   // (as heed-planner loads them in processes mode); planning stays synchronous (lock step).
   planner::PlannerNode planner(system.make_transport("planner"), robot, planner::PlanServiceOptions::from_config(config),
                                planner::PlannerNodeOptions{.worker_thread = false, .costmaps = shared_costmaps});
-  controller::ControllerNode controller(system.make_transport("controller"), config);
+  controller::ControllerNode controller(system.make_transport("controller"), config, shared_costmaps);
   RunObserver observer(system.make_transport("observer"), scenario.name, seed, expectations_of(scenario),
                        scenario.duration_limit_s);
   observer.set_print_events(o.print_events);
@@ -118,8 +119,8 @@ int run_inproc(const InprocRunOptions& o) {
   }
   system.shutdown();
   if (recorder) {
-    if (auto err = recorder->close()) {
-      std::fprintf(stderr, "heed run: --record %s: %s\n", o.record.c_str(), err->c_str());
+    if (auto s = recorder->close(); !s) {
+      std::fprintf(stderr, "heed run: --record %s: %s\n", o.record.c_str(), s.message().c_str());
       return 1;
     }
     if (!o.json)

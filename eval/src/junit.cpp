@@ -83,18 +83,15 @@ std::string junit_xml(const std::string& suite, const std::vector<JUnitCase>& ca
   return o;
 }
 
-std::string write_junit(const std::filesystem::path& file, const std::string& suite,
-                        const std::vector<JUnitCase>& cases, double time_s) {
-  std::error_code ec;
-  if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path(), ec);
-  if (!write_text(file, junit_xml(suite, cases, time_s))) return "cannot write " + file.string();
-  return "";
+Status write_junit(const std::filesystem::path& file, const std::string& suite, const std::vector<JUnitCase>& cases,
+                   double time_s) {
+  return write_text(file, junit_xml(suite, cases, time_s));
 }
 
-std::string write_run_junit(const std::filesystem::path& file, const std::string& result_json,
-                            const std::string& replay_command, const std::string& mcap, double wall_s) {
+Status write_run_junit(const std::filesystem::path& file, const std::string& result_json,
+                       const std::string& replay_command, const std::string& mcap, double wall_s) {
   const auto r = nlohmann::json::parse(result_json, nullptr, false);
-  if (!r.is_object() || !r.contains("success")) return "the run left no result to report";
+  if (!r.is_object() || !r.contains("success")) return Error{"the run left no result to report"};
   const std::string scenario = r.value("scenario", std::string("scenario"));
   JUnitCase c;
   c.classname = "run." + std::filesystem::path(scenario).stem().string();

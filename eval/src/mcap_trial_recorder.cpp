@@ -82,7 +82,7 @@ McapTrialRecorder::~McapTrialRecorder() {
 
 void McapTrialRecorder::on_clock(const msg::Clock& clock) { impl_->now_ns = std::max(impl_->now_ns, clock.stamp_ns); }
 
-std::optional<std::string> McapTrialRecorder::open(const std::filesystem::path& file) {
+Status McapTrialRecorder::open(const std::filesystem::path& file) {
   mcap::WriterOptions o;
   o.library = "heed-eval";
   o.chunk_bytes = 1024 * 1024;
@@ -94,8 +94,8 @@ std::optional<std::string> McapTrialRecorder::open(const std::filesystem::path& 
   return impl_->writer.open(file, o);
 }
 
-std::optional<std::string> McapTrialRecorder::close() {
-  if (!impl_->writer.is_open()) return std::nullopt;
+Status McapTrialRecorder::close() {
+  if (!impl_->writer.is_open()) return {};
   return impl_->writer.close();
 }
 

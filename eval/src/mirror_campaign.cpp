@@ -107,40 +107,39 @@ std::string csv_windows(const std::vector<LevelResult>& results) {
   return c.str();
 }
 
-// The scenario as a file, its duration limit cut to `duration_s` if given.
-std::optional<fs::path> scenario_file(const MirrorCampaignOptions& a, const fs::path& out, std::string& error) {
+// The scenario as a file, its duration limit cut to `duration_s` if given. A run cut
+// short ends before the scenario's tasks can be done: its scenario keeps every
+// expectation but the completion ones (`expect.tasks`, `expect.success`), so that the
+// run is judged on what happened before the cut (contacts, separation, safety).
+Result<fs::path> scenario_file(const MirrorCampaignOptions& a, const fs::path& out) {
   auto loaded = twin::load_scenario(a.scenario);
-  if (!loaded.ok()) {
-    error = loaded.error;
-    return std::nullopt;
-  }
+  if (!loaded.ok()) return Error{loaded.error};
   const auto& s = *loaded.scenario;
   if (!a.duration_s) return s.file.empty() ? fs::path(a.scenario) : s.file;
   std::ifstream in(s.file);
   std::stringstream text;
   text << in.rdbuf();
   json doc = json::parse(text.str(), nullptr, false);
-  if (doc.is_discarded() || !doc.is_object()) {
-    error = "cannot read " + s.file.string();
-    return std::nullopt;
+  if (doc.is_discarded() || !doc.is_object()) return Error{"cannot read " + s.file.string()};
+  if (*a.duration_s < s.duration_limit_s) {
+    doc["duration_limit_s"] = *a.duration_s;
+    if (doc.contains("expect") && doc["expect"].is_object()) {
+      doc["expect"].erase("tasks");
+      doc["expect"].erase("success");
+    }
   }
-  doc["duration_limit_s"] = std::min(*a.duration_s, s.duration_limit_s);
   const fs::path path = fs::absolute(out / "scenarios" / (s.name + ".json"));
-  if (!write_text(path, doc.dump(2) + "\n")) {
-    error = "cannot write " + path.string();
-    return std::nullopt;
-  }
+  if (auto written = write_text(path, doc.dump(2) + "\n"); !written) return written;
   return path;
 }
 
 }  // namespace
 
 int run_mirror_campaign(const MirrorCampaignOptions& a, const config::Config& config) {
-  std::string error;
   const fs::path out = a.out;
-  const auto path = scenario_file(a, out, error);
+  const auto path = scenario_file(a, out);
   if (!path) {
-    std::fprintf(stderr, "heed eval mirror: %s\n", error.c_str());
+    std::fprintf(stderr, "heed eval mirror: %s\n", path.message().c_str());
     return 2;
   }
   const auto scenario = twin::load_scenario(path->string());
@@ -156,8 +155,8 @@ int run_mirror_campaign(const MirrorCampaignOptions& a, const config::Config& co
     LevelResult r;
     r.level = level;
     config::Config run_config = config;
-    if (auto err = run_config.set("twin.perturbation.level=" + fixed(level, 6))) {
-      std::fprintf(stderr, "heed eval mirror: level %g: %s\n", level, err->c_str());
+    if (auto s = run_config.set("twin.perturbation.level=" + fixed(level, 6)); !s) {
+      std::fprintf(stderr, "heed eval mirror: level %g: %s\n", level, s.message().c_str());
       return 2;
     }
     r.perturbation = twin::Perturbation::from_config(run_config);
@@ -197,8 +196,8 @@ int run_mirror_campaign(const MirrorCampaignOptions& a, const config::Config& co
       if (j.contains("failure") && j["failure"].is_string()) r.failure = j["failure"].get<std::string>();
       if (j.contains("duration_s") && j["duration_s"].is_number()) r.sim_s = j["duration_s"].get<double>();
       const auto run_file = out / "runs" / (level_name(level) + ".json");
-      if (!write_text(run_file, j.dump(2) + "\n"))
-        std::fprintf(stderr, "heed eval mirror: cannot write %s\n", run_file.c_str());
+      if (auto s = write_text(run_file, j.dump(2) + "\n"); !s)
+        std::fprintf(stderr, "heed eval mirror: %s\n", s.message().c_str());
     } else {
       r.failure = "no result (exit " + std::to_string(rc) + ")";
     }
@@ -213,11 +212,12 @@ int run_mirror_campaign(const MirrorCampaignOptions& a, const config::Config& co
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const std::string md = markdown(a, results, seed, wall_s);
-  if (!write_text(out / "mirror.md", md) || !write_text(out / "mirror.csv", csv_table(results)) ||
-      !write_text(out / "divergence.csv", csv_windows(results))) {
-    std::fprintf(stderr, "heed eval mirror: cannot write the report into %s\n", out.c_str());
-    return 1;
-  }
+  for (const auto& [file, text] : {std::pair{out / "mirror.md", md}, std::pair{out / "mirror.csv", csv_table(results)},
+                                    std::pair{out / "divergence.csv", csv_windows(results)}})
+    if (auto s = write_text(file, text); !s) {
+      std::fprintf(stderr, "heed eval mirror: %s\n", s.message().c_str());
+      return 1;
+    }
   std::fputs(md.c_str(), stdout);
   if (!a.junit.empty()) {
     // One testcase per level: the run's own verdict, and the mirror's (it must publish
@@ -234,8 +234,8 @@ int run_mirror_campaign(const MirrorCampaignOptions& a, const config::Config& co
                      std::to_string(seed) + " --set twin.perturbation.level=" + fixed(r.level, 6) + "\n";
       cases.push_back(std::move(c));
     }
-    if (auto e = write_junit(a.junit, "heed eval mirror", cases, wall_s); !e.empty()) {
-      std::fprintf(stderr, "heed eval mirror: --junit: %s\n", e.c_str());
+    if (auto s = write_junit(a.junit, "heed eval mirror", cases, wall_s); !s) {
+      std::fprintf(stderr, "heed eval mirror: --junit: %s\n", s.message().c_str());
       return 1;
     }
   }

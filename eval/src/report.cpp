@@ -12,12 +12,12 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <map>
 #include <numeric>
 #include <optional>
 #include <sstream>
-#include <stdexcept>
 
 #include <md4c-html.h>
 #include <nlohmann/json.hpp>
@@ -203,14 +203,14 @@ std::string markdown(const std::string& title, const std::vector<Section>& secti
 
 // The Markdown rendering (markdown()) as an HTML page: md4c renders the body (tables
 // on, raw HTML escaped) inside the report's page template and style.
-std::string html(const std::string& title, const std::vector<Section>& sections) {
+Result<std::string> html(const std::string& title, const std::vector<Section>& sections) {
   const std::string md = markdown(title, sections);
   std::string body;
   const int rc = md_html(
       md.data(), static_cast<MD_SIZE>(md.size()),
       [](const MD_CHAR* text, MD_SIZE size, void* out) { static_cast<std::string*>(out)->append(text, size); }, &body,
       MD_FLAG_TABLES | MD_FLAG_NOHTML, 0);
-  if (rc != 0) throw std::runtime_error("md4c could not render the report's Markdown");
+  if (rc != 0) return Error{"md4c could not render the report's Markdown (" + title + ")"};
   std::ostringstream o;
   o << "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << html_escape(title)
     << "</title>\n<style>body{font-family:system-ui,sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;"
@@ -267,6 +267,84 @@ std::string mcap_paragraph(const json& m) {
 
 // --- the raw CSV ----------------------------------------------------------------------
 
+// --- contacts judged by ISO/TS 15066 (power and force limiting) ---------------------------
+
+std::string ratio_text(double r) { return std::isfinite(r) ? fmt(r, 3) : "∞"; }
+
+// Per body region: the contacts, how many were permitted, the highest ratio of energy
+// to the region's permissible transient energy; then every violation with its run,
+// seed and replay command (RunObserver, pfl_judge.hpp).
+std::vector<Section> pfl_sections(const std::vector<const TrialOutcome*>& runs) {
+  struct Region {
+    std::size_t contacts = 0, permitted = 0, clamping = 0;
+    double max_ratio = 0;
+  };
+  std::map<std::string, Region> regions;
+  Table violations{{"run", "seed", "region", "contact", "kind", "v_rel m/s", "m_R kg", "E J", "E_max J", "ratio", "replay"}};
+  for (const auto* o : runs)
+    for (const auto& c : o->pfl_contacts) {
+      Region& r = regions[c.region];
+      ++r.contacts;
+      if (c.permitted) ++r.permitted;
+      if (c.kind == "quasi_static") ++r.clamping;
+      r.max_ratio = std::max(r.max_ratio, c.ratio);
+      if (!c.permitted)
+        violations.rows.push_back({o->job.name, std::to_string(o->job.seed), c.region,
+                                   c.human + " " + c.segment + " by " + c.by + " at " + fmt(c.began_s, 3) + " s", c.kind,
+                                   fmt(c.relative_speed_mps, 3), std::isfinite(c.robot_mass_kg) ? fmt(c.robot_mass_kg, 2) : "∞",
+                                   fmt(c.energy_j, 4), fmt(c.permissible_energy_j, 4), ratio_text(c.ratio),
+                                   "`" + replay_command(*o) + "`"});
+    }
+  Section s{"Contacts judged by ISO/TS 15066"};
+  s.paragraphs.push_back(
+      "Every true contact of a person with the arm or the object it holds (the twin's Bullet contact points), "
+      "judged by power and force limiting (ISO/TS 15066:2016 Annex A; docs/handover.md): the energy ½ μ v_rel² "
+      "against the body region's permissible transient energy F²/(2k), μ from the region's mass and the robot's "
+      "effective mass along the contact normal (the URDF's mass matrix). A contact within its limit is permitted; "
+      "a clamping (quasi-static) contact, or one beyond the limit, is a violation and fails its run.");
+  Table t{{"body region", "contacts", "permitted", "clamping", "highest ratio"}};
+  for (const auto& [name, r] : regions)
+    t.rows.push_back({name, std::to_string(r.contacts), std::to_string(r.permitted), std::to_string(r.clamping),
+                      ratio_text(r.max_ratio)});
+  if (t.rows.empty()) s.paragraphs.push_back("No contact in these runs.");
+  else s.table = t;
+  Section v{"ISO/TS 15066 violations"};
+  if (violations.rows.empty()) {
+    v.paragraphs.push_back("None.");
+  } else {
+    v.paragraphs.push_back(std::to_string(violations.rows.size()) +
+                           " contact(s) clamping or beyond the region's limit, each with the command that replays its run.");
+    v.table = violations;
+  }
+  return {s, v};
+}
+
+// The same for summary.json.
+json pfl_json(const std::vector<const TrialOutcome*>& runs) {
+  json regions = json::object(), violations = json::array();
+  const auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  double max_ratio = 0;
+  std::size_t contacts = 0;
+  for (const auto* o : runs)
+    for (const auto& c : o->pfl_contacts) {
+      ++contacts;
+      max_ratio = std::max(max_ratio, c.ratio);
+      json& r = regions[c.region];
+      if (r.is_null()) r = {{"contacts", 0}, {"permitted", 0}, {"max_ratio", 0.0}};
+      r["contacts"] = r["contacts"].get<int>() + 1;
+      if (c.permitted) r["permitted"] = r["permitted"].get<int>() + 1;
+      if (!r["max_ratio"].is_null() && (!std::isfinite(c.ratio) || c.ratio > r["max_ratio"].get<double>()))
+        r["max_ratio"] = finite(c.ratio);
+      if (!c.permitted)
+        violations.push_back({{"run", o->job.name}, {"seed", o->job.seed}, {"region", c.region}, {"human", c.human},
+                              {"segment", c.segment}, {"by", c.by}, {"kind", c.kind}, {"began_s", c.began_s},
+                              {"relative_speed_mps", c.relative_speed_mps}, {"robot_mass_kg", finite(c.robot_mass_kg)},
+                              {"energy_j", c.energy_j}, {"permissible_energy_j", c.permissible_energy_j},
+                              {"ratio", finite(c.ratio)}, {"replay", replay_command(*o)}});
+    }
+  return {{"contacts", contacts}, {"max_ratio", finite(max_ratio)}, {"regions", regions}, {"violations", violations}};
+}
+
 std::string trials_csv(const std::vector<const TrialOutcome*>& runs) {
   std::ostringstream o;
   o << "name,participant,phase,trial,mode,seed,success,failure,sim_s,wall_s,phase_entered,phase_completed,"
@@ -296,16 +374,12 @@ std::string trials_csv(const std::vector<const TrialOutcome*>& runs) {
 using plot::Rgb;
 using plot::kBlack, plot::kGrey, plot::kBlue, plot::kOrange, plot::kGreen, plot::kRed, plot::kPurple, plot::kLight;
 
-// Writes the figure; false (with the reason on stderr) if it cannot be written.
-bool write_figure(const plot::Figure& f, const fs::path& file) {
-  const std::string error = f.write_png(file);
-  if (!error.empty()) std::fprintf(stderr, "heed eval: %s\n", error.c_str());
-  return error.empty();
-}
+// Writes the figure; the error names the file.
+Status write_figure(const plot::Figure& f, const fs::path& file) { return f.write_png(file); }
 
 // Three panels (dominant, AVOID, attenuation), a group of bars per phase: attentional,
 // fixed-rate, paper; whiskers ± one standard deviation.
-bool plot_phase_bars(const fs::path& file, const std::vector<PhaseSummary>& adaptive,
+Status plot_phase_bars(const fs::path& file, const std::vector<PhaseSummary>& adaptive,
                      const std::vector<PhaseSummary>& fixed) {
   const int w = 1240, h = 470;
   plot::Figure c(w, h);
@@ -355,7 +429,7 @@ bool plot_phase_bars(const fs::path& file, const std::vector<PhaseSummary>& adap
 // A Fig. 6-style trace of one run: (a) the human's distances, (b) the dominant
 // behaviour's and AVOID's periods with their activations, (c) α and α_s; the
 // executive state as a band on top.
-bool plot_trace(const fs::path& file, const std::vector<TraceRow>& rows, int dominant, const std::string& title) {
+Status plot_trace(const fs::path& file, const std::vector<TraceRow>& rows, int dominant, const std::string& title) {
   const int w = 1240, h = 960;
   plot::Figure c(w, h);
   c.title(title);
@@ -410,7 +484,7 @@ bool plot_trace(const fs::path& file, const std::vector<TraceRow>& rows, int dom
 // α_s against the body–robot distance, every 5th tick of every run with a human
 // tracked: attentional (blue), fixed-rate (grey); the attentional mean per 0.1 m bin
 // as a red line.
-bool plot_alpha_distance(const fs::path& file, const std::vector<std::vector<TraceRow>>& adaptive,
+Status plot_alpha_distance(const fs::path& file, const std::vector<std::vector<TraceRow>>& adaptive,
                          const std::vector<std::vector<TraceRow>>& fixed) {
   const int w = 1000, h = 640;
   plot::Figure c(w, h);
@@ -463,232 +537,278 @@ std::string replay_command(const TrialOutcome& o) {
   return c;
 }
 
-std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
-  fs::create_directories(out);
-  std::vector<PhaseSummary> ad, fx;
-  for (const auto& p : c.phases) {
-    ad.push_back(summarise(c.adaptive, p));
-    if (!c.fixed.empty()) fx.push_back(summarise(c.fixed, p));
-  }
-  const bool baseline = !c.fixed.empty();
-  std::vector<const TrialOutcome*> all;
-  for (const auto& o : c.adaptive) all.push_back(&o);
-  for (const auto& o : c.fixed) all.push_back(&o);
+namespace {
+
+// --- pieces both reports share ------------------------------------------------------
+
+double runs_per_minute(std::size_t runs, double wall_s) {
+  return 60.0 * static_cast<double>(runs) / std::max(1e-9, wall_s);
+}
+
+// Simulated seconds of all runs, and the wall seconds their children took.
+struct RunTime {
   double sim = 0, child_wall = 0;
-  for (const auto* o : all) {
-    sim += o->sim_s;
-    child_wall += o->wall_s;
+  double sim_per_wall() const { return sim / std::max(1e-9, child_wall); }
+};
+RunTime run_time(const std::vector<const TrialOutcome*>& runs) {
+  RunTime t;
+  for (const auto* o : runs) {
+    t.sim += o->sim_s;
+    t.child_wall += o->wall_s;
   }
+  return t;
+}
 
-  std::vector<Section> doc;
-  {
-    Section s{"Campaign"};
-    s.paragraphs.push_back("The paper's second experiment (§3.2.2) with " + std::to_string(c.participants) +
-                           " simulated participants (twin/participants.hpp), " + std::to_string(c.trials) +
-                           " trial(s) each per phase: " + std::to_string(c.adaptive.size()) +
-                           " attentional runs" + (baseline ? " and the same " + std::to_string(c.fixed.size()) +
-                                                                 " scenarios with the fixed-rate baseline (`attention.fixed_rate`)"
-                                                           : "") +
-                           ", in process, lock-step, campaign seed " + std::to_string(c.seed) + ".");
-    s.paragraphs.push_back("Command: `" + c.command + "`. " + std::to_string(all.size()) + " runs in " +
-                           fmt(c.wall_s, 1) + " s wall with " + std::to_string(c.jobs) + " at a time (" +
-                           fmt(60.0 * static_cast<double>(all.size()) / std::max(1e-9, c.wall_s), 1) +
-                           " runs per minute); " + fmt(sim, 0) + " s simulated, " +
-                           fmt(sim / std::max(1e-9, child_wall), 1) + " simulated s per wall s of one run.");
-    s.paragraphs.push_back(
-        "Each phase's trial is one scenario (scenarios/<name>.json): pick — a bystander watches while the robot "
-        "picks the box; place — the robot picks and places it in the basket while a bystander mostly looks "
-        "elsewhere; give — the robot picks the box and hands it to the participant who asks for it; receive — the "
-        "participant brings the box and offers it. Only the named phase is measured in its trial.");
-    doc.push_back(s);
-  }
-  {
-    Section s{"Table 3: activations and velocity attenuation"};
-    s.paragraphs.push_back("Activation rate = activations of the behaviour / attention ticks (10 ms) of the phase; "
-                           "attenuation = mean(1 − α) over the phase; mean ± standard deviation over the trials that "
-                           "entered the phase (n). Paper: Table 3 of the paper (5 subjects × 4 trials per phase).");
-    Table t{{"phase", "n", "dominant (heed)", "dominant (paper)", "AVOID (heed)", "AVOID (paper)", "1 − α (heed)",
-             "1 − α (paper)"}};
-    for (const auto& p : ad) {
-      const auto* pp = paper_of(p.phase);
-      t.rows.push_back({p.phase, std::to_string(p.entered), pm(p.dominant),
-                        pp ? fmt(pp->dominant) + " ± " + fmt(pp->dominant_sd) : "–", pm(p.avoid),
-                        pp ? fmt(pp->avoid) + " ± " + fmt(pp->avoid_sd) : "–", pm(p.attenuation),
-                        pp ? fmt(pp->attenuation) + " ± " + fmt(pp->attenuation_sd) : "–"});
-    }
-    s.table = t;
-    s.images.push_back({"phase_bars.png", "Per-phase means ± std: heed attentional, heed fixed-rate, the paper"});
-    doc.push_back(s);
-  }
-  {
-    Section s{"Table 4: time and failures"};
-    s.paragraphs.push_back("Time: from the task's first selection to the end of its last segment (s), over the trials "
-                           "that entered the phase. Failures: trials whose phase did not complete, or whose run failed "
-                           "its expectations (contact, task failure, time limit), as a share of all trials; a person "
-                           "who waited out their patience and walked out before the phase completed counts as a "
-                           "failure, as in the paper, and is also counted apart. The paper's "
-                           "Table 4 values are not legible in the stored text of the paper, so they are not repeated here.");
-    Table t{{"phase", "trials", "time s (heed)", "failures (heed)", "of which the person gave up and left"}};
-    for (const auto& p : ad)
-      t.rows.push_back({p.phase, std::to_string(p.trials), pm(p.time, 1),
-                        fmt(100.0 * p.failure_rate(), 0) + " % (" + std::to_string(p.trials - p.succeeded) + "/" +
-                            std::to_string(p.trials) + ")",
-                        std::to_string(p.left)});
-    s.table = t;
-    doc.push_back(s);
-  }
-  if (baseline) {
-    Section s{"Attentional against fixed-rate"};
-    s.paragraphs.push_back("The same scenarios and seeds with every behaviour sensed every tick (`--attention fixed`). "
-                           "Activations = activations of the dominant behaviour and AVOID in the phase, per trial; "
-                           "all/s = activations of all seven behaviours per simulated second of the run.");
-    s.paragraphs.push_back(kSeparationAndContacts);
-    Table t{{"phase", "dominant rate att./fixed", "AVOID rate att./fixed", "activations att./fixed",
-             "all/s att./fixed", "time s att./fixed", "failures att./fixed", "min separation m att./fixed",
-             "min true separation outside handovers m att./fixed", "contacts att./fixed", "touches at rest att./fixed"}};
-    for (std::size_t i = 0; i < ad.size(); ++i) {
-      const auto& a = ad[i];
-      const auto& f = fx[i];
-      t.rows.push_back({a.phase, fmt(a.dominant.mean) + " / " + fmt(f.dominant.mean),
-                        fmt(a.avoid.mean) + " / " + fmt(f.avoid.mean),
-                        fmt(a.dominant_plus_avoid.mean, 0) + " / " + fmt(f.dominant_plus_avoid.mean, 0),
-                        fmt(a.activations_per_s.mean, 0) + " / " + fmt(f.activations_per_s.mean, 0),
-                        fmt(a.time.mean, 1) + " / " + fmt(f.time.mean, 1),
-                        std::to_string(a.trials - a.succeeded) + "/" + std::to_string(a.trials) + " / " +
-                            std::to_string(f.trials - f.succeeded) + "/" + std::to_string(f.trials),
-                        fmt(a.min_separation, 2) + " / " + fmt(f.min_separation, 2),
-                        fmt(a.min_separation_free, 2) + " / " + fmt(f.min_separation_free, 2),
-                        std::to_string(a.contacts) + " / " + std::to_string(f.contacts),
-                        std::to_string(a.touches) + " / " + std::to_string(f.touches)});
-    }
-    s.table = t;
-    std::vector<std::string> not_running;
-    for (const auto& a : ad)
-      if (!a.runs()) not_running.push_back(a.phase);
-    if (!not_running.empty()) {
-      std::string list;
-      for (const auto& n : not_running) list += (list.empty() ? "" : ", ") + n;
-      s.after.push_back("Phases that did not complete in any attentional trial (the comparison says nothing about "
-                        "them yet): " + list + ".");
-    }
-    doc.push_back(s);
-  }
-  {
-    Section s{"Failures"};
-    std::vector<const TrialOutcome*> failed;
-    for (const auto* o : all)
-      if (!o->success) failed.push_back(o);
-    if (failed.empty()) {
-      s.paragraphs.push_back("None.");
-    } else {
-      s.paragraphs.push_back(std::to_string(failed.size()) + " run(s) failed. Replay one with its command (from the "
-                             "source tree, or with HEED_ROOT set).");
-      Table t{{"run", "mode", "seed", "why", "replay", "MCAP"}};
-      for (const auto* o : failed)
-        t.rows.push_back({o->job.name, mode_name(*o), std::to_string(o->job.seed), o->failure,
-                          "`" + replay_command(*o) + "`", mcap_link(*o)});
-      s.table = t;
-    }
-    doc.push_back(s);
-  }
+// A section that has nothing to list.
+Section none_section(std::string title) {
+  Section s{std::move(title)};
+  s.paragraphs.push_back("None.");
+  return s;
+}
 
-  // Plots.
-  std::string err;
-  if (!plot_phase_bars(out / "phase_bars.png", ad, fx)) err = "cannot write phase_bars.png";
-  const TrialOutcome* shown = nullptr;
-  for (const char* want : {"give", "receive", "place", "pick"}) {
-    for (const auto& o : c.adaptive)
-      if (o.job.phase == want && o.success && o.ran) {
-        shown = &o;
-        break;
-      }
-    if (shown != nullptr) break;
+// The section of the runs that failed: "None.", or their count, how to replay them
+// (`how` ends that sentence) and `table` with a row per failed run from `row`.
+Section failures_section(std::string title, const std::vector<const TrialOutcome*>& runs, const std::string& how,
+                         Table table, const std::function<std::vector<std::string>(const TrialOutcome&)>& row) {
+  std::vector<const TrialOutcome*> failed;
+  for (const auto* o : runs)
+    if (!o->success) failed.push_back(o);
+  if (failed.empty()) return none_section(std::move(title));
+  Section s{std::move(title)};
+  s.paragraphs.push_back(std::to_string(failed.size()) + " run(s) failed. Replay one with its command (from the "
+                         "source tree, or with HEED_ROOT set)" + how + ".");
+  for (const auto* o : failed) table.rows.push_back(row(*o));
+  s.table = std::move(table);
+  return s;
+}
+
+// report.md, report.html and trials.csv.
+Status write_documents(const fs::path& out, const std::string& title, const std::vector<Section>& doc,
+                       const std::vector<const TrialOutcome*>& runs) {
+  if (auto s = write_text(out / "report.md", markdown(title, doc)); !s) return s;
+  const auto page = html(title, doc);
+  if (!page) return page.status();
+  if (auto s = write_text(out / "report.html", *page); !s) return s;
+  return write_text(out / "trials.csv", trials_csv(runs));
+}
+
+json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+// --- the paper campaign's report ------------------------------------------------------
+
+constexpr const char* kPaperTitle = "heed: the paper's attentional HRI experiment in simulation";
+
+// Its figures: per phase in each mode, and every run.
+struct PaperFigures {
+  std::vector<PhaseSummary> adaptive, fixed;  // fixed empty without the baseline
+  std::vector<const TrialOutcome*> all;
+  bool baseline = false;
+  RunTime time;
+};
+
+PaperFigures paper_figures(const PaperCampaign& c) {
+  PaperFigures f;
+  for (const auto& p : c.phases) {
+    f.adaptive.push_back(summarise(c.adaptive, p));
+    if (!c.fixed.empty()) f.fixed.push_back(summarise(c.fixed, p));
   }
-  if (shown == nullptr)
+  f.baseline = !c.fixed.empty();
+  for (const auto& o : c.adaptive) f.all.push_back(&o);
+  for (const auto& o : c.fixed) f.all.push_back(&o);
+  f.time = run_time(f.all);
+  return f;
+}
+
+Section paper_campaign_section(const PaperCampaign& c, const PaperFigures& f) {
+  Section s{"Campaign"};
+  s.paragraphs.push_back("The paper's second experiment (§3.2.2) with " + std::to_string(c.participants) +
+                         " simulated participants (twin/participants.hpp), " + std::to_string(c.trials) +
+                         " trial(s) each per phase: " + std::to_string(c.adaptive.size()) + " attentional runs" +
+                         (f.baseline ? " and the same " + std::to_string(c.fixed.size()) +
+                                           " scenarios with the fixed-rate baseline (`attention.fixed_rate`)"
+                                     : "") +
+                         ", in process, lock-step, campaign seed " + std::to_string(c.seed) + ".");
+  s.paragraphs.push_back("Command: `" + c.command + "`. " + std::to_string(f.all.size()) + " runs in " +
+                         fmt(c.wall_s, 1) + " s wall with " + std::to_string(c.jobs) + " at a time (" +
+                         fmt(runs_per_minute(f.all.size(), c.wall_s), 1) + " runs per minute); " +
+                         fmt(f.time.sim, 0) + " s simulated, " + fmt(f.time.sim_per_wall(), 1) +
+                         " simulated s per wall s of one run.");
+  s.paragraphs.push_back(
+      "Each phase's trial is one scenario (scenarios/<name>.json): pick — a bystander watches while the robot "
+      "picks the box; place — the robot picks and places it in the basket while a bystander mostly looks "
+      "elsewhere; give — the robot picks the box and hands it to the participant who asks for it; receive — the "
+      "participant brings the box and offers it. Only the named phase is measured in its trial.");
+  return s;
+}
+
+// "mean ± sd" of the paper's Table 3, "–" for a phase it does not have.
+std::string paper_pm(const PaperPhase* p, double PaperPhase::*mean, double PaperPhase::*sd) {
+  return p ? fmt(p->*mean) + " ± " + fmt(p->*sd) : "–";
+}
+
+Section table3_section(const PaperFigures& f) {
+  Section s{"Table 3: activations and velocity attenuation"};
+  s.paragraphs.push_back("Activation rate = activations of the behaviour / attention ticks (10 ms) of the phase; "
+                         "attenuation = mean(1 − α) over the phase; mean ± standard deviation over the trials that "
+                         "entered the phase (n). Paper: Table 3 of the paper (5 subjects × 4 trials per phase).");
+  Table t{{"phase", "n", "dominant (heed)", "dominant (paper)", "AVOID (heed)", "AVOID (paper)", "1 − α (heed)",
+           "1 − α (paper)"}};
+  for (const auto& p : f.adaptive) {
+    const auto* pp = paper_of(p.phase);
+    t.rows.push_back({p.phase, std::to_string(p.entered), pm(p.dominant),
+                      paper_pm(pp, &PaperPhase::dominant, &PaperPhase::dominant_sd), pm(p.avoid),
+                      paper_pm(pp, &PaperPhase::avoid, &PaperPhase::avoid_sd), pm(p.attenuation),
+                      paper_pm(pp, &PaperPhase::attenuation, &PaperPhase::attenuation_sd)});
+  }
+  s.table = t;
+  s.images.push_back({"phase_bars.png", "Per-phase means ± std: heed attentional, heed fixed-rate, the paper"});
+  return s;
+}
+
+Section table4_section(const PaperFigures& f) {
+  Section s{"Table 4: time and failures"};
+  s.paragraphs.push_back("Time: from the task's first selection to the end of its last segment (s), over the trials "
+                         "that entered the phase. Failures: trials whose phase did not complete, or whose run failed "
+                         "its expectations (contact, task failure, time limit), as a share of all trials; a person "
+                         "who waited out their patience and walked out before the phase completed counts as a "
+                         "failure, as in the paper, and is also counted apart. The paper's "
+                         "Table 4 values are not legible in the stored text of the paper, so they are not repeated here.");
+  Table t{{"phase", "trials", "time s (heed)", "failures (heed)", "of which the person gave up and left"}};
+  for (const auto& p : f.adaptive)
+    t.rows.push_back({p.phase, std::to_string(p.trials), pm(p.time, 1),
+                      fmt(100.0 * p.failure_rate(), 0) + " % (" + std::to_string(p.trials - p.succeeded) + "/" +
+                          std::to_string(p.trials) + ")",
+                      std::to_string(p.left)});
+  s.table = t;
+  return s;
+}
+
+// One row of the attentional-against-fixed-rate table.
+std::vector<std::string> comparison_row(const PhaseSummary& a, const PhaseSummary& f) {
+  return {a.phase,
+          fmt(a.dominant.mean) + " / " + fmt(f.dominant.mean),
+          fmt(a.avoid.mean) + " / " + fmt(f.avoid.mean),
+          fmt(a.dominant_plus_avoid.mean, 0) + " / " + fmt(f.dominant_plus_avoid.mean, 0),
+          fmt(a.activations_per_s.mean, 0) + " / " + fmt(f.activations_per_s.mean, 0),
+          fmt(a.time.mean, 1) + " / " + fmt(f.time.mean, 1),
+          std::to_string(a.trials - a.succeeded) + "/" + std::to_string(a.trials) + " / " +
+              std::to_string(f.trials - f.succeeded) + "/" + std::to_string(f.trials),
+          fmt(a.min_separation, 2) + " / " + fmt(f.min_separation, 2),
+          fmt(a.min_separation_free, 2) + " / " + fmt(f.min_separation_free, 2),
+          std::to_string(a.contacts) + " / " + std::to_string(f.contacts),
+          std::to_string(a.touches) + " / " + std::to_string(f.touches)};
+}
+
+Section comparison_section(const PaperFigures& f) {
+  Section s{"Attentional against fixed-rate"};
+  s.paragraphs.push_back("The same scenarios and seeds with every behaviour sensed every tick (`--attention fixed`). "
+                         "Activations = activations of the dominant behaviour and AVOID in the phase, per trial; "
+                         "all/s = activations of all seven behaviours per simulated second of the run.");
+  s.paragraphs.push_back(kSeparationAndContacts);
+  Table t{{"phase", "dominant rate att./fixed", "AVOID rate att./fixed", "activations att./fixed",
+           "all/s att./fixed", "time s att./fixed", "failures att./fixed", "min separation m att./fixed",
+           "min true separation outside handovers m att./fixed", "contacts att./fixed", "touches at rest att./fixed"}};
+  for (std::size_t i = 0; i < f.adaptive.size(); ++i) t.rows.push_back(comparison_row(f.adaptive[i], f.fixed[i]));
+  s.table = t;
+  std::string not_running;
+  for (const auto& a : f.adaptive)
+    if (!a.runs()) not_running += (not_running.empty() ? "" : ", ") + a.phase;
+  if (!not_running.empty())
+    s.after.push_back("Phases that did not complete in any attentional trial (the comparison says nothing about "
+                      "them yet): " + not_running + ".");
+  return s;
+}
+
+// The attentional run whose trace is shown: a successful one of the most eventful
+// phase, else any that ran; nullptr when none ran.
+const TrialOutcome* shown_run(const PaperCampaign& c) {
+  for (const char* want : {"give", "receive", "place", "pick"})
     for (const auto& o : c.adaptive)
-      if (o.ran) {
-        shown = &o;
-        break;
-      }
+      if (o.job.phase == want && o.success && o.ran) return &o;
+  for (const auto& o : c.adaptive)
+    if (o.ran) return &o;
+  return nullptr;
+}
+
+// The traces section and its plots (trace.png, alpha_distance.png); `plot_error` names
+// a plot that could not be written.
+Section traces_section(const fs::path& out, const PaperCampaign& c, std::string& plot_error) {
   std::vector<std::vector<TraceRow>> traces_a, traces_f;
   for (const auto& o : c.adaptive)
     if (o.ran) traces_a.push_back(read_trace_csv(o.trace_csv.string()));
   for (const auto& o : c.fixed)
     if (o.ran) traces_f.push_back(read_trace_csv(o.trace_csv.string()));
-  {
-    Section s{"Traces"};
-    if (shown != nullptr) {
-      const auto rows = read_trace_csv(shown->trace_csv.string());
-      if (!plot_trace(out / "trace.png", rows, dominant_index(shown->job.phase),
-                      "Trial " + shown->job.name + " (attentional, seed " + std::to_string(shown->job.seed) + ")"))
-        err = "cannot write trace.png";
-      s.images.push_back({"trace.png", "Fig. 6-style trace of " + shown->job.name +
-                                           ": executive state, the human's distances, the periods and activations of "
-                                           "the dominant behaviour and AVOID, α and α_s"});
-    }
-    if (!plot_alpha_distance(out / "alpha_distance.png", traces_a, traces_f)) err = "cannot write alpha_distance.png";
-    s.images.push_back({"alpha_distance.png", "The speed profile α_s against the human's distance to the robot, every run"});
-    s.paragraphs.push_back("Raw data: `trials.csv` (one row per run), `runs/*.json` (each run's `heed run --json` "
-                           "object), `traces/*.csv` (one row per attention tick), `logs/*.log` (each run's events), "
-                           "`scenarios/*.json` (each trial's scenario), `mcap/*.mcap` (each run's topics).");
-    doc.push_back(s);
+  Section s{"Traces"};
+  if (const TrialOutcome* shown = shown_run(c)) {
+    const auto rows = read_trace_csv(shown->trace_csv.string());
+    if (auto p = plot_trace(out / "trace.png", rows, dominant_index(shown->job.phase),
+                            "Trial " + shown->job.name + " (attentional, seed " + std::to_string(shown->job.seed) + ")");
+        !p)
+      plot_error = p.message();
+    s.images.push_back({"trace.png", "Fig. 6-style trace of " + shown->job.name +
+                                         ": executive state, the human's distances, the periods and activations of "
+                                         "the dominant behaviour and AVOID, α and α_s"});
   }
-  const json mcap = mcap_json(all);
-  {
-    Section s{"Runs"};
-    s.paragraphs.push_back("Every run with its result and its MCAP log.");
-    const auto para = mcap_paragraph(mcap);
-    if (!para.empty()) s.paragraphs.push_back(para);
-    Table t{{"run", "mode", "seed", "result", "min separation m", "contacts", "touches at rest", "MCAP"}};
-    for (const auto* o : all)
-      t.rows.push_back({o->job.name, mode_name(*o), std::to_string(o->job.seed), o->success ? "ok" : "FAIL: " + o->failure,
-                        o->min_separation_m ? fmt(*o->min_separation_m, 3) : "–", std::to_string(o->contacts),
-                        std::to_string(o->touches_at_rest), mcap_link(*o)});
-    s.table = t;
-    doc.push_back(s);
-  }
+  if (auto p = plot_alpha_distance(out / "alpha_distance.png", traces_a, traces_f); !p) plot_error = p.message();
+  s.images.push_back({"alpha_distance.png", "The speed profile α_s against the human's distance to the robot, every run"});
+  s.paragraphs.push_back("Raw data: `trials.csv` (one row per run), `runs/*.json` (each run's `heed run --json` "
+                         "object), `traces/*.csv` (one row per attention tick), `logs/*.log` (each run's events), "
+                         "`scenarios/*.json` (each trial's scenario), `mcap/*.mcap` (each run's topics).");
+  return s;
+}
 
-  if (!write_text(out / "report.md", markdown("heed: the paper's attentional HRI experiment in simulation", doc)))
-    return "cannot write report.md";
-  if (!write_text(out / "report.html", html("heed: the paper's attentional HRI experiment in simulation", doc)))
-    return "cannot write report.html";
-  if (!write_text(out / "trials.csv", trials_csv(all))) return "cannot write trials.csv";
+Section paper_runs_section(const std::vector<const TrialOutcome*>& all, const json& mcap) {
+  Section s{"Runs"};
+  s.paragraphs.push_back("Every run with its result and its MCAP log.");
+  const auto para = mcap_paragraph(mcap);
+  if (!para.empty()) s.paragraphs.push_back(para);
+  Table t{{"run", "mode", "seed", "result", "min separation m", "contacts", "touches at rest", "MCAP"}};
+  for (const auto* o : all)
+    t.rows.push_back({o->job.name, mode_name(*o), std::to_string(o->job.seed), o->success ? "ok" : "FAIL: " + o->failure,
+                      o->min_separation_m ? fmt(*o->min_separation_m, 3) : "–", std::to_string(o->contacts),
+                      std::to_string(o->touches_at_rest), mcap_link(*o)});
+  s.table = t;
+  return s;
+}
 
-  // summary.json: what tests and scripts read.
-  auto phase_json = [](const PhaseSummary& p) {
-    json failures = json::array();
-    for (const auto* o : p.failures)
-      failures.push_back({{"run", o->job.name}, {"seed", o->job.seed}, {"why", o->failure}, {"replay", replay_command(*o)},
-                          {"mcap", mcap_rel(*o)}});
-    return json{{"trials", p.trials},
-                {"entered", p.entered},
-                {"succeeded", p.succeeded},
-                {"failures", p.trials - p.succeeded},
-                {"failure_rate", std::isfinite(p.failure_rate()) ? json(p.failure_rate()) : json(nullptr)},
-                {"contacts", p.contacts},
-                {"touches_at_rest", p.touches},
-                {"failures_person_left", p.left},
-                {"min_true_separation_free_m", std::isfinite(p.min_separation_free) ? json(p.min_separation_free) : json(nullptr)},
-                {"dominant_rate", stat_json(p.dominant)},
-                {"avoid_rate", stat_json(p.avoid)},
-                {"attenuation", stat_json(p.attenuation)},
-                {"time_s", stat_json(p.time)},
-                {"dominant_plus_avoid_activations", stat_json(p.dominant_plus_avoid)},
-                {"activations_per_s", stat_json(p.activations_per_s)},
-                {"min_separation_m", std::isfinite(p.min_separation) ? json(p.min_separation) : json(nullptr)},
-                {"failed_runs", failures}};
-  };
+json phase_json(const PhaseSummary& p) {
+  json failures = json::array();
+  for (const auto* o : p.failures)
+    failures.push_back({{"run", o->job.name}, {"seed", o->job.seed}, {"why", o->failure}, {"replay", replay_command(*o)},
+                        {"mcap", mcap_rel(*o)}});
+  return json{{"trials", p.trials},
+              {"entered", p.entered},
+              {"succeeded", p.succeeded},
+              {"failures", p.trials - p.succeeded},
+              {"failure_rate", number_or_null(p.failure_rate())},
+              {"contacts", p.contacts},
+              {"touches_at_rest", p.touches},
+              {"failures_person_left", p.left},
+              {"min_true_separation_free_m", number_or_null(p.min_separation_free)},
+              {"dominant_rate", stat_json(p.dominant)},
+              {"avoid_rate", stat_json(p.avoid)},
+              {"attenuation", stat_json(p.attenuation)},
+              {"time_s", stat_json(p.time)},
+              {"dominant_plus_avoid_activations", stat_json(p.dominant_plus_avoid)},
+              {"activations_per_s", stat_json(p.activations_per_s)},
+              {"min_separation_m", number_or_null(p.min_separation)},
+              {"failed_runs", failures}};
+}
+
+// summary.json of the paper campaign: what tests and scripts read.
+json paper_summary(const PaperCampaign& c, const PaperFigures& f, const json& mcap) {
   json summary{{"campaign", "paper"},
                {"participants", c.participants},
                {"trials", c.trials},
                {"seed", c.seed},
-               {"runs", all.size()},
+               {"runs", f.all.size()},
                {"wall_s", c.wall_s},
                {"jobs", c.jobs},
-               {"runs_per_minute", 60.0 * static_cast<double>(all.size()) / std::max(1e-9, c.wall_s)},
-               {"simulated_s", sim},
-               {"sim_s_per_wall_s_of_a_run", sim / std::max(1e-9, child_wall)},
+               {"runs_per_minute", runs_per_minute(f.all.size(), c.wall_s)},
+               {"simulated_s", f.time.sim},
+               {"sim_s_per_wall_s_of_a_run", f.time.sim_per_wall()},
                {"phases", c.phases},
+               {"pfl", pfl_json(f.all)},
                {"mcap", mcap}};
   json paper = json::object();
   for (const auto& p : kPaper)
@@ -696,183 +816,207 @@ std::string write_paper_report(const fs::path& out, const PaperCampaign& c) {
                       {"avoid_rate", {p.avoid, p.avoid_sd}},
                       {"attenuation", {p.attenuation, p.attenuation_sd}}};
   summary["paper_table3"] = paper;
-  json ja = json::object(), jf = json::object();
-  for (const auto& p : ad) ja[p.phase] = phase_json(p);
-  for (const auto& p : fx) jf[p.phase] = phase_json(p);
-  summary["adaptive"] = ja;
-  if (baseline) summary["fixed"] = jf;
-  if (!write_text(out / "summary.json", summary.dump(2) + "\n")) return "cannot write summary.json";
-  return err;
+  json adaptive = json::object(), fixed = json::object();
+  for (const auto& p : f.adaptive) adaptive[p.phase] = phase_json(p);
+  for (const auto& p : f.fixed) fixed[p.phase] = phase_json(p);
+  summary["adaptive"] = adaptive;
+  if (f.baseline) summary["fixed"] = fixed;
+  return summary;
 }
 
-std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
+}  // namespace
+
+Status write_paper_report(const fs::path& out, const PaperCampaign& c) {
   fs::create_directories(out);
-  std::vector<const TrialOutcome*> all;
-  for (const auto& o : c.runs) all.push_back(&o);
+  const PaperFigures f = paper_figures(c);
+  std::vector<Section> doc{paper_campaign_section(c, f), table3_section(f), table4_section(f)};
+  if (f.baseline) doc.push_back(comparison_section(f));
+  doc.push_back(failures_section("Failures", f.all, "", Table{{"run", "mode", "seed", "why", "replay", "MCAP"}},
+                                 [](const TrialOutcome& o) -> std::vector<std::string> {
+                                   return {o.job.name, mode_name(o), std::to_string(o.job.seed), o.failure,
+                                           "`" + replay_command(o) + "`", mcap_link(o)};
+                                 }));
+  std::string plot_error;
+  if (auto p = plot_phase_bars(out / "phase_bars.png", f.adaptive, f.fixed); !p) plot_error = p.message();
+  doc.push_back(traces_section(out, c, plot_error));
+  for (auto& section : pfl_sections(f.all)) doc.push_back(std::move(section));
+  const json mcap = mcap_json(f.all);
+  doc.push_back(paper_runs_section(f.all, mcap));
+  if (auto s = write_documents(out, kPaperTitle, doc, f.all); !s) return s;
+  if (auto s = write_text(out / "summary.json", paper_summary(c, f, mcap).dump(2) + "\n"); !s) return s;
+  if (!plot_error.empty()) return Error{plot_error};
+  return {};
+}
+
+namespace {
+
+// --- the safety sweep's report --------------------------------------------------------
+
+// A failure's reason with its numbers replaced by '#', so that runs failing the same
+// way fall in one row.
+std::string reason_class(const std::string& failure) {
+  std::string why;
+  bool digits = false;
+  for (char ch : failure) {
+    const bool d = (ch >= '0' && ch <= '9') || (digits && ch == '.');
+    if (d && !digits) why += '#';
+    if (!d) why += ch;
+    digits = d;
+  }
+  return why;
+}
+
+// The figures of one scenario family.
+struct Family {
+  int runs = 0, successes = 0, with_contact = 0;
+  std::int64_t contacts = 0, demands = 0;
+  double min_sep = std::nan("");
+};
+
+// The sweep's figures over its runs.
+struct SafetyFigures {
+  std::vector<const TrialOutcome*> all, touched;
   std::vector<double> seps, free_seps;
   std::int64_t contacts = 0, touches = 0, demands = 0, stop_events = 0;
   std::size_t ok = 0, safety_bad = 0, with_contact = 0, with_touch = 0, not_finished = 0, with_stop = 0;
-  std::vector<const TrialOutcome*> touched;
-  struct Family {
-    int runs = 0, successes = 0, with_contact = 0;
-    std::int64_t contacts = 0, demands = 0;
-    double min_sep = std::nan("");
-  };
   std::map<std::string, Family> by_family;
-  // Failures by reason: the reason with its numbers replaced by '#', so that runs
-  // failing the same way fall in one row.
-  std::map<std::string, int> by_reason;
-  double sim = 0, child_wall = 0;
-  for (const auto* o : all) {
-    if (o->min_separation_m) seps.push_back(*o->min_separation_m);
-    if (o->min_separation_free_m) free_seps.push_back(*o->min_separation_free_m);
-    contacts += o->contacts;
-    touches += o->touches_at_rest;
-    if (o->touches_at_rest > 0) {
-      ++with_touch;
-      touched.push_back(o);
-    }
-    demands += o->stop_demands;
-    stop_events += o->protective_stop_events;
-    if (o->success) ++ok;
-    if (o->safety_checked && !o->safety_ok) ++safety_bad;
-    if (o->contacts > 0) ++with_contact;
-    if (!o->crash.empty() || !o->ran) ++not_finished;
-    if (o->stop_demands > 0 || o->protective_stop_events > 0) ++with_stop;
-    auto& f = by_family[o->job.participant];
-    ++f.runs;
-    if (o->success) ++f.successes;
-    if (o->contacts > 0) ++f.with_contact;
+  std::map<std::string, int> by_reason;  // failures by reason_class
+  RunTime time;
+};
+
+void add_to_family(Family& f, const TrialOutcome& o) {
+  ++f.runs;
+  if (o.success) ++f.successes;
+  if (o.contacts > 0) ++f.with_contact;
+  f.contacts += o.contacts;
+  f.demands += o.stop_demands;
+  if (o.min_separation_m) f.min_sep = std::fmin(f.min_sep, *o.min_separation_m);  // NaN: none yet
+}
+
+SafetyFigures safety_figures(const SafetyCampaign& c) {
+  SafetyFigures f;
+  for (const auto& o : c.runs) f.all.push_back(&o);
+  for (const auto* o : f.all) {
+    if (o->min_separation_m) f.seps.push_back(*o->min_separation_m);
+    if (o->min_separation_free_m) f.free_seps.push_back(*o->min_separation_free_m);
     f.contacts += o->contacts;
+    f.touches += o->touches_at_rest;
+    if (o->touches_at_rest > 0) {
+      ++f.with_touch;
+      f.touched.push_back(o);
+    }
     f.demands += o->stop_demands;
-    if (o->min_separation_m)
-      f.min_sep = std::fmin(f.min_sep, *o->min_separation_m);  // NaN: none yet
-    if (!o->success) {
-      std::string why;
-      bool digits = false;
-      for (char ch : o->failure) {
-        const bool d = (ch >= '0' && ch <= '9') || (digits && ch == '.');
-        if (d && !digits) why += '#';
-        if (!d) why += ch;
-        digits = d;
-      }
-      ++by_reason[why];
-    }
-    sim += o->sim_s;
-    child_wall += o->wall_s;
+    f.stop_events += o->protective_stop_events;
+    if (o->success) ++f.ok;
+    if (o->safety_checked && !o->safety_ok) ++f.safety_bad;
+    if (o->contacts > 0) ++f.with_contact;
+    if (!o->crash.empty() || !o->ran) ++f.not_finished;
+    if (o->stop_demands > 0 || o->protective_stop_events > 0) ++f.with_stop;
+    add_to_family(f.by_family[o->job.participant], *o);
+    if (!o->success) ++f.by_reason[reason_class(o->failure)];
   }
-  std::vector<Section> doc;
-  {
-    Section s{"Sweep"};
-    s.paragraphs.push_back(std::to_string(all.size()) + " runs with randomised seeds (campaign seed " +
-                           std::to_string(c.seed) + "), in process, lock-step: the starter scenarios with their "
-                           "humans' timelines jittered by the run's seed (±1 s, ±25 % speed), and participant trials "
-                           "of every phase. Command: `" + c.command + "`; " + fmt(c.wall_s, 1) + " s wall, " +
-                           fmt(60.0 * static_cast<double>(all.size()) / std::max(1e-9, c.wall_s), 1) +
-                           " runs per minute, " + fmt(sim / std::max(1e-9, child_wall), 1) + " simulated s per wall s of a run.");
-    Table t{{"figure", "value"}};
-    const Stat st = stat(seps), fst = stat(free_seps);
-    t.rows = {{"contacts with the arm moving (must be 0)", std::to_string(contacts)},
-              {"runs with a contact", std::to_string(with_contact)},
-              {"touches of the arm at rest (a person moving into it, < 0.05 m/s)", std::to_string(touches)},
-              {"runs with a touch at rest", std::to_string(with_touch)},
-              {"runs whose safety invariants failed", std::to_string(safety_bad)},
-              {"runs that did not finish (crash, timeout)", std::to_string(not_finished)},
-              {"success rate", fmt(100.0 * static_cast<double>(ok) / std::max<double>(1, static_cast<double>(all.size())), 1) +
-                                   " % (" + std::to_string(ok) + "/" + std::to_string(all.size()) + ")"},
-              {"protective stop demands (separation monitor)", std::to_string(demands)},
-              {"protective stop events (controller)", std::to_string(stop_events)},
-              {"runs with a protective stop", std::to_string(with_stop)},
-              {"minimum separation m: min", fmt(st.min, 3)},
-              {"minimum separation m: 5th percentile", fmt(percentile(seps, 0.05), 3)},
-              {"minimum separation m: median", fmt(percentile(seps, 0.5), 3)},
-              {"minimum separation m: mean ± std", pm(st, 3)},
-              {"minimum separation m: max", fmt(st.max, 3)},
-              {"minimum true separation outside handovers m: min", fmt(fst.min, 3)},
-              {"minimum true separation outside handovers m: 5th percentile", fmt(percentile(free_seps, 0.05), 3)},
-              {"minimum true separation outside handovers m: median", fmt(percentile(free_seps, 0.5), 3)}};
-    s.paragraphs.push_back(kSeparationAndContacts);
-    s.table = t;
-    doc.push_back(s);
+  f.time = run_time(f.all);
+  return f;
+}
+
+// The sweep's figures as rows of (figure, value).
+std::vector<std::vector<std::string>> sweep_rows(const SafetyFigures& f) {
+  const Stat st = stat(f.seps), fst = stat(f.free_seps);
+  const double n = static_cast<double>(f.all.size());
+  return {{"contacts beyond ISO/TS 15066's limits or clamping (must be 0)", std::to_string(f.contacts)},
+          {"runs with a contact", std::to_string(f.with_contact)},
+          {"touches of the arm at rest (a person moving into it, < 0.05 m/s)", std::to_string(f.touches)},
+          {"runs with a touch at rest", std::to_string(f.with_touch)},
+          {"runs whose safety invariants failed", std::to_string(f.safety_bad)},
+          {"runs that did not finish (crash, timeout)", std::to_string(f.not_finished)},
+          {"success rate", fmt(100.0 * static_cast<double>(f.ok) / std::max<double>(1, n), 1) + " % (" +
+                               std::to_string(f.ok) + "/" + std::to_string(f.all.size()) + ")"},
+          {"protective stop demands (separation monitor)", std::to_string(f.demands)},
+          {"protective stop events (controller)", std::to_string(f.stop_events)},
+          {"runs with a protective stop", std::to_string(f.with_stop)},
+          {"minimum separation m: min", fmt(st.min, 3)},
+          {"minimum separation m: 5th percentile", fmt(percentile(f.seps, 0.05), 3)},
+          {"minimum separation m: median", fmt(percentile(f.seps, 0.5), 3)},
+          {"minimum separation m: mean ± std", pm(st, 3)},
+          {"minimum separation m: max", fmt(st.max, 3)},
+          {"minimum true separation outside handovers m: min", fmt(fst.min, 3)},
+          {"minimum true separation outside handovers m: 5th percentile", fmt(percentile(f.free_seps, 0.05), 3)},
+          {"minimum true separation outside handovers m: median", fmt(percentile(f.free_seps, 0.5), 3)}};
+}
+
+Section sweep_section(const SafetyCampaign& c, const SafetyFigures& f) {
+  Section s{"Sweep"};
+  s.paragraphs.push_back(std::to_string(f.all.size()) + " runs with randomised seeds (campaign seed " +
+                         std::to_string(c.seed) + "), in process, lock-step: the starter scenarios with their "
+                         "humans' timelines jittered by the run's seed (±1 s, ±25 % speed), and participant trials "
+                         "of every phase. Command: `" + c.command + "`; " + fmt(c.wall_s, 1) + " s wall, " +
+                         fmt(runs_per_minute(f.all.size(), c.wall_s), 1) + " runs per minute, " +
+                         fmt(f.time.sim_per_wall(), 1) + " simulated s per wall s of a run.");
+  Table t{{"figure", "value"}};
+  t.rows = sweep_rows(f);
+  s.paragraphs.push_back(kSeparationAndContacts);
+  s.table = t;
+  return s;
+}
+
+Section touches_section(const SafetyFigures& f) {
+  const std::string title = "Touches of the arm at rest";
+  if (f.touched.empty()) return none_section(title);
+  Section s{title};
+  Table t{{"run", "seed", "touches", "result", "replay", "MCAP"}};
+  for (const auto* o : f.touched)
+    t.rows.push_back({o->job.name, std::to_string(o->job.seed), std::to_string(o->touches_at_rest),
+                      o->success ? "ok" : "FAIL: " + o->failure, "`" + replay_command(*o) + "`", mcap_link(*o)});
+  s.table = t;
+  return s;
+}
+
+Section separation_section(const SafetyFigures& f) {
+  Section s{"Minimum separation distribution"};
+  Table t{{"minimum separation (m)", "runs"}};
+  const double edges[] = {0.0, 0.05, 0.1, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5, 2.0, 1e9};
+  for (std::size_t k = 0; k + 1 < std::size(edges); ++k) {
+    const auto n =
+        std::count_if(f.seps.begin(), f.seps.end(), [&](double v) { return v >= edges[k] && v < edges[k + 1]; });
+    t.rows.push_back({"[" + fmt(edges[k]) + ", " + (edges[k + 1] > 1e8 ? std::string("∞") : fmt(edges[k + 1])) + ")",
+                      std::to_string(n)});
   }
-  {
-    Section s{"Touches of the arm at rest"};
-    if (touched.empty()) {
-      s.paragraphs.push_back("None.");
-    } else {
-      Table t{{"run", "seed", "touches", "result", "replay", "MCAP"}};
-      for (const auto* o : touched)
-        t.rows.push_back({o->job.name, std::to_string(o->job.seed), std::to_string(o->touches_at_rest),
-                          o->success ? "ok" : "FAIL: " + o->failure, "`" + replay_command(*o) + "`", mcap_link(*o)});
-      s.table = t;
-    }
-    doc.push_back(s);
-  }
-  {
-    Section s{"Minimum separation distribution"};
-    Table t{{"minimum separation (m)", "runs"}};
-    const double edges[] = {0.0, 0.05, 0.1, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5, 2.0, 1e9};
-    for (std::size_t k = 0; k + 1 < std::size(edges); ++k) {
-      const auto n = std::count_if(seps.begin(), seps.end(), [&](double v) { return v >= edges[k] && v < edges[k + 1]; });
-      t.rows.push_back({"[" + fmt(edges[k]) + ", " + (edges[k + 1] > 1e8 ? std::string("∞") : fmt(edges[k + 1])) + ")",
-                        std::to_string(n)});
-    }
-    s.table = t;
-    doc.push_back(s);
-  }
-  {
-    Section s{"By scenario family"};
-    Table t{{"family", "runs", "successes", "runs with a contact", "contacts", "stop demands", "min separation m"}};
-    for (const auto& [family, f] : by_family)
-      t.rows.push_back({family, std::to_string(f.runs), std::to_string(f.successes), std::to_string(f.with_contact),
-                        std::to_string(f.contacts), std::to_string(f.demands), fmt(f.min_sep, 3)});
-    s.table = t;
-    doc.push_back(s);
-  }
-  {
-    Section s{"Failures by reason"};
-    if (by_reason.empty()) {
-      s.paragraphs.push_back("None.");
-    } else {
-      s.paragraphs.push_back("The failing runs grouped by their reason (numbers shown as #).");
-      std::vector<std::pair<std::string, int>> rows(by_reason.begin(), by_reason.end());
-      std::stable_sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
-      Table t{{"reason", "runs"}};
-      for (const auto& [why, n] : rows) t.rows.push_back({why, std::to_string(n)});
-      s.table = t;
-    }
-    doc.push_back(s);
-  }
-  {
-    Section s{"Failing seeds"};
-    std::vector<const TrialOutcome*> failed;
-    for (const auto* o : all)
-      if (!o->success) failed.push_back(o);
-    if (failed.empty()) {
-      s.paragraphs.push_back("None.");
-    } else {
-      s.paragraphs.push_back(std::to_string(failed.size()) + " run(s) failed. Replay one with its command (from the "
-                             "source tree, or with HEED_ROOT set), or its MCAP log with `heed replay`.");
-      Table t{{"run", "seed", "why", "contacts", "min separation m", "replay", "MCAP"}};
-      for (const auto* o : failed)
-        t.rows.push_back({o->job.name, std::to_string(o->job.seed), o->failure, std::to_string(o->contacts),
-                          o->min_separation_m ? fmt(*o->min_separation_m, 3) : "–", "`" + replay_command(*o) + "`",
-                          mcap_link(*o)});
-      s.table = t;
-    }
-    doc.push_back(s);
-  }
-  const json mcap = mcap_json(all);
-  {
-    const auto para = mcap_paragraph(mcap);
-    Section s{"MCAP logs"};
-    s.paragraphs.push_back(para.empty() ? std::string("None written (`--mcap none`, or no run failed with `--mcap failed`).")
-                                        : para);
-    doc.push_back(s);
-  }
-  if (!write_text(out / "report.md", markdown("heed: safety sweep", doc))) return "cannot write report.md";
-  if (!write_text(out / "report.html", html("heed: safety sweep", doc))) return "cannot write report.html";
-  if (!write_text(out / "trials.csv", trials_csv(all))) return "cannot write trials.csv";
+  s.table = t;
+  return s;
+}
+
+Section families_section(const SafetyFigures& f) {
+  Section s{"By scenario family"};
+  Table t{{"family", "runs", "successes", "runs with a contact", "contacts", "stop demands", "min separation m"}};
+  for (const auto& [family, g] : f.by_family)
+    t.rows.push_back({family, std::to_string(g.runs), std::to_string(g.successes), std::to_string(g.with_contact),
+                      std::to_string(g.contacts), std::to_string(g.demands), fmt(g.min_sep, 3)});
+  s.table = t;
+  return s;
+}
+
+Section reasons_section(const SafetyFigures& f) {
+  const std::string title = "Failures by reason";
+  if (f.by_reason.empty()) return none_section(title);
+  Section s{title};
+  s.paragraphs.push_back("The failing runs grouped by their reason (numbers shown as #).");
+  std::vector<std::pair<std::string, int>> rows(f.by_reason.begin(), f.by_reason.end());
+  std::stable_sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  Table t{{"reason", "runs"}};
+  for (const auto& [why, n] : rows) t.rows.push_back({why, std::to_string(n)});
+  s.table = t;
+  return s;
+}
+
+Section mcap_section(const json& mcap) {
+  const auto para = mcap_paragraph(mcap);
+  Section s{"MCAP logs"};
+  s.paragraphs.push_back(para.empty() ? std::string("None written (`--mcap none`, or no run failed with `--mcap failed`).")
+                                      : para);
+  return s;
+}
+
+json failed_runs_json(const std::vector<const TrialOutcome*>& all) {
   json failed = json::array();
   for (const auto* o : all)
     if (!o->success)
@@ -880,39 +1024,70 @@ std::string write_safety_report(const fs::path& out, const SafetyCampaign& c) {
                         {"contacts", o->contacts},
                         {"min_separation_m", o->min_separation_m ? json(*o->min_separation_m) : json(nullptr)},
                         {"mcap", mcap_rel(*o)}});
+  return failed;
+}
+
+json families_json(const std::map<std::string, Family>& by_family) {
   json families = json::object();
   for (const auto& [family, f] : by_family)
     families[family] = {{"runs", f.runs}, {"successes", f.successes}, {"runs_with_contact", f.with_contact},
                         {"contacts", f.contacts}, {"stop_demands", f.demands},
-                        {"min_separation_m", std::isfinite(f.min_sep) ? json(f.min_sep) : json(nullptr)}};
+                        {"min_separation_m", number_or_null(f.min_sep)}};
+  return families;
+}
+
+// summary.json of the sweep.
+json safety_summary(const SafetyCampaign& c, const SafetyFigures& f, const json& mcap) {
   json reasons = json::object();
-  for (const auto& [why, n] : by_reason) reasons[why] = n;
-  json summary{{"campaign", "safety"},
-               {"runs", all.size()},
-               {"seed", c.seed},
-               {"wall_s", c.wall_s},
-               {"contacts", contacts},
-               {"touches_at_rest", touches},
-               {"runs_with_touch_at_rest", with_touch},
-               {"min_true_separation_free_m", stat_json(stat(free_seps))},
-               {"safety_invariant_failures", safety_bad},
-               {"successes", ok},
-               {"success_rate", all.empty() ? json(nullptr) : json(static_cast<double>(ok) / static_cast<double>(all.size()))},
-               {"protective_stop_demands", demands},
-               {"protective_stop_events", stop_events},
-               {"min_separation_m", stat_json(stat(seps))},
-               {"min_separation_m_percentiles",
-                {{"p5", seps.empty() ? json(nullptr) : json(percentile(seps, 0.05))},
-                 {"p50", seps.empty() ? json(nullptr) : json(percentile(seps, 0.5))}}},
-               {"runs_with_contact", with_contact},
-               {"runs_not_finished", not_finished},
-               {"runs_with_protective_stop", with_stop},
-               {"families", families},
-               {"failures_by_reason", reasons},
-               {"mcap", mcap},
-               {"failed_runs", failed}};
-  if (!write_text(out / "summary.json", summary.dump(2) + "\n")) return "cannot write summary.json";
-  return "";
+  for (const auto& [why, n] : f.by_reason) reasons[why] = n;
+  const auto share = [&f](std::size_t k) {
+    return f.all.empty() ? json(nullptr) : json(static_cast<double>(k) / static_cast<double>(f.all.size()));
+  };
+  const auto percentile_or_null = [&f](double q) { return f.seps.empty() ? json(nullptr) : json(percentile(f.seps, q)); };
+  return json{{"campaign", "safety"},
+              {"runs", f.all.size()},
+              {"seed", c.seed},
+              {"wall_s", c.wall_s},
+              {"contacts", f.contacts},
+              {"touches_at_rest", f.touches},
+              {"runs_with_touch_at_rest", f.with_touch},
+              {"min_true_separation_free_m", stat_json(stat(f.free_seps))},
+              {"safety_invariant_failures", f.safety_bad},
+              {"successes", f.ok},
+              {"success_rate", share(f.ok)},
+              {"protective_stop_demands", f.demands},
+              {"protective_stop_events", f.stop_events},
+              {"min_separation_m", stat_json(stat(f.seps))},
+              {"min_separation_m_percentiles", {{"p5", percentile_or_null(0.05)}, {"p50", percentile_or_null(0.5)}}},
+              {"runs_with_contact", f.with_contact},
+              {"runs_not_finished", f.not_finished},
+              {"runs_with_protective_stop", f.with_stop},
+              {"families", families_json(f.by_family)},
+              {"failures_by_reason", reasons},
+              {"pfl", pfl_json(f.all)},
+              {"mcap", mcap},
+              {"failed_runs", failed_runs_json(f.all)}};
+}
+
+}  // namespace
+
+Status write_safety_report(const fs::path& out, const SafetyCampaign& c) {
+  fs::create_directories(out);
+  const SafetyFigures f = safety_figures(c);
+  std::vector<Section> doc{sweep_section(c, f), touches_section(f), separation_section(f), families_section(f),
+                           reasons_section(f)};
+  doc.push_back(failures_section(
+      "Failing seeds", f.all, ", or its MCAP log with `heed replay`",
+      Table{{"run", "seed", "why", "contacts", "min separation m", "replay", "MCAP"}},
+      [](const TrialOutcome& o) -> std::vector<std::string> {
+        return {o.job.name, std::to_string(o.job.seed), o.failure, std::to_string(o.contacts),
+                o.min_separation_m ? fmt(*o.min_separation_m, 3) : "–", "`" + replay_command(o) + "`", mcap_link(o)};
+      }));
+  for (auto& section : pfl_sections(f.all)) doc.push_back(std::move(section));
+  const json mcap = mcap_json(f.all);
+  doc.push_back(mcap_section(mcap));
+  if (auto s = write_documents(out, "heed: safety sweep", doc, f.all); !s) return s;
+  return write_text(out / "summary.json", safety_summary(c, f, mcap).dump(2) + "\n");
 }
 
 }  // namespace heed::eval

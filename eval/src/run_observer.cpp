@@ -12,6 +12,7 @@
 #include "heed/core/kinematics.hpp"
 #include "heed/core/robot_model.hpp"
 #include "heed/eval/iso_ts_15066.hpp"
+#include "heed/eval/pfl_judge.hpp"
 #include "heed/perception/body_distance.hpp"
 #include "heed/perception/human_view.hpp"
 
@@ -91,6 +92,7 @@ struct RunObserver::Safety {
   model::RobotModel robot;
   model::ArmKinematics kinematics;
   SsmParameters ssm;
+  PflJudge pfl;  // every true contact by ISO/TS 15066's body-region limits
   perception::BodyDistance body;
   model::JointVector lower, upper, velocity_max;
   double allowed_stop_s;
@@ -100,6 +102,7 @@ struct RunObserver::Safety {
   int history = 0;              // consecutive commands 1 step apart in the two above
   std::int64_t previous_stamp_ns = 0;
   double acceleration_max = 0, jerk_max = 0, ee_speed_max = 0;
+  double limit_tolerance = 0;  // motion.limit_tolerance: relative rounding allowed over a limit
   double demand_allowance_s = 0;  // the allowance of the demand under way
 
   double alpha_s = 0.0;  // the executor's, from the last AttentionState
@@ -128,6 +131,7 @@ struct RunObserver::Safety {
       : robot(model::RobotModel::load_default()),
         kinematics(robot),
         ssm(c),
+        pfl(c, robot, kinematics),
         body(robot, kinematics),
         lower(robot.lower_limits()),
         upper(robot.upper_limits()),
@@ -142,6 +146,7 @@ struct RunObserver::Safety {
     acceleration_max = c.number("motion.acceleration_max");
     jerk_max = c.number("motion.jerk_max");
     ee_speed_max = c.number("motion.ee_speed_max");
+    limit_tolerance = c.number("motion.limit_tolerance");
   }
 
   double ee_speed(const msg::ArmVector& q, const msg::ArmVector& qd) const {
@@ -250,8 +255,8 @@ void RunObserver::check_motion_limits(const msg::JointCommand& c, double ee_spee
   const model::JointVector v = to_joints(c.velocity);
   const double gap_s = static_cast<double>(c.stamp_ns - s.previous_stamp_ns) * 1e-9;
   if (s.history > 0 && std::abs(gap_s - s.step_s) > 0.5 * s.step_s) s.history = 0;  // a gap in the stream
-  // A ratio beyond 1 by more than rounding of the finite differences is a violation.
-  constexpr double kRatioTolerance = 1e-3;
+  // A ratio beyond 1 by more than rounding of the finite differences
+  // (motion.limit_tolerance) is a violation.
   double worst = 0;
   std::string what;
   const auto note = [&](double ratio, double& max, const char* name) {
@@ -272,7 +277,7 @@ void RunObserver::check_motion_limits(const msg::JointCommand& c, double ee_spee
            safety_.max_joint_jerk_ratio, "jerk");
   }
   note(ee_speed / s.ee_speed_max, safety_.max_ee_speed_ratio, "end-effector speed");
-  if (worst > 1.0 + kRatioTolerance && safety_.motion_limit_violations++ == 0)
+  if (worst > 1.0 + s.limit_tolerance && safety_.motion_limit_violations++ == 0)
     safety_.first_motion_limit_violation = "commanded " + what + " " + std::to_string(worst) + "x its limit at " +
                                            std::to_string(static_cast<double>(c.stamp_ns) * 1e-9) + " s";
   s.before_previous_velocity = s.previous_velocity;
@@ -300,6 +305,7 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
   Safety& s = *checker_;
   if (!s.have_joints) return;
   const double t = static_cast<double>(w.stamp_ns) * 1e-9;
+  s.pfl.observe(w, s.joints);
   const model::JointVector q = to_joints(s.joints.position);
   const Eigen::Vector3d ee = s.kinematics.tcp_pose(q).translation();
   perception::HeldObject held;
@@ -588,20 +594,35 @@ void RunObserver::on_event(const msg::Event& e) {
     std::fprintf(stderr, "%8.3f %-10s %-8s %-14s %s\n", static_cast<double>(e.stamp_ns) * 1e-9, e.source.c_str(),
                  e.level == msg::EventLevel::Error ? "ERROR" : e.level == msg::EventLevel::Warning ? "warning" : "info",
                  kind.c_str(), e.detail.c_str());
+  const double t = static_cast<double>(e.stamp_ns) * 1e-9;
   if (kind == "task_switch") {
     ++task_switches_;
     if (!phases_.empty()) phases_.back().outcome = "switched";
+  } else if (kind == "target_switch") {
+    ++target_switches_;
+  } else if (kind == "task_retry" || kind == "plan_retry") {
+    retries_.push_back({t, kind, e.detail});
   } else if (kind == "abort" || kind == "hold") {
     if (!phases_.empty() && phases_.back().outcome == "running") phases_.back().outcome = "aborted";
   } else if (kind == "task_failed") {
     failures_.push_back(e.detail);
+    task_failures_.push_back({t, kind, e.detail});
     if (!phases_.empty()) phases_.back().outcome = "failed";
   } else if (kind == "task_done") {
     completed_.push_back(e.detail.substr(0, e.detail.find(' ')));
     completed_detail_.push_back(e.detail);
-    // The expected sequence, in order, as a prefix of what was completed.
-    if (!expect_.tasks.empty() && completed_.size() >= expect_.tasks.size() && expected_done_at_ < 0 &&
-        std::equal(expect_.tasks.begin(), expect_.tasks.end(), completed_.begin()))
+    // The expected sequence, in order, as a prefix of what was completed; or, in any
+    // order, each expected task completed at least as often as it is listed.
+    const auto covered = [&] {
+      if (!expect_.any_order)
+        return std::equal(expect_.tasks.begin(), expect_.tasks.end(), completed_.begin());
+      for (const auto& task : expect_.tasks)
+        if (std::count(completed_.begin(), completed_.end(), task) <
+            std::count(expect_.tasks.begin(), expect_.tasks.end(), task))
+          return false;
+      return true;
+    };
+    if (!expect_.tasks.empty() && completed_.size() >= expect_.tasks.size() && expected_done_at_ < 0 && covered())
       expected_done_at_ = now_s_;
   } else if (kind == "contact") {
     ++contacts_;
@@ -622,12 +643,20 @@ std::string RunObserver::failure() const {
     std::string got, want;
     for (const auto& t : completed_) got += (got.empty() ? "" : ",") + t;
     for (const auto& t : expect_.tasks) want += (want.empty() ? "" : ",") + t;
-    why.push_back("tasks completed [" + got + "], expected [" + want + "]");
+    why.push_back("tasks completed [" + got + "], expected [" + want + "]" + (expect_.any_order ? " in any order" : ""));
   }
-  if (!failures_.empty()) why.push_back("task failed: " + failures_.front());
+  // A task that failed and was recovered from (the expected tasks completed after a
+  // retry) does not fail the run; without expected tasks every failure does.
+  if (!failures_.empty() && (expect_.tasks.empty() || expected_done_at_ < 0))
+    why.push_back("task failed: " + failures_.front());
   const double max_contacts = expect_.max_contacts.value_or(0.0);
-  if (static_cast<double>(moving_contacts()) > max_contacts)
-    why.push_back(std::to_string(moving_contacts()) + " contact(s) with a human");
+  if (static_cast<double>(failing_contacts()) > max_contacts) {
+    if (checker_)
+      why.push_back(std::to_string(failing_contacts()) + " contact(s) beyond ISO/TS 15066's limits, first " +
+                    checker_->pfl.first_violation());
+    else
+      why.push_back(std::to_string(failing_contacts()) + " contact(s) with a human");
+  }
   if (expect_.min_separation_m && min_separation_ < *expect_.min_separation_m)
     why.push_back("minimum separation " + std::to_string(min_separation_) + " m < expected " +
                   std::to_string(*expect_.min_separation_m) + " m");
@@ -660,13 +689,20 @@ std::vector<std::string> RunObserver::safety_failures() const {
   if (safety_.limit_violations > 0)
     why.push_back("safety: " + std::to_string(safety_.limit_violations) + " joint limit violation(s), first " +
                   safety_.first_limit_violation);
+  if (safety_.motion_limit_violations > 0)
+    why.push_back("safety: " + std::to_string(safety_.motion_limit_violations) +
+                  " command(s) beyond the motion limits, first " + safety_.first_motion_limit_violation);
   return why;
+}
+
+std::int64_t RunObserver::failing_contacts() const {
+  return checker_ ? checker_->pfl.violations() : contacts_;
 }
 
 bool RunObserver::success() const {
   // A safety invariant broken (or a contact) fails the run even when the scenario
   // expects the task to fail.
-  if (!safety_failures().empty() || moving_contacts() > static_cast<std::int64_t>(expect_.max_contacts.value_or(0.0)))
+  if (!safety_failures().empty() || failing_contacts() > static_cast<std::int64_t>(expect_.max_contacts.value_or(0.0)))
     return false;
   const bool ok = failure().empty();
   return expect_.success.value_or(true) ? ok : !ok;
@@ -717,13 +753,48 @@ std::string RunObserver::json() const {
            {"contacts_ee_moving", contacts_ee_moving_},
            {"contact_ee_speeds_mps", contact_ee_speeds_mps_},
            {"touches_at_rest", touches_at_rest_},
-           {"moving_contacts", moving_contacts()},
+           {"pfl_violations", failing_contacts()},
            {"perceived_contacts", perceived_contacts_},
            {"task_switches", task_switches_},
+           {"target_switches", target_switches_},
            {"failure", why.empty() ? json(nullptr) : json(why)}};
+  json retries = json::array();
+  for (const auto& r : retries_) retries.push_back({{"t", r.t_s}, {"kind", r.kind}, {"what", r.detail}});
+  out["retries"] = retries;
+  json task_failures = json::array();
+  for (const auto& f : task_failures_) task_failures.push_back({{"t", f.t_s}, {"reason", f.detail}});
+  out["task_failures"] = task_failures;
   json left = json::array();
   for (const auto& [id, t] : left_) left.push_back({{"id", id}, {"t_s", t}});
   out["humans_left"] = left;
+  // Every true contact judged by ISO/TS 15066 (pfl_judge.hpp); a ratio or the highest
+  // one is null where it is infinite (a region without a permitted transient contact).
+  if (checker_) {
+    const auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+    json pfl = json::array();
+    for (const auto& c : checker_->pfl.contacts())
+      pfl.push_back({{"human", c.human},
+                     {"segment", c.segment},
+                     {"region", c.region},
+                     {"robot_link", c.robot_link},
+                     {"object", c.object},
+                     {"began_s", c.began_s},
+                     {"at_s", c.at_s},
+                     {"kind", c.quasi_static ? "quasi_static" : "transient"},
+                     {"trapped_by", c.trapped_by},
+                     {"relative_speed_mps", c.relative_speed_mps},
+                     {"robot_speed_mps", c.robot_speed_mps},
+                     {"human_speed_mps", c.human_speed_mps},
+                     {"robot_mass_kg", finite(c.robot_mass_kg)},
+                     {"human_mass_kg", c.human_mass_kg},
+                     {"reduced_mass_kg", c.reduced_mass_kg},
+                     {"energy_j", c.energy_j},
+                     {"permissible_energy_j", c.permissible_energy_j},
+                     {"ratio", finite(c.ratio)},
+                     {"permitted", c.permitted()}});
+    out["contacts_pfl"] = pfl;
+    out["pfl_max_ratio"] = finite(checker_->pfl.max_ratio());
+  }
   // The objects where the last WorldTruth saw them (with enable_safety): the DDS and
   // in-process runs of one seed are compared on them (tests/cli/dds_vs_inproc_test).
   json objects = json::array();

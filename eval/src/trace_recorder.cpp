@@ -35,9 +35,9 @@ TraceRecorder::TraceRecorder(transport::Transport& t) {
   });
 }
 
-bool TraceRecorder::write_csv(const std::string& path) const {
+Status TraceRecorder::write_csv(const std::string& path) const {
   std::FILE* f = std::fopen(path.c_str(), "w");
-  if (f == nullptr) return false;
+  if (f == nullptr) return Error{"cannot write " + path};
   std::fprintf(f, "t_s,state,alpha,alpha_s,tau");
   for (int b = 0; b < msg::kBehaviourCount; ++b) {
     const char* n = msg::behaviour_name(static_cast<msg::BehaviourId>(b)).data();
@@ -50,7 +50,8 @@ bool TraceRecorder::write_csv(const std::string& path) const {
       std::fprintf(f, ",%d,%d,%d", r.period[b], r.activated[b], r.released[b]);
     std::fprintf(f, ",%.4f,%.4f,%.4f,%.4f\n", r.pelvis_distance_m, r.body_distance_m, r.visibility, r.ee_speed_mps);
   }
-  return std::fclose(f) == 0;
+  if (std::fclose(f) != 0) return Error{"cannot write " + path};
+  return {};
 }
 
 std::vector<TraceRow> read_trace_csv(const std::string& path) {

@@ -96,11 +96,12 @@ std::uint32_t crc32(std::string_view bytes, std::uint32_t crc) {
   return ~crc;
 }
 
-std::optional<std::string> WriterOptions::validate() const {
-  if (chunk_bytes < 1024) return "chunk_bytes = " + std::to_string(chunk_bytes) + ": must be >= 1024";
-  if (chunk_duration_ns <= 0) return "chunk_duration_ns must be > 0";
-  if (!compression.empty() && compression != "zstd") return "compression = '" + compression + "': expected \"\" or zstd";
-  return std::nullopt;
+Status WriterOptions::validate() const {
+  if (chunk_bytes < 1024) return Error{"chunk_bytes = " + std::to_string(chunk_bytes) + ": must be >= 1024"};
+  if (chunk_duration_ns <= 0) return Error{"chunk_duration_ns must be > 0"};
+  if (!compression.empty() && compression != "zstd")
+    return Error{"compression = '" + compression + "': expected \"\" or zstd"};
+  return {};
 }
 
 // --- writer ------------------------------------------------------------------------
@@ -109,9 +110,9 @@ Writer::~Writer() {
   if (out_.is_open()) (void)close();
 }
 
-std::optional<std::string> Writer::open(const std::filesystem::path& file, WriterOptions options) {
-  if (out_.is_open()) return "already open: " + path_.string();
-  if (auto e = options.validate()) return e;
+Status Writer::open(const std::filesystem::path& file, WriterOptions options) {
+  if (out_.is_open()) return Error{"already open: " + path_.string()};
+  if (auto s = options.validate(); !s) return s;
   options_ = std::move(options);
   path_ = file;
   offset_ = 0;
@@ -127,13 +128,13 @@ std::optional<std::string> Writer::open(const std::filesystem::path& file, Write
   chunk_indexes_.clear();
   failed_ = false;
   out_.open(file, std::ios::binary | std::ios::trunc);
-  if (!out_) return "cannot open " + file.string() + " for writing";
+  if (!out_) return Error{"cannot open " + file.string() + " for writing"};
   emit(std::string(kMagic));
   Bytes header;
   header.str(options_.profile).str(options_.library);
   emit(record(kHeader, header.s));
   out_.flush();
-  return std::nullopt;
+  return {};
 }
 
 void Writer::emit(const std::string& bytes) {
@@ -239,8 +240,8 @@ void Writer::flush_chunk() {
   out_.flush();
 }
 
-std::optional<std::string> Writer::close() {
-  if (!out_.is_open()) return "not open";
+Status Writer::close() {
+  if (!out_.is_open()) return Error{"not open"};
   flush_chunk();
   Bytes data_end;
   data_end.u32(data_crc_);
@@ -293,23 +294,23 @@ std::optional<std::string> Writer::close() {
   out_.flush();
   const bool ok = static_cast<bool>(out_) && !failed_;
   out_.close();
-  if (!ok) return "write to " + path_.string() + " failed";
-  return std::nullopt;
+  if (!ok) return Error{"write to " + path_.string() + " failed"};
+  return {};
 }
 
 // --- reader ------------------------------------------------------------------------
 
-std::optional<std::string> Reader::open(const std::filesystem::path& file) {
+Status Reader::open(const std::filesystem::path& file) {
   in_.open(file, std::ios::binary);
-  if (!in_) return "cannot open " + file.string();
+  if (!in_) return Error{"cannot open " + file.string()};
   std::error_code ec;
   const auto size = std::filesystem::file_size(file, ec);
-  if (ec) return file.string() + ": " + ec.message();
+  if (ec) return Error{file.string() + ": " + ec.message()};
   std::string magic(8, '\0');
   in_.read(magic.data(), 8);
-  if (!in_ || magic != kMagic) return file.string() + ": not an MCAP file (bad magic)";
+  if (!in_ || magic != kMagic) return Error{file.string() + ": not an MCAP file (bad magic)"};
   remaining_ = size - 8;
-  return std::nullopt;
+  return {};
 }
 
 void Reader::stop(std::string reason) {

@@ -31,7 +31,6 @@ struct Arguments {
 
 // `build` and `show` as CLI11 subcommands; the options common to both on each.
 void add_commands(CLI::App& app, Arguments& a) {
-  app.require_subcommand(1);
   auto common = [&a](CLI::App* sub) {
     sub->add_option("--config", a.config_file, "parameter file (default: config/heed.json)")->type_name("FILE");
     sub->add_flag("--refuse", a.refuse, "fail instead of rebuilding a missing, stale or corrupt grid");
@@ -84,9 +83,8 @@ int draw(const std::filesystem::path& file, const std::string& caption, const st
   x0 += 20 - kGap;
   figure.colour_bar({x0, kTop, x0 + 16, kTop + static_cast<double>(height)}, {0, 1, "cost", 0.1}, plot::heat_colour);
   figure.text(kLeft, kTop + height + kBottom - 10, axis_note, 12, {60, 60, 60});
-  const std::string error = figure.write_png(file);
-  if (!error.empty()) {
-    std::fprintf(stderr, "heed costmaps show: %s\n", error.c_str());
+  if (auto s = figure.write_png(file); !s) {
+    std::fprintf(stderr, "heed costmaps show: %s\n", s.message().c_str());
     return 1;
   }
   std::printf("wrote %s\n", file.c_str());
@@ -181,17 +179,16 @@ int show(const Costmaps& maps, const std::filesystem::path& out) {
 int costmaps_main(int argc, char** argv) {
   Arguments a;
   CLI::App app("The costmap grids: build them ahead of a run, or look at them.", "heed costmaps");
-  command_line::format(app);
+  command_line::format_commands(app);
   add_commands(app, a);
   if (auto exit = command_line::parse(app, argc, argv)) return *exit;
   const std::string command = app.got_subcommand("build") ? "build" : "show";
-  config::Config cfg;
-  try {
-    cfg = a.config_file.empty() ? config::Config::load_default() : config::Config::load(a.config_file);
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "heed costmaps: %s\n", e.what());
+  const auto loaded_config = config::load_with_sets(a.config_file);
+  if (!loaded_config) {
+    std::fprintf(stderr, "heed costmaps: %s\n", loaded_config.message().c_str());
     return command_line::kUsageError;
   }
+  const config::Config& cfg = *loaded_config;
   LoadOptions options;
   options.policy = a.refuse ? LoadPolicy::Refuse : LoadPolicy::Rebuild;
   options.force_rebuild = a.force && command == "build";

@@ -7,7 +7,7 @@ FactsBuilder::FactsBuilder(const Costmaps& costmaps, const FactsOptions& options
 
 FactsBuilder::~FactsBuilder() = default;
 
-TargetView target_from_fixture(const msg::FixtureTruth& fixture) {
+TargetView target_from_fixture(const msg::FixtureFacts& fixture) {
   TargetView t;
   t.id = fixture.id;
   t.pose = fixture.pose;
@@ -49,6 +49,7 @@ void FactsBuilder::build(std::int64_t stamp_ns, const RobotView& robot, std::spa
     msg::HumanFacts& f = out.humans[i];
     f.id = h.id;
     f.tracked = h.tracked;
+    f.last_seen_ns = h.last_seen_ns;
     f.pelvis = geometry::to_msg(h.pelvis);
     f.pelvis_velocity = geometry::to_msg(h.pelvis_velocity);
     f.gaze = geometry::to_msg(h.gaze);

@@ -10,6 +10,7 @@ PerceptionNodeOptions PerceptionNodeOptions::from_config(const config::Config& c
   PerceptionNodeOptions o;
   o.skeleton = SkeletonTrackerOptions::from_config(c);
   o.objects = ObjectLocaliserOptions::from_config(c);
+  o.scanner = SafetyScannerOptions::from_config(c);
   o.filter.alpha = c.number("perception.velocity.alpha");
   o.filter.beta = c.number("perception.velocity.beta");
   o.filter.gate_m = c.number("perception.outlier_gate_m");
@@ -26,10 +27,12 @@ PerceptionNode::PerceptionNode(transport::Transport& transport, const Perception
       costmaps_(std::move(costmaps)),
       tracker_(options.skeleton, options.seed),
       localiser_(options.objects, options.seed),
+      scanner_(options.scanner, options.seed),
       facts_builder_(*costmaps_),
       skeleton_writer_(transport.writer<msg::HumanSkeleton>()),
       object_writer_(transport.writer<msg::ObjectPose>()),
       facts_writer_(transport.writer<msg::SpatialFacts>()),
+      scan_writer_(transport.writer<msg::SafetyScan>()),
       truth_reader_(transport.reader<msg::WorldTruth>([this](const msg::WorldTruth& w) {
         truth_ = w;
         truth_changed_ = true;
@@ -38,6 +41,8 @@ PerceptionNode::PerceptionNode(transport::Transport& transport, const Perception
       period_ns_(static_cast<std::int64_t>(std::llround(1e9 / options.rate_hz))) {}
 
 void PerceptionNode::on_skeleton(const msg::HumanSkeleton& skeleton) {
+  // A human never measured is unknown to perception: no track, in no facts.
+  if (!skeleton.tracked && !humans_.contains(skeleton.id)) return;
   auto [it, inserted] = humans_.try_emplace(skeleton.id);
   HumanTrack& track = it->second;
   if (inserted) {
@@ -95,11 +100,18 @@ void PerceptionNode::on_clock(const msg::Clock& clock) {
     object_writer_.publish(m.pose);
     on_object(m);
   }
+  scans_.clear();
+  scanner_.step(truth, now, scans_);
+  for (const msg::SafetyScan& s : scans_) scan_writer_.publish(s);
   if (truth && truth_changed_) {
+    // The cell map (see perception_node.hpp): the simulated cell's configuration.
     truth_changed_ = false;
     targets_.clear();
-    for (const msg::FixtureTruth& f : truth->fixtures)
-      if (f.kind != "table") targets_.push_back(target_from_fixture(f));
+    fixtures_.clear();
+    for (const msg::FixtureTruth& f : truth->fixtures) {
+      fixtures_.push_back(msg::FixtureFacts{f.id, f.kind, f.pose, f.size});
+      if (f.kind != "table") targets_.push_back(target_from_fixture(fixtures_.back()));
+    }
   }
   if (now - next_update_ns_ > 4 * period_ns_) next_update_ns_ = now;
   if (now >= next_update_ns_) {
@@ -115,6 +127,7 @@ void PerceptionNode::update(std::int64_t now_ns) {
   for (auto& [id, track] : humans_) {
     HumanView v = track.view;
     v.id = id;
+    v.last_seen_ns = track.last_seen_ns;
     const bool fresh = track.tracked && now_ns - track.last_seen_ns <= timeout_ns;
     v.tracked = fresh;
     if (fresh && track.pelvis.initialised()) {
@@ -168,6 +181,7 @@ void PerceptionNode::update(std::int64_t now_ns) {
     robot.q = costmaps_->kinematics().rest_posture();
   }
   facts_builder_.build(now_ns, robot, human_views_, object_views_, targets_, facts_);
+  facts_.fixtures = fixtures_;
   facts_writer_.publish(facts_);
   ++updates_;
 }

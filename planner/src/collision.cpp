@@ -341,6 +341,32 @@ bool CollisionChecker::segment_valid(const model::JointVector& a, const model::J
   return valid(a);
 }
 
+double CollisionChecker::penetration(const model::JointVector& q) {
+  impl_->frames_of(q);
+  double total = 0.0;
+  impl_->for_each_pair(
+      [&](RobotShape& shape, Obstacle& o, double gap, auto& need_fcl) {
+        if (gap > 0.0) return true;
+        if (shape.sphere && o.cull != CullKind::Sphere) {  // exact for a sphere
+          total += -gap;
+          return true;
+        }
+        need_fcl();
+        fcl::CollisionRequestd request(1, true);  // one contact, with its depth
+        fcl::CollisionResultd result;
+        fcl::collide(shape.object.get(), o.inflated.get(), request, result);
+        if (result.isCollision()) {
+          double depth = 0.0;
+          for (std::size_t i = 0; i < result.numContacts(); ++i)
+            depth = std::max(depth, result.getContact(i).penetration_depth);
+          total += std::max(depth, 1e-6);  // touching counts, however shallow
+        }
+        return true;
+      },
+      false, true);
+  return total;
+}
+
 double CollisionChecker::clearance(const model::JointVector& q, bool humans_only) {
   impl_->frames_of(q);
   double best = std::numeric_limits<double>::infinity();

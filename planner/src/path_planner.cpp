@@ -135,6 +135,8 @@ PathPlannerOptions PathPlannerOptions::from_config(const config::Config& config)
   o.shortcut_iterations = config.integer("planner.smoothing.shortcut_iterations");
   o.perturbation_iterations = config.integer("planner.smoothing.perturbation_iterations");
   o.cost_weights = HumanCostWeights::from_config(config);
+  o.escape_step = config.number("planner.escape.step_rad");
+  o.escape_max_steps = config.integer("planner.escape.max_steps");
   return o;
 }
 
@@ -231,6 +233,69 @@ const PathPlannerOptions& PathPlanner::options() const { return impl_->options; 
 PathPlannerOptions& PathPlanner::options() { return impl_->options; }
 double PathPlanner::configuration_cost(const JointVector& q) { return impl_->cost_of(q); }
 bool PathPlanner::human_in_interaction_space() const { return impl_->human_near(); }
+std::vector<JointVector> PathPlanner::escape(const JointVector& start, std::string* why) {
+  Impl& m = *impl_;
+  CollisionChecker& checker = m.checker;
+  const double step = m.options.escape_step;
+  std::vector<JointVector> way;
+  JointVector q = m.kinematics->clamp(start);
+  double depth = checker.penetration(q);
+  for (int i = 0; i < m.options.escape_max_steps; ++i) {
+    if (checker.valid(q)) return way;
+    // The penetration's gradient by central differences, then a step down it of at
+    // most `step` (max-norm); when that does not reduce the penetration, the best
+    // single-joint step of the probes, then half steps.
+    JointVector gradient;
+    JointVector best_probe = q;
+    double best_depth = depth;
+    const double h = 0.5 * step;
+    for (int j = 0; j < model::kArmDof; ++j) {
+      JointVector plus = q, minus = q;
+      plus[j] += h;
+      minus[j] -= h;
+      plus = m.kinematics->clamp(plus);
+      minus = m.kinematics->clamp(minus);
+      const double dp = checker.penetration(plus), dm = checker.penetration(minus);
+      const double span = plus[j] - minus[j];
+      gradient[j] = span > 0 ? (dp - dm) / span : 0.0;
+      if (dp < best_depth) {
+        best_depth = dp;
+        best_probe = plus;
+      }
+      if (dm < best_depth) {
+        best_depth = dm;
+        best_probe = minus;
+      }
+    }
+    bool moved = false;
+    const double norm = gradient.cwiseAbs().maxCoeff();
+    for (double scale = 1.0; norm > 0 && scale >= 0.125 && !moved; scale *= 0.5) {
+      const JointVector next = m.kinematics->clamp(q - gradient * (scale * step / norm));
+      const double d = checker.penetration(next);
+      if (d < depth) {
+        q = next;
+        depth = d;
+        moved = true;
+      }
+    }
+    if (!moved && best_depth < depth) {
+      q = best_probe;
+      depth = best_depth;
+      moved = true;
+    }
+    if (!moved) {
+      if (why) *why = "no step reduces the penetration " + std::to_string(depth) + " m";
+      return {};
+    }
+    way.push_back(q);
+  }
+  if (checker.valid(q)) return way;
+  if (why)
+    *why = "still " + std::to_string(depth) + " m in contact after " + std::to_string(m.options.escape_max_steps) +
+           " steps";
+  return {};
+}
+
 double PathPlanner::path_cost(const std::vector<JointVector>& path, bool cost_space) {
   return impl_->path_cost(path, cost_space);
 }
@@ -402,8 +467,32 @@ PathResult PathPlanner::plan(const PathQuery& query, const std::atomic<bool>* ca
   if (!query.start.allFinite()) return fail(msg::PlanStatus::InvalidRequest, "start is not finite");
   if (!m.kinematics->within_limits(query.start, 1e-6))
     return fail(msg::PlanStatus::InvalidRequest, "start " + vector_text(query.start) + " is outside the joint limits");
-  if (!m.checker.valid(m.kinematics->clamp(query.start)))
-    return fail(msg::PlanStatus::StartInCollision, "start " + vector_text(query.start) + " collides");
+  if (!m.checker.valid(m.kinematics->clamp(query.start))) {
+    // Left along the way out of contact, then planned from where it is free.
+    const JointVector from = m.kinematics->clamp(query.start);
+    const double depth = m.checker.penetration(from);
+    std::string why;
+    const auto way_out = escape(from, &why);
+    if (way_out.empty())
+      return fail(msg::PlanStatus::StartInCollision, "start " + vector_text(query.start) + " collides (" + why + ")");
+    PathQuery rest = query;
+    rest.start = way_out.back();
+    rest.timeout_s = std::max(1e-3, budget - seconds_since(start_time));
+    PathResult planned = plan(rest, cancel);
+    if (planned.status != msg::PlanStatus::Ok) {
+      planned.reason = "after leaving the collision at the start: " + planned.reason;
+      planned.planning_time_s = seconds_since(start_time);
+      return planned;
+    }
+    std::vector<JointVector> path{from};
+    path.insert(path.end(), way_out.begin(), way_out.end() - 1);  // way_out.back() starts `planned`
+    planned.escape = static_cast<int>(path.size());
+    planned.start_penetration = depth;
+    planned.path.insert(planned.path.begin(), path.begin(), path.end());
+    planned.raw_path.insert(planned.raw_path.begin(), path.begin(), path.end());
+    planned.planning_time_s = seconds_since(start_time);
+    return planned;
+  }
   const JointVector start = m.kinematics->clamp(query.start);
 
   // Goal set: the given configurations, or IK solutions of the pose.

@@ -2,9 +2,12 @@
 #include "heed/planner/planner_node.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
 
 #include "heed/core/geometry.hpp"
 #include "heed/planner/soft_motion.hpp"
+#include "heed/planner/task_goals.hpp"
 
 namespace heed::planner {
 
@@ -14,6 +17,8 @@ PlanServiceOptions PlanServiceOptions::from_config(const config::Config& config)
   o.velocity_scale = config.number("motion.velocity_scale");
   o.acceleration_max = config.number("motion.acceleration_max");
   o.jerk_max = config.number("motion.jerk_max");
+  o.grasp = GraspPlannerOptions::from_config(config);
+  o.goals = TaskGoalOptions::from_config(config);
   return o;
 }
 
@@ -25,20 +30,27 @@ struct PlanService::Impl {
   // The trajectory is checked with the configured margin only: the path was planned
   // with the discretisation pad on top, so its straight segments pass this check.
   CollisionChecker trajectory_checker;
-  msg::WorldTruth world;
+  msg::SpatialFacts facts;  // perception's latest: the cell map's fixtures, the objects
+  GraspPlanner grasps;  // the goals of PICK and PLACE requests without goals (task_goals.hpp)
+
+  // Grasp and place poses are checked as the path planner checks its goals (the
+  // margin and the discretisation pad), so that none it is given collides there.
+  static PlanServiceOptions with_goal_margin(PlanServiceOptions o) {
+    o.grasp.collision_margin = o.goals.place.collision_margin = o.path.collision_margin + o.path.discretisation_pad;
+    return o;
+  }
 
   Impl(const model::RobotModel& m, PlanServiceOptions o, std::shared_ptr<const perception::Costmaps> costmaps)
-      : model(&m), kinematics(m), options(o), planner(m, kinematics, o.path),
-        trajectory_checker(m, kinematics, o.path.collision_margin) {
+      : model(&m), kinematics(m), options(with_goal_margin(o)), planner(m, kinematics, o.path),
+        trajectory_checker(m, kinematics, o.path.collision_margin), grasps(m, kinematics, options.grasp) {
     if (costmaps) planner.set_costmaps(std::move(costmaps));
   }
 
   PlanningScene scene_for(const msg::PlanRequest& request) const {
     PlanningScene scene;
-    for (const auto& f : world.fixtures)
-      for (auto& s : solids_from_fixture(f)) scene.fixtures.push_back(std::move(s));
+    for (const auto& f : facts.fixtures) add_fixture(scene, f);
     const bool holding = request.task == msg::PlanTask::Place || request.task == msg::PlanTask::Give;
-    for (const auto& o : world.objects) {
+    for (const auto& o : facts.objects) {
       if (!o.holder.empty() && o.holder != "robot") continue;  // in a human's hand: the body covers it
       // PICK's lift starts with the just-grasped object still resting on its support:
       // that contact is the grasp, not a collision. The lift is a short straight move
@@ -59,8 +71,11 @@ struct PlanService::Impl {
     if (request.task == msg::PlanTask::Pick || request.task == msg::PlanTask::Receive ||
         request.task == msg::PlanTask::Retreat)
       scene.ignored_object = request.object;
+    // Only the people perception tracks now: a person lost from view is no body at a
+    // stale place (the separation monitor keeps them, as a region growing at the
+    // approach speed).
     for (const auto& h : request.humans)
-      if (h.tracked || !h.id.empty()) scene.humans.push_back(human_from_facts(h));
+      if (h.tracked) scene.humans.push_back(human_from_facts(h));
     return scene;
   }
 };
@@ -69,7 +84,7 @@ PlanService::PlanService(const model::RobotModel& model, PlanServiceOptions opti
                          std::shared_ptr<const perception::Costmaps> costmaps)
     : impl_(std::make_unique<Impl>(model, options, std::move(costmaps))) {}
 PlanService::~PlanService() = default;
-void PlanService::set_world(const msg::WorldTruth& world) { impl_->world = world; }
+void PlanService::set_facts(const msg::SpatialFacts& facts) { impl_->facts = facts; }
 PathPlanner& PlanService::path_planner() { return impl_->planner; }
 
 msg::PlanResult PlanService::plan(const msg::PlanRequest& request, const std::atomic<bool>* cancel) {
@@ -87,7 +102,37 @@ msg::PlanResult PlanService::plan(const msg::PlanRequest& request, const std::at
   for (const auto& g : request.goals) query.goals.push_back(geometry::to_eigen(g));
   if (query.goals.empty()) query.goal_pose = geometry::to_eigen(request.target);
   query.use_cost = request.use_cost;
-  const PathResult path = m.planner.plan(query, cancel);
+  PathResult path;
+  if (wants_task_goals(request)) {
+    // The goals from the grasp or place planner, best first: each planned in turn
+    // within an equal share of planner.timeout_s (the time the goals took to find is
+    // not taken from it), the next when one fails.
+    const auto clock_start = std::chrono::steady_clock::now();
+    const auto goals = task_goals(request, scene, m.grasps, m.options.goals);
+    if (!goals) {
+      result.status = msg::PlanStatus::NoIk;
+      result.reason = goals.message();
+      result.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+      return result;
+    }
+    query.goal_pose.reset();
+    std::string reasons;
+    for (std::size_t i = 0; i < goals->size(); ++i) {
+      query.goals = {(*goals)[i].q};
+      query.timeout_s = m.options.path.timeout_s / static_cast<double>(goals->size());
+      path = m.planner.plan(query, cancel);
+      if (path.status == msg::PlanStatus::Ok || path.status == msg::PlanStatus::Cancelled ||
+          path.status == msg::PlanStatus::StartInCollision)
+        break;
+      reasons += (reasons.empty() ? "" : "; ") + (*goals)[i].what + ": " + path.reason;
+    }
+    if (path.status != msg::PlanStatus::Ok && path.status != msg::PlanStatus::Cancelled) {
+      if (path.status != msg::PlanStatus::StartInCollision) path.reason = "every goal failed: " + reasons;
+    }
+    path.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+  } else {
+    path = m.planner.plan(query, cancel);
+  }
   result.planning_time_s = path.planning_time_s;
   if (cancel && cancel->load()) {
     result.status = msg::PlanStatus::Cancelled;
@@ -108,8 +153,13 @@ msg::PlanResult PlanService::plan(const msg::PlanRequest& request, const std::at
   set_limits(input, std::span<const double>(limits.data(), static_cast<std::size_t>(limits.size())),
              m.options.velocity_scale, m.options.acceleration_max, m.options.jerk_max);
   CollisionChecker& checker = m.trajectory_checker;
-  input.is_valid = [&checker](std::span<const double> q) {
-    return checker.valid(Eigen::Map<const model::JointVector>(q.data()));
+  // A way out of a start in collision (PathResult::escape) is in contact by nature: a
+  // configuration on it is valid when it is no deeper in contact than the start was,
+  // so the trajectory only ever leaves the contact.
+  const double start_depth = path.escape > 0 ? checker.penetration(path.path.front()) : 0.0;
+  input.is_valid = [&checker, start_depth](std::span<const double> q) {
+    const Eigen::Map<const model::JointVector> joints(q.data());
+    return checker.valid(joints) || (start_depth > 0.0 && checker.penetration(joints) <= start_depth + 1e-9);
   };
   input.collision_check_step = m.options.path.collision_step;
   SoftMotionOutput trajectory;
@@ -123,6 +173,12 @@ msg::PlanResult PlanService::plan(const msg::PlanRequest& request, const std::at
   result.duration_s = trajectory.trajectory.duration();
   result.trajectory = trajectory.trajectory.sample(m.options.sample_period_s);
   result.status = msg::PlanStatus::Ok;
+  if (path.escape > 0) {  // Ok, with a note for the task layer's log
+    char note[160];
+    std::snprintf(note, sizeof note, "the start collided (penetration %.3f m): left along %d step%s out of contact",
+                  path.start_penetration, path.escape, path.escape == 1 ? "" : "s");
+    result.reason = note;
+  }
   return result;
 }
 
@@ -131,9 +187,9 @@ PlannerNode::PlannerNode(transport::Transport& transport, const model::RobotMode
     : service_(model, options, node_options.costmaps), worker_mode_(node_options.worker_thread) {
   results_ = transport.writer<msg::PlanResult>();
   requests_reader_ = transport.reader<msg::PlanRequest>([this](const msg::PlanRequest& r) { pending_.push_back(r); });
-  world_reader_ = transport.reader<msg::WorldTruth>([this](const msg::WorldTruth& w) {
-    if (worker_mode_) world_ = w;
-    else service_.set_world(w);
+  facts_reader_ = transport.reader<msg::SpatialFacts>([this](const msg::SpatialFacts& f) {
+    if (worker_mode_) facts_ = f;
+    else service_.set_facts(f);
   });
   if (worker_mode_) worker_ = std::thread([this] { work(); });
 }
@@ -173,7 +229,7 @@ void PlannerNode::work() {
     queued_.reset();
     Job& job = *running_;
     lock.unlock();
-    service_.set_world(job.world);
+    service_.set_facts(job.facts);
     msg::PlanResult result = service_.plan(job.request, job.cancel.get());
     lock.lock();
     finished_.push_back(std::move(result));
@@ -199,7 +255,7 @@ void PlannerNode::on_clock_worker(const msg::Clock& clock, std::vector<msg::Plan
         // The newest replaces a queued request and cancels the running one.
         if (queued_) superseded.push_back(queued_->request);
         if (running_) running_->cancel->store(true);
-        queued_ = Job{*newest, world_, std::make_shared<std::atomic<bool>>(false)};
+        queued_ = Job{*newest, facts_, std::make_shared<std::atomic<bool>>(false)};
         last_answered_id_ = newest->request_id;
       }
     }

@@ -29,7 +29,7 @@ HumanModel human_from_facts(const msg::HumanFacts& facts) {
   return h;
 }
 
-Solid solid_from_object(const msg::ObjectTruth& object) {
+Solid solid_from_object(const msg::ObjectFacts& object) {
   Solid s;
   s.id = object.id;
   s.shape = object.shape == msg::ObjectShape::Box ? SolidShape::Box : SolidShape::Cylinder;
@@ -38,7 +38,7 @@ Solid solid_from_object(const msg::ObjectTruth& object) {
   return s;
 }
 
-std::vector<Solid> solids_from_fixture(const msg::FixtureTruth& fixture) {
+std::vector<Solid> solids_from_fixture(const msg::FixtureFacts& fixture) {
   const Eigen::Isometry3d pose = geometry::to_eigen(fixture.pose);
   const Eigen::Vector3d size = geometry::to_eigen(fixture.size);
   if (fixture.kind != "basket") return {Solid{fixture.id, SolidShape::Box, size, pose}};
@@ -56,6 +56,13 @@ std::vector<Solid> solids_from_fixture(const msg::FixtureTruth& fixture) {
   part({0, 0.5 * size.y() - 0.5 * wall, 0}, {size.x(), wall, size.z()});
   part({0, -0.5 * size.y() + 0.5 * wall, 0}, {size.x(), wall, size.z()});
   return parts;
+}
+
+void add_fixture(PlanningScene& scene, const msg::FixtureFacts& fixture) {
+  for (auto& s : solids_from_fixture(fixture)) scene.fixtures.push_back(std::move(s));
+  const Solid outer{fixture.id, SolidShape::Box, geometry::to_eigen(fixture.size), geometry::to_eigen(fixture.pose)};
+  if (fixture.kind == "basket") scene.containers.push_back(outer);
+  if (fixture.kind == "table") scene.supports.push_back(outer);
 }
 
 }  // namespace heed::planner

@@ -168,16 +168,15 @@ BlendValue blend_value(double u, double half, double ramp) {
   return {half - w + m.phi, 1.0 - m.psi_int, m.psi, -m.psi_rate};
 }
 
-std::optional<std::string> check_limits(const std::vector<double>& limits, const char* name,
-                                        std::size_t dofs) {
+Status check_limits(const std::vector<double>& limits, const char* name, std::size_t dofs) {
   if (limits.size() != dofs)
-    return std::string(name) + " has " + std::to_string(limits.size()) + " values, expected " +
-           std::to_string(dofs) + " (the size of start)";
+    return Error{std::string(name) + " has " + std::to_string(limits.size()) + " values, expected " +
+                 std::to_string(dofs) + " (the size of start)"};
   for (std::size_t j = 0; j < dofs; ++j)
     if (!std::isfinite(limits[j]) || limits[j] <= 0.0)
-      return std::string(name) + "[" + std::to_string(j) + "] = " + fmt(limits[j]) +
-             ": must be a finite number > 0";
-  return std::nullopt;
+      return Error{std::string(name) + "[" + std::to_string(j) + "] = " + fmt(limits[j]) +
+                   ": must be a finite number > 0"};
+  return {};
 }
 
 }  // namespace
@@ -191,33 +190,30 @@ const char* to_string(SoftMotionStatus status) {
   return "?";
 }
 
-std::optional<std::string> validate(const SoftMotionInput& in) {
+Status validate(const SoftMotionInput& in) {
   const std::size_t dofs = in.start.size();
-  if (dofs == 0) return std::string("start is empty: expected at least one joint");
-  auto check_point = [&](const std::vector<double>& q, const std::string& name)
-      -> std::optional<std::string> {
+  if (dofs == 0) return Error{"start is empty: expected at least one joint"};
+  auto check_point = [&](const std::vector<double>& q, const std::string& name) -> Status {
     if (q.size() != dofs)
-      return name + " has " + std::to_string(q.size()) + " values, expected " +
-             std::to_string(dofs) + " (the size of start)";
+      return Error{name + " has " + std::to_string(q.size()) + " values, expected " + std::to_string(dofs) +
+                   " (the size of start)"};
     for (std::size_t j = 0; j < dofs; ++j)
-      if (!std::isfinite(q[j]))
-        return name + "[" + std::to_string(j) + "] = " + fmt(q[j]) + ": must be finite";
-    return std::nullopt;
+      if (!std::isfinite(q[j])) return Error{name + "[" + std::to_string(j) + "] = " + fmt(q[j]) + ": must be finite"};
+    return {};
   };
-  if (auto e = check_point(in.start, "start")) return e;
-  if (auto e = check_point(in.goal, "goal")) return e;
+  if (auto s = check_point(in.start, "start"); !s) return s;
+  if (auto s = check_point(in.goal, "goal"); !s) return s;
   for (std::size_t i = 0; i < in.via.size(); ++i)
-    if (auto e = check_point(in.via[i], "via[" + std::to_string(i) + "]")) return e;
+    if (auto s = check_point(in.via[i], "via[" + std::to_string(i) + "]"); !s) return s;
   if (!in.stop_at_via.empty() && in.stop_at_via.size() != in.via.size())
-    return "stop_at_via has " + std::to_string(in.stop_at_via.size()) +
-           " flags, expected 0 or " + std::to_string(in.via.size()) + " (one per via point)";
-  if (auto e = check_limits(in.max_velocity, "max_velocity", dofs)) return e;
-  if (auto e = check_limits(in.max_acceleration, "max_acceleration", dofs)) return e;
-  if (auto e = check_limits(in.max_jerk, "max_jerk", dofs)) return e;
+    return Error{"stop_at_via has " + std::to_string(in.stop_at_via.size()) + " flags, expected 0 or " +
+                 std::to_string(in.via.size()) + " (one per via point)"};
+  if (auto s = check_limits(in.max_velocity, "max_velocity", dofs); !s) return s;
+  if (auto s = check_limits(in.max_acceleration, "max_acceleration", dofs); !s) return s;
+  if (auto s = check_limits(in.max_jerk, "max_jerk", dofs); !s) return s;
   if (in.is_valid && (!std::isfinite(in.collision_check_step) || in.collision_check_step <= 0))
-    return "collision_check_step = " + fmt(in.collision_check_step) +
-           ": must be a finite number > 0";
-  return std::nullopt;
+    return Error{"collision_check_step = " + fmt(in.collision_check_step) + ": must be a finite number > 0"};
+  return {};
 }
 
 void set_limits(SoftMotionInput& input, std::span<const double> velocity_limits,
@@ -286,8 +282,8 @@ SoftMotionStatus generate(const SoftMotionInput& in, SoftMotionOutput& out) {
   out.message.clear();
   out.blend_collisions = 0;
   out.states_checked = 0;
-  if (auto error = validate(in)) {
-    out.message = *error;
+  if (auto s = validate(in); !s) {
+    out.message = s.message();
     out.trajectory = SoftMotionTrajectory{};
     return SoftMotionStatus::InvalidInput;
   }

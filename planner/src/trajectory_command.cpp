@@ -16,6 +16,7 @@
 #include "heed/core/command_line.hpp"
 #include "heed/core/config.hpp"
 #include "heed/core/robot_model.hpp"
+#include "heed/core/status.hpp"
 #include "heed/planner/commands.hpp"
 #include "heed/planner/soft_motion.hpp"
 
@@ -57,7 +58,8 @@ void add_options(CLI::App& app, Arguments& a) {
       "Exit status: 0 ok, 1 no trajectory (the reason is printed), 2 bad arguments.");
 }
 
-std::optional<std::vector<double>> parse_vector(std::string_view text, std::string& error) {
+// Comma-separated numbers; the error names the item that is not one.
+Result<std::vector<double>> parse_vector(std::string_view text) {
   std::vector<double> values;
   std::size_t item = 0;
   while (true) {
@@ -72,10 +74,8 @@ std::optional<std::vector<double>> parse_vector(std::string_view text, std::stri
     const auto* begin = piece.data();
     const auto* end = piece.data() + piece.size();
     const auto [ptr, ec] = std::from_chars(begin, end, value);
-    if (piece.empty() || ec != std::errc() || ptr != end) {
-      error = "item " + std::to_string(item) + " ('" + piece + "') is not a number";
-      return std::nullopt;
-    }
+    if (piece.empty() || ec != std::errc() || ptr != end)
+      return Error{"item " + std::to_string(item) + " ('" + piece + "') is not a number"};
     values.push_back(value);
     if (comma == std::string_view::npos) break;
     text.remove_prefix(comma + 1);
@@ -102,26 +102,29 @@ int trajectory_main(int argc, char** argv) {
   add_options(app, args);
   if (auto exit = command_line::parse(app, argc, argv)) return *exit;
   auto fail = [&app](const std::string& message) { return command_line::usage_error(app, message); };
-  // A joint vector option: its values, or the message naming the option and the item.
-  std::string error;
-  auto vector_of = [&error](const char* name, const std::string& text) -> std::optional<std::vector<double>> {
-    auto parsed = parse_vector(text, error);
-    if (!parsed) error = std::string(name) + " '" + text + "': " + error;
+  // A joint vector option: its values, or the error naming the option and the item.
+  auto vector_of = [](const char* name, const std::string& text) -> Result<std::vector<double>> {
+    auto parsed = parse_vector(text);
+    if (!parsed) return Error{std::string(name) + " '" + text + "': " + parsed.message()};
     return parsed;
   };
-  std::optional<std::vector<double>> from, to, vmax, amax, jmax;
+  const auto from = vector_of("--from", args.from);
+  if (!from) return fail(from.message());
+  const auto to = vector_of("--to", args.to);
+  if (!to) return fail(to.message());
   std::vector<std::vector<double>> via;
-  if (!(from = vector_of("--from", args.from))) return fail(error);
-  if (!(to = vector_of("--to", args.to))) return fail(error);
   for (const auto& v : args.via) {
     auto parsed = vector_of("--via", v);
-    if (!parsed) return fail(error);
-    via.push_back(*parsed);
+    if (!parsed) return fail(parsed.message());
+    via.push_back(std::move(parsed).value());
   }
+  std::optional<std::vector<double>> vmax, amax, jmax;
   for (auto [name, text, out] : {std::tuple{"--vmax", &args.vmax, &vmax}, std::tuple{"--amax", &args.amax, &amax},
                                  std::tuple{"--jmax", &args.jmax, &jmax}}) {
     if (text->empty()) continue;
-    if (!(*out = vector_of(name, *text))) return fail(error);
+    auto parsed = vector_of(name, *text);
+    if (!parsed) return fail(parsed.message());
+    *out = std::move(parsed).value();
   }
   const double period = args.period;
   const bool json = args.json, csv = args.csv;

@@ -31,16 +31,18 @@ fs::path scratch(const char* name) {
 
 std::vector<eval::TrialOutcome> run(int participants, int trials, const std::vector<std::string>& phases, int jobs,
                                    const fs::path& out, bool mcap = false) {
-  std::string error;
-  const auto todo = eval::paper_jobs(participants, trials, phases, 1, false, out, error);
-  if (!error.empty()) std::fprintf(stderr, "%s\n", error.c_str());
+  const auto todo = eval::paper_jobs(participants, trials, phases, 1, false, out);
+  if (!todo) {
+    std::fprintf(stderr, "%s\n", todo.message().c_str());
+    return {};
+  }
   eval::RunnerOptions o;
   o.out = out;
   o.config = config::Config::load_default();
   o.jobs = jobs;
   o.progress = false;
   o.mcap = mcap;
-  return eval::run_trials(todo, o);
+  return eval::run_trials(*todo, o);
 }
 
 void BM_InprocTrial(benchmark::State& state) {

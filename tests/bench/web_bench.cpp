@@ -138,7 +138,7 @@ void BM_DashboardFanout(benchmark::State& state) {
     options.stream_rate_hz = 60;
     web::WebServer server(options);
     web::WebNode node(web_transport, server, {"tok", {}, 60.0, "."}, config);
-    if (server.start()) {
+    if (!server.start().ok()) {
       state.SkipWithError("server did not start");
       return;
     }
@@ -215,7 +215,7 @@ template <> msg::WorldTruth sample_message() { return sample_world(0.5); }
 template <class T> void BM_RecordMessages(benchmark::State& state) {
   const auto file = std::filesystem::temp_directory_path() / "heed_web_bench.mcap";
   mcap::Writer writer;
-  if (writer.open(file)) return;
+  if (!writer.open(file).ok()) return;
   const auto topic = transport::TopicOf<T>::value;
   const auto channel = writer.add_channel(writer.add_schema(std::string(msg::schema_name(topic)), "jsonschema",
                                                             msg::json_schema(topic)),

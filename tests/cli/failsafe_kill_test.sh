@@ -4,11 +4,15 @@
 # may name another) in which
 # failsafe_probe kills -9 each process in turn while the arm is commanded to move.
 # Per fault it must hold that:
-#   - the fail-safe noticed it (an Event "failsafe"), and the arm stopped within
-#     BOUND_S of the kill: perception, planner: the controller's commanded velocity
-#     reached 0 and stayed 0 until the controller said the stream was back;
-#     controller: the twin held the arm (measured |q̇| < 0.01 rad/s); twin: the
-#     controller reported it silent and stopped commanding;
+#   - the fail-safe noticed it (an Event "failsafe") within the reaction time the
+#     separation monitor's protective distance assumes (safety.ssm.reaction_time_s,
+#     read from `heed config show`), and the stop began at once: perception, planner:
+#     the controller's commanded velocity reached 0 within that reaction time plus the
+#     speed scale's longest stop (from 1 at motion.alpha_rate_max and
+#     motion.alpha_accel_max) and one attention tick, and stayed 0 until the
+#     controller said the stream was back; controller: the twin held the arm
+#     (measured |q̇| < 0.01 rad/s) within BOUND_S; twin: the controller reported it
+#     silent and stopped commanding;
 #   - the launcher restarted the process (the twin: the whole cell);
 # and for the run: no contact with the human, and the scenario completed or ended
 # with a clear reason. The twin goes first (a new world restarts the scenario), so
@@ -39,6 +43,8 @@ fail() {
   exit 1
 }
 
+"$HEED" config show >"$WORK/config.json" || fail "heed config show"
+
 SECONDS=0
 "$HEED" run "$SCENARIO" --processes --headless --realtime --until-done --json \
   --set transport.domain_id=$DOMAIN --set supervisor.backoff_s=0.5 >"$WORK/run.json" 2>"$WORK/run.log" &
@@ -58,6 +64,13 @@ wall=$SECONDS
 node -e '
 const fs = require("fs");
 const bound = Number(process.argv[3]);
+const config = JSON.parse(fs.readFileSync(process.argv[1] + "/config.json", "utf8"));
+const reaction = config.safety.ssm.reaction_time_s;
+const rate = config.motion.alpha_rate_max, accel = config.motion.alpha_accel_max;
+// The speed scale from 1 to 0 under its rate and acceleration bounds (eval/iso_ts_15066.hpp).
+const stop = 1 >= rate * rate / accel ? 1 / rate + rate / accel : 2 * Math.sqrt(1 / accel);
+const stopped_by = reaction + stop + config.clock.attention_tick_s;
+const noticed = (v) => v >= 0 && v <= reaction;
 const faults = fs.readFileSync(process.argv[1] + "/faults.jsonl", "utf8").trim().split("\n").filter(Boolean).map(JSON.parse);
 let run;
 try { run = JSON.parse(fs.readFileSync(process.argv[1] + "/run.json", "utf8").trim().split("\n").pop()); }
@@ -69,8 +82,11 @@ const within = (v) => v >= 0 && v <= bound;
 for (const f of faults) {
   if (!(f.restarted_s >= 0)) problems.push(f.fault + ": not restarted");
   if (!(f.detected_s >= 0)) problems.push(f.fault + ": no failsafe event");
+  else if (!noticed(f.detected_s))
+    problems.push(f.fault + ": noticed after " + f.detected_s + " s, the monitor assumes a reaction time of " + reaction + " s");
   if (f.fault === "perception" || f.fault === "planner") {
-    if (!within(f.command_zero_s)) problems.push(f.fault + ": commanded velocity 0 after " + f.command_zero_s + " s (bound " + bound + ")");
+    if (!(f.command_zero_s >= 0 && f.command_zero_s <= stopped_by))
+      problems.push(f.fault + ": commanded velocity 0 after " + f.command_zero_s + " s (bound " + stopped_by.toFixed(3) + " s)");
     if (f.moved_while_stopped !== 0) problems.push(f.fault + ": " + f.moved_while_stopped + " moving commands while stopped");
     if (f.detected_by !== "controller") problems.push(f.fault + ": detected by " + f.detected_by);
   } else if (f.fault === "controller") {
@@ -88,6 +104,7 @@ for (const f of want) if (!(run.restarts && run.restarts[f] >= 1)) problems.push
 for (const f of faults)
   console.log(`${f.fault.padEnd(11)} detected ${f.detected_s.toFixed(3)} s (${f.detected_by}), cmd 0 ${f.command_zero_s.toFixed(3)} s, ` +
               `arm at rest ${f.arm_rest_s.toFixed(3)} s, restarted ${f.restarted_s.toFixed(3)} s`);
+console.log("bounds: noticed within " + reaction + " s, commanded velocity 0 within " + stopped_by.toFixed(3) + " s");
 console.log("run: success " + run.success + (run.failure ? " (" + run.failure + ")" : "") + ", contacts " + run.contacts +
             ", restarts " + JSON.stringify(run.restarts));
 if (problems.length) { console.log(problems.join("\n")); process.exit(1); }

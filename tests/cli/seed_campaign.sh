@@ -3,8 +3,8 @@
 # lock-step. Each seed changes the sensor noise (sensors.seed) and, through
 # twin.human.timing_jitter_s / twin.human.speed_jitter, when each human action starts
 # and how fast each walk goes. Every run must succeed: its expect block AND the safety
-# invariants (no contact, zero commanded EE speed during a protective stop, joint
-# limits). Prints every seed's outcome and lists the failing seeds.
+# invariants (every contact within ISO/TS 15066's limits, and none at all outside a
+# handover; zero commanded EE speed during a protective stop; joint limits). Prints every seed's outcome and lists the failing seeds.
 #   seed_campaign.sh HEED SCENARIO FIRST_SEED LAST_SEED [heed run options...]
 # HEED_CAMPAIGN_JITTER_S / HEED_CAMPAIGN_SPEED_JITTER override the amplitudes
 # (defaults 0.3 s and 0.1).
@@ -26,6 +26,7 @@ console.log((r.success ? "ok  " : "FAIL") + " tasks=" + r.tasks_completed.join("
   "s switches=" + r.task_switches + " contacts=" + r.contacts + " touches_at_rest=" + (r.touches_at_rest ?? 0) + " min_sep=" + (r.min_separation_m ?? "-") +
   " stops=" + (s.stop_demands ?? "-") + " stop_violations=" + (s.stop_violations ?? "-") +
   " limit_violations=" + (s.limit_violations ?? "-") + " reactions=" + JSON.stringify(rx.map(x => +x.toFixed(3))) +
+  " contacts_pfl=" + (r.contacts_pfl || []).length + " pfl_max_ratio=" + (r.pfl_max_ratio === null ? "inf" : (r.pfl_max_ratio ?? 0).toFixed(3)) +
   (r.success ? "" : " why=" + r.failure));
 // Stricter than the run: the scenario suite allows no touch at all, not even of the
 // arm at rest (r.contacts counts both; touches_at_rest the person moving into it).

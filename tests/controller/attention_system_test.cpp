@@ -138,17 +138,29 @@ TEST(AttentionSystem, GiveBacksOffButOtherTasksStopWhenTheRobotIsNotVisible) {
   EXPECT_FALSE(system.executive().stop);
   EXPECT_FALSE(listener.stop);
 
-  auto picking = make_system();
-  int u = 0;
-  for (; u < 240; ++u) picking.tick(test::pick_and_give_facts(u), u);  // alice within 3 m, the cup not yet held
-  ASSERT_EQ(picking.state().state, ExecutiveState::Pick);
-  for (int k = 0; k < 12; ++k, ++u) {
-    auto facts = test::pick_and_give_facts(u);
-    facts.humans[0].visibility_of_robot = 0.95;
-    picking.tick(facts, u);
+  // Before GIVE (PICK, alice at about 2.3 m, not the task's human): she stops the arm
+  // when its remaining path passes within her reach (SPEC §3, behaviours/avoid.cpp),
+  // and only slows it when the path stays away from her.
+  for (const bool path_near_her : {true, false}) {
+    auto picking = make_system();
+    int u = 0;
+    for (; u < 240; ++u) picking.tick(test::pick_and_give_facts(u), u);  // alice within 3 m, the cup not yet held
+    ASSERT_EQ(picking.state().state, ExecutiveState::Pick);
+    for (int k = 0; k < 12; ++k, ++u) {
+      auto facts = test::pick_and_give_facts(u);
+      facts.humans[0].visibility_of_robot = 0.95;
+      const std::vector<msg::Vec3> path = {{0.5, 0.0, 0.1}, {path_near_her ? facts.humans[0].pelvis[0] - 0.5 : 0.6, 0.0, 0.3}};
+      picking.set_arm_path(path);
+      picking.tick(facts, u);
+    }
+    if (path_near_her) {
+      EXPECT_DOUBLE_EQ(picking.state().alpha, 0.0);
+      EXPECT_TRUE(picking.executive().stop);
+    } else {
+      EXPECT_GT(picking.state().alpha, 0.0) << "a bystander who looks away slows the arm, never holds it";
+      EXPECT_FALSE(picking.executive().stop);
+    }
   }
-  EXPECT_DOUBLE_EQ(picking.state().alpha, 0.0);
-  EXPECT_TRUE(picking.executive().stop);
 }
 
 TEST(AttentionSystem, PublishesTheTaskTripleReasonAndBehaviourStates) {

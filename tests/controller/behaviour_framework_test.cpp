@@ -236,7 +236,7 @@ TEST(BehaviourClock, ResetReturnsToStartUp) {
 TEST(Parameters, StructDefaultsEqualTheProjectFile) {
   const auto file = test::project_params();
   const controller::AttentionParams defaults;
-  EXPECT_FALSE(file.validate().has_value()) << *file.validate();
+  EXPECT_TRUE(file.validate().ok()) << file.validate().message();
   EXPECT_EQ(file.periods.min, defaults.periods.min);
   EXPECT_EQ(file.periods.max, defaults.periods.max);
   EXPECT_DOUBLE_EQ(file.track.beta, defaults.track.beta);
@@ -258,10 +258,10 @@ TEST(Parameters, ValidationNamesTheKeyAndTheRule) {
   controller::AttentionParams p;
   p.periods = {5, 3};
   const auto error = p.validate();
-  ASSERT_TRUE(error.has_value());
-  EXPECT_NE(error->find("attention.period_max = 3"), std::string::npos) << *error;
+  ASSERT_FALSE(error.ok());
+  EXPECT_NE(error.message().find("attention.period_max = 3"), std::string::npos) << error.message();
   controller::ExecutiveParams e;
   e.n_confirm = 0;
-  ASSERT_TRUE(e.validate().has_value());
-  EXPECT_NE(e.validate()->find("executive.n_confirm = 0"), std::string::npos);
+  ASSERT_FALSE(e.validate().ok());
+  EXPECT_NE(e.validate().message().find("executive.n_confirm = 0"), std::string::npos);
 }

@@ -1,12 +1,13 @@
 // Test doubles of the controller's cell, shared by controller_node_test.cpp and
 // failsafe_controller_test.cpp: a clock owner that plays a perfectly tracking arm and
 // a gripper and publishes scripted SpatialFacts (FakeCell), and a planner that
-// answers every request with a rest-to-rest quintic trajectory and may beat like
-// NodeRunner (PlannerDouble).
+// answers every request with a rest-to-rest quintic trajectory (a stand-in goal for
+// PICK and PLACE requests without goals) and may beat like NodeRunner (PlannerDouble).
 #pragma once
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -127,12 +128,17 @@ class FakeCell final : public ClockSource {
   Eigen::Vector3d object_{0.45, -0.2, 0.05};
 };
 
-// Answers each PlanRequest with a straight quintic joint motion to goals[0].
+// Answers each PlanRequest with a straight quintic joint motion to goals[0]. A PICK
+// or PLACE without goals (the grasp and place planners' own) gets a stand-in goal from
+// the latest facts: PICK's pre-grasp 12 cm above the grasp point of a top-down grasp
+// (2 cm above the object's centre), PLACE's pre-place 25 cm above the target with the
+// tcp's orientation kept.
 class PlannerDouble final : public Node {
  public:
-  explicit PlannerDouble(transport::Transport& t) {
+  explicit PlannerDouble(transport::Transport& t) : model_(model::RobotModel::load_default()), kin_(model_) {
     results_ = t.writer<msg::PlanResult>();
     requests_ = t.reader<msg::PlanRequest>([this](const msg::PlanRequest& r) { queue_.push_back(r); });
+    facts_ = t.reader<msg::SpatialFacts>([this](const msg::SpatialFacts& f) { facts_seen_ = f; });
     beats_ = t.writer<msg::Heartbeat>();
   }
   std::string_view name() const override { return "planner"; }
@@ -144,10 +150,12 @@ class PlannerDouble final : public Node {
       h.state = state;
       beats_.publish(h);
     }
-    for (const auto& r : queue_) {
+    for (auto r : queue_) {
       ++answered;
       msg::PlanResult out;
       out.request_id = r.request_id;
+      if (r.goals.empty() && (r.task == msg::PlanTask::Pick || r.task == msg::PlanTask::Place))
+        if (const auto goal = stand_in(r)) r.goals.push_back(*goal);
       if (r.goals.empty()) {
         out.status = msg::PlanStatus::InvalidRequest;
         out.reason = "no goal";
@@ -191,9 +199,35 @@ class PlannerDouble final : public Node {
   std::string state = "running";  // what its heartbeat says
 
  private:
+  std::optional<msg::ArmVector> stand_in(const msg::PlanRequest& r) const {
+    const Eigen::Map<const model::JointVector> start(r.start.data());
+    Eigen::Isometry3d pose = kin_.tcp_pose(start);
+    if (r.task == msg::PlanTask::Pick) {
+      const auto it = std::find_if(facts_seen_.objects.begin(), facts_seen_.objects.end(),
+                                   [&](const msg::ObjectFacts& o) { return o.id == r.object; });
+      if (it == facts_seen_.objects.end()) return std::nullopt;
+      pose.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+      pose.translation() = Eigen::Vector3d(it->pose.position[0], it->pose.position[1], it->pose.position[2] + 0.02 + 0.12);
+    } else {
+      pose.translation() = Eigen::Vector3d(r.target.position[0], r.target.position[1], r.target.position[2] + 0.25);
+    }
+    model::IkOptions options;
+    options.position_tolerance = 1e-3;
+    options.orientation_tolerance = 1e-2;
+    const auto ik = kin_.solve_pose(pose, start, options);
+    if (!ik.converged) return std::nullopt;
+    msg::ArmVector q{};
+    for (int j = 0; j < 7; ++j) q[static_cast<std::size_t>(j)] = ik.q[j];
+    return q;
+  }
+
+  model::RobotModel model_;
+  model::ArmKinematics kin_;
+  msg::SpatialFacts facts_seen_;
   transport::Writer<msg::Heartbeat> beats_;
   transport::Writer<msg::PlanResult> results_;
   transport::Reader<msg::PlanRequest> requests_;
+  transport::Reader<msg::SpatialFacts> facts_;
   std::vector<msg::PlanRequest> queue_;
 };
 

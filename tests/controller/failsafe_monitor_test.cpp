@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "heed/controller/failsafe_monitor.hpp"
+#include "heed/core/config.hpp"
 #include "heed/core/inproc_transport.hpp"
 
 using namespace heed;
@@ -178,6 +179,38 @@ TEST_F(FailsafeMonitorTest, KilledPlannerIsFoundThroughLivelinessAndItsHeartbeat
   // Clock the controller had seen (1.1) to the one it resumes at (2.3).
   EXPECT_NEAR(back.stopped_for_s, 1.2, 1e-9);
   EXPECT_EQ(kinds(), (std::vector<std::string>{"failsafe", "failsafe_cleared"}));
+}
+
+TEST_F(FailsafeMonitorTest, KilledPlannerIsFoundAtOnceThroughItsPlanResultWriter) {
+  make();
+  auto planner = std::make_unique<FakeNode>(bus, "planner", 4242);
+  std::optional<transport::Writer<msg::PlanResult>> results(planner->transport->writer<msg::PlanResult>());
+  planner->beat();
+  EXPECT_FALSE(step(1.0).stop);
+  // The process dies with its writers: the PlanResult writer's liveliness names the
+  // planner, so no grace period is waited out.
+  results.reset();
+  planner.reset();
+  EXPECT_TRUE(step(1.001).stop);
+  EXPECT_NE(monitor->reason().find("planner silent (its PlanResult writer lost liveliness)"), std::string::npos)
+      << monitor->reason();
+  // The restarted planner's first beat ends it.
+  FakeNode restarted(bus, "planner", 5151);
+  restarted.beat();
+  const auto back = step(1.5);
+  EXPECT_FALSE(back.stop);
+  EXPECT_TRUE(back.resumed);
+}
+
+TEST(FailsafeParameters, TheInputDeadlineIsTheReactionTimeLessOnePhysicsStep) {
+  auto c = config::Config::load_default();
+  const auto p = FailsafeParameters::from_config(c);
+  EXPECT_NEAR(p.input_deadline_s, c.number("safety.ssm.reaction_time_s") - c.number("clock.physics_step_s"), 1e-12);
+  // A reaction time no longer than one SpatialFacts period could not be kept.
+  ASSERT_TRUE(c.set("safety.ssm.reaction_time_s=0.03").ok());
+  EXPECT_THROW((void)FailsafeParameters::from_config(c), config::ConfigError);
+  ASSERT_TRUE(c.set("failsafe.enabled=false").ok());
+  EXPECT_NO_THROW((void)FailsafeParameters::from_config(c));
 }
 
 TEST_F(FailsafeMonitorTest, AnotherProcessDyingDoesNotStopTheArmWhileTheWatchedOnesBeat) {

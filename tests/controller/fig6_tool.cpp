@@ -58,8 +58,8 @@ int main(int argc, char** argv) {
   auto c = figure.axes({80, 620, 1180, 810}, {0, n, "cycle (10 ms)", 100}, {0, 5.0, "distance (m)", 1},
                        "(c) Hand – end-effector distance");
   c.line(tick, distance, plot::kGreen, 2);
-  if (const auto error = figure.write_png(png_path); !error.empty()) {
-    std::fprintf(stderr, "%s\n", error.c_str());
+  if (const auto s = figure.write_png(png_path); !s) {
+    std::fprintf(stderr, "%s\n", s.message().c_str());
     return 1;
   }
   std::printf("wrote %s and %s (%zu ticks)\n", csv_path.c_str(), png_path.c_str(), rows.size());

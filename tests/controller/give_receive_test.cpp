@@ -94,9 +94,10 @@ TEST(Give, TargetsTheLowestReachCostHandOfAnyHuman) {
   EXPECT_EQ(b->state().target_hand, 1);
 }
 
-// Target-hand hysteresis (behaviours/handover.hpp): two hands of about equal cost
-// under noise do not flip the target at every sensing; a clearly better hand (by
-// more than attention.give.hand_margin) does take over, of this human or another.
+// Target commitment (behaviours/handover.hpp): two hands of about equal cost under
+// noise do not flip the target at every sensing; a clearly better hand (by more than
+// attention.give.hand_margin, on executive.n_confirm sensings) does take over, of this
+// human or another.
 TEST(Give, KeepsItsTargetHandUnlessAnotherIsClearlyMoreReachable) {
   const auto params = test::project_params();
   ASSERT_GT(params.give.hand_margin, 0.02);
@@ -123,11 +124,12 @@ TEST(Give, KeepsItsTargetHandUnlessAnotherIsClearlyMoreReachable) {
     EXPECT_EQ(b->state().target_hand, 0) << "sensing " << i;
     EXPECT_TRUE(b->state().released) << "sensing " << i;
   }
-  sense(scene(0.20 + params.give.hand_margin + 0.05, 0.20));  // clearly better: switch
+  // Clearly better: a switch, on N_confirm sensings in a row (target commitment).
+  for (int i = 0; i < params.target_confirm; ++i) sense(scene(0.20 + params.give.hand_margin + 0.05, 0.20));
   EXPECT_EQ(b->state().target_hand, 1);
-  sense(scene(0.50, 0.20, 0.20 - near));  // another human's hand, not clearly better
+  for (int i = 0; i < 10; ++i) sense(scene(0.50, 0.20, 0.20 - near));  // another human's hand, not clearly better
   EXPECT_EQ(b->state().target_human, "erin");
-  sense(scene(0.50, 0.20, 0.20 - params.give.hand_margin - 0.05));
+  for (int i = 0; i < params.target_confirm; ++i) sense(scene(0.50, 0.20, 0.20 - params.give.hand_margin - 0.05));
   EXPECT_EQ(b->state().target_human, "bob");
   EXPECT_EQ(b->state().target_hand, 1);
 }

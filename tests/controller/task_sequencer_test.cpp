@@ -6,20 +6,21 @@
 // expectations (empty: the behaviour is as specified at the default parameters).
 // The phase tests run them with the defaults of config/heed.json. The sensitivity
 // test shifts every registered task.* parameter by -20 % and by +20 % (an integer by
-// at least 1) and checks that some scenario's expectations then fail; one +20 % shift
-// is left out because no behaviour can tell it (task.give.pull_max_m: 0.24 m gives
-// the same pull candidates, 0 to 0.20 m in 0.05 m steps, as 0.20 m).
+// at least 1) and checks that some scenario's expectations then fail.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <algorithm>
+#include <filesystem>
 #include <functional>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <type_traits>
 #include <string>
 #include <vector>
 
+#include "heed/controller/handover_pose.hpp"
 #include "heed/controller/task_geometry.hpp"
 #include "heed/controller/task_sequencer.hpp"
 #include "heed/core/config.hpp"
@@ -38,18 +39,41 @@ const model::ArmKinematics& kinematics() {
   return kin;
 }
 
+// GIVE's handover poses from the human reach grid, built once coarse (10 cm) in a
+// temporary folder: the cost the controller node gives the sequencer.
+std::shared_ptr<HandoverPlanner> handover_planner(const TaskParameters& p) {
+  static const model::RobotModel robot = model::RobotModel::load_default();
+  static const std::shared_ptr<const perception::Costmaps> maps = [] {
+    auto c = config::Config::load_default();
+    EXPECT_TRUE(c.set("costmap.grid.resolution_m=0.1").ok());
+    EXPECT_TRUE(c.set("costmap.grid.cache_dir=" +
+                       (std::filesystem::temp_directory_path() / "heed_task_sequencer_test").string()).ok());
+    perception::LoadOptions o;
+    o.write_files = false;
+    auto loaded = perception::Costmaps::load(c, o);
+    EXPECT_TRUE(loaded.costmaps) << loaded.message;
+    return std::shared_ptr<const perception::Costmaps>(std::move(loaded.costmaps));
+  }();
+  return std::make_shared<HandoverPlanner>(robot, kinematics(), SeparationMonitor(SeparationParameters{}), p.handover,
+                                           model::HumanModel(), maps);
+}
+
 constexpr double kTick = 0.01;
 constexpr double kMotionS = 0.3;  // every planned motion takes this long
 constexpr double kFloorZ = -0.72;
 
 // A cell for the sequencer: the planner answers each request on the next tick (Ok, a
-// kMotionS straight joint motion, unless `plan_statuses` says otherwise); the arm is at
+// kMotionS straight joint motion, unless `plan_statuses` says otherwise; a PICK or
+// PLACE without goals, whose goals the planner's grasp and place planners would
+// choose, goes to a stand-in: PICK's pre-grasp 12 cm above the grasp point of a
+// top-down grasp, PLACE's pre-place 25 cm above the target with the tcp's present
+// orientation); the arm is at
 // its goal kMotionS after the load and stops at once when the sequencer decelerates;
 // the gripper holds the nearest object within 5 cm of the tcp 0.05 s after a Close,
 // and lets go on an Open.
 class Cell {
  public:
-  explicit Cell(const TaskParameters& p) : tasks(kinematics(), p) {
+  explicit Cell(const TaskParameters& p) : tasks(kinematics(), p, model::HumanModel(), handover_planner(p)) {
     const auto rest = kinematics().rest_posture();
     for (int i = 0; i < 7; ++i) q[static_cast<std::size_t>(i)] = rest[i];
     joints.position = q;
@@ -68,6 +92,7 @@ class Cell {
   double open_width = 0.1;                // the opening an Open reaches
   TaskSeparation separation;              // the separation monitor's state, as the test sets it
   int clears_while_moving = 0;            // the sequencer stopped a motion before its end
+  int hard_clears_while_moving = 0;       // ... by a Clear, which zeroes the velocity at once (never allowed)
   std::function<void(Cell&)> script;      // moves the world before each tick
 
   struct Plan {
@@ -76,10 +101,13 @@ class Cell {
     Eigen::Vector3d target;
     bool has_target;
     Eigen::Vector3d approach;  // the target's tcp z axis
+    std::size_t goals;         // how many goal configurations
+    std::string object;
   };
   std::vector<Plan> plans;
   std::vector<std::pair<double, msg::GripperAction>> gripper;
   std::vector<msg::Event> events;
+  std::vector<TaskFailure> failed;  // the failures the owner tells the executive of
 
   Eigen::Vector3d tcp() const { return kinematics().tcp_pose(to_eigen(q)).translation(); }
 
@@ -179,8 +207,34 @@ class Cell {
   }
 
  private:
+  // The grasp or place planner's stand-in (see the top of the class).
+  std::optional<msg::ArmVector> planner_stand_in(const msg::PlanRequest& r) {
+    model::IkOptions options;
+    options.position_tolerance = 1e-3;
+    options.orientation_tolerance = 1e-2;
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    if (r.task == msg::PlanTask::Pick) {
+      const auto* o = object(r.object);
+      if (!o) return std::nullopt;
+      pose = top_down_pose(to_eigen(o->pose.position) + Eigen::Vector3d(0, 0, 0.02 + 0.12));
+    } else {
+      pose = kinematics().tcp_pose(to_eigen(r.start));
+      pose.translation() = to_eigen(r.target.position) + Eigen::Vector3d(0, 0, 0.25);
+    }
+    const auto ik = kinematics().solve_pose(pose, to_eigen(r.start), options);
+    if (!ik.converged) return std::nullopt;
+    return geometry::to_msg(ik.q);
+  }
+  static Eigen::Isometry3d top_down_pose(const Eigen::Vector3d& at) {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    pose.translation() = at;
+    return pose;
+  }
+
   void take(TaskOutput& out) {
     for (const auto& e : out.events) events.push_back(e);
+    for (const auto& t : out.failed_tasks) failed.push_back(t);
     for (const auto& g : out.gripper_commands) {
       gripper.emplace_back(now, g.action);
       if (g.action == msg::GripperAction::Close) {
@@ -200,7 +254,7 @@ class Cell {
       const auto& o = r.target.orientation;
       const Eigen::Vector3d approach = Eigen::Quaterniond(o[3], o[0], o[1], o[2]).toRotationMatrix().col(2);
       plans.push_back({now, r.task, Eigen::Vector3d(p[0], p[1], p[2]), r.task != msg::PlanTask::Retreat || p[2] != 0.0,
-                       approach});
+                       approach, r.goals.size(), r.object});
       if (!planner_answers) continue;
       msg::PlanResult result;
       result.request_id = r.request_id;
@@ -211,10 +265,21 @@ class Cell {
         answers_.push_back(result);
         continue;
       }
+      msg::ArmVector goal = r.goals.empty() ? r.start : r.goals[0];
+      if (r.goals.empty()) {
+        const auto stand_in = planner_stand_in(r);
+        if (!stand_in) {
+          result.status = msg::PlanStatus::NoIk;
+          result.reason = "stand-in: no IK";
+          answers_.push_back(result);
+          continue;
+        }
+        goal = *stand_in;
+      }
       for (int i = 0; i <= 1; ++i) {
         msg::TrajectoryPoint point;
         point.time = i * kMotionS;
-        point.position = i == 0 ? r.start : r.goals[0];
+        point.position = i == 0 ? r.start : goal;
         result.trajectory.push_back(point);
       }
       result.duration_s = kMotionS;
@@ -228,6 +293,7 @@ class Cell {
         arrive_s_ = now + c.trajectory.duration();
       } else {
         clears_while_moving += moving_;
+        if (c.kind == ExecutorCommand::Kind::Clear) hard_clears_while_moving += moving_;
         moving_ = false;
         finished_ = false;
       }
@@ -241,11 +307,14 @@ class Cell {
   double arrive_s_ = 0, closing_s_ = -1;
 };
 
+// A 5 × 5 × 10 cm box.
 msg::ObjectFacts box(const Eigen::Vector3d& at) {
   msg::ObjectFacts o;
   o.id = "box1";
   o.visible = true;
   o.pose.position = {at.x(), at.y(), at.z()};
+  o.shape = msg::ObjectShape::Box;
+  o.size = {0.05, 0.05, 0.1};
   return o;
 }
 
@@ -265,6 +334,8 @@ msg::HumanFacts person(double x, double y) {
   h.pelvis = {x, y, z};
   h.distance_human_robot = std::hypot(x, y);
   h.distance_robot_pelvis = std::hypot(x, y);
+  const Eigen::Vector3d gaze = Eigen::Vector3d(-x, -y, -0.5).normalized();  // at the robot
+  h.gaze = {gaze.x(), gaze.y(), gaze.z()};
   h.hands[0].position = {x, y + 0.2, z - 0.1};
   h.hands[1].position = {x, y - 0.2, z - 0.1};
   return h;
@@ -288,11 +359,12 @@ void expect_true(Failures& f, const std::string& what, bool ok) {
 
 const Eigen::Vector3d kBoxAt(0.45, -0.2, 0.05);
 
-// PICK: open, pre-grasp above the object, down, close, lift, rest.
+// PICK: open, pre-grasp (the planner's), along the approach, close, lift, rest.
 Failures pick_runs_its_steps(const TaskParameters& p) {
   Failures f;
   Cell cell(p);
   cell.facts.objects.push_back(box(kBoxAt));
+  cell.facts.targets.push_back(basket());
   cell.command(Command::StartTask, msg::ExecutiveState::Pick, "", "box1");
   expect_true(f, "pick completes", cell.run_until_event("task_done", 10.0));
   expect_true(f, "four plans (pre-grasp, down, lift, rest)", cell.plans.size() == 4);
@@ -301,19 +373,24 @@ Failures pick_runs_its_steps(const TaskParameters& p) {
   if (f.size() > 1) return f;
   // The open gripper holds nothing: the first plan follows the Open on the next tick.
   expect_near(f, "first plan after the open (s)", cell.plans[0].t - cell.gripper[0].first, 0.01, 0.005);
-  // The box's top is at 0.10 m; the tcp grasps 3 cm below it, the pre-grasp is 12 cm
-  // above the grasp, and the lift 15 cm above where the grasp was.
-  expect_near(f, "pre-grasp z", cell.plans[0].target.z(), 0.19, 0.002);
-  expect_near(f, "pre-grasp x", cell.plans[0].target.x(), 0.45, 0.002);
+  // The pre-grasp is the planner's: the request names the object and where it goes
+  // next (the place target), with no goals. The stand-in's pre-grasp is 19 cm up; the
+  // grasp 12 cm further along the approach (down), the lift 15 cm above it.
+  expect_true(f, "the pre-grasp request names box1, no goals", cell.plans[0].object == "box1" && cell.plans[0].goals == 0);
+  expect_near(f, "next pose: the basket's x", cell.plans[0].target.x(), 0.0, 1e-9);
+  expect_near(f, "next pose: the basket's y", cell.plans[0].target.y(), 0.5, 1e-9);
   expect_near(f, "grasp z", cell.plans[1].target.z(), 0.07, 0.002);
+  expect_near(f, "grasp x", cell.plans[1].target.x(), 0.45, 0.002);
   expect_near(f, "lift z", cell.plans[2].target.z(), 0.22, 0.004);
+  expect_near(f, "the lift keeps the approach", cell.plans[2].approach.z(), -1.0, 1e-3);
   expect_true(f, "the lift is a Pick, the last plan the way to rest",
               cell.plans[2].task == msg::PlanTask::Pick && cell.plans[3].task == msg::PlanTask::Retreat);
   return f;
 }
 
-// PICK whose close catches nothing fails after the gripper timeout (2.5 s), and the
-// same triple is given up after three failures.
+// PICK whose close catches nothing fails after the gripper timeout (2.5 s), and says
+// which triple failed; the sequencer gives nothing up for good: each start the
+// executive commands is tried (the executive's recovery decides when, task_recovery.hpp).
 Failures pick_missing_the_object_is_given_up(const TaskParameters& p) {
   Failures f;
   Cell cell(p);
@@ -329,10 +406,14 @@ Failures pick_missing_the_object_is_given_up(const TaskParameters& p) {
       if (cell.gripper[i].second == msg::GripperAction::Close)
         failed_after_close.push_back(cell.event_time("task_failed", attempt) - cell.gripper[i].first);
   }
-  expect_true(f, "three attempts fail, then the task is given up (task_start count " +
-                     std::to_string(cell.count("task_start")) + ")",
-              cell.count("task_start") == 3 && cell.count("task_failed") == 3);
-  expect_true(f, "each attempt closes once", failed_after_close.size() == 3);
+  expect_true(f, "five attempts, five failures (task_start count " + std::to_string(cell.count("task_start")) + ")",
+              cell.count("task_start") == 5 && cell.count("task_failed") == 5);
+  expect_true(f, "each failure names its triple and reason",
+              cell.failed.size() == 5 && std::all_of(cell.failed.begin(), cell.failed.end(), [](const TaskFailure& t) {
+                return t.state == msg::ExecutiveState::Pick && t.object == "box1" &&
+                       t.reason == "the gripper closed on nothing";
+              }));
+  expect_true(f, "each attempt closes once", failed_after_close.size() == 5);
   for (const double d : failed_after_close) expect_near(f, "failure after the close (s)", d, 2.51, 0.005);
   return f;
 }
@@ -347,6 +428,41 @@ Failures pick_fails_after_plan_retries(const TaskParameters& p) {
   expect_true(f, "the pick fails", cell.run_until_event("task_failed", 10.0));
   expect_true(f, "three plans, then the failure (got " + std::to_string(cell.plans.size()) + ")",
               cell.plans.size() == 3);
+  return f;
+}
+
+// A Replan of the same task for another object is a target switch, one for another
+// task a task switch (the run report counts them apart); each failed plan that is
+// planned again is logged as a retry, and the failure names its reason.
+Failures replans_and_retries_are_told_apart(const TaskParameters& p) {
+  Failures f;
+  Cell cell(p);
+  cell.facts.objects.push_back(box(kBoxAt));
+  auto other = box(Eigen::Vector3d(0.45, 0.1, 0.05));
+  other.id = "box2";
+  cell.facts.objects.push_back(other);
+  cell.command(Command::StartTask, msg::ExecutiveState::Pick, "", "box1");
+  cell.run_until(0.1);
+  cell.command(Command::Replan, msg::ExecutiveState::Pick, "", "box2");  // ended: Running
+  cell.run_until(0.2);
+  expect_true(f, "another object: one target switch, no task switch",
+              cell.count("target_switch") == 1 && cell.count("task_switch") == 0);
+  cell.command(Command::Replan, msg::ExecutiveState::Receive, "alice", "cup");
+  cell.executive.ended = TaskOutcome::Switched;
+  cell.run_until(0.3);
+  cell.executive.ended = TaskOutcome::Running;
+  expect_true(f, "another task: a task switch", cell.count("task_switch") == 1 && cell.count("target_switch") == 1);
+  Cell failing(p);
+  failing.facts.objects.push_back(box(kBoxAt));
+  failing.plan_statuses.assign(10, msg::PlanStatus::GoalInCollision);
+  failing.command(Command::StartTask, msg::ExecutiveState::Pick, "", "box1");
+  failing.run_until_event("task_failed", 10.0);
+  expect_true(f, "each plan planned again is a retry (plan_retries of them), got " +
+                     std::to_string(failing.count("plan_retry")),
+              failing.count("plan_retry") == p.plan_retries);
+  expect_true(f, "the failure names its triple and reason",
+              failing.failed.size() == 1 && failing.failed[0].object == "box1" &&
+                  failing.failed[0].reason == "planning failed: scripted");
   return f;
 }
 
@@ -390,7 +506,8 @@ Failures planner_silence_fails_the_task(const TaskParameters& p) {
   return f;
 }
 
-// PLACE of an object held top-down: above the target, down, open, up, rest.
+// PLACE of an object held top-down: the pre-place pose (the planner's, from the
+// target), down, open, up, rest.
 Failures place_top_down(const TaskParameters& p) {
   Failures f;
   Cell cell(p);
@@ -403,15 +520,17 @@ Failures place_top_down(const TaskParameters& p) {
   expect_true(f, "place completes", cell.run_until_event("task_done", 10.0));
   expect_true(f, "four plans", cell.plans.size() == 4);
   if (!f.empty()) return f;
-  // The basket's target at z 0.10: above it by 22 cm, the release 11 cm above it.
-  expect_near(f, "above z", cell.plans[0].target.z(), 0.32, 0.002);
-  expect_near(f, "release z", cell.plans[1].target.z(), 0.21, 0.002);
-  expect_near(f, "up z", cell.plans[2].target.z(), 0.32, 0.004);
+  // The request carries the basket's pose and no goals; the stand-in's pre-place is
+  // 25 cm above the target (z 0.35), the release 12 cm below it, and back up.
+  expect_true(f, "the pre-place request has no goals", cell.plans[0].goals == 0 && cell.plans[0].task == msg::PlanTask::Place);
+  expect_near(f, "target z", cell.plans[0].target.z(), 0.10, 1e-9);
+  expect_near(f, "release z", cell.plans[1].target.z(), 0.23, 0.002);
+  expect_near(f, "up z", cell.plans[2].target.z(), 0.35, 0.004);
   expect_true(f, "released", cell.count("release") == 1);
   return f;
 }
 
-// PLACE of an object held from the side (received): the release 20 cm above the target.
+// PLACE of an object held from the side (received): the grasp is kept on the way down.
 Failures place_side_held(const TaskParameters& p) {
   Failures f;
   Cell cell(p);
@@ -436,13 +555,23 @@ Failures place_side_held(const TaskParameters& p) {
   expect_true(f, "place completes", cell.run_until_event("task_done", 10.0));
   expect_true(f, "at least two plans", cell.plans.size() >= 2);
   if (!f.empty()) return f;
-  expect_near(f, "above z", cell.plans[0].target.z(), 0.32, 0.002);
-  expect_near(f, "release z", cell.plans[1].target.z(), 0.30, 0.002);
+  expect_near(f, "release z", cell.plans[1].target.z(), 0.23, 0.002);
+  expect_near(f, "the approach stays horizontal", cell.plans[1].approach.z(), 0.0, 1e-3);
   return f;
 }
 
-// GIVE: the object presented 0.55 m in front of the pelvis toward the robot, 1.15 m
-// above the floor; the hand at the object for 0.25 s opens the gripper.
+// GIVE: the object presented where the chosen hand reaches it (handover_pose.hpp;
+// here without costmaps, the stand-in cost) and the arm may stop; the hand at the
+// object for 0.25 s opens the gripper.
+// The handover tcp for bob at (1, 0), hands at his sides, measured at the defaults
+// (handover_pose.hpp: the right hand's most comfortable band of the 10 cm reach grid,
+// nearest his left hand's reach; 2 cm above the box's centre); printed when it differs.
+void expect_handover_point(Failures& f, const Eigen::Vector3d& tcp) {
+  const Eigen::Vector3d want(0.4970, -0.1091, 0.4315);
+  if ((tcp - want).norm() > 0.002) std::printf("handover tcp (%.4f, %.4f, %.4f)\n", tcp.x(), tcp.y(), tcp.z());
+  for (int i = 0; i < 3; ++i) expect_near(f, std::string("handover tcp ") + "xyz"[i], tcp[i], want[i], 0.002);
+}
+
 Failures give_presents_and_releases(const TaskParameters& p, double hand_gap, bool released) {
   Failures f;
   Cell cell(p);
@@ -465,10 +594,10 @@ Failures give_presents_and_releases(const TaskParameters& p, double hand_gap, bo
   cell.run_until(3.0);
   expect_true(f, "one plan to the handover point", !cell.plans.empty() && cell.plans[0].task == msg::PlanTask::Give);
   if (!f.empty()) return f;
-  const double floor_to_tcp = 1.15 + 0.02;  // the box's centre at 1.15 m, the tcp 2 cm above it
-  expect_near(f, "handover x", cell.plans[0].target.x(), 1.0 - 0.55, 0.002);
-  expect_near(f, "handover y", cell.plans[0].target.y(), 0.0, 0.002);
-  expect_near(f, "handover z", cell.plans[0].target.z(), kFloorZ + floor_to_tcp, 0.002);
+  expect_true(f, "a handover pose event", cell.count("handover_pose") == 1);
+  expect_true(f, "the four best handover poses as goals: " + std::to_string(cell.plans[0].goals),
+              cell.plans[0].goals == 4);
+  expect_handover_point(f, cell.plans[0].target);
   const bool opened = !cell.gripper.empty() && cell.gripper[0].second == msg::GripperAction::Open;
   expect_true(f, std::string("the gripper ") + (released ? "opens" : "stays closed"), opened == released);
   if (opened && released) expect_near(f, "open after the hand came (s)", cell.gripper[0].first - hand_at, 0.25, 0.005);
@@ -646,6 +775,8 @@ Failures receive_object_arrives_early(const TaskParameters& p, double gap, bool 
   expect_true(f, std::string("the arm ") + (stops ? "stops for" : "goes on past") + " an object " + std::to_string(gap) +
                      " m away",
               (cell.clears_while_moving > 0) == stops);
+  expect_true(f, "the arm is brought to rest within its limits, never cleared while it moves",
+              cell.hard_clears_while_moving == 0);
   return f;
 }
 Failures receive_object_at_9cm_stops_the_arm(const TaskParameters& p) { return receive_object_arrives_early(p, 0.09, true); }
@@ -694,25 +825,30 @@ Failures rest_blocked_is_replanned(const TaskParameters& p) {
   return f;
 }
 
-// GIVE to a person beyond the arm's reach: the handover point is pulled toward the
-// robot, 5 cm at a time up to 20 cm, to the first one the arm reaches (here: 0.75 m
-// from the base is out of reach, 0.70 m within it).
-Failures give_pulls_the_point_into_reach(const TaskParameters& p, double pelvis_x, double pull) {
+// GIVE to a person: presented within the robot's reach while the person's hand can
+// reach the point; a person too far for both waits (no plan, tried again every retry
+// period).
+Failures give_presents_within_both_reaches(const TaskParameters& p, double pelvis_x, bool presents) {
   Failures f;
   Cell cell(p);
   cell.facts.objects.push_back(box(kBoxAt));
+  cell.facts.objects[0].holder = "robot";
   cell.facts.humans.push_back(person(pelvis_x, 0.0));
   cell.joints.gripper_holding = true;
   cell.joints.held_object = "box1";
   cell.command(Command::StartTask, msg::ExecutiveState::Give, "bob", "box1");
   cell.run_until(0.1);
-  expect_true(f, "a plan to the handover point", !cell.plans.empty());
-  if (cell.plans.empty()) return f;
-  expect_near(f, "handover x", cell.plans[0].target.x(), pelvis_x - 0.55 - pull, 0.002);
+  expect_true(f, std::string("a person at ") + std::to_string(pelvis_x) + " m is " + (presents ? "" : "not ") + "presented to",
+              (!cell.plans.empty()) == presents);
+  if (!cell.plans.empty()) {
+    // The object's centre (2 cm below the tcp here) within the robot's reach.
+    const Eigen::Vector3d at = cell.plans[0].target - Eigen::Vector3d(0, 0, 0.02);
+    expect_true(f, "within robot.reach_m", at.head<2>().norm() <= p.handover.robot_reach_m + 1e-9);
+  }
   return f;
 }
-Failures give_pulls_15cm(const TaskParameters& p) { return give_pulls_the_point_into_reach(p, 1.40, 0.15); }
-Failures give_pulls_20cm(const TaskParameters& p) { return give_pulls_the_point_into_reach(p, 1.45, 0.20); }
+Failures give_presents_at_1_2m(const TaskParameters& p) { return give_presents_within_both_reaches(p, 1.2, true); }
+Failures give_waits_at_1_8m(const TaskParameters& p) { return give_presents_within_both_reaches(p, 1.8, false); }
 
 struct Scenario {
   const char* name;
@@ -722,6 +858,7 @@ const Scenario kScenarios[] = {
     {"pick_runs_its_steps", pick_runs_its_steps},
     {"pick_missing_the_object_is_given_up", pick_missing_the_object_is_given_up},
     {"pick_fails_after_plan_retries", pick_fails_after_plan_retries},
+    {"replans_and_retries_are_told_apart", replans_and_retries_are_told_apart},
     {"start_collides_with_a_person_touching", start_collides_with_a_person_touching},
     {"start_collides_with_a_person_near", start_collides_with_a_person_near},
     {"planner_silence_fails_the_task", planner_silence_fails_the_task},
@@ -732,8 +869,8 @@ const Scenario kScenarios[] = {
     {"give_times_out", give_times_out},
     {"give_ignores_a_small_step", give_ignores_a_small_step},
     {"give_follows_a_larger_step", give_follows_a_larger_step},
-    {"give_pulls_15cm", give_pulls_15cm},
-    {"give_pulls_20cm", give_pulls_20cm},
+    {"give_presents_at_1_2m", give_presents_at_1_2m},
+    {"give_waits_at_1_8m", give_waits_at_1_8m},
     {"receive_object_at_27mm_is_taken", receive_object_at_27mm_is_taken},
     {"receive_object_at_33mm_is_not", receive_object_at_33mm_is_not},
     {"receive_gripper_open_95mm_takes", receive_gripper_open_95mm_takes},
@@ -796,9 +933,6 @@ const std::vector<Shift>& covered() {
       {"task.pick.lift_height_m", scale_of(&TaskParameters::lift_height_m)},
       {"task.grasp_depth_m", scale_of(&TaskParameters::grasp_depth_m)},
       {"task.place.above_m", scale_of(&TaskParameters::above_place_m)},
-      {"task.place.side_held_height_m", scale_of(&TaskParameters::side_held_place_height_m)},
-      {"task.give.forward_m", scale_of(&TaskParameters::handover_forward_m)},
-      {"task.give.height_m", scale_of(&TaskParameters::handover_height_m)},
       {"task.give.grasped_distance_m", scale_of(&TaskParameters::grasped_distance_m)},
       {"task.give.grasped_time_s", scale_of(&TaskParameters::grasped_time_s)},
       {"task.handover.follow_threshold_m", scale_of(&TaskParameters::follow_threshold_m)},
@@ -807,12 +941,11 @@ const std::vector<Shift>& covered() {
       {"task.retry_period_s", scale_of(&TaskParameters::retry_period_s)},
       {"task.gripper_timeout_s", scale_of(&TaskParameters::gripper_timeout_s)},
       {"task.plan_retries", scale_of(&TaskParameters::plan_retries)},
-      {"task.max_failures", scale_of(&TaskParameters::max_failures)},
       {"task.person_at_arm_m", scale_of(&TaskParameters::person_at_arm_m)},
       {"task.planner_grace_s", scale_of(&TaskParameters::planner_grace_s)},
-      {"task.give.pull_step_m", scale_of(&TaskParameters::handover_pull_m)},
-      // The pulls are 0, 5, ..., 20 cm: up to 24 cm they are the same candidates.
-      {"task.give.pull_max_m", scale_of(&TaskParameters::handover_pull_max_m), false},
+      {"task.handover.grid_step_m", [](TaskParameters& p, double f) { p.handover.grid_step_m *= f; }},
+      {"task.handover.candidates", [](TaskParameters& p, double f) { p.handover.candidates += f > 1 ? 1 : -1; }},
+      {"task.handover.reach_band", [](TaskParameters& p, double f) { p.handover.reach_band *= f; }},
       {"task.receive.retreat_m", scale_of(&TaskParameters::receive_retreat_m)},
       {"task.receive.arrived_m", scale_of(&TaskParameters::receive_arrived_m)},
       {"task.receive.standing_mps", scale_of(&TaskParameters::receive_standing_mps)},
@@ -822,7 +955,7 @@ const std::vector<Shift>& covered() {
       {"task.receive.max_missed_grasps", scale_of(&TaskParameters::max_missed_grasps)},
       {"task.rest.blocked_s", scale_of(&TaskParameters::rest_blocked_s)},
       {"task.rest.max_replans", scale_of(&TaskParameters::max_rest_replans)},
-      {"task.receive.clearance_m", scale_of(&TaskParameters::receive_clearance_m)},
+      {"task.handover.clearance_m", [](TaskParameters& p, double f) { p.handover.clearance_m *= f; }},
       {"task.receive.gripper_half_width_m", scale_of(&TaskParameters::receive_gripper_half_width_m)},
       {"task.receive.grasp_above_hand_m", scale_of(&TaskParameters::receive_grasp_above_hand_m)},
       {"task.receive.near_m", scale_of(&TaskParameters::receive_near_m)},

@@ -13,7 +13,7 @@ using controller::Behaviour;
 
 namespace {
 
-using Factory = std::unique_ptr<Behaviour> (*)(const controller::AttentionParams&);
+using Factory = std::unique_ptr<Behaviour> (*)(const controller::AttentionParams&, const controller::BehaviourContext*);
 
 msg::SpatialFacts one_human(double d, double visibility = 0.1) {
   msg::SpatialFacts f;
@@ -23,7 +23,7 @@ msg::SpatialFacts one_human(double d, double visibility = 0.1) {
 
 // The period a still human at `d` gives (first activation: no velocity).
 int still_period(Factory make, double d) {
-  auto b = make(test::project_params());
+  auto b = make(test::project_params(), nullptr);
   b->tick(one_human(d), false);
   return b->state().period;
 }
@@ -31,7 +31,7 @@ int still_period(Factory make, double d) {
 // A human moving radially at `speed` m/s from `start` m; for every activation after
 // the first: (distance at that activation, period).
 std::vector<std::pair<double, int>> moving(Factory make, double start, double speed, double stop_at) {
-  auto b = make(test::project_params());
+  auto b = make(test::project_params(), nullptr);
   std::vector<std::pair<double, int>> out;
   bool first = true;
   for (int t = 0; t < 2000; ++t) {

@@ -132,14 +132,14 @@ TEST(Config, MissingFileIsNamed) {
 
 TEST(Config, LiveSetValidatesAndReportsInsteadOfThrowing) {
   Config c = Config::load_default();
-  EXPECT_FALSE(c.set("attention.avoid.beta=2.5").has_value());
+  EXPECT_TRUE(c.set("attention.avoid.beta=2.5").ok());
   EXPECT_DOUBLE_EQ(c.number("attention.avoid.beta"), 2.5);
   const auto err = c.set("attention.avoid.beta=-1");
-  ASSERT_TRUE(err.has_value());
-  EXPECT_NE(err->find("attention.avoid.beta"), std::string::npos);
+  ASSERT_FALSE(err.ok());
+  EXPECT_NE(err.message().find("attention.avoid.beta"), std::string::npos);
   EXPECT_DOUBLE_EQ(c.number("attention.avoid.beta"), 2.5) << "a refused value must not be applied";
-  EXPECT_TRUE(c.set("no.such.key=1").has_value());
-  EXPECT_TRUE(c.set("garbage").has_value());
+  EXPECT_FALSE(c.set("no.such.key=1").ok());
+  EXPECT_FALSE(c.set("garbage").ok());
 }
 
 TEST(Config, OverrideFileChangesOnlyItsKeys) {
@@ -165,4 +165,19 @@ TEST(Config, ReadingAnUnregisteredKeyIsAProgrammingError) {
   const Config c = Config::load_default();
   EXPECT_THROW((void)c.number("attention.nope"), std::logic_error);
   EXPECT_THROW((void)c.integer("attention.avoid.beta"), std::logic_error);
+}
+
+TEST(Config, LoadWithSetsAppliesEverySetAndNamesWhatItRefuses) {
+  auto loaded = heed::config::load_with_sets("", {"attention.avoid.beta=2.5", "attention.fixed_rate=true"});
+  ASSERT_TRUE(loaded.ok()) << loaded.message();
+  EXPECT_DOUBLE_EQ(loaded->number("attention.avoid.beta"), 2.5);
+  EXPECT_TRUE(loaded->boolean("attention.fixed_rate"));
+
+  const auto refused = heed::config::load_with_sets("", {"attention.avoid.beta=2.5", "attention.avoid.beta=-1"});
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.message().rfind("--set attention.avoid.beta=-1: ", 0), 0u) << refused.message();
+
+  const auto missing = heed::config::load_with_sets("/nonexistent/heed.json");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.message().find("/nonexistent/heed.json"), std::string::npos) << missing.message();
 }

@@ -102,6 +102,18 @@ WorldTruth sample_world() {
   w.objects.push_back(o);
   w.fixtures.push_back({"table", "table", {{0.6, 0, 0.35}, {0, 0, 0, 1}}, {0.8, 1.2, 0.7}});
   w.robot_links = {Pose{}, Pose{{0, 0, 0.3}, {0, 0, 0, 1}}};
+  ContactTruth c;
+  c.human = "alice";
+  c.segment = "right_hand";
+  c.robot_link = "lwr_link_7";
+  c.object = "cylinder_1";
+  c.position = {0.5, 0.1, 1.0};
+  c.normal = {0, 0.6, 0.8};
+  c.depth = 0.004;
+  c.segment_radius = 0.045;
+  c.human_velocity = {-0.3, 0, 0.1};
+  c.began_ns = 41;
+  w.contacts.push_back(c);
   return w;
 }
 
@@ -139,6 +151,10 @@ TEST(MessageJson, WorldTruthRoundTripsExactly) {
   EXPECT_EQ(back.humans.at(0).hand_holding[1], "cube_2");
   EXPECT_EQ(back.humans.at(0).joints.at(1).name, "neck");
   EXPECT_DOUBLE_EQ(back.humans.at(0).pelvis.orientation[3], 0.7071067811865476);
+  ASSERT_EQ(back.contacts.size(), 1u);
+  EXPECT_EQ(back.contacts[0].segment, "right_hand");
+  EXPECT_DOUBLE_EQ(back.contacts[0].segment_radius, 0.045);
+  EXPECT_EQ(back.contacts[0].began_ns, 41);
 }
 
 TEST(MessageJson, PlanResultAndControlRoundTrip) {
@@ -171,6 +187,7 @@ TEST(MessageJson, RandomSpatialFactsRoundTrip) {
       HumanFacts h;
       h.id = "h" + std::to_string(i);
       h.tracked = rng() % 2 != 0;
+      h.last_seen_ns = static_cast<std::int64_t>(rng() >> 2);
       h.distance_human_robot = u(rng);
       h.hands[1].reach_cost = u(rng);
       h.hands[0].holding = "x";
@@ -179,6 +196,7 @@ TEST(MessageJson, RandomSpatialFactsRoundTrip) {
     f.objects.push_back({"o", true, {{u(rng), u(rng), u(rng)}, {0, 0, 0, 1}}, ObjectShape::Cylinder,
                          {u(rng), u(rng), u(rng)}, {}, u(rng), u(rng), ""});
     f.targets.push_back({"basket", {}, u(rng), u(rng)});
+    f.fixtures.push_back({"table", "table", {{u(rng), u(rng), u(rng)}, {0, 0, 0, 1}}, {u(rng), u(rng), u(rng)}});
     const json j = f;
     const auto back = json::parse(j.dump()).get<SpatialFacts>();
     ASSERT_EQ(json(back), j);

@@ -106,7 +106,7 @@ TEST(Plot, HeatMapsColourEachPixelAndTheColourBarIsNumbered) {
 TEST(Plot, WritesAPngOfTheSizeAskedFor) {
   Figure f(321, 123);
   const auto file = std::filesystem::temp_directory_path() / "heed_plot_test.png";
-  ASSERT_EQ(f.write_png(file), "");
+  ASSERT_TRUE(f.write_png(file).ok());
   std::ifstream in(file, std::ios::binary);
   std::array<unsigned char, 24> head{};
   in.read(reinterpret_cast<char*>(head.data()), head.size());
@@ -122,7 +122,9 @@ TEST(Plot, WritesAPngOfTheSizeAskedFor) {
   EXPECT_EQ(be32(16), 321u);
   EXPECT_EQ(be32(20), 123u);
   std::filesystem::remove(file);
-  EXPECT_NE(f.write_png("/nonexistent-dir/x.png"), "");
+  const auto refused = f.write_png("/nonexistent-dir/x.png");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.message().find("/nonexistent-dir/x.png"), std::string::npos) << refused.message();
 }
 
 }  // namespace

@@ -108,12 +108,12 @@ TEST(Ros2, PrefixAndRenamesGiveTheRobotsNames) {
 
 TEST(Ros2, JointNamesFromConfiguration) {
   auto config = config::Config::load_default();
-  ASSERT_FALSE(config.set("twin.ros2.joint_prefix=r1_"));
-  ASSERT_FALSE(config.set("twin.ros2.joint_names=" + robot().arm_joint(0).name + "=base_yaw"));
+  ASSERT_TRUE(config.set("twin.ros2.joint_prefix=r1_").ok());
+  ASSERT_TRUE(config.set("twin.ros2.joint_names=" + robot().arm_joint(0).name + "=base_yaw").ok());
   const auto names = ros2::JointNames::from_config(robot(), config);
   EXPECT_EQ(names.arm()[0], "base_yaw");
   EXPECT_EQ(names.arm()[1], "r1_" + robot().arm_joint(1).name);
-  ASSERT_FALSE(config.set("twin.ros2.joint_names=lwr_a1"));
+  ASSERT_TRUE(config.set("twin.ros2.joint_names=lwr_a1").ok());
   try {
     (void)ros2::JointNames::from_config(robot(), config);
     FAIL() << "a rename without '=' was accepted";

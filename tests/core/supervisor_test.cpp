@@ -124,7 +124,7 @@ TEST(Supervisor, RestartsACrashingProcessWithDoublingBackOffThenGivesUpLoudly) {
   p.max_restarts = 2;
   p.backoff_s = 0.05;
   Recorded r(p);
-  ASSERT_TRUE(r.supervisor.start({sh("node", "echo up; exit 1"), {"twin", "/bin/sleep", {"30"}}}));
+  ASSERT_TRUE(r.supervisor.start({sh("node", "echo up; exit 1"), {"twin", "/bin/sleep", {"30"}}}).ok());
   const pid_t twin = r.supervisor.pid_of("twin");
   const Step s = r.run_until_decided();
   EXPECT_EQ(s.kind, Step::Kind::Failed);
@@ -146,7 +146,7 @@ TEST(Supervisor, GivesUpAtTheFirstCrashWithoutRestarts) {
   Policy p;
   p.max_restarts = 0;
   Recorded r(p);
-  ASSERT_TRUE(r.supervisor.start({sh("node", "kill -SEGV $$"), {"twin", "/bin/sleep", {"30"}}}));
+  ASSERT_TRUE(r.supervisor.start({sh("node", "kill -SEGV $$"), {"twin", "/bin/sleep", {"30"}}}).ok());
   const Step s = r.run_until_decided();
   EXPECT_EQ(s.kind, Step::Kind::Failed);
   EXPECT_EQ(s.status, "killed by signal 11 (Segmentation fault)");
@@ -157,7 +157,7 @@ TEST(Supervisor, DoesNotRestartAProcessThatExitsWithAnotherCode) {
   Policy p;
   p.backoff_s = 0.01;
   Recorded r(p);
-  ASSERT_TRUE(r.supervisor.start({sh("node", "echo once; exit 3"), {"twin", "/bin/sleep", {"30"}}}));
+  ASSERT_TRUE(r.supervisor.start({sh("node", "echo once; exit 3"), {"twin", "/bin/sleep", {"30"}}}).ok());
   const Step s = r.run_until_decided();
   EXPECT_EQ(s.kind, Step::Kind::Failed);
   EXPECT_EQ(s.reason, "node exited with code 3");
@@ -168,7 +168,7 @@ TEST(Supervisor, DoesNotRestartAProcessThatExitsWithAnotherCode) {
 
 TEST(Supervisor, TheCellProcessExitingZeroEndsTheRun) {
   Recorded r(Policy{});
-  ASSERT_TRUE(r.supervisor.start({{"node", "/bin/sleep", {"30"}}, sh("twin", "sleep 0.1; echo done; exit 0")}));
+  ASSERT_TRUE(r.supervisor.start({{"node", "/bin/sleep", {"30"}}, sh("twin", "sleep 0.1; echo done; exit 0")}).ok());
   const pid_t twin = r.supervisor.pid_of("twin");
   const Step s = r.run_until_decided();
   EXPECT_EQ(s.kind, Step::Kind::Ended);
@@ -185,7 +185,8 @@ TEST(Supervisor, ACrashOfTheCellProcessRestartsEveryProcessInStartOrder) {
   ASSERT_TRUE(r.supervisor.start(
       {sh("node", "echo node >> " + starts + "; exec sleep 30"),
        sh("twin", "sleep 0.1; echo twin >> " + starts + "; [ -e " + crashed + " ] && exit 0; touch " + crashed +
-                      "; sleep 0.2; kill -SEGV $$")}));
+                      "; sleep 0.2; kill -SEGV $$")})
+                  .ok());
   const pid_t node = r.supervisor.pid_of("node");
   const Step s = r.run_until_decided();
   EXPECT_EQ(s.kind, Step::Kind::Ended);  // the restarted twin plays its scenario to the end
@@ -207,7 +208,7 @@ TEST(Supervisor, StopsProcessesInTheReverseOfTheStartOrder) {
   for (const char* name : {"web", "planner", "controller", "perception", "twin"})
     plan.push_back(sh(name, std::string("trap 'echo ") + name + " >> " + stopped +
                                 "; exit 0' TERM; echo ready; while :; do sleep 0.02; done"));
-  ASSERT_TRUE(r.supervisor.start(plan));
+  ASSERT_TRUE(r.supervisor.start(plan).ok());
   std::vector<pid_t> pids;
   for (const auto& spec : plan) pids.push_back(r.supervisor.pid_of(spec.name));
   for (const auto& spec : plan) r.wait_for_output(spec.name + ": ready", 1);  // every trap installed
@@ -222,7 +223,7 @@ TEST(Supervisor, KillsAProcessThatIgnoresSigtermAfterTheGracePeriod) {
   Policy p;
   p.stop_grace = 200ms;
   Recorded r(p);
-  ASSERT_TRUE(r.supervisor.start({sh("stubborn", "trap '' TERM; echo ready; exec sleep 30")}));
+  ASSERT_TRUE(r.supervisor.start({sh("stubborn", "trap '' TERM; echo ready; exec sleep 30")}).ok());
   const pid_t pid = r.supervisor.pid_of("stubborn");
   r.wait_for_output("stubborn: ready", 1);  // SIGTERM ignored from here on
   const auto t0 = std::chrono::steady_clock::now();
@@ -234,7 +235,9 @@ TEST(Supervisor, KillsAProcessThatIgnoresSigtermAfterTheGracePeriod) {
 
 TEST(Supervisor, AMissingExecutableFailsTheStartAndStopsWhatStarted) {
   Recorded r(Policy{});
-  EXPECT_FALSE(r.supervisor.start({{"node", "/bin/sleep", {"30"}}, {"twin", "/nonexistent/heed-twin", {}}}));
+  const auto started = r.supervisor.start({{"node", "/bin/sleep", {"30"}}, {"twin", "/nonexistent/heed-twin", {}}});
+  EXPECT_FALSE(started.ok());
+  EXPECT_EQ(started.message(), "cannot start /nonexistent/heed-twin: No such file or directory");
   EXPECT_TRUE(r.logged("cannot start /nonexistent/heed-twin: No such file or directory")) << r.all_log();
   EXPECT_EQ(r.supervisor.stop_order(), (std::vector<std::string>{"node"}));
   EXPECT_EQ(r.supervisor.pid_of("node"), -1);

@@ -59,7 +59,7 @@ void check_mcap_logs(const fs::path& out, const json& summary, const std::string
     SCOPED_TRACE(f.filename().string());
     EXPECT_NE(md.find("mcap/" + f.filename().string()), std::string::npos) << "linked from report.md";
     heed::mcap::Reader reader;
-    ASSERT_FALSE(reader.open(f).has_value());
+    ASSERT_TRUE(reader.open(f).ok());
     std::map<std::string, int> per_topic;
     while (auto m = reader.next()) ++per_topic[reader.channels().at(m->channel_id).topic];
     EXPECT_TRUE(reader.complete()) << reader.stop_reason();
@@ -105,7 +105,8 @@ TEST(EvalPaper, ShortCampaignReportAndAttentionAgainstFixedRate) {
                         "alpha_distance.png"})
     EXPECT_TRUE(fs::exists(out / f) && fs::file_size(out / f) > 0) << f;
   const std::string md = read(out / "report.md");
-  for (const char* heading : {"Table 3", "Table 4", "Attentional against fixed-rate", "Failures"})
+  for (const char* heading : {"Table 3", "Table 4", "Attentional against fixed-rate", "Failures",
+                              "Contacts judged by ISO/TS 15066", "ISO/TS 15066 violations"})
     EXPECT_NE(md.find(heading), std::string::npos) << heading;
   for (const char* paper : {"0.28 ± 0.15", "0.61 ± 0.25", "0.45 ± 0.17", "0.59 ± 0.20"})
     EXPECT_NE(md.find(paper), std::string::npos) << "paper value " << paper;
@@ -187,9 +188,10 @@ TEST(EvalSafety, ShortSweepReportIsComplete) {
   ASSERT_TRUE(WIFEXITED(rc) && (WEXITSTATUS(rc) == 0 || WEXITSTATUS(rc) == 1)) << rc;  // 1: a contact
   const std::string md = read(out / "report.md");
   for (const char* heading : {"## Sweep", "## Minimum separation distribution", "## By scenario family",
-                              "## Failures by reason", "## Failing seeds", "## MCAP logs"})
+                              "## Failures by reason", "## Failing seeds", "## Contacts judged by ISO/TS 15066",
+                              "## ISO/TS 15066 violations", "## MCAP logs"})
     EXPECT_NE(md.find(heading), std::string::npos) << heading;
-  for (const char* row : {"contacts with the arm moving (must be 0)", "runs with a contact",
+  for (const char* row : {"contacts beyond ISO/TS 15066's limits or clamping (must be 0)", "runs with a contact",
                           "touches of the arm at rest", "success rate", "protective stop demands",
                           "runs with a protective stop", "minimum separation m: median",
                           "minimum true separation outside handovers m: median"})
@@ -198,6 +200,9 @@ TEST(EvalSafety, ShortSweepReportIsComplete) {
   ASSERT_EQ(s["runs"].get<int>(), 4);
   EXPECT_EQ((rc == 0), s["contacts"].get<long>() == 0);
   EXPECT_GE(s["touches_at_rest"].get<long>(), 0);
+  // The PFL summary: its violations are the contacts that fail.
+  ASSERT_TRUE(s.contains("pfl")) << s.dump();
+  EXPECT_EQ(s["pfl"]["violations"].size(), static_cast<std::size_t>(s["contacts"].get<long>()));
   EXPECT_TRUE(finite_or_null(s["min_true_separation_free_m"]["mean"]));
   EXPECT_NE(md.find("## Touches of the arm at rest"), std::string::npos);
   for (const char* k : {"mean", "std"}) EXPECT_TRUE(finite_or_null(s["min_separation_m"][k])) << k;
@@ -219,7 +224,7 @@ TEST(EvalSafety, ShortSweepReportIsComplete) {
     const auto rel = fr["mcap"].get<std::string>();
     ASSERT_FALSE(rel.empty()) << fr["run"];
     heed::mcap::Reader reader;
-    ASSERT_FALSE(reader.open(out / rel).has_value()) << rel;
+    ASSERT_TRUE(reader.open(out / rel).ok()) << rel;
     long n = 0;
     while (reader.next()) ++n;
     EXPECT_TRUE(reader.complete()) << rel << ": " << reader.stop_reason();

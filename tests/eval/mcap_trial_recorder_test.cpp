@@ -34,8 +34,8 @@ struct Read {
 Read read_back(const fs::path& file) {
   Read r;
   mcap::Reader reader;
-  if (auto e = reader.open(file)) {
-    r.stop_reason = *e;
+  if (auto s = reader.open(file); !s) {
+    r.stop_reason = s.message();
     return r;
   }
   std::int64_t previous = 0;
@@ -95,9 +95,9 @@ TEST(McapTrialRecorder, RecordsTheTrialTopicsThinnedAndReadable) {
   options.max_rate_hz = 100;
   {
     eval::McapTrialRecorder recorder(rec, options);
-    ASSERT_FALSE(recorder.open(file).has_value());
+    ASSERT_TRUE(recorder.open(file).ok());
     publish_second(pub, rec, recorder);
-    EXPECT_FALSE(recorder.close().has_value());
+    EXPECT_TRUE(recorder.close().ok());
     EXPECT_EQ(recorder.messages(), 100 + 100 + 1);
   }
   const auto r = read_back(file);
@@ -124,9 +124,9 @@ TEST(McapTrialRecorder, KeepsEverySampleWithoutThinning) {
   options.max_rate_hz = 0;
   {
     eval::McapTrialRecorder recorder(rec, options);
-    ASSERT_FALSE(recorder.open(file).has_value());
+    ASSERT_TRUE(recorder.open(file).ok());
     publish_second(pub, rec, recorder);
-    EXPECT_FALSE(recorder.close().has_value());
+    EXPECT_TRUE(recorder.close().ok());
   }
   const auto r = read_back(file);
   EXPECT_TRUE(r.complete) << r.stop_reason;

@@ -27,7 +27,7 @@ Written write_sample(const std::string& name, int count) {
   mcap::Writer writer;
   mcap::WriterOptions options;
   options.chunk_bytes = 4096;
-  EXPECT_FALSE(writer.open(w.file, options).has_value());
+  EXPECT_TRUE(writer.open(w.file, options).ok());
   const auto s1 = writer.add_schema("heed::msg::Event", "jsonschema", R"({"type":"object"})");
   const auto s2 = writer.add_schema("heed::msg::Clock", "jsonschema", R"({"type":"object"})");
   const auto c1 = writer.add_channel(s1, "heed/Event", "json");
@@ -42,13 +42,13 @@ Written write_sample(const std::string& name, int count) {
     w.messages.push_back(m);
   }
   w.chunks = writer.chunk_count();
-  EXPECT_FALSE(writer.close().has_value());
+  EXPECT_TRUE(writer.close().ok());
   return w;
 }
 
 std::vector<mcap::Message> read_all(const std::filesystem::path& file, mcap::Reader& reader) {
   std::vector<mcap::Message> out;
-  if (reader.open(file)) return out;
+  if (!reader.open(file).ok()) return out;
   while (auto m = reader.next()) out.push_back(std::move(*m));
   return out;
 }
@@ -105,10 +105,10 @@ TEST(Mcap, TruncatedFileReadsUpToTheLastCompleteChunk) {
     mcap::Reader reader;
     const auto open_error = reader.open(cut_file);
     if (cut < 8) {
-      EXPECT_TRUE(open_error.has_value());
+      EXPECT_FALSE(open_error.ok());
       continue;
     }
-    ASSERT_FALSE(open_error.has_value()) << *open_error;
+    ASSERT_TRUE(open_error.ok()) << open_error.message();
     std::vector<mcap::Message> got;
     while (auto m = reader.next()) got.push_back(std::move(*m));
     // A prefix of what was written, growing with the cut, whole chunks only.
@@ -127,7 +127,7 @@ TEST(Mcap, TruncatedFileReadsUpToTheLastCompleteChunk) {
   }
   mcap::Reader reader;
   std::size_t n = 0;
-  ASSERT_FALSE(reader.open(cut_file).has_value());
+  ASSERT_TRUE(reader.open(cut_file).ok());
   while (reader.next()) ++n;
   EXPECT_EQ(n, w.messages.size());
   EXPECT_TRUE(reader.complete());
@@ -140,7 +140,7 @@ TEST(Mcap, NotAnMcapFileIsRefused) {
   std::ofstream(file) << "hello, this is not mcap";
   mcap::Reader reader;
   const auto e = reader.open(file);
-  ASSERT_TRUE(e.has_value());
-  EXPECT_NE(e->find("bad magic"), std::string::npos);
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.message().find("bad magic"), std::string::npos);
   std::filesystem::remove(file);
 }

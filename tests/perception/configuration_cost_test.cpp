@@ -16,8 +16,8 @@ namespace {
 const hp::Costmaps& maps() {
   static std::unique_ptr<hp::Costmaps> m = [] {
     auto c = heed::config::Config::load_default();
-    EXPECT_FALSE(c.set("costmap.grid.resolution_m=0.2"));
-    EXPECT_FALSE(c.set("costmap.grid.cache_dir=" + (std::filesystem::temp_directory_path() / "heed_cost_test").string()));
+    EXPECT_TRUE(c.set("costmap.grid.resolution_m=0.2").ok());
+    EXPECT_TRUE(c.set("costmap.grid.cache_dir=" + (std::filesystem::temp_directory_path() / "heed_cost_test").string()).ok());
     hp::LoadOptions o;
     o.write_files = false;
     auto loaded = hp::Costmaps::load(c, o);

@@ -25,8 +25,8 @@ namespace {
 // A coarse, quick configuration with its own cache directory.
 heed::config::Config test_config(const std::string& cache) {
   auto c = heed::config::Config::load_default();
-  EXPECT_FALSE(c.set("costmap.grid.resolution_m=0.1"));
-  EXPECT_FALSE(c.set("costmap.grid.cache_dir=" + cache));
+  EXPECT_TRUE(c.set("costmap.grid.resolution_m=0.1").ok());
+  EXPECT_TRUE(c.set("costmap.grid.cache_dir=" + cache).ok());
   return c;
 }
 
@@ -170,7 +170,7 @@ TEST(HumanReach, GikPosturesStayWithinTheJointLimits) {
 TEST(CostmapFiles, AreBuiltWhenMissingThenLoaded) {
   const auto dir = temp_dir("files");
   auto cfg = test_config(dir);
-  ASSERT_FALSE(cfg.set("costmap.grid.resolution_m=0.2"));
+  ASSERT_TRUE(cfg.set("costmap.grid.resolution_m=0.2").ok());
   auto first = hp::Costmaps::load(cfg, {});
   ASSERT_TRUE(first.costmaps) << first.message;
   EXPECT_NE(first.message.find("no such costmap file"), std::string::npos) << first.message;
@@ -185,9 +185,9 @@ TEST(CostmapFiles, AreBuiltWhenMissingThenLoaded) {
 TEST(CostmapFiles, StaleFileIsRebuiltWithAMessageOrRefused) {
   const auto dir = temp_dir("stale");
   auto cfg = test_config(dir);
-  ASSERT_FALSE(cfg.set("costmap.grid.resolution_m=0.2"));
+  ASSERT_TRUE(cfg.set("costmap.grid.resolution_m=0.2").ok());
   ASSERT_TRUE(hp::Costmaps::load(cfg, {}).costmaps);
-  ASSERT_FALSE(cfg.set("costmap.reach.w_limits=2.0"));
+  ASSERT_TRUE(cfg.set("costmap.reach.w_limits=2.0").ok());
   hp::LoadOptions refuse;
   refuse.policy = hp::LoadPolicy::Refuse;
   auto refused = hp::Costmaps::load(cfg, refuse);
@@ -205,7 +205,7 @@ TEST(CostmapFiles, StaleFileIsRebuiltWithAMessageOrRefused) {
 TEST(CostmapFiles, CorruptFileIsRebuiltWithAMessageOrRefused) {
   const auto dir = temp_dir("corrupt");
   auto cfg = test_config(dir);
-  ASSERT_FALSE(cfg.set("costmap.grid.resolution_m=0.2"));
+  ASSERT_TRUE(cfg.set("costmap.grid.resolution_m=0.2").ok());
   ASSERT_TRUE(hp::Costmaps::load(cfg, {}).costmaps);
   const auto file = std::filesystem::path(dir) / "human_reach.grid";
   {

@@ -1,11 +1,14 @@
 // Sensor models: rate, latency, noise, dropouts, outliers and field of view match
 // their configuration; seeded, so reproducible. Seeds are printed.
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <map>
 
 #include <gtest/gtest.h>
 
+#include "heed/core/geometry.hpp"
+#include "heed/core/human_model.hpp"
 #include "heed/perception/sensors.hpp"
 
 namespace hp = heed::perception;
@@ -177,4 +180,127 @@ TEST(SensorPose, RobotCameraVisibilityIsTheAngleOffItsAxis) {
   EXPECT_NEAR(camera.visibility({0, 2, 1.5}), 0.0, 1e-12);
   EXPECT_NEAR(camera.visibility({2, 0, 1.5}), 0.5, 1e-12);
   EXPECT_NEAR(camera.visibility({0, -2, 1.5}), 1.0, 1e-12);
+}
+
+// --- safety scanner -------------------------------------------------------------------
+
+namespace {
+
+// A person of the human model standing at (x, y) on a floor at floor_z.
+msg::HumanTruth standing_person(double x, double y, double floor_z) {
+  static const heed::model::HumanModel model;
+  const auto frames = model.compute(model.rest_posture(Eigen::Vector3d(x, y, floor_z), 0.0));
+  msg::HumanTruth h;
+  h.id = "bob";
+  h.pelvis.position = heed::geometry::to_msg(frames[heed::model::HumanJoint::Pelvis]);
+  h.joints = heed::model::HumanModel::joints_message(frames);
+  return h;
+}
+
+hp::SafetyScannerOptions noise_free_scanner() {
+  hp::SafetyScannerOptions o;
+  o.noise_m = 0.0;
+  o.position = {0.0, 0.0, -0.42};  // 0.3 m above a floor at -0.72
+  return o;
+}
+
+// The beam of `scan` nearest to bearing `angle` (rad).
+double range_at(const msg::SafetyScan& scan, double angle) {
+  const int n = static_cast<int>(scan.ranges.size());
+  int i = static_cast<int>(std::lround((angle - scan.angle_min) / scan.angle_increment)) % n;
+  if (i < 0) i += n;
+  return scan.ranges[static_cast<std::size_t>(i)];
+}
+
+}  // namespace
+
+TEST(SafetyScanner, SeesTheShinsOfAPersonBehindTheRobotAndNothingWhereNobodyIs) {
+  const auto options = noise_free_scanner();
+  msg::WorldTruth w;
+  w.humans.push_back(standing_person(-2.0, 0.0, -0.72));
+  const msg::SafetyScan scan = hp::cast_scan(options, w, 0, nullptr);
+  ASSERT_EQ(static_cast<int>(scan.ranges.size()), 720);  // 360° / 0.5°
+  EXPECT_DOUBLE_EQ(scan.range_max, 8.0);
+  EXPECT_NEAR(scan.angle_increment, 2 * M_PI / 720, 1e-12);
+  // The shins are about the pelvis's x (the model stands straight): the nearest return
+  // toward the person is one leg radius short of a shin's centre.
+  double nearest = scan.range_max;
+  for (double a = M_PI - 0.2; a <= M_PI + 0.2; a += scan.angle_increment) nearest = std::min(nearest, range_at(scan, a));
+  std::printf("nearest return toward the person: %.3f m\n", nearest);
+  EXPECT_NEAR(nearest, 2.0 - options.leg_radius_m, 0.03);
+  // Ahead and to the sides nothing: range_max.
+  EXPECT_DOUBLE_EQ(range_at(scan, 0.0), scan.range_max);
+  EXPECT_DOUBLE_EQ(range_at(scan, M_PI / 2), scan.range_max);
+  EXPECT_DOUBLE_EQ(range_at(scan, -M_PI / 2), scan.range_max);
+}
+
+TEST(SafetyScanner, AFixtureCrossingTheScanPlaneShadowsWhatIsBehindIt) {
+  auto options = noise_free_scanner();
+  msg::WorldTruth w;
+  msg::FixtureTruth table;  // from the floor (-0.72) to its top at 0, x in [0.2, 0.9]
+  table.id = "table";
+  table.kind = "table";
+  table.pose.position = {0.55, 0.0, -0.36};
+  table.size = {0.7, 1.2, 0.72};
+  w.fixtures.push_back(table);
+  msg::FixtureTruth basket;  // on the table top: above the plane
+  basket.id = "basket";
+  basket.kind = "basket";
+  basket.pose.position = {-1.0, 0.0, 0.05};
+  basket.size = {0.3, 0.3, 0.1};
+  w.fixtures.push_back(basket);
+  w.humans.push_back(standing_person(2.0, 0.0, -0.72));  // behind the table
+  const msg::SafetyScan scan = hp::cast_scan(options, w, 0, nullptr);
+  EXPECT_NEAR(range_at(scan, 0.0), 0.2, 1e-9);                   // the table's near face
+  EXPECT_NEAR(range_at(scan, std::atan2(0.5, 0.2)), std::hypot(0.5, 0.2), 0.01);
+  EXPECT_DOUBLE_EQ(range_at(scan, M_PI), scan.range_max);        // the basket is above the plane
+  // Beyond the range nothing is seen.
+  options.range_m = 0.1;
+  EXPECT_DOUBLE_EQ(range_at(hp::cast_scan(options, w, 0, nullptr), 0.0), 0.1);
+}
+
+TEST(SafetyScanner, ScansAtItsRateAfterItsLatencyWithSeededNoise) {
+  const std::uint64_t seed = 11;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  hp::SafetyScannerOptions options;
+  options.noise_m = 0.02;
+  hp::SafetyScanner a(options, seed), b(options, seed);
+  msg::WorldTruth w;
+  w.humans.push_back(standing_person(-2.0, 0.0, -0.72));
+  std::vector<msg::SafetyScan> out_a, out_b;
+  std::int64_t first_release = -1;
+  for (std::int64_t t = 0; t <= 2000 * kMs; t += kMs) {
+    w.stamp_ns = t;
+    const std::size_t before = out_a.size();
+    a.step(&w, t, out_a);
+    b.step(&w, t, out_b);
+    if (first_release < 0 && out_a.size() > before) first_release = t;
+  }
+  // 25 Hz for 2 s, the last latency's worth not yet released.
+  EXPECT_NEAR(static_cast<double>(out_a.size()), 2.0 * options.rate_hz - options.latency_s * options.rate_hz, 1.0);
+  EXPECT_EQ(first_release, static_cast<std::int64_t>(std::llround(options.latency_s * 1e9)));
+  ASSERT_EQ(out_a.size(), out_b.size());
+  EXPECT_EQ(out_a.back().ranges, out_b.back().ranges);
+  // The noise on the return of a shin: its spread is the configured one.
+  const msg::SafetyScan clean = hp::cast_scan(noise_free_scanner(), w, 0, nullptr);
+  const auto beam = static_cast<std::size_t>(
+      std::min_element(clean.ranges.begin(), clean.ranges.end()) - clean.ranges.begin());
+  ASSERT_LT(clean.ranges[beam], clean.range_max);
+  double sum = 0, sum2 = 0;
+  int n = 0;
+  for (const auto& s : out_a) {
+    const double r = s.ranges[beam];
+    sum += r;
+    sum2 += r * r;
+    ++n;
+  }
+  const double sd = std::sqrt(std::max(0.0, sum2 / n - (sum / n) * (sum / n)));
+  std::printf("range toward the person: sd %.4f m over %d scans\n", sd, n);
+  EXPECT_NEAR(sd, options.noise_m, 0.006);
+  hp::SafetyScannerOptions off = options;
+  off.enabled = false;
+  hp::SafetyScanner disabled(off, seed);
+  std::vector<msg::SafetyScan> none;
+  for (std::int64_t t = 0; t <= 500 * kMs; t += kMs) disabled.step(&w, t, none);
+  EXPECT_TRUE(none.empty());
 }

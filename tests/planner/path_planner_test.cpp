@@ -234,6 +234,52 @@ TEST_F(PathPlannerTest, AnyGoalOfAGoalSetIsAccepted) {
   EXPECT_EQ(r.planner, "straight");
 }
 
+// A start in collision is left along the way out of contact, never by a jump: every
+// step of the way out at most planner.escape.step_rad (max-norm) and each reducing the
+// penetration, the last point free, the rest of the path collision-free.
+TEST_F(PathPlannerTest, StartInCollisionIsLeftAlongTheWayOutOfContact) {
+  PathPlannerOptions options;
+  auto planner = PathPlanner(model, kin, options);
+  const auto scene = default_scene(false, false);
+  planner.set_scene(scene);
+  // Above the table, tool down; then A2 and A4 pushed until the hand is a few
+  // centimetres into the table top.
+  PathQuery q;
+  q.start = kin.rest_posture();
+  CollisionChecker& checker = planner.collision();
+  int pushes = 0;
+  while (checker.penetration(q.start) < 0.02 && pushes < 200) {
+    q.start[1] += 0.01;
+    q.start[3] -= 0.01;
+    ++pushes;
+  }
+  ASSERT_GE(checker.penetration(q.start), 0.02) << "the start must be in the table";
+  ASSERT_LT(checker.penetration(q.start), 0.2);
+  q.goals = {side_posture(kin, 0.6)};
+  const auto r = planner.plan(q);
+  ASSERT_EQ(r.status, msg::PlanStatus::Ok) << r.reason;
+  ASSERT_GT(r.escape, 0);
+  EXPECT_GT(r.start_penetration, 0.02);
+  double previous = checker.penetration(r.path[0]);
+  for (int i = 1; i <= r.escape; ++i) {
+    const double jump = (r.path[static_cast<std::size_t>(i)] - r.path[static_cast<std::size_t>(i - 1)]).cwiseAbs().maxCoeff();
+    EXPECT_LE(jump, 0.02 + 1e-9) << "step " << i << " of the way out is a jump of " << jump << " rad";
+    const double depth = checker.penetration(r.path[static_cast<std::size_t>(i)]);
+    EXPECT_LT(depth, previous) << "step " << i << " does not reduce the penetration";
+    previous = depth;
+  }
+  EXPECT_TRUE(checker.valid(r.path[static_cast<std::size_t>(r.escape)])) << "the way out ends free";
+  const std::vector<JointVector> rest(r.path.begin() + r.escape, r.path.end());
+  EXPECT_TRUE(densely_valid(scene, rest));
+  // Fewer steps than the way out needs: the start counts as stuck.
+  PathPlannerOptions short_of = options;
+  short_of.escape_max_steps = r.escape - 1;
+  PathPlanner stuck(model, kin, short_of);
+  stuck.set_scene(scene);
+  const auto s = stuck.plan(q);
+  EXPECT_EQ(s.status, msg::PlanStatus::StartInCollision) << s.reason;
+}
+
 TEST_F(PathPlannerTest, UnsolvableRequestsFailWithTheirReason) {
   auto planner = make();
   auto scene = default_scene(false, true);
@@ -244,8 +290,16 @@ TEST_F(PathPlannerTest, UnsolvableRequestsFailWithTheirReason) {
 
   PathQuery in_table = q;
   in_table.start[1] = 2.0;  // A2 far forward: the arm dives into the table
-  auto r = planner.plan(in_table);
-  EXPECT_EQ(r.status, msg::PlanStatus::StartInCollision) << r.reason;
+  {
+    // Too deep to leave within one step of the way out (planner.escape.max_steps).
+    PathPlannerOptions options;
+    options.escape_max_steps = 1;
+    PathPlanner stuck(model, kin, options);
+    stuck.set_scene(scene);
+    const auto r = stuck.plan(in_table);
+    EXPECT_EQ(r.status, msg::PlanStatus::StartInCollision) << r.reason;
+  }
+  PathResult r;
 
   PathQuery goal_in_table = q;
   goal_in_table.goals[0][1] = 2.0;

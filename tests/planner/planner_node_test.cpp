@@ -18,20 +18,20 @@ class PlannerNodeTest : public ::testing::Test {
   transport::InprocTransport client_side{bus, "controller"};
   PlannerNode node{planner_side, model, PlanServiceOptions{}};
   transport::Writer<msg::PlanRequest> requests = client_side.writer<msg::PlanRequest>();
-  transport::Writer<msg::WorldTruth> world = client_side.writer<msg::WorldTruth>();
+  transport::Writer<msg::SpatialFacts> facts = client_side.writer<msg::SpatialFacts>();
   std::vector<msg::PlanResult> results;
   transport::Reader<msg::PlanResult> reader =
       client_side.reader<msg::PlanResult>([this](const msg::PlanResult& r) { results.push_back(r); });
 
   void SetUp() override {
-    msg::WorldTruth w;
-    msg::FixtureTruth table;
+    msg::SpatialFacts w;
+    msg::FixtureFacts table;
     table.id = "table";
     table.kind = "table";
     table.pose.position = {0.4, 0.0, -0.4};
     table.size = {1.2, 1.6, 0.8};
     w.fixtures.push_back(table);
-    world.publish(w);
+    facts.publish(w);
   }
 
   msg::PlanRequest request(std::int64_t id, double a1_goal) {
@@ -71,19 +71,19 @@ TEST_F(PlannerNodeTest, AnswersARequestWithATimedTrajectoryFromStartToGoal) {
 }
 
 TEST_F(PlannerNodeTest, TheTrajectoryAroundAWallIsCollisionFreeAndWithinTheJointLimits) {
-  msg::WorldTruth w;
-  msg::FixtureTruth table;
+  msg::SpatialFacts w;
+  msg::FixtureFacts table;
   table.id = "table";
   table.kind = "table";
   table.pose.position = {0.4, 0.0, -0.4};
   table.size = {1.2, 1.6, 0.8};
-  msg::FixtureTruth wall = table;
+  msg::FixtureFacts wall = table;
   wall.id = "wall";
   wall.kind = "wall";
   wall.pose.position = {0.5, 0.0, 0.35};
   wall.size = {0.3, 0.04, 0.7};
   w.fixtures = {table, wall};
-  world.publish(w);
+  facts.publish(w);
   auto r = request(1, -1.2);
   r.start[0] = 1.2;
   requests.publish(r);

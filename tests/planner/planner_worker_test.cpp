@@ -23,7 +23,7 @@ class PlannerWorkerTest : public ::testing::Test {
   transport::InprocTransport client_side{bus, "controller"};
   std::unique_ptr<PlannerNode> node;
   transport::Writer<msg::PlanRequest> requests = client_side.writer<msg::PlanRequest>();
-  transport::Writer<msg::WorldTruth> world = client_side.writer<msg::WorldTruth>();
+  transport::Writer<msg::SpatialFacts> facts = client_side.writer<msg::SpatialFacts>();
   std::vector<msg::PlanResult> results;
   transport::Reader<msg::PlanResult> reader =
       client_side.reader<msg::PlanResult>([this](const msg::PlanResult& r) { results.push_back(r); });
@@ -41,14 +41,14 @@ class PlannerWorkerTest : public ::testing::Test {
       if (slow.load()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
       return 0.1 * std::abs(q[0]);
     });
-    msg::WorldTruth w;
-    msg::FixtureTruth table;
+    msg::SpatialFacts w;
+    msg::FixtureFacts table;
     table.id = "table";
     table.kind = "table";
     table.pose.position = {0.4, 0.0, -0.4};
     table.size = {1.2, 1.6, 0.8};
     w.fixtures.push_back(table);
-    world.publish(w);
+    facts.publish(w);
   }
 
   msg::PlanRequest request(std::int64_t id, double a1_goal) {
@@ -128,7 +128,12 @@ TEST_F(PlannerWorkerTest, UnsolvableRequestsAreAnsweredWithTheirReason) {
   requests.publish(start_in_table);
   step_until(2);
   ASSERT_EQ(results.size(), 2u);
-  EXPECT_EQ(results[1].status, msg::PlanStatus::StartInCollision);
+  // A start in the table is left along the way out of contact (planner.escape.*), from
+  // the start itself: the answer is a plan whose path begins where the arm is.
+  ASSERT_EQ(results[1].status, msg::PlanStatus::Ok) << results[1].reason;
+  ASSERT_FALSE(results[1].path.empty());
+  for (std::size_t j = 0; j < results[1].path.front().size(); ++j)
+    EXPECT_NEAR(results[1].path.front()[j], start_in_table.start[j], 1e-9) << "joint " << j;
 
   auto no_ik = request(3, 0.0);
   no_ik.goals.clear();

@@ -324,7 +324,7 @@ TEST(SoftMotion, ValidatorNamesTheJointTheValueAndTheLimit) {
   EXPECT_EQ(out.message, "via[0][2] = nan: must be finite");
   in.via.clear();
   in.max_velocity[1] = -2.5;
-  EXPECT_EQ(validate(in).value_or(""), "max_velocity[1] = -2.5: must be a finite number > 0");
+  EXPECT_EQ(validate(in).message(), "max_velocity[1] = -2.5: must be a finite number > 0");
 }
 
 TEST(SoftMotion, StartEqualToGoalGivesAnEmptyMotion) {

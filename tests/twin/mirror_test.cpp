@@ -77,7 +77,7 @@ struct RunResult {
 // (ros2::from_heed, ros2::to_heed) into MirrorNode::report, none through on_clock.
 RunResult side_by_side(double level, int steps, bool via_ros2 = false) {
   config::Config config = config::Config::load_default();
-  EXPECT_FALSE(config.set("twin.perturbation.level=" + std::to_string(level)).has_value());
+  EXPECT_TRUE(config.set("twin.perturbation.level=" + std::to_string(level)).ok());
   const auto robot = model::RobotModel::load_default();
   const Scenario scenario = standing_person();
   InprocSystem system;
@@ -168,7 +168,7 @@ TEST(Mirror, FollowsThroughRos2JointStatesAsThroughHeeds) {
 
 TEST(Mirror, Ros2SourceIgnoresHeedsJointStateAndTheSourceIsChecked) {
   config::Config config = config::Config::load_default();
-  ASSERT_FALSE(config.set("twin.mirror.source=ros2"));
+  ASSERT_TRUE(config.set("twin.mirror.source=ros2").ok());
   auto options = MirrorOptions::from_config(config);
   EXPECT_EQ(options.source, MirrorSource::Ros2);
   const auto robot = model::RobotModel::load_default();
@@ -193,7 +193,7 @@ TEST(Mirror, Ros2SourceIgnoresHeedsJointStateAndTheSourceIsChecked) {
   ASSERT_NE(mirror.reported(), nullptr);
   EXPECT_EQ(mirror.reported()->position, s.position);
   EXPECT_EQ(mirror.history().size(), 2u) << "a window per 100 ms of reported stamps";
-  ASSERT_FALSE(config.set("twin.mirror.source=ros1"));
+  ASSERT_TRUE(config.set("twin.mirror.source=ros1").ok());
   EXPECT_THROW((void)MirrorOptions::from_config(config), std::invalid_argument);
 }
 

@@ -184,7 +184,7 @@ TEST(WebAbuse, ClientThatNeverReadsIsCutOffWhileAnotherGetsEveryEvent) {
   auto options = site_options();
   options.client_queue_frames = 8;  // cut off after 16 x 8 + 16 queued events
   web::WebServer server(options);
-  ASSERT_EQ(server.start(), std::nullopt);
+  ASSERT_TRUE(server.start().ok());
   Client stuck(server.http_port(), 4096);  // connects, never reads
   Client good(server.http_port());
   ASSERT_TRUE(stuck.connected());
@@ -237,7 +237,7 @@ TEST(WebAbuse, CommandFloodDoesNotStarveOthersAndRefusedCommandsNeverReachTheTra
   web::WebNodeOptions node_options;
   node_options.token = "right-token";
   web::WebNode node(web_transport, server, node_options, config);
-  ASSERT_EQ(server.start(), std::nullopt);
+  ASSERT_TRUE(server.start().ok());
   Client good(server.http_port());
   ASSERT_TRUE(good.connected());
   ASSERT_TRUE(good.read_containing(R"("type":"hello")", 10000ms));
@@ -286,7 +286,7 @@ TEST(WebAbuse, CommandFloodDoesNotStarveOthersAndRefusedCommandsNeverReachTheTra
 
 TEST(WebAbuse, TenMegabyteMessagesAreCutOffWhileOthersAreServed) {
   web::WebServer server(site_options());
-  ASSERT_EQ(server.start(), std::nullopt);
+  ASSERT_TRUE(server.start().ok());
   Client good(server.http_port());
   ASSERT_TRUE(good.connected());
   ASSERT_TRUE(good.read_containing(R"("type":"hello")", 10000ms));
@@ -354,7 +354,7 @@ TEST(WebRateLimit, FlooderIsAnsweredRateLimitedThenClosedWhileAnotherClientIsSer
     if (text.find("good") != std::string_view::npos) ++handled_good;
     return json{{"type", "reply"}, {"ok", true}, {"echo", std::string(text)}}.dump();
   });
-  ASSERT_EQ(server.start(), std::nullopt);
+  ASSERT_TRUE(server.start().ok());
   Client good(server.http_port());
   ASSERT_TRUE(good.connected());
   ASSERT_TRUE(good.read_containing(R"("type":"hello")", 10000ms));
@@ -418,7 +418,7 @@ TEST(WebRateLimit, BucketRefillsAtTheConfiguredRate) {
     ++handled;
     return json{{"type", "reply"}, {"ok", true}, {"echo", std::string(text)}}.dump();
   });
-  ASSERT_EQ(server.start(), std::nullopt);
+  ASSERT_TRUE(server.start().ok());
   Client c(server.http_port());
   ASSERT_TRUE(c.connected());
   for (int i = 0; i < 3; ++i) {
@@ -439,7 +439,7 @@ TEST(WebRateLimit, FoxgloveClientsAreLimitedToo) {
   options.client_rate_hz = 0.01;
   options.client_burst = 2;
   web::WebServer server(options);
-  ASSERT_EQ(server.start(), std::nullopt);
+  ASSERT_TRUE(server.start().ok());
   Client fox(server.foxglove_port(), 0, "foxglove.websocket.v1");
   ASSERT_TRUE(fox.connected());
   for (int i = 0; i < 3; ++i)

@@ -1,7 +1,8 @@
 // A Foxglove client (@foxglove/ws-protocol over the ws package) against the scripted
 // system: serverInfo and advertise arrive, every channel has a JSON schema, and
 // subscribed channels deliver messages that decode and match their schemas,
-// including foxglove.SceneUpdate and foxglove.FrameTransform.
+// including foxglove.SceneUpdate, and the arm for the 3D panel's URDF layer: the URDF
+// on /robot_description, foxglove.FrameTransforms on /tf, foxglove.JointStates.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { startSystem, requireWeb, schemaError, until } from './helpers.mjs';
@@ -37,7 +38,8 @@ test('serverInfo and advertise arrive with a JSON schema per channel', async () 
   assert.equal(seen.serverInfo[0].name, 'heed');
   assert.ok(seen.serverInfo[0].sessionId);
   const topics = seen.channels.map((c) => c.topic);
-  for (const t of ['heed/AttentionState', 'heed/WorldTruth', 'heed/JointState', 'heed/Event', '/scene', '/tf'])
+  for (const t of ['heed/AttentionState', 'heed/WorldTruth', 'heed/JointState', 'heed/Event', '/scene', '/tf',
+                   '/robot_description', '/joint_states'])
     assert.ok(topics.includes(t), `advertises ${t}`);
   for (const c of seen.channels) {
     assert.equal(c.encoding, 'json');
@@ -45,11 +47,14 @@ test('serverInfo and advertise arrive with a JSON schema per channel', async () 
     assert.equal(JSON.parse(c.schema).type, 'object');
   }
   assert.equal(seen.channels.find((c) => c.topic === '/scene').schemaName, 'foxglove.SceneUpdate');
-  assert.equal(seen.channels.find((c) => c.topic === '/tf').schemaName, 'foxglove.FrameTransform');
+  assert.equal(seen.channels.find((c) => c.topic === '/tf').schemaName, 'foxglove.FrameTransforms');
+  assert.equal(seen.channels.find((c) => c.topic === '/joint_states').schemaName, 'foxglove.JointStates');
+  assert.equal(seen.channels.find((c) => c.topic === '/robot_description').schemaName, 'std_msgs/msg/String');
 });
 
 test('subscribed channels deliver messages that match their schemas', async () => {
-  const wanted = ['heed/AttentionState', 'heed/WorldTruth', 'heed/JointState', 'heed/SpatialFacts', '/scene', '/tf'];
+  const wanted = ['heed/AttentionState', 'heed/WorldTruth', 'heed/JointState', 'heed/SpatialFacts', '/scene', '/tf',
+                  '/joint_states'];
   const subs = new Map();
   for (const topic of wanted) {
     const channel = seen.channels.find((c) => c.topic === topic);
@@ -70,7 +75,19 @@ test('subscribed channels deliver messages that match their schemas', async () =
   assert.ok(scene.entities.some((e) => e.id === 'robot' && e.spheres.length === 8));
   assert.ok(scene.entities.some((e) => e.id === 'human/alice' && e.arrows.length === 1));
   const tf = JSON.parse(seen.messages.get([...subs].find(([, c]) => c.topic === '/tf')[0]).at(-1).text);
-  assert.equal(tf.parent_frame_id, 'world');
+  // world -> the URDF's root link, then one transform per URDF joint: a tree that
+  // reaches the tool frame.
+  assert.equal(tf.transforms[0].parent_frame_id, 'world');
+  assert.equal(tf.transforms[0].child_frame_id, 'base_link');
+  const parentOf = new Map(tf.transforms.map((t) => [t.child_frame_id, t.parent_frame_id]));
+  const chain = ['tcp'];
+  while (parentOf.has(chain.at(-1))) chain.push(parentOf.get(chain.at(-1)));
+  assert.equal(chain.at(-1), 'world');
+  assert.ok(chain.includes('lwr_link_4'), chain.join(' <- '));
+  const joints = JSON.parse(seen.messages.get([...subs].find(([, c]) => c.topic === '/joint_states')[0]).at(-1).text);
+  assert.deepEqual(joints.joints.slice(0, 7).map((j) => j.name), ['lwr_a1', 'lwr_a2', 'lwr_a3', 'lwr_a4', 'lwr_a5', 'lwr_a6', 'lwr_a7']);
+  const arm = JSON.parse(seen.messages.get([...subs].find(([, c]) => c.topic === 'heed/JointState')[0]).at(-1).text);
+  assert.ok(arm.position.every((q) => Number.isFinite(q)));
   // Unsubscribing stops the flow.
   const [firstId] = subs.keys();
   client.unsubscribe(firstId);
@@ -79,6 +96,17 @@ test('subscribed channels deliver messages that match their schemas', async () =
   await new Promise((r) => setTimeout(r, 400));
   assert.equal(seen.messages.get(firstId).length, before);
   assert.deepEqual(seen.errors, []);
+});
+
+test('a late subscriber gets the URDF at once, as from a transient-local topic', async () => {
+  const channel = seen.channels.find((c) => c.topic === '/robot_description');
+  const id = client.subscribe(channel.id);
+  await until(() => (seen.messages.get(id) ?? []).length >= 1, 10000, 'robot description');
+  const value = JSON.parse(seen.messages.get(id)[0].text);
+  assert.equal(schemaError(JSON.parse(channel.schema), value), '');
+  assert.match(value.data, /<robot name="[^"]+"/);
+  assert.match(value.data, /<joint name="lwr_a1" type="revolute">/);
+  client.unsubscribe(id);
 });
 
 test('a client without the subprotocol is refused', async () => {

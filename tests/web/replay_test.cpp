@@ -35,7 +35,7 @@ void record(const std::filesystem::path& file, int count) {
   options.foxglove_port = -1;
   web::WebServer server(options);  // not started: the node only needs it to exist
   web::WebNode node(web_transport, server, {"tok", {}, 60.0, "."}, config);
-  ASSERT_EQ(node.start_recording(file), std::nullopt);
+  ASSERT_TRUE(node.start_recording(file).ok());
   auto attention = source.writer<msg::AttentionState>();
   auto events = source.writer<msg::Event>();
   for (int i = 0; i < count; ++i) {
@@ -48,7 +48,7 @@ void record(const std::filesystem::path& file, int count) {
     web_transport.poll();
   }
   EXPECT_EQ(node.recorded_messages(), count + (count + 9) / 10);
-  ASSERT_EQ(node.stop_recording(), std::nullopt);
+  ASSERT_TRUE(node.stop_recording().ok());
 }
 
 struct Received {
@@ -56,7 +56,7 @@ struct Received {
   std::vector<msg::Event> events;
 };
 
-web::ReplayResult play(const std::filesystem::path& file, Received& got) {
+Result<web::ReplayResult> play(const std::filesystem::path& file, Received& got) {
   auto bus = transport::make_bus();
   transport::InprocTransport player(bus, "replay");
   transport::InprocTransport sink(bus, "sink");
@@ -76,9 +76,9 @@ TEST(Replay, PlaysEveryRecordedMessageBackOntoTheTransport) {
   record(file, 500);
   Received got;
   const auto result = play(file, got);
-  EXPECT_EQ(result.error, "");
-  EXPECT_TRUE(result.complete);
-  EXPECT_EQ(result.published, 550);
+  ASSERT_TRUE(result.ok()) << result.message();
+  EXPECT_TRUE(result->complete);
+  EXPECT_EQ(result->published, 550);
   ASSERT_EQ(got.attention.size(), 500u);
   for (int i = 0; i < 500; ++i) {
     ASSERT_EQ(got.attention[static_cast<std::size_t>(i)].tick, i);
@@ -103,9 +103,9 @@ TEST(Replay, TruncatedRecordingPlaysUpToTheCut) {
   }
   Received got;
   const auto result = play(file, got);
-  EXPECT_EQ(result.error, "");
-  EXPECT_FALSE(result.complete);
-  EXPECT_NE(result.stop_reason.find("truncated"), std::string::npos);
+  ASSERT_TRUE(result.ok()) << result.message();
+  EXPECT_FALSE(result->complete);
+  EXPECT_NE(result->stop_reason.find("truncated"), std::string::npos);
   EXPECT_GT(got.attention.size(), 500u);
   EXPECT_LT(got.attention.size(), 3000u);
   for (std::size_t i = 0; i < got.attention.size(); ++i) ASSERT_EQ(got.attention[i].tick, static_cast<std::int64_t>(i));
@@ -115,8 +115,9 @@ TEST(Replay, TruncatedRecordingPlaysUpToTheCut) {
 TEST(Replay, MissingFileAndUnknownTopicAreReported) {
   auto bus = transport::make_bus();
   transport::InprocTransport player(bus, "replay");
-  EXPECT_NE(web::replay("/nonexistent/file.mcap", player, {}).error.find("cannot open"), std::string::npos);
+  EXPECT_NE(web::replay("/nonexistent/file.mcap", player, {}).message().find("cannot open"), std::string::npos);
   web::ReplayOptions options;
   options.topics = {"NoSuchTopic"};
-  EXPECT_NE(web::replay("/nonexistent/file.mcap", player, options).error.find("not a heed topic"), std::string::npos);
+  EXPECT_NE(web::replay("/nonexistent/file.mcap", player, options).message().find("not a heed topic"),
+            std::string::npos);
 }

@@ -9,6 +9,8 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <string_view>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -160,7 +162,7 @@ TEST(WebServer, ServesFilesAndRefusesEscapes) {
   const auto site = make_site();
   web::WebServer server(options_for(site));
   server.set_info(R"({"hello":1})");
-  ASSERT_EQ(server.start(), std::nullopt);
+  ASSERT_TRUE(server.start().ok());
   const int port = server.http_port();
   EXPECT_GT(port, 0);
   EXPECT_EQ(http_get(port, "/"), std::make_pair(200, std::string("<html>heed dashboard</html>")));
@@ -174,10 +176,35 @@ TEST(WebServer, ServesFilesAndRefusesEscapes) {
   server.stop();
 }
 
+// The server's state goes with it: data posted to the io thread after stop(), or to a
+// server never started, is dropped without keeping the state alive (seen through the
+// message handler, which the state owns).
+TEST(WebServer, StopAndDestructionReleaseTheServerState) {
+  const auto site = make_site();
+  for (const bool started : {true, false}) {
+    SCOPED_TRACE(started ? "started and stopped" : "never started");
+    auto sentinel = std::make_shared<int>(0);
+    const std::weak_ptr<int> watch = sentinel;
+    {
+      web::WebServer server(options_for(site));
+      server.set_message_handler([held = std::move(sentinel)](std::string_view) { return std::to_string(*held); });
+      if (started) {
+        ASSERT_TRUE(server.start().ok());
+        server.update(web::Stream::Attention, R"({"before":"stop"})");
+        server.stop();
+      }
+      server.update(web::Stream::Attention, R"({"after":"stop"})");
+      server.event(R"({"kind":"after stop"})");
+      EXPECT_FALSE(watch.expired()) << "the server holds its handler while it lives";
+    }
+    EXPECT_TRUE(watch.expired()) << "the server's state outlived the server";
+  }
+}
+
 TEST(WebServer, StreamsFramesTicksEventsAndStatus) {
   const auto site = make_site();
   web::WebServer server(options_for(site));
-  ASSERT_EQ(server.start(), std::nullopt);
+  ASSERT_TRUE(server.start().ok());
   Client client(server.http_port());
   ASSERT_TRUE(client.connected()) << client.error().message();
   const auto hello = client.read_until(type_is("hello"));
@@ -234,7 +261,7 @@ TEST(WebServer, CommandsAreValidatedAndForwardedAsScenarioControl) {
   node_options.token = "tok";
   node_options.scenarios = {"pick_and_give"};
   web::WebNode node(web_transport, server, node_options, config);
-  ASSERT_EQ(server.start(), std::nullopt);
+  ASSERT_TRUE(server.start().ok());
   Client client(server.http_port());
   ASSERT_TRUE(client.connected());
   auto ask = [&](const std::string& text) {
@@ -273,7 +300,7 @@ TEST(WebServer, OversizedMessagesAreRefusedWithAReasonThenCutOff) {
   const auto site = make_site();
   web::WebServer server(options_for(site));
   server.set_message_handler([](std::string_view) { return std::string(R"({"type":"reply","ok":true})"); });
-  ASSERT_EQ(server.start(), std::nullopt);
+  ASSERT_TRUE(server.start().ok());
   Client client(server.http_port());
   client.send(std::string(2000, 'x'));
   const auto refused = client.read_until(type_is("reply"));
@@ -302,7 +329,7 @@ TEST(WebServer, OversizedMessagesAreRefusedWithAReasonThenCutOff) {
 TEST(WebServer, WrongOriginAndWrongPathAreRefused) {
   const auto site = make_site();
   web::WebServer server(options_for(site));
-  ASSERT_EQ(server.start(), std::nullopt);
+  ASSERT_TRUE(server.start().ok());
   const int port = server.http_port();
   Client evil(port, "/ws", "http://evil.example");
   EXPECT_FALSE(evil.connected());
@@ -340,7 +367,7 @@ TEST(WebServer, SlowClientDoesNotHoldBackOthers) {
   options.client_queue_frames = 4;
   options.stream_rate_hz = 100;
   web::WebServer server(options);
-  ASSERT_EQ(server.start(), std::nullopt);
+  ASSERT_TRUE(server.start().ok());
   Client slow(server.http_port());  // connects, then does not read
   Client fast(server.http_port());
   ASSERT_TRUE(slow.connected());
@@ -379,7 +406,7 @@ TEST(WebServer, AcknowledgingClientGetsRecentFramesAndEveryTick) {
   options.stream_rate_hz = 100;
   options.client_unacked_frames = 3;
   web::WebServer server(options);
-  ASSERT_EQ(server.start(), std::nullopt);
+  ASSERT_TRUE(server.start().ok());
   Client acking(server.http_port());
   ASSERT_TRUE(acking.connected());
   ASSERT_TRUE(acking.read_until(type_is("hello")));
@@ -443,7 +470,7 @@ TEST(FoxgloveServer, HandshakeAdvertisesChannelsAndStreamsSubscriptions) {
   auto options = options_for(site);
   options.foxglove_channels = web::default_foxglove_channels();
   web::WebServer server(options);
-  ASSERT_EQ(server.start(), std::nullopt);
+  ASSERT_TRUE(server.start().ok());
   const int port = server.foxglove_port();
   Client refused(port, "/", "", "");
   EXPECT_FALSE(refused.connected());
@@ -457,7 +484,7 @@ TEST(FoxgloveServer, HandshakeAdvertisesChannelsAndStreamsSubscriptions) {
   const auto advertise = client.read_until(op_is("advertise"));
   ASSERT_TRUE(advertise);
   const auto& channels = (*advertise)["channels"];
-  EXPECT_EQ(channels.size(), static_cast<std::size_t>(transport::kTopicCount) + 2);
+  EXPECT_EQ(channels.size(), static_cast<std::size_t>(transport::kTopicCount) + 4);
   std::uint32_t event_channel = 0;
   bool scene = false;
   for (const auto& c : channels) {
@@ -500,7 +527,7 @@ TEST(FoxgloveServer, ServesAClientOfferingOnlyTheSdkSubprotocol) {
   auto options = options_for(site);
   options.foxglove_channels = web::default_foxglove_channels();
   web::WebServer server(options);
-  ASSERT_EQ(server.start(), std::nullopt);
+  ASSERT_TRUE(server.start().ok());
   Client client(server.foxglove_port(), "/", "", "foxglove.sdk.v1");
   ASSERT_TRUE(client.connected()) << client.error().message();
   EXPECT_EQ(client.response()[http::field::sec_websocket_protocol], "foxglove.sdk.v1");
@@ -510,7 +537,7 @@ TEST(FoxgloveServer, ServesAClientOfferingOnlyTheSdkSubprotocol) {
   EXPECT_EQ((*info)["name"], "heed");
   const auto advertise = client.read_until(op_is("advertise"));
   ASSERT_TRUE(advertise);
-  EXPECT_EQ((*advertise)["channels"].size(), static_cast<std::size_t>(transport::kTopicCount) + 2);
+  EXPECT_EQ((*advertise)["channels"].size(), static_cast<std::size_t>(transport::kTopicCount) + 4);
   std::uint32_t event_channel = 0;
   for (const auto& c : (*advertise)["channels"]) {
     if (c["topic"] == "heed/Event") event_channel = c["id"];
@@ -537,7 +564,7 @@ TEST(FoxgloveServer, ServesAClientOfferingOnlyTheSdkSubprotocol) {
 TEST(FoxgloveServer, AnswersWithTheOfferedSubprotocolPreferringTheSdkName) {
   const auto site = make_site();
   web::WebServer server(options_for(site));
-  ASSERT_EQ(server.start(), std::nullopt);
+  ASSERT_TRUE(server.start().ok());
   const int port = server.foxglove_port();
   Client both(port, "/", "", "foxglove.websocket.v1, foxglove.sdk.v1");
   ASSERT_TRUE(both.connected()) << both.error().message();

@@ -109,19 +109,12 @@ int main(int argc, char** argv) {
   if (args.lockstep && args.nodes.empty())
     return heed::command_line::usage_error(app, "--nodes: needs at least one node name");
 
-  heed::config::Config config;
-  try {
-    config = args.config_file ? heed::config::Config::load(*args.config_file) : heed::config::Config::load_default();
-  } catch (const std::exception& e) {
-    std::cerr << "heed-twin: " << e.what() << "\n";
+  auto loaded_config = heed::config::load_with_sets(args.config_file.value_or(std::string()), args.sets);
+  if (!loaded_config) {
+    std::cerr << "heed-twin: " << loaded_config.message() << "\n";
     return 2;
   }
-  for (const auto& s : args.sets) {
-    if (auto error = config.set(s)) {
-      std::cerr << "heed-twin: --set " << s << ": " << *error << "\n";
-      return 2;
-    }
-  }
+  heed::config::Config config = std::move(loaded_config).value();
   auto loaded = heed::twin::load_scenario(args.scenario);
   if (!loaded.ok()) {
     std::cerr << "heed-twin: " << loaded.error << "\n";

@@ -43,8 +43,8 @@ int main(int argc, char** argv) {
   if (!parsed.options) return parsed.exit_code;
   auto& options = parsed.options;
   if (!source.empty())
-    if (auto bad = options->config.set("twin.mirror.source=" + source)) {
-      std::fprintf(stderr, "heed-mirror: --source: %s\n", bad->c_str());
+    if (auto s = options->config.set("twin.mirror.source=" + source); !s) {
+      std::fprintf(stderr, "heed-mirror: --source: %s\n", s.message().c_str());
       return 2;
     }
   try {

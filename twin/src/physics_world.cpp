@@ -16,6 +16,7 @@
 #include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -28,6 +29,9 @@ constexpr int kGroupStatic = 1 << 0;
 constexpr int kGroupObject = 1 << 1;
 constexpr int kGroupRobot = 1 << 2;
 constexpr int kGroupHuman = 1 << 3;
+// What a collision object is (its user index 3): its user index is then the human (and
+// user index 2 the segment), the arm part, or the object.
+constexpr int kKindHuman = 1, kKindRobot = 2, kKindObject = 3;
 
 btVector3 to_bt(const Eigen::Vector3d& v) { return {btScalar(v.x()), btScalar(v.y()), btScalar(v.z())}; }
 btVector3 to_bt(const msg::Vec3& v) { return {btScalar(v[0]), btScalar(v[1]), btScalar(v[2])}; }
@@ -121,10 +125,15 @@ struct PhysicsWorld::Impl {
   struct HumanBody {
     std::array<std::unique_ptr<btRigidBody>, kHumanCapsuleCount> segments;
     bool present = true;
+    // The capsules of the last two steps, for the velocity of a point in contact.
+    std::array<Capsule, kHumanCapsuleCount> current{}, previous{};
+    bool moved = false;  // previous is a pose of the step before (present in both)
   };
   std::vector<HumanBody> humans;
   double time = 0.0;
   int human_contacts = 0;
+  // Pairs in contact at the last step (for began_s) and the log since the last clear.
+  std::vector<HumanContact> touching, touching_now, contact_log;
 
   btCollisionShape* keep(btCollisionShape* shape) {
     shapes.emplace_back(shape);
@@ -269,6 +278,8 @@ void PhysicsWorld::Impl::build_arm(const model::RobotModel& robot) {
     for (const auto& [shape, pose] : part.shapes) compound->addChildShape(to_com * to_bt(pose), make_shape(shape));
     auto collider = std::make_unique<btMultiBodyLinkCollider>(arm.get(), i - 1);
     collider->setCollisionShape(compound);
+    collider->setUserIndex(i);
+    collider->setUserIndex3(kKindRobot);
     collider->setFriction(1.0f);
     btTransform t;
     t.setIdentity();
@@ -367,6 +378,8 @@ void PhysicsWorld::Impl::build_scene(const SceneSpec& scene) {
     info.m_startWorldTransform = yaw_pose(spec.pose);
     info.m_friction = 0.9f;
     auto body = std::make_unique<btRigidBody>(info);
+    body->setUserIndex(static_cast<int>(objects.size()));
+    body->setUserIndex3(kKindObject);
     // Resting objects may sleep (Bullet wakes them when the arm touches them): ten
     // boxes at rest on the table then cost the solver nothing.
     body->setActivationState(ACTIVE_TAG);
@@ -377,8 +390,13 @@ void PhysicsWorld::Impl::build_scene(const SceneSpec& scene) {
 
 void PhysicsWorld::Impl::build_humans(int count) {
   humans.resize(static_cast<std::size_t>(count));
-  for (auto& human : humans) {
-    for (auto& segment : human.segments) {
+  touching.reserve(64);
+  touching_now.reserve(64);
+  contact_log.reserve(64);
+  for (std::size_t h = 0; h < humans.size(); ++h) {
+    auto& human = humans[h];
+    for (std::size_t k = 0; k < human.segments.size(); ++k) {
+      auto& segment = human.segments[k];
       // Lengths are set on the first set_human_body(); start with a unit capsule far away.
       auto* shape = keep(new btCapsuleShapeZ(0.05f, 0.1f));
       btRigidBody::btRigidBodyConstructionInfo info(0.0f, nullptr, shape);
@@ -392,7 +410,10 @@ void PhysicsWorld::Impl::build_humans(int count) {
       segment->setCollisionFlags(segment->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT |
                                  btCollisionObject::CF_NO_CONTACT_RESPONSE);
       segment->setActivationState(DISABLE_DEACTIVATION);
-      world.addRigidBody(segment.get(), kGroupHuman, kGroupRobot);
+      segment->setUserIndex(static_cast<int>(h));
+      segment->setUserIndex2(static_cast<int>(k));
+      segment->setUserIndex3(kKindHuman);
+      world.addRigidBody(segment.get(), kGroupHuman, kGroupRobot | kGroupObject);
     }
   }
 }
@@ -609,6 +630,10 @@ void PhysicsWorld::attach_to_gripper(int index) {
   auto& m = *impl_;
   detach_from_gripper();
   auto& o = m.objects.at(static_cast<std::size_t>(index));
+  // Held, the object is part of the robot: it touches the humans' bodies too (a
+  // contact to judge), re-added so that Bullet pairs it with them anew.
+  m.world.removeRigidBody(o.body.get());
+  m.world.addRigidBody(o.body.get(), kGroupObject, kGroupStatic | kGroupObject | kGroupRobot | kGroupHuman);
   const btTransform wrist = m.link_transform(m.wrist_link);
   const btTransform relative = wrist.inverse() * o.body->getWorldTransform();
   m.grasp = std::make_unique<btMultiBodyFixedConstraint>(m.arm.get(), m.wrist_link, o.body.get(), relative.getOrigin(),
@@ -624,6 +649,11 @@ void PhysicsWorld::detach_from_gripper() {
   if (!m.grasp) return;
   m.world.removeMultiBodyConstraint(m.grasp.get());
   m.grasp.reset();
+  btRigidBody* body = m.grasped >= 0 ? m.objects[static_cast<std::size_t>(m.grasped)].body.get() : nullptr;
+  if (body && body->getBroadphaseHandle()) {  // in the world (not taken out to change its kind)
+    m.world.removeRigidBody(body);
+    m.world.addRigidBody(body, kGroupObject, kGroupStatic | kGroupObject | kGroupRobot);
+  }
   m.grasped = -1;
 }
 
@@ -631,6 +661,9 @@ int PhysicsWorld::gripper_attached() const { return impl_->grasped; }
 
 void PhysicsWorld::set_human_body(int human, const std::array<Capsule, kHumanCapsuleCount>& capsules, bool present) {
   auto& body = impl_->humans.at(static_cast<std::size_t>(human));
+  body.moved = present && body.present;
+  body.previous = body.moved ? body.current : capsules;
+  body.current = capsules;
   for (std::size_t s = 0; s < capsules.size(); ++s) {
     btRigidBody& segment = *body.segments[s];
     const Capsule& c = capsules[s];
@@ -644,7 +677,7 @@ void PhysicsWorld::set_human_body(int human, const std::array<Capsule, kHumanCap
       auto* fresh = impl_->keep(new btCapsuleShapeZ(btScalar(c.radius), length));
       impl_->world.removeRigidBody(&segment);
       segment.setCollisionShape(fresh);
-      impl_->world.addRigidBody(&segment, kGroupHuman, kGroupRobot);
+      impl_->world.addRigidBody(&segment, kGroupHuman, kGroupRobot | kGroupObject);
       segment.setActivationState(DISABLE_DEACTIVATION);
     }
     btTransform t;
@@ -676,23 +709,82 @@ void PhysicsWorld::step() {
   auto& m = *impl_;
   m.world.stepSimulation(btScalar(m.options.step_s), 0, btScalar(m.options.step_s));
   m.time += m.options.step_s;
-  // Count robot-human contacts (for the evaluation's "contacts").
+  // Robot-human contacts: counted, and each pair's deepest point logged.
   int contacts = 0;
+  m.touching_now.clear();
   const int manifolds = m.dispatcher.getNumManifolds();
   for (int i = 0; i < manifolds; ++i) {
     const btPersistentManifold* manifold = m.dispatcher.getManifoldByIndexInternal(i);
-    const int g0 = manifold->getBody0()->getBroadphaseHandle()->m_collisionFilterGroup;
-    const int g1 = manifold->getBody1()->getBroadphaseHandle()->m_collisionFilterGroup;
-    if (((g0 | g1) & (kGroupRobot | kGroupHuman)) == (kGroupRobot | kGroupHuman)) {
-      for (int p = 0; p < manifold->getNumContacts(); ++p)
-        if (manifold->getContactPoint(p).getDistance() < 0) ++contacts;
+    const btCollisionObject* a = manifold->getBody0();
+    const btCollisionObject* b = manifold->getBody1();
+    // The human first; the other must be the arm or the object the gripper holds.
+    const bool human_is_a = a->getUserIndex3() == kKindHuman;
+    const btCollisionObject* human = human_is_a ? a : b;
+    const btCollisionObject* other = human_is_a ? b : a;
+    if (human->getUserIndex3() != kKindHuman) continue;
+    const bool robot = other->getUserIndex3() == kKindRobot;
+    const bool held = other->getUserIndex3() == kKindObject && other->getUserIndex() == m.grasped && m.grasped >= 0;
+    if (!robot && !held) continue;
+    int deepest = -1;
+    for (int p = 0; p < manifold->getNumContacts(); ++p) {
+      const btManifoldPoint& point = manifold->getContactPoint(p);
+      if (point.getDistance() >= 0) continue;
+      if (robot) ++contacts;
+      if (deepest < 0 || point.getDistance() < manifold->getContactPoint(deepest).getDistance()) deepest = p;
     }
+    if (deepest < 0) continue;
+    const btManifoldPoint& point = manifold->getContactPoint(deepest);
+    HumanContact c;
+    c.human = human->getUserIndex();
+    c.segment = human->getUserIndex2();
+    const int part = robot ? other->getUserIndex() : m.wrist_link + 1;
+    c.robot_link = m.parts[static_cast<std::size_t>(part)].urdf_link;
+    c.object = held ? m.grasped : -1;
+    const btVector3 at = (point.getPositionWorldOnA() + point.getPositionWorldOnB()) * 0.5f;
+    // Bullet's normal on B points toward A.
+    const btVector3 n = human_is_a ? point.m_normalWorldOnB : -point.m_normalWorldOnB;
+    c.position = {at.x(), at.y(), at.z()};
+    c.normal = {n.x(), n.y(), n.z()};
+    c.depth = -point.getDistance();
+    c.segment_radius = m.humans[static_cast<std::size_t>(c.human)].current[static_cast<std::size_t>(c.segment)].radius;
+    // The segment's point velocity: its end points' velocities, interpolated.
+    const auto& body = m.humans[static_cast<std::size_t>(c.human)];
+    const std::size_t k = static_cast<std::size_t>(c.segment);
+    if (body.moved) {
+      const Capsule& now = body.current[k];
+      const Capsule& before = body.previous[k];
+      const btVector3 from = to_bt(now.from), axis = to_bt(now.to) - from;
+      const btScalar length2 = axis.length2();
+      const double s = length2 > 1e-12f ? std::clamp(double((at - from).dot(axis) / length2), 0.0, 1.0) : 0.0;
+      for (std::size_t d = 0; d < 3; ++d)
+        c.human_velocity[d] = ((1 - s) * (now.from[d] - before.from[d]) + s * (now.to[d] - before.to[d])) / m.options.step_s;
+    }
+    c.at_s = m.time;
+    c.began_s = m.time;
+    const auto same = [&](const HumanContact& o) {
+      return o.human == c.human && o.segment == c.segment && o.robot_link == c.robot_link && o.object == c.object;
+    };
+    for (const auto& o : m.touching)
+      if (same(o)) c.began_s = o.began_s;
+    m.touching_now.push_back(c);
+    bool logged = false;
+    for (auto& o : m.contact_log)
+      if (same(o)) {
+        o = c;
+        logged = true;
+      }
+    if (!logged) m.contact_log.push_back(c);
   }
+  std::swap(m.touching, m.touching_now);
   m.human_contacts = contacts;
 }
 
 double PhysicsWorld::time() const { return impl_->time; }
 
 int PhysicsWorld::robot_human_contacts() const { return impl_->human_contacts; }
+
+const std::vector<HumanContact>& PhysicsWorld::contact_log() const { return impl_->contact_log; }
+
+void PhysicsWorld::clear_contact_log() { impl_->contact_log.clear(); }
 
 }  // namespace heed::twin

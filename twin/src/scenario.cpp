@@ -262,6 +262,9 @@ struct Rules {
                      opt("max_task_switches", limit)},
                     "safety bounds of the run");
     expect = make_object({opt("tasks", array(choice({"pick", "place", "give", "receive"}, "a task"), 0, "tasks completed")),
+                     opt("order", choice({"sequence", "any"}, "sequence: `tasks` are the first tasks completed, in "
+                                         "that order; any: each task completed at least as often as listed, in any order"),
+                         "sequence"),
                      opt("success", simple(Type::Boolean, "the run succeeds")), opt("safety", safety)},
                     "the expected outcome, judged by the evaluation (heed run --json)");
 
@@ -732,6 +735,7 @@ Scenario read_document(const json& doc, Problems& p) {
     Expectation expect;
     if (e.has("tasks"))
       for (const auto& t : e.get("tasks")) expect.tasks.push_back(t.get<std::string>());
+    expect.any_order = e.string("order") == "any";
     if (e.has("success")) expect.success = e.get("success").get<bool>();
     if (e.has("safety"))
       for (const auto& [key, v] : e.get("safety").items()) expect.safety[key] = v.get<double>();

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "heed/core/config.hpp"
+#include "heed/core/human_model.hpp"
 #include "heed/core/robot_model.hpp"
 
 namespace heed::twin {
@@ -65,6 +66,7 @@ Simulation::Simulation(const model::RobotModel& robot, Scenario scenario, const 
 
   physics_ = std::make_unique<PhysicsWorld>(robot, scenario_.scene, static_cast<int>(scenario_.humans.size()),
                                             options_.physics);
+  for (const auto& link : robot.links()) link_names_.push_back(link.name);
   physics_->reset_arm(scenario_.robot.initial_posture, scenario_.robot.gripper_open);
   gripper_ = scenario_.robot.gripper_open ? msg::GripperAction::Open : msg::GripperAction::Close;
   hold_position_ = scenario_.robot.initial_posture;
@@ -368,7 +370,23 @@ void Simulation::fill_world_truth(msg::WorldTruth& out) const {
     obj.pose = physics_->object_pose(o);
     obj.velocity = physics_->object_velocity(o);
     obj.holder = holder(o);
+    obj.mass = spec.mass;
     out.objects.push_back(std::move(obj));
+  }
+  out.contacts.clear();
+  for (const HumanContact& c : physics_->contact_log()) {
+    msg::ContactTruth t;
+    t.human = humans_.at(static_cast<std::size_t>(c.human)).id();
+    t.segment = std::string(model::name(static_cast<model::HumanSegment>(c.segment)));
+    t.robot_link = link_names_.at(static_cast<std::size_t>(c.robot_link));
+    if (c.object >= 0) t.object = physics_->object_spec(c.object).id;
+    t.position = c.position;
+    t.normal = c.normal;
+    t.depth = c.depth;
+    t.segment_radius = c.segment_radius;
+    t.human_velocity = c.human_velocity;
+    t.began_ns = std::llround(c.began_s * 1e9);
+    out.contacts.push_back(std::move(t));
   }
   out.fixtures.clear();
   if (scenario_.scene.table) {

@@ -37,6 +37,13 @@ TwinNode::TwinNode(transport::Transport& transport, config::Config config, Scena
       else simulation_->command_arm(c);
     }
     last_command_stop_ = c.mode == msg::JointCommandMode::Stop;
+    command_writer_lost_ = false;
+  }, [this](const transport::ReaderStatus& s) {
+    // A dead controller is noticed within its writer's liveliness lease, sooner than
+    // the command timeout.
+    if (s.kind != transport::StatusKind::LivelinessLost || s.alive_writers > 0) return;
+    command_writer_lost_ = true;
+    simulation_->controller_lost();
   });
   gripper_command_reader_ = transport_.reader<msg::GripperCommand>([this](const msg::GripperCommand& c) {
     if (state_ == "running" || state_ == "paused") {
@@ -139,8 +146,8 @@ void TwinNode::handle(const msg::ScenarioControl& control) {
       break;
     }
     case C::SetParameter:
-      if (auto error = config_.set(control.argument)) {
-        result = "set parameter: " + *error;
+      if (auto s = config_.set(control.argument); !s) {
+        result = "set parameter: " + s.message();
       } else if (control.argument.rfind("clock.real_time_factor=", 0) == 0) {
         real_time_factor_ = config_.number("clock.real_time_factor");  // at once, as SetSpeed
       }
@@ -213,6 +220,7 @@ msg::Clock TwinNode::advance(const std::vector<std::int64_t>& topic_totals) {
   if (clock_step_ % world_truth_every_ == 0) {
     simulation_->fill_world_truth(world_truth_);
     world_truth_writer_.publish(world_truth_);
+    simulation_->clear_contact_log();
   }
   const std::int64_t now = simulation_->stamp_ns();
   if (status_dirty_ || last_status_ns_ < 0 || now - last_status_ns_ >= 1'000'000'000) publish_status();
@@ -245,8 +253,11 @@ void TwinNode::report_command_timeout() {
     e.level = msg::EventLevel::Warning;
     e.kind = "failsafe";
     char detail[128];
-    std::snprintf(detail, sizeof detail, "no JointCommand for %.3f s: holding the arm where it is",
-                  simulation_->options().command_timeout_s);
+    if (command_writer_lost_)
+      std::snprintf(detail, sizeof detail, "the controller's JointCommand writer lost liveliness: holding the arm where it is");
+    else
+      std::snprintf(detail, sizeof detail, "no JointCommand for %.3f s: holding the arm where it is",
+                    simulation_->options().command_timeout_s);
     e.detail = detail;
   } else if (held_by_timeout_ && source == static_cast<std::uint8_t>(ArmSource::Controller)) {
     held_by_timeout_ = false;

@@ -122,13 +122,13 @@ int run_web(transport::Transport& transport, const config::Config& config, const
   node_options.stream_rate_hz = options.stream_rate_hz;
   node_options.record_dir = app.record_dir;
   WebNode node(transport, server, node_options, config);
-  if (auto error = server.start()) {
-    std::cerr << "heed-web: " << *error << "\n";
+  if (auto s = server.start(); !s) {
+    std::cerr << "heed-web: " << s.message() << "\n";
     return 1;
   }
   if (app.record_file) {
-    if (auto error = node.start_recording(*app.record_file)) {
-      std::cerr << "heed-web: --record: " << *error << "\n";
+    if (auto s = node.start_recording(*app.record_file); !s) {
+      std::cerr << "heed-web: --record: " << s.message() << "\n";
       server.stop();
       return 1;
     }
@@ -172,14 +172,13 @@ int run_web(transport::Transport& transport, const config::Config& config, const
 int web_main(int argc, char** argv) {
   WebAppOptions app;
   if (auto exit = parse_web_args(argc, argv, app)) return *exit;
+  auto loaded = config::load_with_sets(app.config_file.value_or(std::filesystem::path()), app.sets);
+  if (!loaded) {
+    std::cerr << "heed-web: " << loaded.message() << "\n";
+    return 2;
+  }
+  const auto& config = *loaded;
   try {
-    auto config = app.config_file ? config::Config::load(*app.config_file) : config::Config::load_default();
-    for (const auto& s : app.sets) {
-      if (auto error = config.set(s)) {
-        std::cerr << "heed-web: --set " << s << ": " << *error << "\n";
-        return 2;
-      }
-    }
     auto transport = transport::make_default_transport("web", config);
     std::atomic<bool> stop{false};
     return run_web(*transport, config, app, stop);

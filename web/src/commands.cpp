@@ -57,20 +57,20 @@ bool safe_name(std::string_view name) {
   }) && name.find("..") == std::string_view::npos;
 }
 
-// Empty when the argument is valid for the command, else the reason.
-std::string check_argument(msg::ScenarioCommand command, const std::string& argument,
-                           const CommandRules& rules) {
+// Whether the argument is valid for the command; the error gives the reason.
+Status check_argument(msg::ScenarioCommand command, const std::string& argument, const CommandRules& rules) {
   using C = msg::ScenarioCommand;
   switch (command) {
     case C::Start: case C::Pause: case C::Resume: case C::Reset: case C::Stop:
-      return "";
+      return {};
     case C::Load:
       if (!rules.scenarios.empty()) {
         if (std::find(rules.scenarios.begin(), rules.scenarios.end(), argument) == rules.scenarios.end())
-          return "Load: scenario \"" + argument + "\" is unknown; expected one of " + join(rules.scenarios);
-        return "";
+          return Error{"Load: scenario \"" + argument + "\" is unknown; expected one of " + join(rules.scenarios)};
+        return {};
       }
-      return safe_name(argument) ? "" : "Load: scenario \"" + argument + "\" is not a valid name";
+      if (!safe_name(argument)) return Error{"Load: scenario \"" + argument + "\" is not a valid name"};
+      return {};
     case C::SetSpeed: {
       double min = 0.01;
       double max = 100;
@@ -82,37 +82,37 @@ std::string check_argument(msg::ScenarioCommand command, const std::string& argu
       const double v = std::strtod(argument.c_str(), &end);
       if (argument.empty() || end != argument.c_str() + argument.size() || !std::isfinite(v) || v < min ||
           v > max)
-        return "SetSpeed: speed \"" + argument + "\": expected a number in [" + number_text(min) + ", " +
-               number_text(max) + "]";
-      return "";
+        return Error{"SetSpeed: speed \"" + argument + "\": expected a number in [" + number_text(min) + ", " +
+                     number_text(max) + "]"};
+      return {};
     }
     case C::InjectEvent: {
       const json e = json::parse(argument, nullptr, false);
       if (e.is_discarded() || !e.is_object())
-        return "InjectEvent: argument must be a JSON object such as {\"kind\":\"look_away\",\"human\":\"h1\"}";
+        return Error{"InjectEvent: argument must be a JSON object such as {\"kind\":\"look_away\",\"human\":\"h1\"}"};
       if (!e.contains("kind") || !e["kind"].is_string())
-        return "InjectEvent: the event needs a string \"kind\"; expected one of " + join(rules.event_kinds);
+        return Error{"InjectEvent: the event needs a string \"kind\"; expected one of " + join(rules.event_kinds)};
       const std::string kind = e["kind"];
       if (std::find(rules.event_kinds.begin(), rules.event_kinds.end(), kind) == rules.event_kinds.end())
-        return "InjectEvent: kind \"" + kind + "\" is unknown; expected one of " + join(rules.event_kinds);
-      return "";
+        return Error{"InjectEvent: kind \"" + kind + "\" is unknown; expected one of " + join(rules.event_kinds)};
+      return {};
     }
     case C::SetParameter: {
       const auto eq = argument.find('=');
       if (eq == std::string::npos || eq == 0)
-        return "SetParameter: \"" + argument + "\": expected key=value";
+        return Error{"SetParameter: \"" + argument + "\": expected key=value"};
       const std::string key = argument.substr(0, eq);
       const auto* spec = config::find_spec(key);
-      if (!spec) return "SetParameter: " + key + " is not a registered parameter";
-      if (!spec->live) return "SetParameter: " + key + " cannot be changed while running";
+      if (!spec) return Error{"SetParameter: " + key + " is not a registered parameter"};
+      if (!spec->live) return Error{"SetParameter: " + key + " cannot be changed while running"};
       if (rules.config) {
         config::Config copy = *rules.config;
-        if (auto error = copy.set(argument)) return "SetParameter: " + *error;
+        if (auto s = copy.set(argument); !s) return Error{"SetParameter: " + s.message()};
       }
-      return "";
+      return {};
     }
   }
-  return "unknown command";
+  return Error{"unknown command"};
 }
 
 }  // namespace
@@ -191,8 +191,8 @@ ValidationResult validate_request(std::string_view text, const CommandRules& rul
       return result;
     }
   }
-  if (auto why = check_argument(*command, argument, rules); !why.empty()) {
-    result.reason = std::move(why);
+  if (auto s = check_argument(*command, argument, rules); !s) {
+    result.reason = s.message();
     return result;
   }
   request.control.command = *command;

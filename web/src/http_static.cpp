@@ -200,19 +200,20 @@ HttpListener::HttpListener(net::io_context& ioc, HttpEndpoint& endpoint, SharedS
 
 HttpListener::~HttpListener() = default;
 
-std::optional<std::string> HttpListener::open(const std::string& address, int port, std::string_view what) {
+Status HttpListener::open(const std::string& address, int port, std::string_view what) {
   beast::error_code ec;
   const auto ip = net::ip::make_address(address, ec);
-  if (ec) return std::string(what) + ": \"" + address + "\" is not an IP address";
+  if (ec) return Error{std::string(what) + ": \"" + address + "\" is not an IP address"};
   auto& acceptor = impl_->acceptor;
   const tcp::endpoint endpoint(ip, static_cast<unsigned short>(port));
-  if (acceptor.open(endpoint.protocol(), ec); ec) return std::string(what) + ": " + ec.message();
+  if (acceptor.open(endpoint.protocol(), ec); ec) return Error{std::string(what) + ": " + ec.message()};
   acceptor.set_option(net::socket_base::reuse_address(true), ec);
   if (acceptor.bind(endpoint, ec); ec)
-    return std::string(what) + " " + address + ":" + std::to_string(port) + ": " + ec.message();
-  if (acceptor.listen(net::socket_base::max_listen_connections, ec); ec) return std::string(what) + ": " + ec.message();
+    return Error{std::string(what) + " " + address + ":" + std::to_string(port) + ": " + ec.message()};
+  if (acceptor.listen(net::socket_base::max_listen_connections, ec); ec)
+    return Error{std::string(what) + ": " + ec.message()};
   impl_->port = acceptor.local_endpoint().port();
-  return std::nullopt;
+  return {};
 }
 
 int HttpListener::port() const { return impl_->port; }

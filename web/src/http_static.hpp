@@ -10,6 +10,7 @@
 #include <string>
 #include <string_view>
 
+#include "heed/core/status.hpp"
 #include "server_stats.hpp"
 #include "ws_session.hpp"
 
@@ -51,7 +52,7 @@ class HttpListener {
   HttpListener& operator=(const HttpListener&) = delete;
 
   // Binds address:port (0: any free port) and listens; the error names `what`.
-  [[nodiscard]] std::optional<std::string> open(const std::string& address, int port, std::string_view what);
+  Status open(const std::string& address, int port, std::string_view what);
   int port() const;  // the bound port, after open()
   void start();      // accepts connections until close()
   void close();

@@ -40,26 +40,20 @@ template <class T> struct TypedPublisher final : JsonPublisher {
 
 }  // namespace
 
-ReplayResult replay(const std::filesystem::path& file, transport::Transport& transport,
-                    const ReplayOptions& options, const std::atomic<bool>* stop) {
+Result<ReplayResult> replay(const std::filesystem::path& file, transport::Transport& transport,
+                            const ReplayOptions& options, const std::atomic<bool>* stop) {
   ReplayResult result;
   std::vector<Topic> wanted;
   for (const auto& name : options.topics) {
     const auto t = transport::find_topic(name);
-    if (!t) {
-      result.error = "--topic " + name + ": not a heed topic";
-      return result;
-    }
+    if (!t) return Error{"--topic " + name + ": not a heed topic"};
     wanted.push_back(*t);
   }
   std::array<std::unique_ptr<JsonPublisher>, transport::kTopicCount> publishers;
   auto stopped = [&] { return (stop && *stop) || g_replay_signalled; };
   do {
     mcap::Reader reader;
-    if (auto e = reader.open(file)) {
-      result.error = *e;
-      return result;
-    }
+    if (auto s = reader.open(file); !s) return s;
     std::int64_t first_log = -1;
     auto wall_start = std::chrono::steady_clock::now();
     while (auto message = reader.next()) {
@@ -121,23 +115,25 @@ int replay_main(int argc, char** argv) {
   app.add_option("--config", config_name, "parameter file (default: config/heed.json)")->type_name("FILE");
   if (auto exit = command_line::parse(app, argc, argv)) return *exit;
   const std::filesystem::path file = file_name;
-  const std::optional<std::filesystem::path> config_file =
-      config_name.empty() ? std::nullopt : std::optional<std::filesystem::path>(config_name);
+  const auto config = config::load_with_sets(config_name);
+  if (!config) {
+    std::cerr << "heed replay: " << config.message() << "\n";
+    return 1;
+  }
   try {
-    const auto config = config_file ? config::Config::load(*config_file) : config::Config::load_default();
-    auto transport = transport::make_default_transport("replay", config);
+    auto transport = transport::make_default_transport("replay", *config);
     struct sigaction sa {};
     sa.sa_handler = on_replay_signal;
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, nullptr);
     sigaction(SIGTERM, &sa, nullptr);
     const auto result = replay(file, *transport, options);
-    if (!result.error.empty()) {
-      std::cerr << "heed replay: " << result.error << "\n";
+    if (!result) {
+      std::cerr << "heed replay: " << result.message() << "\n";
       return 1;
     }
-    std::cout << "heed replay: published " << result.published << " messages (" << result.skipped
-              << " skipped)" << (result.complete ? "" : "; file incomplete: " + result.stop_reason) << "\n";
+    std::cout << "heed replay: published " << result->published << " messages (" << result->skipped
+              << " skipped)" << (result->complete ? "" : "; file incomplete: " + result->stop_reason) << "\n";
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "heed replay: " << e.what() << "\n";

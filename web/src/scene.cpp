@@ -5,6 +5,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "heed/core/robot_model.hpp"
+#include "heed/core/ros2.hpp"
+
 namespace heed::web {
 namespace {
 
@@ -112,17 +115,48 @@ std::string scene_update_json(const msg::WorldTruth& world, const std::string& t
   return json{{"deletions", json::array()}, {"entities", entities}}.dump();
 }
 
-std::vector<std::string> frame_transforms_json(const msg::WorldTruth& world) {
-  std::vector<std::string> out;
-  for (std::size_t i = 0; i < world.robot_links.size(); ++i) {
-    const auto& link = world.robot_links[i];
-    out.push_back(json{{"timestamp", time_of(world.stamp_ns)}, {"parent_frame_id", "world"},
-                       {"child_frame_id", i == 0 ? std::string("base") : "link_" + std::to_string(i)},
-                       {"translation", vec(link.position)}, {"rotation", quat(link.orientation)}}
-                      .dump());
-  }
-  return out;
+namespace {
+
+json transform(const ros2::Time& stamp, const std::string& parent, const std::string& child,
+               const std::array<double, 3>& p, const std::array<double, 4>& r) {
+  return {{"timestamp", {{"sec", stamp.sec}, {"nsec", stamp.nanosec}}}, {"parent_frame_id", parent},
+          {"child_frame_id", child}, {"translation", {{"x", p[0]}, {"y", p[1]}, {"z", p[2]}}},
+          {"rotation", {{"x", r[0]}, {"y", r[1]}, {"z", r[2]}, {"w", r[3]}}}};
 }
+
+}  // namespace
+
+struct RobotFrames::Impl {
+  const model::RobotModel& robot;
+  ros2::TransformTree tree;
+  ros2::JointNames names;
+  mutable std::vector<ros2::Transform> transforms;
+  explicit Impl(const model::RobotModel& r) : robot(r), tree(r), names(r) {}
+};
+
+RobotFrames::RobotFrames(const model::RobotModel& robot) : impl_(std::make_unique<Impl>(robot)) {}
+RobotFrames::~RobotFrames() = default;
+
+std::string RobotFrames::transforms_json(const msg::JointState& joints, const msg::Pose& base) const {
+  impl_->tree.compute(joints, impl_->transforms);
+  const ros2::Time stamp = ros2::time_from_ns(joints.stamp_ns);
+  json list = json::array();
+  list.push_back(transform(stamp, "world", impl_->robot.link(impl_->robot.root_link()).name, base.position,
+                           base.orientation));
+  for (const auto& t : impl_->transforms)
+    list.push_back(transform(t.stamp, t.frame_id, t.child_frame_id, t.translation, t.rotation));
+  return json{{"transforms", list}}.dump();
+}
+
+std::string RobotFrames::joint_states_json(const msg::JointState& joints) const {
+  const ros2::JointState ros = ros2::from_heed(joints, impl_->names);
+  json list = json::array();
+  for (std::size_t j = 0; j < ros.name.size(); ++j)
+    list.push_back({{"name", ros.name[j]}, {"position", ros.position[j]}, {"velocity", ros.velocity[j]}});
+  return json{{"timestamp", {{"sec", ros.stamp.sec}, {"nsec", ros.stamp.nanosec}}}, {"joints", list}}.dump();
+}
+
+std::string robot_description_json(const std::string& urdf) { return json{{"data", urdf}}.dump(); }
 
 namespace {
 json number() { return {{"type", "number"}}; }
@@ -166,11 +200,25 @@ std::string scene_update_schema() {
   return schema.dump();
 }
 
-std::string frame_transform_schema() {
-  json schema = object({{"timestamp", time_schema()}, {"parent_frame_id", {{"type", "string"}}},
-                        {"child_frame_id", {{"type", "string"}}}, {"translation", vec3_schema()},
-                        {"rotation", quat_schema()}});
-  schema["title"] = "foxglove.FrameTransform";
+std::string frame_transforms_schema() {
+  const json one = object({{"timestamp", time_schema()}, {"parent_frame_id", {{"type", "string"}}},
+                           {"child_frame_id", {{"type", "string"}}}, {"translation", vec3_schema()},
+                           {"rotation", quat_schema()}});
+  json schema = object({{"transforms", array_of(one)}});
+  schema["title"] = "foxglove.FrameTransforms";
+  return schema.dump();
+}
+
+std::string joint_states_schema() {
+  const json joint = object({{"name", {{"type", "string"}}}, {"position", number()}, {"velocity", number()}});
+  json schema = object({{"timestamp", time_schema()}, {"joints", array_of(joint)}});
+  schema["title"] = "foxglove.JointStates";
+  return schema.dump();
+}
+
+std::string string_schema() {
+  json schema = object({{"data", {{"type", "string"}}}});
+  schema["title"] = "std_msgs/msg/String";
   return schema.dump();
 }
 

@@ -35,26 +35,26 @@ std::string_view stream_key(Stream stream) {
   return "?";
 }
 
-std::optional<std::string> ServerOptions::validate() const {
+Status ServerOptions::validate() const {
   boost::system::error_code ec;
   (void)net::ip::make_address(bind_address, ec);
-  if (ec) return "web.bind_address = \"" + bind_address + "\": not an IP address";
+  if (ec) return Error{"web.bind_address = \"" + bind_address + "\": not an IP address"};
   if (http_port < 0 || http_port > 65535)
-    return "web.http_port = " + std::to_string(http_port) + ": must be in [0, 65535]";
+    return Error{"web.http_port = " + std::to_string(http_port) + ": must be in [0, 65535]"};
   if (foxglove_port < -1 || foxglove_port > 65535)
-    return "web.foxglove_port = " + std::to_string(foxglove_port) + ": must be in [-1, 65535]";
+    return Error{"web.foxglove_port = " + std::to_string(foxglove_port) + ": must be in [-1, 65535]"};
   if (!(stream_rate_hz > 0 && stream_rate_hz <= 1000))
-    return "web.stream_rate_hz = " + std::to_string(stream_rate_hz) + ": must be in (0, 1000]";
+    return Error{"web.stream_rate_hz = " + std::to_string(stream_rate_hz) + ": must be in (0, 1000]"};
   if (client_unacked_frames < 0)
-    return "web.client_unacked_frames = " + std::to_string(client_unacked_frames) + ": must be >= 0";
+    return Error{"web.client_unacked_frames = " + std::to_string(client_unacked_frames) + ": must be >= 0"};
   if (client_queue_frames < 1)
-    return "web.client_queue_frames = " + std::to_string(client_queue_frames) + ": must be >= 1";
+    return Error{"web.client_queue_frames = " + std::to_string(client_queue_frames) + ": must be >= 1"};
   if (max_message_bytes < 64 || max_frame_bytes < max_message_bytes)
-    return "max_message_bytes must be >= 64 and <= max_frame_bytes";
+    return Error{"max_message_bytes must be >= 64 and <= max_frame_bytes"};
   if (!(client_rate_hz >= 0))
-    return "web.client_rate_hz = " + std::to_string(client_rate_hz) + ": must be >= 0";
-  if (client_burst < 1) return "web.client_burst = " + std::to_string(client_burst) + ": must be >= 1";
-  return std::nullopt;
+    return Error{"web.client_rate_hz = " + std::to_string(client_rate_hz) + ": must be >= 0"};
+  if (client_burst < 1) return Error{"web.client_burst = " + std::to_string(client_burst) + ": must be >= 1"};
+  return {};
 }
 
 // Members in destruction order: the listeners and protocols (which hold sessions)
@@ -95,21 +95,21 @@ struct WebServer::Impl {
   bool running = false;
 };
 
-WebServer::WebServer(ServerOptions options) : impl_(std::make_shared<Impl>(std::move(options))) {}
+WebServer::WebServer(ServerOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
 
 WebServer::~WebServer() { stop(); }
 
 void WebServer::set_message_handler(MessageHandler handler) { impl_->dashboard.set_handler(std::move(handler)); }
 
-std::optional<std::string> WebServer::start() {
+Status WebServer::start() {
   auto& impl = *impl_;
-  if (impl.running) return "already started";
-  if (auto error = impl.options.validate()) return error;
+  if (impl.running) return Error{"already started"};
+  if (auto s = impl.options.validate(); !s) return s;
   const auto& address = impl.options.bind_address;
-  if (auto e = impl.http_listener.open(address, impl.options.http_port, "dashboard port")) return e;
+  if (auto s = impl.http_listener.open(address, impl.options.http_port, "dashboard port"); !s) return s;
   impl.http_port = impl.http_listener.port();
   if (impl.options.foxglove_port >= 0) {
-    if (auto e = impl.foxglove_listener.open(address, impl.options.foxglove_port, "Foxglove port")) return e;
+    if (auto s = impl.foxglove_listener.open(address, impl.options.foxglove_port, "Foxglove port"); !s) return s;
     impl.foxglove_port = impl.foxglove_listener.port();
     impl.foxglove_listener.start();
   }
@@ -118,7 +118,7 @@ std::optional<std::string> WebServer::start() {
   impl.schedule_frame();
   impl.running = true;
   impl.thread = std::thread([&impl] { impl.ioc.run(); });
-  return std::nullopt;
+  return {};
 }
 
 void WebServer::stop() {
@@ -139,40 +139,44 @@ void WebServer::stop() {
 int WebServer::http_port() const { return impl_->http_port; }
 int WebServer::foxglove_port() const { return impl_->foxglove_port; }
 
+// The work posted below holds a plain pointer to the state: the io thread that runs it
+// is joined (stop) before the state goes, and work it never ran (posted after stop, or
+// to a server never started) is dropped with the io_context. A shared pointer there
+// would keep the state alive from its own queue for ever.
 void WebServer::update(Stream stream, std::string json) {
-  net::post(impl_->ioc, [impl = impl_, stream, j = std::move(json)]() mutable {
+  net::post(impl_->ioc, [impl = impl_.get(), stream, j = std::move(json)]() mutable {
     impl->dashboard.update(stream, std::move(j));
   });
 }
 
 void WebServer::append_tick(std::string json) {
-  net::post(impl_->ioc, [impl = impl_, j = std::move(json)]() mutable { impl->dashboard.append_tick(std::move(j)); });
+  net::post(impl_->ioc, [impl = impl_.get(), j = std::move(json)]() mutable { impl->dashboard.append_tick(std::move(j)); });
 }
 
 void WebServer::event(std::string json) {
-  net::post(impl_->ioc, [impl = impl_, j = std::move(json)] { impl->dashboard.event(j); });
+  net::post(impl_->ioc, [impl = impl_.get(), j = std::move(json)] { impl->dashboard.event(j); });
 }
 
 void WebServer::status(std::string json) {
-  net::post(impl_->ioc, [impl = impl_, j = std::move(json)]() mutable { impl->dashboard.status(std::move(j)); });
+  net::post(impl_->ioc, [impl = impl_.get(), j = std::move(json)]() mutable { impl->dashboard.status(std::move(j)); });
 }
 
 void WebServer::set_info(std::string json) {
-  net::post(impl_->ioc, [impl = impl_, j = std::move(json)]() mutable { impl->dashboard.set_info(std::move(j)); });
+  net::post(impl_->ioc, [impl = impl_.get(), j = std::move(json)]() mutable { impl->dashboard.set_info(std::move(j)); });
 }
 
 void WebServer::set_schemas(std::string json) {
-  net::post(impl_->ioc, [impl = impl_, j = std::move(json)]() mutable { impl->dashboard.set_schemas(std::move(j)); });
+  net::post(impl_->ioc, [impl = impl_.get(), j = std::move(json)]() mutable { impl->dashboard.set_schemas(std::move(j)); });
 }
 
 void WebServer::foxglove_publish(std::uint32_t channel, std::int64_t log_time_ns, std::string json) {
-  net::post(impl_->ioc, [impl = impl_, channel, log_time_ns, j = std::move(json)]() mutable {
+  net::post(impl_->ioc, [impl = impl_.get(), channel, log_time_ns, j = std::move(json)]() mutable {
     impl->foxglove.publish(channel, log_time_ns, std::move(j));
   });
 }
 
 void WebServer::foxglove_new_session(std::string session_id) {
-  net::post(impl_->ioc, [impl = impl_, id = std::move(session_id)]() mutable {
+  net::post(impl_->ioc, [impl = impl_.get(), id = std::move(session_id)]() mutable {
     impl->foxglove.new_session(std::move(id));
   });
 }

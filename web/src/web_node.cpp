@@ -6,12 +6,15 @@
 #include <chrono>
 #include <ctime>
 #include <deque>
+#include <fstream>
+#include <iterator>
 #include <mutex>
 
 #include <nlohmann/json.hpp>
 
 #include "heed/core/config.hpp"
 #include "heed/core/message_json.hpp"
+#include "heed/core/robot_model.hpp"
 #include "heed/mcap/mcap.hpp"
 #include "heed/web/scene.hpp"
 
@@ -43,6 +46,12 @@ std::string event_json(std::int64_t stamp, std::string kind, std::string detail,
   return json(e).dump();
 }
 
+// The URDF's text; the model loaded from the same file first, so it exists and parses.
+std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
 }  // namespace
 
 std::vector<FoxgloveChannel> default_foxglove_channels() {
@@ -52,7 +61,9 @@ std::vector<FoxgloveChannel> default_foxglove_channels() {
                         std::string(info.type_name), msg::json_schema(info.id), info.nominal_rate_hz > 0});
   }
   channels.push_back({kSceneChannel, "/scene", "foxglove.SceneUpdate", scene_update_schema(), true});
-  channels.push_back({kTransformChannel, "/tf", "foxglove.FrameTransform", frame_transform_schema(), false});
+  channels.push_back({kTransformChannel, "/tf", "foxglove.FrameTransforms", frame_transforms_schema(), true});
+  channels.push_back({kRobotDescriptionChannel, "/robot_description", "std_msgs/msg/String", string_schema(), true});
+  channels.push_back({kJointStatesChannel, "/joint_states", "foxglove.JointStates", joint_states_schema(), true});
   return channels;
 }
 
@@ -94,6 +105,12 @@ struct WebNode::Impl {
   std::string target;
   std::string session_id;
   msg::ExecutiveState last_state = msg::ExecutiveState::Idle;
+  // The arm as the URDF describes it, for Foxglove's URDF layer; the base pose from
+  // the latest WorldTruth (the root link's frame), identity until one arrives.
+  model::RobotModel robot = model::RobotModel::load_default();
+  RobotFrames robot_frames{robot};
+  std::string robot_description = robot_description_json(read_text(model::default_robot_urdf()));
+  msg::Pose robot_base;
   // The last switch or abort, kept until the next one: AttentionState names it only on
   // the tick where it happens, and that sample can be overwritten by a newer one
   // before a frame is built, so every attention frame carries it as `last_switch`.
@@ -163,12 +180,16 @@ struct WebNode::Impl {
         }
       }
     } else if constexpr (std::is_same_v<T, msg::JointState>) {
-      if (is_due) server.update(Stream::Joints, text);
+      if (is_due) {
+        server.update(Stream::Joints, text);
+        server.foxglove_publish(kTransformChannel, wall_ns(), robot_frames.transforms_json(sample, robot_base));
+        server.foxglove_publish(kJointStatesChannel, wall_ns(), robot_frames.joint_states_json(sample));
+      }
     } else if constexpr (std::is_same_v<T, msg::WorldTruth>) {
+      if (!sample.robot_links.empty()) robot_base = sample.robot_links.front();
       if (is_due) {
         server.update(Stream::World, text);
         server.foxglove_publish(kSceneChannel, wall_ns(), scene_update_json(sample, target));
-        for (auto& tf : frame_transforms_json(sample)) server.foxglove_publish(kTransformChannel, wall_ns(), std::move(tf));
       }
     } else if constexpr (std::is_same_v<T, msg::SpatialFacts>) {
       if (is_due) server.update(Stream::Facts, text);
@@ -180,7 +201,8 @@ struct WebNode::Impl {
       server.status(text);
       if (!sample.session_id.empty() && sample.session_id != session_id) {
         session_id = sample.session_id;
-        server.foxglove_new_session(session_id);
+        server.foxglove_new_session(session_id);  // clears every channel's latest sample
+        server.foxglove_publish(kRobotDescriptionChannel, wall_ns(), robot_description);
       }
     }
     if (is_due) server.foxglove_publish(static_cast<std::uint32_t>(topic) + 1, wall_ns(), std::move(text));
@@ -236,6 +258,9 @@ WebNode::WebNode(transport::Transport& transport, WebServer& server, WebNodeOpti
   server.set_message_handler([this](std::string_view text) { return handle_message(text); });
   server.set_info(impl.info_json());
   server.set_schemas(all_schemas_json());
+  // Kept as the channel's latest sample, so every subscriber gets it at once (as ROS's
+  // transient-local /robot_description).
+  server.foxglove_publish(kRobotDescriptionChannel, wall_ns(), impl.robot_description);
 }
 
 WebNode::~WebNode() {
@@ -283,33 +308,34 @@ void WebNode::pump() {
         const auto now = std::time(nullptr);
         char name[64];
         std::strftime(name, sizeof name, "heed-%Y%m%d-%H%M%S.mcap", std::gmtime(&now));
-        if (auto e = start_recording(impl_->options.record_dir / name))
-          impl_->server.event(event_json(impl_->last_stamp, "recording", *e, msg::EventLevel::Error));
+        if (auto s = start_recording(impl_->options.record_dir / name); !s)
+          impl_->server.event(event_json(impl_->last_stamp, "recording", s.message(), msg::EventLevel::Error));
         break;
       }
       case RequestKind::RecordStop:
-        if (auto e = stop_recording()) impl_->server.event(event_json(impl_->last_stamp, "recording", *e, msg::EventLevel::Warning));
+        if (auto s = stop_recording(); !s)
+          impl_->server.event(event_json(impl_->last_stamp, "recording", s.message(), msg::EventLevel::Warning));
         break;
     }
   }
 }
 
-std::optional<std::string> WebNode::start_recording(const std::filesystem::path& file) {
-  if (impl_->recorder.is_open()) return "already recording to " + impl_->recorder.path().string();
-  if (auto e = impl_->recorder.open(file)) return e;
+Status WebNode::start_recording(const std::filesystem::path& file) {
+  if (impl_->recorder.is_open()) return Error{"already recording to " + impl_->recorder.path().string()};
+  if (auto s = impl_->recorder.open(file); !s) return s;
   impl_->record_channel.fill(0);
   impl_->recorded = 0;
   impl_->server.event(event_json(impl_->last_stamp, "recording", "recording to " + file.string()));
-  return std::nullopt;
+  return {};
 }
 
-std::optional<std::string> WebNode::stop_recording() {
-  if (!impl_->recorder.is_open()) return "not recording";
+Status WebNode::stop_recording() {
+  if (!impl_->recorder.is_open()) return Error{"not recording"};
   const auto path = impl_->recorder.path();
   const auto n = impl_->recorder.message_count();
-  if (auto e = impl_->recorder.close()) return e;
+  if (auto s = impl_->recorder.close(); !s) return s;
   impl_->server.event(event_json(impl_->last_stamp, "recording", "saved " + std::to_string(n) + " messages to " + path.string()));
-  return std::nullopt;
+  return {};
 }
 
 bool WebNode::recording() const { return impl_->recorder.is_open(); }

@@ -10,14 +10,15 @@ namespace {
 
 class Give final : public Behaviour {
  public:
-  explicit Give(const AttentionParams& params)
+  Give(const AttentionParams& params, const BehaviourContext* context)
       : Behaviour(msg::BehaviourId::Give, params.periods, params.tick_s),
-        model_{params.give, params.periods, params.visibility_threshold, params.reach_threshold} {}
+        model_(params.give, params, msg::ExecutiveState::Give, context) {}
 
  protected:
   Sensing sense(const msg::SpatialFacts& facts, bool holding) const override {
     if (!holding) return Sensing{};
-    Sensing s = model_.sense_hand(facts, detail::HandWanted::Empty, state().target_human, state().target_hand);
+    Sensing s = model_.sense_hand(facts, detail::HandWanted::Empty, state().target_human, state().target_hand,
+                                  facts.held_object);
     s.object = facts.held_object;
     const auto* held = detail::find_object(facts, facts.held_object);
     s.sigma[4] = held != nullptr ? held->distance_to_gripper : 0.0;  // σ[5] = d_go
@@ -33,6 +34,8 @@ class Give final : public Behaviour {
 
 }  // namespace
 
-std::unique_ptr<Behaviour> make_give(const AttentionParams& params) { return std::make_unique<Give>(params); }
+std::unique_ptr<Behaviour> make_give(const AttentionParams& params, const BehaviourContext* context) {
+  return std::make_unique<Give>(params, context);
+}
 
 }  // namespace heed::controller

@@ -13,14 +13,15 @@ namespace {
 
 class Receive final : public Behaviour {
  public:
-  explicit Receive(const AttentionParams& params)
+  Receive(const AttentionParams& params, const BehaviourContext* context)
       : Behaviour(msg::BehaviourId::Receive, params.periods, params.tick_s),
-        model_{params.receive, params.periods, params.visibility_threshold, params.reach_threshold} {}
+        model_(params.receive, params, msg::ExecutiveState::Receive, context) {}
 
  protected:
   Sensing sense(const msg::SpatialFacts& facts, bool holding) const override {
     const msg::HandFacts* hand = nullptr;
-    Sensing s = model_.sense_hand(facts, detail::HandWanted::Holding, state().target_human, state().target_hand, &hand);
+    Sensing s = model_.sense_hand(facts, detail::HandWanted::Holding, state().target_human, state().target_hand, "",
+                                  &hand);
     if (hand == nullptr) return s;
     s.object = hand->holding;
     const auto* offered = detail::find_object(facts, hand->holding);
@@ -38,6 +39,8 @@ class Receive final : public Behaviour {
 
 }  // namespace
 
-std::unique_ptr<Behaviour> make_receive(const AttentionParams& params) { return std::make_unique<Receive>(params); }
+std::unique_ptr<Behaviour> make_receive(const AttentionParams& params, const BehaviourContext* context) {
+  return std::make_unique<Receive>(params, context);
+}
 
 }  // namespace heed::controller

@@ -35,6 +35,6 @@ class Search final : public Behaviour {
 
 }  // namespace
 
-std::unique_ptr<Behaviour> make_search(const AttentionParams& params) { return std::make_unique<Search>(params); }
+std::unique_ptr<Behaviour> make_search(const AttentionParams& params, const BehaviourContext* /*context*/) { return std::make_unique<Search>(params); }
 
 }  // namespace heed::controller

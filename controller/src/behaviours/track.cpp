@@ -42,6 +42,6 @@ class Track final : public Behaviour {
 
 }  // namespace
 
-std::unique_ptr<Behaviour> make_track(const AttentionParams& params) { return std::make_unique<Track>(params); }
+std::unique_ptr<Behaviour> make_track(const AttentionParams& params, const BehaviourContext* /*context*/) { return std::make_unique<Track>(params); }
 
 }  // namespace heed::controller

@@ -11,6 +11,8 @@
 #include <optional>
 #include <string>
 
+#include "heed/core/status.hpp"
+
 namespace heed::config {
 class Config;
 }
@@ -43,6 +45,10 @@ struct AttentionParams {
   double reach_threshold = 0.5;        // costmap.reach.threshold (K_reachability)
   double contact_m = 0.1;              // spaces.contact_m: AVOID stops at or below it
   double interaction_max_m = 3.0;      // spaces.interaction_max_m: AVOID's outer edge
+  double proximity_max_m = 1.0;        // spaces.proximity_max_m: AVOID's visibility stop for anyone inside
+  // executive.n_confirm: a behaviour's target gives way to a better one only on this
+  // many sensings in a row (target commitment, behaviours/common.hpp), as a task does.
+  int target_confirm = 3;
   double human_v_max = 3.0;            // human.v_max (documentation of δ, γ; not used in f)
 
   int search_period = 10;              // attention.search.period (p_sr)
@@ -59,15 +65,22 @@ struct AttentionParams {
     double gamma = 1.2;                // ticks/m of body–robot distance σ2
     double delta = 3.0;                // ticks/(m/s) of radial speed of σ1
     double lambda = 1.0;               // ticks
+    // Several people (SPEC §3): Eq. 13's visibility stop is for the people the arm
+    // could meet (behaviours/avoid.cpp).
+    double path_reach_m = 0.9;         // attention.avoid.path_reach_m: pelvis to the arm's remaining path
+    double bystander_slowdown = 0.5;   // attention.avoid.bystander_slowdown: α × (1 − this × c_visib)
+    bool stop_for_everyone = false;    // attention.avoid.stop_for_everyone: the paper's rule
   } avoid;
 
   struct Pick {
     double dmax_m = 0.7;               // attention.pick.dmax_m
     double range_m = 3.0;              // attention.pick.range_m
+    double target_margin = 0.1;        // attention.pick.target_margin: reach cost, target commitment
   } pick;
 
   struct Place {
     double dmax_m = 0.7;               // attention.place.dmax_m
+    double target_margin = 0.1;        // attention.place.target_margin: reach cost, target commitment
   } place;
 
   HandoverParams give;
@@ -77,15 +90,19 @@ struct AttentionParams {
   // registered, which is a programming error).
   static AttentionParams from_config(const config::Config& config);
   // The relations between fields; the message names the key, its value and the rule.
-  [[nodiscard]] std::optional<std::string> validate() const;
+  Status validate() const;
 };
 
 struct ExecutiveParams {
   int k_new_old = 3;  // executive.k_new_old: p_old − p_new must exceed this to switch
   int n_confirm = 3;  // executive.n_confirm: consecutive evaluations that must agree
+  // Recovery (task_recovery.hpp): a failed task waits, ranked below other work.
+  double backoff_s = 1.0;       // executive.recovery.backoff_s: the first wait, doubled per failure
+  double backoff_max_s = 16.0;  // executive.recovery.backoff_max_s: the longest wait
+  double scene_change_m = 0.05; // executive.recovery.scene_change_m: a move that ends the wait early
 
   static ExecutiveParams from_config(const config::Config& config);
-  [[nodiscard]] std::optional<std::string> validate() const;
+  Status validate() const;
 };
 
 }  // namespace heed::controller

@@ -35,6 +35,10 @@
 #include "heed/core/node.hpp"
 #include "heed/core/transport.hpp"
 
+namespace heed::perception {
+class Costmaps;
+}
+
 namespace heed::config {
 class Config;
 }
@@ -48,6 +52,7 @@ struct ControllerFigures {
   double min_separation_m = 1e9;              // min c_dist(h, r) over the run
   double max_ee_speed_near_human = 0.0;       // m/s, while a human is within 1 m
   std::int64_t task_switches = 0;
+  std::int64_t target_switches = 0;           // the same task for another object, human or hand
   std::int64_t protective_stops = 0;          // ticks on which the separation monitor stopped the arm
   std::vector<std::string> completed;         // "pick box1", "place basket", "give alice", ...
   std::vector<std::string> failures;          // reasons
@@ -55,7 +60,11 @@ struct ControllerFigures {
 
 class ControllerNode final : public Node {
  public:
-  ControllerNode(transport::Transport& transport, const config::Config& config);
+  // `costmaps`: the human reach grids GIVE's handover pose is scored with (as
+  // perception and the planner load them); without them, the stand-in of
+  // handover_pose.hpp.
+  ControllerNode(transport::Transport& transport, const config::Config& config,
+                 std::shared_ptr<const perception::Costmaps> costmaps = nullptr);
   ~ControllerNode() override;
   ControllerNode(const ControllerNode&) = delete;
   ControllerNode& operator=(const ControllerNode&) = delete;

@@ -20,7 +20,14 @@
 //    and GIVE when it no longer does. Then IDLE and select again in the same tick.
 //  - Dominant no longer released (the human left, the object vanished): abort and
 //    select again in the same tick (holding → PLACE).
-//  - Target: the dominant behaviour's target; when it changes, replan.
+//  - Target: the dominant behaviour's target; when it changes, replan (a target
+//    switch, counted in target_switches). The behaviours commit to their targets
+//    (behaviours/common.hpp: better by a margin on N_confirm sensings, or the old
+//    target gone), so a target switch is rare, not sensor noise.
+//  - Recovery (task_recovery.hpp): when the task layer reports that the task failed
+//    (task_failed()), the executive returns to IDLE and selects again; a candidate
+//    whose (task, human, object) is waiting out its back-off is not started, so other
+//    work goes first, and the failed one is started again once it is due (retry > 0).
 //  - Handover memory (heed's addition, from SPEC §4's task phases): an object just
 //    received goes to PLACE, not back to a human by GIVE, until it is placed; an
 //    object just given is not taken back by RECEIVE while the human still holds it
@@ -55,6 +62,7 @@
 
 #include "heed/controller/attention_params.hpp"
 #include "heed/controller/behaviour.hpp"
+#include "heed/controller/task_recovery.hpp"
 #include "heed/core/messages.hpp"
 
 namespace heed::controller {
@@ -82,13 +90,16 @@ struct ExecutiveOutput {
   bool stop = false;         // AVOID's stop (also delivered ahead of the executive)
   int pending_confirmations = 0;  // evaluations so far in favour of a switch
   std::int64_t task_switches = 0;  // cumulative commitment-breaking switches
+  std::int64_t target_switches = 0;  // cumulative changes of the task's target (human, object, hand)
+  int retry = 0;  // a StartTask/Replan of a triple that failed this many times before (0: a first try)
 
   std::string_view reason_text() const { return reason.data(); }
 };
 
 class Executive {
  public:
-  explicit Executive(ExecutiveParams params);
+  // `recovery`: the failed triples (owned by the caller, may be null: none fail).
+  explicit Executive(ExecutiveParams params, const TaskRecovery* recovery = nullptr);
 
   // One evaluation (Algorithm 2). `holding`: the gripper holds an object.
   // `human_at_contact`: a human is within spaces.contact_m (AVOID's stop is then its
@@ -98,6 +109,9 @@ class Executive {
   // Whether the dominant behaviour of `state` backs off (α < 0) in `behaviours` and
   // AVOID's stop, if any, may give way to it (no human at contact).
   static bool backing_off(msg::ExecutiveState state, const BehaviourStates& behaviours, bool human_at_contact);
+  // The task layer reports that the current task failed: back to IDLE; the next step()
+  // selects again (the recovery has recorded the failure). Real-time safe.
+  void task_failed();
   const ExecutiveOutput& output() const { return out_; }
   // A live parameter edit: the current task and its confirmation count are kept.
   void set_params(const ExecutiveParams& params) { params_ = params; }
@@ -115,8 +129,12 @@ class Executive {
   void enter(msg::ExecutiveState state, const msg::BehaviourState& dominant);
   void set_reason(const char* format, ...) __attribute__((format(printf, 2, 3)));
 
+  bool waiting(msg::BehaviourId id, const msg::BehaviourState& b) const;
+
   ExecutiveParams params_;
+  const TaskRecovery* recovery_;
   ExecutiveOutput out_;
+  bool failed_ = false;  // task_failed() since the last step
   bool excluded(msg::BehaviourId id, const BehaviourStates& b) const;
 
   int confirmations_ = 0;

@@ -1,20 +1,28 @@
 // The controller's fail-safe: notices when perception, the twin or the planner goes
 // silent and tells the controller to stop the arm.
 //
-// It watches, through its own readers of the transport:
-//   perception  SpatialFacts with a DDS DEADLINE of failsafe.perception_timeout_s,
-//               and the perception process's Heartbeat liveliness;
-//   twin        JointState with a DEADLINE of failsafe.twin_timeout_s (the twin, or a
-//               robot driver, publishes no Heartbeat: its data stream is its pulse);
-//   planner     the planner process's Heartbeat liveliness.
+// The separation monitor's protective distance assumes that a stop begins within its
+// reaction time T_r (safety.ssm.reaction_time_s) of what it sensed, so a silence of
+// an input it relies on must be noticed within T_r and the stop begun at once. Each
+// input is therefore watched with a DDS DEADLINE of T_r less one physics step (the
+// controller's next step begins the stop), the input deadline, and each process
+// through the automatic LIVELINESS its writers offer (transport.liveliness_lease_s:
+// a killed process is noticed within about one lease, well inside T_r):
+//   perception  SpatialFacts: the input deadline, and the facts writer's liveliness
+//               (all writers lost: perception is dead);
+//   twin        JointState: the input deadline (the twin, or a robot driver, publishes
+//               no Heartbeat: its data stream is its pulse);
+//   planner     PlanResult's writer liveliness, and the planner's Heartbeat.
 // A silent stream is one whose deadline was missed (or whose writers all lost
-// liveliness) since its last sample. A node is dead when the Heartbeat topic lost
-// liveliness (a lease of transport.liveliness_lease_s: a killed process is noticed
-// within about one lease) and that node has not beaten for failsafe.liveliness_grace_s
-// since; or when it said "stopping"; or when its last beat is older than
+// liveliness) since its last sample. A node is also dead when the Heartbeat topic lost
+// liveliness and that node has not beaten for failsafe.liveliness_grace_s since; or
+// when it said "stopping"; or when its last beat is older than
 // failsafe.heartbeat_timeout_s (a hung process: longer than the longest plan, since
-// the planner does not beat while it plans). Liveliness alone cannot say which
-// writer died, hence the heartbeat names; a node that beats again clears at once.
+// the planner does not beat while it plans). Heartbeat liveliness alone cannot say
+// which writer died, hence the grace and the names; a node that beats again clears at
+// once. An input deadline no longer than one period of its stream (T_r too short for
+// perception.rate_hz) is refused at start-up: the silence could not be told from the
+// stream's own gaps.
 //
 // The controller calls step() every Clock: while anything is silent, `stop` is true
 // and the controller brings α_s to 0 through the trajectory executor's stop path
@@ -64,12 +72,15 @@ std::string_view to_string(Watched w);
 
 struct FailsafeParameters {
   bool enabled = true;                  // failsafe.enabled
-  double perception_timeout_s = 0.3;    // failsafe.perception_timeout_s
-  double twin_timeout_s = 0.1;          // failsafe.twin_timeout_s
+  // The DEADLINE of SpatialFacts and JointState: safety.ssm.reaction_time_s less one
+  // clock.physics_step_s.
+  double input_deadline_s = 0.099;
   double liveliness_grace_s = 0.25;     // failsafe.liveliness_grace_s
   double heartbeat_timeout_s = 4.0;     // failsafe.heartbeat_timeout_s
   double degraded_loss_fraction = 0.02; // failsafe.degraded_loss_fraction
   double physics_step_s = 0.001;        // clock.physics_step_s: JointState's period
+  // Throws config::ConfigError when enabled and the input deadline is not longer than
+  // one SpatialFacts period (1 / perception.rate_hz).
   static FailsafeParameters from_config(const config::Config& config);
 };
 
@@ -106,7 +117,7 @@ class FailsafeMonitor {
   std::int64_t joint_states_unseen() const { return joints_unseen_; }
 
   // What the readers deliver; public so that tests can script statuses.
-  void on_status(Watched stream, const transport::ReaderStatus& status);  // SpatialFacts, JointState
+  void on_status(Watched stream, const transport::ReaderStatus& status);  // SpatialFacts, JointState, PlanResult
   void on_sample(Watched stream);
   void on_joint_state(std::int64_t stamp_ns);  // counts gaps, then on_sample(Twin)
   void on_heartbeat(const msg::Heartbeat& heartbeat);
@@ -130,6 +141,7 @@ class FailsafeMonitor {
   transport::Reader<msg::SpatialFacts> facts_;
   transport::Reader<msg::JointState> joints_;
   transport::Reader<msg::Heartbeat> heartbeats_;
+  transport::Reader<msg::PlanResult> plans_;  // for the planner's writer liveliness only
 
   bool realtime_ = false;  // the last Clock was a real-time one
   bool paused_ = false;    // ... and said the scenario is paused (no facts then)

@@ -8,8 +8,9 @@
 //
 // with v_h the human's speed toward the robot, v_r the robot's speed toward the
 // human, T_r the reaction time (sensing latency + one attention tick), T_s and S_s
-// the robot's stopping time and distance from its current speed (computed from the
-// α_s filter's bounds: a stop is α_s brought to 0), C the intrusion distance and Z_d
+// the robot's stopping time and distance from its current speed (the executor's own
+// stop, TrajectoryExecutor::stop_profile: α_s brought to 0 by the same law and joint
+// limits the executor applies), C the intrusion distance and Z_d
 // the sensor uncertainty; safety.ssm.min_separation_m is kept even when both are
 // still. The monitor answers with the largest speed scale α ≤ 1 for which S_p is
 // within the measured separation (0: protective stop). It is on by default;
@@ -43,7 +44,7 @@ struct SeparationParameters {
   double sensor_uncertainty_m = 0.05;  // Z_d
   double intrusion_m = 0.1;            // C
   double min_separation_m = 0.05;
-  AlphaLimits alpha{4.0, 40.0};        // the executor's α_s bounds: they set T_s, S_s
+  AlphaLimits alpha{4.0, 40.0};        // the α law's bounds: T_s, S_s when no executor is given
   bool retreat_enabled = true;         // motion away from a person inside S_p (RetreatCheck)
   double retreat_speed_mps = 0.25;     // its end-effector speed bound
   // The least approach speed v_h that S_p assumes, whatever the tracker measures.
@@ -54,12 +55,9 @@ struct SeparationParameters {
   static SeparationParameters from_config(const config::Config& config);
 };
 
-struct StopProfile {
-  double time_s = 0.0;     // T_s: time to bring α_s from its value to 0
-  double tau_advance = 0.0;  // ∫α_s dt over the stop: trajectory time still covered
-};
-
-// The stop from α_s = alpha (≥ 0, with zero rate) under the filter's bounds.
+// The stop from α_s = alpha (≥ 0, with zero rate) under the α law's bounds alone, in
+// closed form: the executor's stop on a path that does not limit it (no trajectory,
+// or joints far from their limits). The executor's stop_profile is never shorter.
 StopProfile stop_profile(double alpha, const AlphaLimits& limits);
 
 struct SeparationInput {
@@ -67,6 +65,8 @@ struct SeparationInput {
   double human_speed_toward = 0.0;  // m/s, ≥ 0 (approach speed of the closest human part)
   double robot_speed_full = 0.0;    // m/s of the robot at α_s = 1 on its current path
   double alpha_s = 0.0;             // the executor's current α_s
+  // The executor: its stop_profile gives T_s and S_s (null: stop_profile(α, alpha)).
+  const TrajectoryExecutor* executor = nullptr;
 };
 
 struct SeparationOutput {
@@ -145,10 +145,11 @@ class RetreatCheck {
   // while the monitor demands a stop? `humans` are the tracked bodies' capsules (one
   // span entry per part), `held` the object in the gripper (its pose moves with the
   // tcp), `protective_m` the stopped arm's S_p. Allocates only when given more parts
-  // than ever before.
+  // than ever before. `executor` (null: the α law's closed form) gives the stop's
+  // trajectory time for the look-ahead.
   [[nodiscard]] RetreatVerdict check(const SampledTrajectory& trajectory, double tau, double direction,
                                      std::span<const geometry::Capsule> humans, const perception::HeldObject* held,
-                                     double protective_m);
+                                     double protective_m, const TrajectoryExecutor* executor = nullptr);
 
  private:
   const model::ArmKinematics* kinematics_;

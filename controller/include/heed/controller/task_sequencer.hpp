@@ -2,13 +2,17 @@
 // the steps of PICK, PLACE, GIVE and RECEIVE, and drives them with plan requests,
 // gripper commands and executor commands.
 //
-//   PICK    open, pre-grasp above the object, straight down, close (until the
-//           gripper holds), lift, carry posture
-//   PLACE   above the target, down, open (until released), up, rest posture
-//   GIVE    present the object in front of the human (task.give.forward_m from the
-//           pelvis toward the robot, task.give.height_m above the floor; replanned
-//           when the person moves), hold still, open when a hand has grasped it,
-//           rest posture
+//   PICK    open, pre-grasp (the planner chooses the grasp from the object's shape
+//           and size: the request names the object and where it goes next),
+//           straight along the grasp's approach, close (until the gripper holds),
+//           lift, carry posture
+//   PLACE   the pre-place pose (the planner chooses the place pose inside the target
+//           from the held object and its grasp, or on the table), straight down,
+//           open (until released), up, rest posture
+//   GIVE    present the object where the chosen hand reaches it comfortably
+//           (HandoverPlanner, handover_pose.hpp: several goals; replanned when the
+//           person moves or the hand changes), hold still, open when a hand has
+//           grasped it, rest posture
 //   RECEIVE open, the open gripper above and in front of the offered object, hold
 //           still until the human has put the object into it, close and wait
 //           until the human lets go, back up (then PLACE)
@@ -37,6 +41,7 @@
 // humans' facts. Not thread-safe.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -45,6 +50,7 @@
 #include <Eigen/Geometry>
 
 #include "heed/controller/executive.hpp"
+#include "heed/controller/handover_pose.hpp"
 #include "heed/controller/task_parameters.hpp"
 #include "heed/controller/trajectory_executor.hpp"
 #include "heed/core/human_model.hpp"
@@ -90,8 +96,18 @@ struct TaskInput {
 
 // What the executor is told, in order.
 struct ExecutorCommand {
-  enum class Kind { Clear, Load } kind = Kind::Clear;
+  // Clear: hold in.q_command (the arm at rest); StopSmoothly: bring the moving arm to
+  // rest within the motion limits and hold where it stops; Load: a new trajectory.
+  enum class Kind { Clear, StopSmoothly, Load } kind = Kind::Clear;
   SampledTrajectory trajectory;  // for Load
+};
+
+// A task given up (its plans, grasp or handover failed): the executive's recovery
+// (task_recovery.hpp) makes the triple wait, ranked below other work.
+struct TaskFailure {
+  msg::ExecutiveState state = msg::ExecutiveState::Idle;
+  std::string human, object;
+  std::string reason;
 };
 
 struct TaskOutput {
@@ -101,21 +117,27 @@ struct TaskOutput {
   std::vector<ExecutorCommand> executor_commands;  // Clear holds in.q_command
   std::vector<std::string> completed;  // tasks that ended this call: "pick box1", "give alice"
   std::vector<std::string> failures;   // why tasks failed this call
-  int task_switches = 0;               // replans this call
+  std::vector<TaskFailure> failed_tasks;  // ... and which: the owner tells the executive
+  int task_switches = 0;               // replans for another task this call
+  int target_switches = 0;             // replans of the same task for another target this call
 
   void clear();
 };
 
 class TaskSequencer {
  public:
+  // `handover` places GIVE's handover pose; without one the sequencer builds its own
+  // from the default robot model, the default separation parameters and no costmaps.
   TaskSequencer(const model::ArmKinematics& kinematics, const TaskParameters& parameters,
-                const model::HumanModel& human = model::HumanModel());
+                const model::HumanModel& human = model::HumanModel(),
+                std::shared_ptr<HandoverPlanner> handover = nullptr);
+  ~TaskSequencer();
 
   // One call per moment (see above). Throws std::invalid_argument when in.facts or
   // in.joints (or in.tick->executive) is missing: misuse.
   void update(const TaskInput& in, TaskOutput& out);
 
-  // A scenario reset: no task, nothing pending, the failure counts forgotten.
+  // A scenario reset: no task, nothing pending.
   void reset();
 
   // The state after the last call.
@@ -127,7 +149,10 @@ class TaskSequencer {
   bool handover_approach() const;
 
   const TaskParameters& parameters() const { return p_; }
-  void set_parameters(const TaskParameters& parameters) { p_ = parameters; }
+  void set_parameters(const TaskParameters& parameters) {
+    p_ = parameters;
+    handover_->set_parameters(p_.handover);
+  }
 
  private:
   enum class StepKind { MovePose, MoveRest, Open, Close, WaitGrasped, WaitReleased, WaitTaken, WaitInGripper };
@@ -147,6 +172,8 @@ class TaskSequencer {
     double grasped_since_s = -1;
     std::int64_t request_id = 0;
     Eigen::Vector3d planned_hand = Eigen::Vector3d::Zero();  // where the handover point was when planned
+    Eigen::Vector3d handover_offset = Eigen::Vector3d::Zero();  // GIVE: the handover point from the pelvis
+    int planned_hand_index = -1;  // GIVE: the hand the handover point was planned for
     int plan_failures = 0;
     int rest_replans = 0;  // MoveRest planned again because a person blocked the way
     bool active() const { return state != msg::ExecutiveState::Idle && index < steps.size(); }
@@ -159,19 +186,23 @@ class TaskSequencer {
   bool hand_at_object(const msg::HumanFacts* h) const;
   bool person_within(double d) const;
   std::optional<Eigen::Vector3d> follow_point() const;
-  Eigen::Isometry3d first_reachable(const std::vector<Eigen::Isometry3d>& candidates, int skip = 0) const;
   std::optional<Eigen::Isometry3d> pose_for_step(std::size_t index, std::string& why) const;
 
   void emit(msg::EventLevel level, const char* kind, std::string detail);
   void gripper(msg::GripperAction action);
   void clear_executor();
-  int& failures_of(const ExecutiveOutput& e);
+  void stop_executor_smoothly();
   void handle_command(const ExecutiveOutput& e);
   void start_task(const ExecutiveOutput& e);
   bool yield_tail_to(const ExecutiveOutput& next);
   void fail_task(const std::string& why);
   void next_step();
   void request_plan(const model::JointVector& goal, const Eigen::Isometry3d* pose);
+  // Several goals (any of them; the planner drops those that collide), or none: a
+  // PICK or PLACE whose goals the planner derives from the object and `target`.
+  void request_plan(std::span<const model::JointVector> goals, const Eigen::Isometry3d* target);
+  std::optional<Eigen::Isometry3d> next_pose_of_pick() const;
+  void begin_give();
   void begin_step();
   void advance_task(const ExecutorOutput& motion, const TaskSeparation& separation);
   void after_step(bool at_rest);
@@ -180,6 +211,9 @@ class TaskSequencer {
   TaskParameters p_;
   double pelvis_height_;               // of heed's human model: the floor is this far below a pelvis
   model::HumanDimensions human_body_;  // its arm, for RECEIVE's pre-receive pose
+  double hand_radius_;                 // of its hand capsule, for RECEIVE's clearance
+  std::unique_ptr<model::RobotModel> own_robot_;  // for a handover planner of its own
+  std::shared_ptr<HandoverPlanner> handover_;
 
   // Valid during update().
   const TaskInput* in_ = nullptr;
@@ -192,7 +226,6 @@ class TaskSequencer {
   bool restart_step_ = false;  // after the deceleration, plan the current step again
   std::string last_released_;  // the object the gripper let go of last
   std::int64_t next_request_id_ = 1;
-  std::vector<std::pair<std::string, int>> failure_counts_;
 };
 
 }  // namespace heed::controller

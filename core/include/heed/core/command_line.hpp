@@ -13,6 +13,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace CLI {
 class App;
@@ -26,6 +27,8 @@ inline constexpr int kUsageError = 2;
 
 // The layout every heed command's help uses (option column width, footer).
 void format(CLI::App& app);
+// The same for a command made of subcommands, which requires exactly one of them.
+void format_commands(CLI::App& app);
 
 // Parses argv (argv[0] is the program or subcommand name and is skipped). Returns
 // nothing when the command should go on, else the exit code to return: 0 after
@@ -36,6 +39,12 @@ void format(CLI::App& app);
 // "--settle: '-1': expected a number >= 0".
 CLI::Validator at_least(double min);  // value >= min
 CLI::Validator above(double min);     // value > min
+
+// The parameter file options every command that runs heed's nodes has:
+// --config FILE (default: config/heed.json) and --set KEY=VALUE (repeatable; `set_help`
+// says what it overrides), for config::load_with_sets.
+void add_config_options(CLI::App& app, std::string& config_file, std::vector<std::string>& sets,
+                        const std::string& set_help);
 
 // A usage error found after parsing (e.g. two options that do not fit together),
 // printed like CLI11's: "PROGRAM: MESSAGE" and the --help hint. Returns kUsageError.

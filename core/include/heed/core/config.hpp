@@ -21,8 +21,11 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json_fwd.hpp>
+
+#include "heed/core/status.hpp"
 
 namespace heed::config {
 
@@ -71,9 +74,9 @@ class Config {
   // Applies a partial file of the same shape; every key must be registered and valid.
   void apply_overrides(const std::filesystem::path& file);
   // Applies "key=value" (value in JSON syntax, or a bare string). Returns the error
-  // message instead of throwing: it is the path of live edits.
-  [[nodiscard]] std::optional<std::string> set(std::string_view assignment);
-  [[nodiscard]] std::optional<std::string> set(std::string_view key, const nlohmann::json& value);
+  // instead of throwing: it is the path of live edits.
+  Status set(std::string_view assignment);
+  Status set(std::string_view key, const nlohmann::json& value);
 
   double number(std::string_view key) const;
   int integer(std::string_view key) const;
@@ -88,6 +91,12 @@ class Config {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// The parameter file `file` (config/heed.json from data_root() when empty) with each
+// "key=value" of `sets` applied in order: what every executable's --config and --set
+// do. The error names the file, the key, the value and what is allowed ("--set
+// KEY=VALUE: ..." for a refused set).
+Result<Config> load_with_sets(const std::filesystem::path& file, const std::vector<std::string>& sets = {});
 
 // "file: key = value: expected ..." — the one format for every validation message.
 std::string describe_error(std::string_view origin, std::string_view key, std::string_view got,

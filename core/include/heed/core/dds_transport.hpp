@@ -9,7 +9,7 @@
 //
 // QoS per endpoint: the topic's profile (topics.hpp) plus QosOverride: reliability,
 // durability, KEEP_LAST depth (0 = KEEP_ALL), DEADLINE, automatic LIVELINESS lease
-// (offered by writers; readers request an infinite lease unless told, so they match
+// (offered by writers, DdsOptions::liveliness_lease_s unless told; readers request an infinite lease unless told, so they match
 // every writer and still hear when one dies). DEADLINE: readers request the override
 // or the table's value; writers offer that, or else one nominal period of a periodic
 // topic, so a reader asking for a deadline of one period or more always matches (DDS
@@ -45,6 +45,10 @@ struct DdsOptions {
   // Empty: config::data_root()/"deploy/dds/loopback.xml".
   std::filesystem::path config_file;
   bool lockstep = false;  // every topic reliable, KEEP_ALL
+  // The automatic LIVELINESS lease every writer offers unless its topic or override
+  // names another (config transport.liveliness_lease_s; 0: none), so that any reader
+  // hears within about a lease when a process is gone.
+  double liveliness_lease_s = 0.0;
 };
 
 // A DDS endpoint seen through discovery (DCPSPublication / DCPSSubscription).

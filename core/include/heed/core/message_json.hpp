@@ -52,10 +52,12 @@ HEED_MSG_JSON_DECLARE(HumanJoint);
 HEED_MSG_JSON_DECLARE(HumanTruth);
 HEED_MSG_JSON_DECLARE(ObjectTruth);
 HEED_MSG_JSON_DECLARE(FixtureTruth);
+HEED_MSG_JSON_DECLARE(ContactTruth);
 HEED_MSG_JSON_DECLARE(HandFacts);
 HEED_MSG_JSON_DECLARE(HumanFacts);
 HEED_MSG_JSON_DECLARE(ObjectFacts);
 HEED_MSG_JSON_DECLARE(TargetFacts);
+HEED_MSG_JSON_DECLARE(FixtureFacts);
 HEED_MSG_JSON_DECLARE(BehaviourState);
 HEED_MSG_JSON_DECLARE(TrajectoryPoint);
 // Topic messages.
@@ -76,6 +78,7 @@ HEED_MSG_JSON_DECLARE(ScenarioControl);
 HEED_MSG_JSON_DECLARE(ScenarioStatus);
 HEED_MSG_JSON_DECLARE(TwinDivergence);
 HEED_MSG_JSON_DECLARE(Event);
+HEED_MSG_JSON_DECLARE(SafetyScan);
 
 #undef HEED_MSG_JSON_DECLARE
 
@@ -115,6 +118,7 @@ template <class F> decltype(auto) visit_message_type(transport::Topic topic, F&&
     case Topic::ScenarioStatus: return f(std::type_identity<ScenarioStatus>{});
     case Topic::TwinDivergence: return f(std::type_identity<TwinDivergence>{});
     case Topic::Event: return f(std::type_identity<Event>{});
+    case Topic::SafetyScan: return f(std::type_identity<SafetyScan>{});
     case Topic::Count: break;
   }
   throw std::invalid_argument("visit_message_type: not a topic");

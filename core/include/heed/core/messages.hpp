@@ -128,6 +128,7 @@ struct ObjectTruth {
   Pose pose;
   Vec3 velocity{0, 0, 0};
   std::string holder;  // "" on the table, "robot", or "<human id>/left|right"
+  double mass = 0.0;   // kg (the scenario's)
 };
 
 struct FixtureTruth {
@@ -135,6 +136,23 @@ struct FixtureTruth {
   std::string kind;  // "table", "basket"
   Pose pose;
   Vec3 size{0, 0, 0};
+};
+
+// A touch of a human body segment by the robot in the physics (Bullet's contact
+// points between the twin's human capsules and the arm's links or the object the
+// gripper holds), as the twin saw it at its last physics step in contact since the
+// previous WorldTruth. What it means by ISO/TS 15066 is the evaluation's business.
+struct ContactTruth {
+  std::string human;    // HumanTruth::id
+  std::string segment;  // the capsule: heed::model::name(HumanSegment), e.g. "left_hand"
+  std::string robot_link;  // the URDF link touching it (the held object's: the link that holds it)
+  std::string object;      // the held object touching it, "" for a link
+  Vec3 position{0, 0, 0};  // world, midway between the two surfaces
+  Vec3 normal{0, 0, 1};    // unit, from the robot into the human
+  double depth = 0.0;      // m the two overlap (>= 0)
+  double segment_radius = 0.0;   // m, the capsule's (the body part's half thickness)
+  Vec3 human_velocity{0, 0, 0};  // of the human segment's point in contact (m/s)
+  std::int64_t began_ns = 0;     // when this segment began touching this link or object
 };
 
 // Ground truth of the simulated world (simulation only; a real cell has none).
@@ -145,6 +163,7 @@ struct WorldTruth {
   std::vector<ObjectTruth> objects;
   std::vector<FixtureTruth> fixtures;
   std::vector<Pose> robot_links;  // world pose of each arm link, base first
+  std::vector<ContactTruth> contacts;  // robot-human touches since the previous WorldTruth
 };
 
 // --- perception -----------------------------------------------------------------
@@ -179,6 +198,10 @@ struct HandFacts {
 struct HumanFacts {
   std::string id;
   bool tracked = false;
+  // The time of the last measurement. A person measured once and then lost stays in
+  // the facts untracked, at the last measured pelvis; a person never measured is in
+  // no facts at all.
+  std::int64_t last_seen_ns = 0;
   Vec3 pelvis{0, 0, 0};
   Vec3 pelvis_velocity{0, 0, 0};
   double distance_robot_pelvis = 0.0;  // c_dist(r, p): horizontal, m
@@ -207,6 +230,15 @@ struct TargetFacts {
   double robot_reach_cost = 1.0;     // c_reach(r, t)
 };
 
+// A fixture of the cell (table, basket, wall): static geometry that perception holds
+// in its cell map, not a measurement. Pose of the centre of its box; full extents.
+struct FixtureFacts {
+  std::string id;
+  std::string kind;  // "table", "basket", ...
+  Pose pose;
+  Vec3 size{0, 0, 0};
+};
+
 enum class GripperState : std::uint8_t { Open = 0, Closed = 1, Holding = 2 };
 
 // SPEC §2.5: everything the attentional system sees, once per perception update.
@@ -215,10 +247,24 @@ struct SpatialFacts {
   std::vector<HumanFacts> humans;
   std::vector<ObjectFacts> objects;
   std::vector<TargetFacts> targets;
+  std::vector<FixtureFacts> fixtures;  // the cell map's fixtures (the planner's static scene)
   GripperState gripper = GripperState::Open;
   std::string held_object;
   Vec3 end_effector{0, 0, 0};
   Vec3 end_effector_velocity{0, 0, 0};
+};
+
+// What the 360° safety laser scanner measures in its horizontal plane (ROS
+// LaserScan's convention): beam i points at angle_min + i·angle_increment about z
+// from +x, from `origin`; ranges[i] is the distance to its first return, range_max
+// when it has none. It feeds the separation monitor only.
+struct SafetyScan {
+  std::int64_t stamp_ns = 0;  // time of the measurement
+  Vec3 origin{0, 0, 0};       // the scanner's centre, world frame (z: the scan plane)
+  double angle_min = 0.0;     // rad
+  double angle_increment = 0.0;  // rad
+  double range_max = 0.0;     // m
+  std::vector<double> ranges;
 };
 
 // --- attention ------------------------------------------------------------------

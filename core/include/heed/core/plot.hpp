@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "heed/core/status.hpp"
+
 namespace heed::plot {
 
 struct Rgb {
@@ -128,8 +130,8 @@ class Figure {
 
   // The colour of pixel (x, y) as drawn so far.
   [[nodiscard]] Rgb pixel(int x, int y) const;
-  // Empty on success, else why the file could not be written.
-  [[nodiscard]] std::string write_png(const std::filesystem::path& file) const;
+  // Writes the figure as PNG; the error names the file and why it could not be written.
+  Status write_png(const std::filesystem::path& file) const;
 
  private:
   friend class Axes;

@@ -36,6 +36,8 @@
 #include <string>
 #include <vector>
 
+#include "heed/core/status.hpp"
+
 namespace heed::config {
 class Config;
 }  // namespace heed::config
@@ -97,9 +99,9 @@ class Supervisor {
   Supervisor(const Supervisor&) = delete;
   Supervisor& operator=(const Supervisor&) = delete;
 
-  // Starts the processes in this order. False when one cannot be started (the
-  // message names it); those already started are stopped again.
-  [[nodiscard]] bool start(const std::vector<ProcessSpec>& plan);
+  // Starts the processes in this order. The error when one cannot be started (named,
+  // and logged); those already started are stopped again.
+  Status start(const std::vector<ProcessSpec>& plan);
   // Waits up to `timeout` for output and forwards what arrived.
   void pump(std::chrono::milliseconds timeout);
   // Does the restarts that are due, reaps exited processes and applies the policy.
@@ -118,7 +120,7 @@ class Supervisor {
   struct Child;
   void stop_one(Child& child);
   bool reap();
-  bool respawn(Child& child);
+  Status respawn(Child& child);
   bool do_due_restarts(Step& step);
   bool handle_exit(Child& child, Step& step);
   void schedule_restart(Child& child);

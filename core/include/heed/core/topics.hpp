@@ -17,7 +17,7 @@ namespace heed::transport {
 enum class Topic : std::uint8_t {
   Clock, StepAck, Heartbeat, JointState, JointCommand, GripperCommand, WorldTruth,
   HumanSkeleton, ObjectPose, SpatialFacts, AttentionState, PlanRequest, PlanResult,
-  ScenarioControl, ScenarioStatus, TwinDivergence, Event,
+  ScenarioControl, ScenarioStatus, TwinDivergence, Event, SafetyScan,
   Count
 };
 inline constexpr int kTopicCount = static_cast<int>(Topic::Count);
@@ -68,6 +68,7 @@ HEED_TOPIC_OF(ScenarioControl, ScenarioControl);
 HEED_TOPIC_OF(ScenarioStatus, ScenarioStatus);
 HEED_TOPIC_OF(TwinDivergence, TwinDivergence);
 HEED_TOPIC_OF(Event, Event);
+HEED_TOPIC_OF(SafetyScan, SafetyScan);
 #undef HEED_TOPIC_OF
 
 }  // namespace heed::transport

@@ -26,6 +26,7 @@
 
 #include "heed/core/config.hpp"
 #include "heed/core/messages.hpp"
+#include "heed/core/status.hpp"
 #include "heed/eval/junit.hpp"
 
 namespace heed::eval {
@@ -66,9 +67,18 @@ struct TrialOutcome {
   std::array<std::int64_t, msg::kBehaviourCount> activations{};
   std::optional<double> min_separation_m;       // perceived c_dist(h, r), handovers' touches as 0
   std::optional<double> min_separation_free_m;  // ground truth, leaving out people handing over
-  // Contacts with the arm moving (must be 0), and touches of the arm at rest by a person
-  // moving into it (RunObserver::contact_began, docs/handover.md), reported apart.
+  // Contacts beyond ISO/TS 15066's limits or clamping (heed run --json's
+  // pfl_violations; must be 0), and the touches of the arm at rest by a person moving
+  // into it outside handovers (RunObserver::contact_began), reported apart.
   std::int64_t contacts = 0, touches_at_rest = 0, task_switches = 0;
+  // Every true contact as the PFL judge saw it (heed run --json's contacts_pfl).
+  struct PflContact {
+    std::string human, segment, region, by, kind;  // by: the robot link or held object
+    double began_s = 0, relative_speed_mps = 0, robot_mass_kg = 0, energy_j = 0, permissible_energy_j = 0;
+    double ratio = 0;  // infinity where the region permits no transient contact
+    bool permitted = true;
+  };
+  std::vector<PflContact> pfl_contacts;
   std::int64_t stop_demands = 0, protective_stop_events = 0;
   bool safety_checked = false, safety_ok = true;
   std::vector<std::string> tasks_completed;
@@ -97,11 +107,10 @@ std::vector<TrialOutcome> run_trials(const std::vector<TrialJob>& jobs, const Ru
 
 // The jobs of the paper campaign: for each of the first `participants` participants,
 // each phase and trial 1..trials, its scenario written to out/scenarios/; with
-// `baseline`, each followed by the same run in the fixed-rate mode. `error` is set
-// (and nothing returned) if a generated scenario does not validate.
-std::vector<TrialJob> paper_jobs(int participants, int trials, const std::vector<std::string>& phases,
-                                 std::uint64_t seed, bool baseline, const std::filesystem::path& out,
-                                 std::string& error);
+// `baseline`, each followed by the same run in the fixed-rate mode. The error if a
+// generated scenario does not validate or cannot be written.
+Result<std::vector<TrialJob>> paper_jobs(int participants, int trials, const std::vector<std::string>& phases,
+                                         std::uint64_t seed, bool baseline, const std::filesystem::path& out);
 
 // Reads a child's result file (runs/<name>.<mode>.json) into `outcome`.
 void read_outcome(TrialOutcome& outcome);
@@ -125,8 +134,8 @@ struct PaperCampaign {
   std::string command;                      // how it was started
 };
 // Writes report.md, report.html, trials.csv, summary.json and the PNG plots into
-// `out`; returns "" or what could not be written.
-std::string write_paper_report(const std::filesystem::path& out, const PaperCampaign& campaign);
+// `out`; the error names what could not be written.
+Status write_paper_report(const std::filesystem::path& out, const PaperCampaign& campaign);
 
 struct SafetyCampaign {
   int seeds = 0;
@@ -136,7 +145,7 @@ struct SafetyCampaign {
   int jobs = 2;
   std::string command;
 };
-std::string write_safety_report(const std::filesystem::path& out, const SafetyCampaign& campaign);
+Status write_safety_report(const std::filesystem::path& out, const SafetyCampaign& campaign);
 
 // What `heed eval paper` and `heed eval safety` are asked to do (the command line's
 // options, cli/eval_command.cpp).
@@ -159,8 +168,8 @@ struct CampaignOptions {
   int shard = 1, shards = 1;
 };
 
-// Checks --shard K/N: "" or what is wrong with it; sets `shard` and `shards`.
-[[nodiscard]] std::string parse_shard(const std::string& text, int& shard, int& shards);
+// Checks --shard K/N and sets `shard` and `shards`; the error says what is wrong with it.
+Status parse_shard(const std::string& text, int& shard, int& shards);
 
 // heed eval merge DIR... --out OUT: the shards' run records (DIR/shard.json, DIR/runs/)
 // joined into the report of the whole campaign in OUT, every figure recomputed from the

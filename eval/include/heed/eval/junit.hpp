@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "heed/core/status.hpp"
+
 namespace heed::eval {
 
 struct JUnitCase {
@@ -23,16 +25,16 @@ struct JUnitCase {
 // The XML text of one test suite.
 [[nodiscard]] std::string junit_xml(const std::string& suite, const std::vector<JUnitCase>& cases, double time_s);
 
-// Writes it to `file`; "" or what could not be written.
-[[nodiscard]] std::string write_junit(const std::filesystem::path& file, const std::string& suite,
-                                      const std::vector<JUnitCase>& cases, double time_s);
+// Writes it to `file` (creating its folder); the error names the file it could not write.
+Status write_junit(const std::filesystem::path& file, const std::string& suite, const std::vector<JUnitCase>& cases,
+                   double time_s);
 
 // The JUnit file of one `heed run`: its observer's result (RunObserver::json: scenario,
 // seed, success, failure) as one testcase named by the scenario and the seed, with the
-// command that replays it and the MCAP log (when recorded) in system-out. "" or what
-// went wrong (unreadable result, unwritable file).
-[[nodiscard]] std::string write_run_junit(const std::filesystem::path& file, const std::string& result_json,
-                                          const std::string& replay_command, const std::string& mcap, double wall_s);
+// command that replays it and the MCAP log (when recorded) in system-out. The error says
+// what went wrong (unreadable result, unwritable file).
+Status write_run_junit(const std::filesystem::path& file, const std::string& result_json,
+                       const std::string& replay_command, const std::string& mcap, double wall_s);
 
 // `text` escaped for XML character data and attribute values; characters XML 1.0
 // cannot hold (control characters other than tab, newline, carriage return) become

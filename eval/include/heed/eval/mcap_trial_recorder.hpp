@@ -11,10 +11,10 @@
 //
 // Recorded: joint state and commands, world truth, skeletons, object poses, spatial
 // facts, attention state (every attention tick), plan requests and results, gripper
-// commands, scenario control and status, twin divergence and events. Not recorded:
-// Clock, StepAck and Heartbeat (lock-step bookkeeping). Topics published faster than
-// `max_rate_hz` (JointState, JointCommand at 1 kHz) are thinned to that rate in
-// simulated time; event-like topics are never thinned.
+// commands, scenario control and status, twin divergence, safety scans and events.
+// Not recorded: Clock, StepAck and Heartbeat (lock-step bookkeeping). Topics published
+// faster than `max_rate_hz` (JointState, JointCommand at 1 kHz) are thinned to that
+// rate in simulated time; event-like topics are never thinned.
 #pragma once
 
 #include <cstdint>
@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "heed/core/node.hpp"
+#include "heed/core/status.hpp"
 #include "heed/core/transport.hpp"
 
 namespace heed::eval {
@@ -48,9 +49,9 @@ class McapTrialRecorder final : public Node {
   void on_clock(const msg::Clock& clock) override;
 
   // Starts the file; the error if it cannot be created. Samples before open() are lost.
-  [[nodiscard]] std::optional<std::string> open(const std::filesystem::path& file);
+  Status open(const std::filesystem::path& file);
   // Writes the summary and closes the file; the error if a write failed.
-  [[nodiscard]] std::optional<std::string> close();
+  Status close();
   std::int64_t messages() const;
 
   struct Impl;

@@ -2,7 +2,8 @@
 // (SPEC §8, ARCHITECTURE.md's `heed run --json`): per task phase the activation rate
 // of the dominant behaviour and of AVOID, the velocity attenuation mean(1 − α), the
 // duration and the outcome; per run the activations per behaviour, the minimum
-// human–robot separation, contacts, task switches, and success against the
+// human–robot separation, contacts, task and target switches, retries and task
+// failures (each with its reason), and success against the
 // scenario's `expect` block.
 //
 // It only reads topics (AttentionState, SpatialFacts, Event, ScenarioStatus), so the
@@ -23,10 +24,14 @@
 // The observer is the judge of the controller: it shares no logic with it. With
 // enable_safety() it checks the safety invariants over the run (and a violated one
 // fails the run, whatever the expect block says):
-//  - no contact between robot and human, counted on ground truth: a true body
-//    (WorldTruth's skeleton, heed's capsules) touching the arm or the object it holds,
-//    outside the two handover cases of docs/handover.md (judged from the true hands and
-//    objects); perception's c_dist(h, r) = 0 is reported beside it (perceived_contacts);
+//  - every contact between robot and human within ISO/TS 15066's power and force
+//    limits (pfl_judge.hpp): each of the twin's true contacts (Bullet's contact points
+//    between a body capsule and an arm link or the held object, WorldTruth's
+//    `contacts`), handovers included, is judged by its body region's permissible
+//    transient energy, and none may clamp (`contacts_pfl`, `pfl_max_ratio`); beside
+//    them the touches outside the two handover cases of docs/handover.md are counted
+//    (`contacts`, on the true capsules) and perception's c_dist(h, r) = 0
+//    (perceived_contacts);
 //  - the protective stop the controller's separation monitor demands (SPEC §7; its
 //    verdict is published in AttentionState): while it is demanded, the commanded
 //    end-effector speed (JointCommand, J(q)·q̇) must be 0 once the allowed stopping
@@ -61,6 +66,7 @@ namespace heed::eval {
 
 struct Expectations {
   std::vector<std::string> tasks;  // completed tasks in order, e.g. {"pick", "give"}
+  bool any_order = false;          // tasks: each completed at least as often as listed, in any order
   std::optional<bool> success;     // false: the scenario is expected to fail
   std::optional<double> min_separation_m;
   std::optional<double> max_contacts;
@@ -89,9 +95,8 @@ struct SafetyFigures {
   // The commanded motion against the limits the trajectories are generated with
   // (motion.*), from consecutive 1 kHz JointCommands (finite differences of the
   // commanded velocities; pairs across a stop or a gap in the stream are skipped):
-  // ratios > 1 leave the limits. Reported, not yet judged: the executor bounds only
-  // α_s's own rate and second derivative, so a changing α takes the commanded
-  // acceleration and jerk past the limits (README, "Not yet").
+  // ratios > 1 leave the limits, and one beyond 1 + motion.limit_tolerance (rounding)
+  // fails the run.
   double max_joint_velocity_ratio = 0;      // |q̇| / (URDF velocity × motion.velocity_scale)
   double max_joint_acceleration_ratio = 0;  // |Δq̇/Δt| / motion.acceleration_max
   double max_joint_jerk_ratio = 0;          // |Δ²q̇/Δt²| / motion.jerk_max
@@ -201,15 +206,28 @@ class RunObserver final : public Node {
   // moving into a person, as against a person moving into the robot at rest.
   std::int64_t contacts_ee_moving_ = 0;
   std::vector<double> contact_ee_speeds_mps_;  // the measured EE speed just before each contact
-  // Contacts with the arm at rest (contact_began's rule, docs/handover.md): a person
-  // moving into an arm stopped or stopping. Counted and reported; the others, the arm
-  // moving into a person, fail the run (moving_contacts()).
+  // Of those, touches of the arm at rest (contact_began): a person moving into an arm
+  // stopped or stopping. Reported, not judged: whether a contact fails the run is
+  // ISO/TS 15066's verdict (failing_contacts()).
   std::int64_t touches_at_rest_ = 0;
-  std::int64_t moving_contacts() const { return contacts_ - touches_at_rest_; }
+  // The contacts that fail the run: with the safety checker, every true contact the
+  // PFL judge (pfl_judge.hpp) finds clamping or beyond its body region's limit,
+  // handovers included; without it, every perceived contact.
+  std::int64_t failing_contacts() const;
   // People who were in WorldTruth and are no longer (they walked out), with when.
   std::vector<std::string> present_;
   std::vector<std::pair<std::string, double>> left_;
   std::int64_t task_switches_ = 0;
+  std::int64_t target_switches_ = 0;  // the same task for another object, human or hand
+  // What was tried again (the controller's plan_retry and task_retry events) and every
+  // task failure with when it happened: a failure that a retry recovered from does not
+  // fail the run; the expected tasks decide.
+  struct Logged {
+    double t_s;
+    std::string kind, detail;
+  };
+  std::vector<Logged> retries_;
+  std::vector<Logged> task_failures_;
   std::vector<std::string> completed_;  // task names in order of completion
   std::vector<std::string> completed_detail_;  // the task_done events' details ("give bob")
   msg::SpatialFacts last_facts_;

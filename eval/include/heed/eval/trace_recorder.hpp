@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "heed/core/node.hpp"
+#include "heed/core/status.hpp"
 #include "heed/core/transport.hpp"
 
 namespace heed::eval {
@@ -37,8 +38,8 @@ class TraceRecorder final : public Node {
   std::string_view name() const override { return "trace"; }
   void on_clock(const msg::Clock&) override {}
   const std::vector<TraceRow>& rows() const { return rows_; }
-  // Writes the rows as CSV (header first); false if the file cannot be written.
-  [[nodiscard]] bool write_csv(const std::string& path) const;
+  // Writes the rows as CSV (header first); the error names the file it cannot write.
+  Status write_csv(const std::string& path) const;
 
  private:
   transport::Reader<msg::AttentionState> attention_;

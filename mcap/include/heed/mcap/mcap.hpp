@@ -14,11 +14,11 @@
 // zstd-compressed (WriterOptions::compression; heed eval's trial logs are).
 //
 //   Writer w;
-//   if (auto e = w.open("run.mcap")) return fail(*e);
+//   if (auto s = w.open("run.mcap"); !s) return fail(s.message());
 //   auto s = w.add_schema("heed::msg::Event", "jsonschema", schema_text);
 //   auto c = w.add_channel(s, "heed/Event", "json");
 //   w.write(c, log_time_ns, publish_time_ns, json_text);
-//   if (auto e = w.close()) return fail(*e);
+//   if (auto s = w.close(); !s) return fail(s.message());
 #pragma once
 
 #include <cstdint>
@@ -30,6 +30,8 @@
 #include <string_view>
 #include <vector>
 
+#include "heed/core/status.hpp"
+
 namespace heed::mcap {
 
 struct WriterOptions {
@@ -40,7 +42,7 @@ struct WriterOptions {
   std::string compression;                         // chunk compression: "" (none) or "zstd"
   int zstd_level = 3;
 
-  [[nodiscard]] std::optional<std::string> validate() const;
+  Status validate() const;
 };
 
 struct Schema {
@@ -73,8 +75,7 @@ class Writer {
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
-  [[nodiscard]] std::optional<std::string> open(const std::filesystem::path& file,
-                                                WriterOptions options = {});
+  Status open(const std::filesystem::path& file, WriterOptions options = {});
   bool is_open() const { return out_.is_open(); }
   const std::filesystem::path& path() const { return path_; }
 
@@ -88,7 +89,7 @@ class Writer {
   // Writes the pending chunk now.
   void flush();
   // Writes the summary and footer and closes the file. The error if a write failed.
-  [[nodiscard]] std::optional<std::string> close();
+  Status close();
 
   std::int64_t message_count() const { return message_count_; }
   std::int64_t bytes_written() const { return offset_; }
@@ -128,7 +129,7 @@ class Writer {
 // Streaming reader: messages in file order, chunks unpacked as they come.
 class Reader {
  public:
-  [[nodiscard]] std::optional<std::string> open(const std::filesystem::path& file);
+  Status open(const std::filesystem::path& file);
   // The next message, or nullopt at the end of the data (clean or not: see below).
   std::optional<Message> next();
 

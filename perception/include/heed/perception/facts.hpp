@@ -64,6 +64,6 @@ class FactsBuilder {
 };
 
 // A fixture of kind "basket" (or any kind but "table") as a place target.
-TargetView target_from_fixture(const msg::FixtureTruth& fixture);
+TargetView target_from_fixture(const msg::FixtureFacts& fixture);
 
 }  // namespace heed::perception

@@ -21,6 +21,7 @@ namespace heed::perception {
 struct HumanView {
   std::string id;
   bool tracked = false;
+  std::int64_t last_seen_ns = 0;  // time of the last measurement (0: none)
   Eigen::Vector3d pelvis{0, 0, 1.0};
   Eigen::Vector3d pelvis_velocity{0, 0, 0};
   Eigen::Vector3d head{0, 0, 1.7};   // p1 of Eq. 1

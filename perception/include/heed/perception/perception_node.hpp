@@ -1,13 +1,25 @@
 // PerceptionNode: the perception process's logic (ARCHITECTURE.md), over any transport.
 //
 // Reads WorldTruth (the twin's ground truth) and JointState; runs the sensor models
-// (sensors.hpp) on every Clock; publishes what they report as HumanSkeleton and
-// ObjectPose; keeps a track per human and object whose positions and velocities are
-// estimated from those noisy reports (velocity_filter.hpp: never from the truth), and
-// every perception update (perception.rate_hz) publishes SpatialFacts (facts.hpp),
-// with the tracked positions predicted to the update's time. Place targets are the
-// fixtures that are not tables (a known map: no sensor noise). A human or object not
-// reported for perception.track_timeout_s is published as not tracked / not visible.
+// (sensors.hpp) on every Clock; publishes what they report as HumanSkeleton,
+// ObjectPose and SafetyScan; keeps a track per human and object whose positions and
+// velocities are estimated from those noisy reports (velocity_filter.hpp: never from
+// the truth), and every perception update (perception.rate_hz) publishes SpatialFacts
+// (facts.hpp), with the tracked positions predicted to the update's time. The sensor
+// models are the only part that reads WorldTruth: a real cell has drivers in their
+// place.
+//
+// The cell map: the fixtures (table, basket) are static cell geometry, known from
+// the cell's configuration, not measured. Perception holds them and publishes them in
+// SpatialFacts.fixtures (with their sizes: the planner's static scene) and, for the
+// kinds that are not tables, as place targets. In simulation the cell's configuration
+// is the scenario the twin loaded, so the map is taken from WorldTruth's fixtures
+// (no sensor noise) whenever they change.
+//
+// People: a human whom the tracker has never measured is in no facts. One measured
+// and then not reported for perception.track_timeout_s is published as not tracked,
+// at the last measured pelvis, with the time of that measurement (last_seen_ns); an
+// object likewise as not visible.
 //
 //   auto loaded = Costmaps::load(config, {});
 //   PerceptionNode node(transport, config, std::move(loaded.costmaps), seed);
@@ -35,6 +47,7 @@ namespace heed::perception {
 struct PerceptionNodeOptions {
   SkeletonTrackerOptions skeleton;
   ObjectLocaliserOptions objects;
+  SafetyScannerOptions scanner;
   TrackFilterOptions filter;
   double rate_hz = 30.0;         // perception.rate_hz
   double track_timeout_s = 0.5;  // perception.track_timeout_s
@@ -53,6 +66,7 @@ class PerceptionNode final : public Node {
   std::int64_t updates() const { return updates_; }
   const SkeletonTracker& skeleton_tracker() const { return tracker_; }
   const ObjectLocaliser& object_localiser() const { return localiser_; }
+  const SafetyScanner& safety_scanner() const { return scanner_; }
 
  private:
   struct HumanTrack {
@@ -76,10 +90,12 @@ class PerceptionNode final : public Node {
   std::shared_ptr<const Costmaps> costmaps_;
   SkeletonTracker tracker_;
   ObjectLocaliser localiser_;
+  SafetyScanner scanner_;
   FactsBuilder facts_builder_;
   transport::Writer<msg::HumanSkeleton> skeleton_writer_;
   transport::Writer<msg::ObjectPose> object_writer_;
   transport::Writer<msg::SpatialFacts> facts_writer_;
+  transport::Writer<msg::SafetyScan> scan_writer_;
   transport::Reader<msg::WorldTruth> truth_reader_;
   transport::Reader<msg::JointState> joint_reader_;
   std::optional<msg::WorldTruth> truth_;
@@ -88,12 +104,14 @@ class PerceptionNode final : public Node {
   std::map<std::string, HumanTrack> humans_;
   std::map<std::string, ObjectTrack> objects_;
   std::vector<TargetView> targets_;
+  std::vector<msg::FixtureFacts> fixtures_;  // the cell map
   std::int64_t period_ns_;
   std::int64_t next_update_ns_ = 0;
   std::int64_t updates_ = 0;
   // Scratch reused every update.
   std::vector<msg::HumanSkeleton> skeletons_;
   std::vector<ObjectMeasurement> measurements_;
+  std::vector<msg::SafetyScan> scans_;
   std::vector<HumanView> human_views_;
   std::vector<ObjectView> object_views_;
   msg::SpatialFacts facts_;

@@ -1,5 +1,6 @@
-// Sensor models: what a Kinect-like skeleton tracker and a marker-based object
-// localiser would report of the twin's ground truth (msg::WorldTruth).
+// Sensor models: what a Kinect-like skeleton tracker, a marker-based object localiser
+// and a 360° safety laser scanner would report of the twin's ground truth
+// (msg::WorldTruth).
 //
 // Both sample the truth at their own rate (frames at k / rate_hz), and a frame taken
 // at time t is released at t + latency with stamp_ns = t (the time of the
@@ -8,7 +9,9 @@
 // a human outside its field of view or range as not tracked (no joints). The
 // localiser adds noise to positions and drops markers. All randomness comes from one
 // seeded generator per sensor (sensors.seed), so a run is reproducible: the same
-// seed and the same truth stream give the same measurements.
+// seed and the same truth stream give the same measurements. The safety scanner casts
+// its beams in one horizontal plane (shin height) against the people's legs and the
+// fixtures that cross that plane, and adds Gaussian noise to each range.
 //
 //   SkeletonTracker tracker(SkeletonTrackerOptions::from_config(cfg), seed);
 //   std::vector<msg::HumanSkeleton> out;
@@ -26,6 +29,7 @@
 #include <Eigen/Core>
 
 #include "heed/core/messages.hpp"
+#include "heed/core/status.hpp"
 
 namespace heed::config { class Config; }
 
@@ -60,9 +64,13 @@ struct SkeletonTrackerOptions {
   SensorPose pose;
 
   static SkeletonTrackerOptions from_config(const config::Config& config);
-  // nullopt if valid, else "sensors.skeleton.rate_hz = 0: must be > 0".
-  std::optional<std::string> validate() const;
+  // The error names the key, its value and the range ("sensors.skeleton.rate_hz = 0: must be in [...]").
+  Status validate() const;
 };
+
+// Whether a point is inside a sensor's horizontal field of view (fov_deg about the
+// pose's direction) and range, judged in the horizontal plane.
+bool in_field_of_view(const SensorPose& pose, double fov_deg, double range_m, const Eigen::Vector3d& p);
 
 struct ObjectLocaliserOptions {
   double rate_hz = 15.0;
@@ -71,7 +79,25 @@ struct ObjectLocaliserOptions {
   double dropout_probability = 0.02;
 
   static ObjectLocaliserOptions from_config(const config::Config& config);
-  std::optional<std::string> validate() const;
+  Status validate() const;
+};
+
+// The 360° safety laser scanner (sensors.scanner.*): at (x_m, y_m), its scan plane at
+// world z = z_m, height_m above the floor (shin height).
+struct SafetyScannerOptions {
+  bool enabled = true;
+  double rate_hz = 25.0;
+  double latency_s = 0.04;
+  double range_m = 8.0;
+  double resolution_deg = 0.5;
+  double noise_m = 0.01;
+  double leg_radius_m = 0.06;  // a shin's cross-section in the scan plane, as a circle
+  Eigen::Vector3d position{0.0, 0.0, -0.42};
+  double height_m = 0.3;
+
+  static SafetyScannerOptions from_config(const config::Config& config);
+  Status validate() const;
+  int beams() const;  // 360° / resolution_deg, rounded
 };
 
 struct SensorStatistics {
@@ -136,6 +162,32 @@ class ObjectLocaliser {
   std::int64_t next_frame_ns_ = 0;
   std::deque<ObjectMeasurement> pending_;
   SensorStatistics stats_;
+};
+
+// Casts the scanner's beams against `truth`: each person's shins (the leg segment,
+// hip-knee-ankle, that crosses the scan plane; a circle of leg_radius_m) and every
+// fixture whose box crosses the plane. Objects are above the plane. Pure: `noise`
+// (may be null) draws each beam's error.
+msg::SafetyScan cast_scan(const SafetyScannerOptions& options, const msg::WorldTruth& truth, std::int64_t stamp_ns,
+                          std::mt19937_64* noise);
+
+class SafetyScanner {
+ public:
+  SafetyScanner(const SafetyScannerOptions& options, std::uint64_t seed);
+
+  // Like SkeletonTracker::step: one scan per frame due, released after the latency.
+  void step(const msg::WorldTruth* truth, std::int64_t now_ns, std::vector<msg::SafetyScan>& out);
+  const SafetyScannerOptions& options() const { return options_; }
+  std::int64_t scans() const { return scans_; }
+
+ private:
+  SafetyScannerOptions options_;
+  std::mt19937_64 random_;
+  std::int64_t period_ns_;
+  std::int64_t latency_ns_;
+  std::int64_t next_frame_ns_ = 0;
+  std::deque<msg::SafetyScan> pending_;
+  std::int64_t scans_ = 0;
 };
 
 }  // namespace heed::perception

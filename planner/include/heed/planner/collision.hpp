@@ -35,6 +35,11 @@ class CollisionChecker {
   bool valid(const model::JointVector& q);
   // The straight segment a→b checked every `step` rad (max-norm) and at both ends.
   bool segment_valid(const model::JointVector& a, const model::JointVector& b, double step);
+  // How deep the robot (and held object) is in collision with the margin-inflated
+  // obstacles: the sum over the touching pairs of each pair's penetration depth (FCL's
+  // contact, exact for a sphere against a box or a capsule); 0 when valid(q) would
+  // hold apart from the joint limits. The measure a start in collision is left along.
+  double penetration(const model::JointVector& q);
   // Minimum distance from the robot (and held object) to any obstacle; to the humans
   // only when humans_only. Negative values are not computed (0 when touching).
   double clearance(const model::JointVector& q, bool humans_only = false);

@@ -9,6 +9,13 @@
 // variant of [30]); both keep a change only when it is collision-free and lowers the
 // path cost (length plus, in cost space, the integral of the configuration cost).
 //
+// A start in collision (the arm left touching an object, or a person come to it) is
+// left along the way out of contact, never by a jump: from the start, steps of at most
+// planner.escape.step_rad (max-norm) down the penetration's gradient, each step
+// reducing the penetration (CollisionChecker::penetration), until the arm is free;
+// then the path is planned from there and the way out is its first part
+// (PathResult::escape). No such way within planner.escape.max_steps: StartInCollision.
+//
 // Goals: one configuration or several (any of them: a grasp set), or a tcp pose
 // (solved by IK from several seeds into a goal set). Every outcome is a PathResult
 // status (NoIk, StartInCollision, GoalInCollision, Timeout, Cancelled,
@@ -77,6 +84,8 @@ struct PathPlannerOptions {
   // parameters (range, temperature, frontier control, goal bias) and its own discrete
   // motion validator, instead of the settings above.
   bool ompl_defaults = false;
+  double escape_step = 0.02;             // planner.escape.step_rad
+  int escape_max_steps = 100;            // planner.escape.max_steps
 
   static PathPlannerOptions from_config(const config::Config& config);
 };
@@ -102,6 +111,10 @@ struct PathResult {
   std::string planner;                        // "straight", "RRTConnect", "BiTRRT", "TRRT"
   int goal_index = -1;                        // which goal the path reaches
   int replans = 0;                            // coarse solutions that failed the fine check
+  // The start collided: path[0 .. escape] is the way out (penetration falling at every
+  // point, path[escape] free), the rest planned from there. 0: the start was free.
+  int escape = 0;
+  double start_penetration = 0.0;             // CollisionChecker::penetration of the start
 };
 
 class PathPlanner {
@@ -125,6 +138,10 @@ class PathPlanner {
 
   // Path cost as the smoother measures it (cost_space: with the configuration cost).
   double path_cost(const std::vector<model::JointVector>& path, bool cost_space);
+  // The way out of a start in collision (see the header): the points after `start`,
+  // the last one free, each step reducing the penetration; empty when there is none
+  // within the options' steps (`why` says where it stuck).
+  std::vector<model::JointVector> escape(const model::JointVector& start, std::string* why = nullptr);
   // Every segment checked every `step` rad.
   bool path_valid(const std::vector<model::JointVector>& path, double step);
   double configuration_cost(const model::JointVector& q);

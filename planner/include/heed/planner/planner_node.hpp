@@ -4,13 +4,18 @@
 // reproducible in lock-step mode: of the requests pending at that moment only the
 // newest (highest request_id) is planned; every older one is answered Cancelled,
 // and a request older than one already answered is answered Cancelled at once. The
-// plan itself (PlanService::plan) builds the scene (fixtures and objects from the
-// last WorldTruth, humans from the request's snapshot, the held object), plans the
+// plan itself (PlanService::plan) builds the scene from perception alone (fixtures
+// and objects, with their perceived shapes and sizes, from the last SpatialFacts; the
+// tracked humans from the request's snapshot; the held object), plans the
 // path (PathPlanner), turns it into a soft-motion trajectory (collision-checked,
 // stops where a blend collides) and samples it every sample_period_s. Every failure
 // is a status with its reason; planning never outlasts planner.timeout_s.
 //
-// Goals: request.goals (any of them) or, when empty, request.target as the tcp pose.
+// Goals: request.goals (any of them); when empty, a PICK or PLACE naming its object
+// gets its goals from the grasp and place planners (task_goals.hpp: grasps from the
+// object's shape and size, place poses from the held object and the target), planned
+// to one after the other, best first; any other request plans to request.target as
+// the tcp pose.
 // GIVE/RECEIVE follow a moving hand by re-planning: each new request with the hand's
 // new pose supersedes (and, on the worker thread, cancels) the one before.
 //
@@ -39,7 +44,9 @@
 #include "heed/core/kinematics.hpp"
 #include "heed/core/node.hpp"
 #include "heed/core/transport.hpp"
+#include "heed/planner/grasp_planner.hpp"
 #include "heed/planner/path_planner.hpp"
+#include "heed/planner/task_goals.hpp"
 
 namespace heed::planner {
 
@@ -49,6 +56,8 @@ struct PlanServiceOptions {
   double acceleration_max = 2.0;   // motion.acceleration_max
   double jerk_max = 10.0;          // motion.jerk_max
   double sample_period_s = 0.01;   // PlanResult.sample_period_s
+  GraspPlannerOptions grasp;       // the grasps of PICK requests without goals
+  TaskGoalOptions goals;           // and their place poses, candidates
 
   static PlanServiceOptions from_config(const config::Config& config);
 };
@@ -60,7 +69,8 @@ class PlanService {
               std::shared_ptr<const perception::Costmaps> costmaps = nullptr);
   ~PlanService();
 
-  void set_world(const msg::WorldTruth& world);
+  // Perception's facts the scene is built from (fixtures, objects).
+  void set_facts(const msg::SpatialFacts& facts);
   [[nodiscard]] msg::PlanResult plan(const msg::PlanRequest& request,
                                      const std::atomic<bool>* cancel = nullptr);
   PathPlanner& path_planner();
@@ -94,7 +104,7 @@ class PlannerNode final : public Node {
  private:
   struct Job {
     msg::PlanRequest request;
-    msg::WorldTruth world;
+    msg::SpatialFacts facts;
     std::shared_ptr<std::atomic<bool>> cancel;
   };
   void answer_cancelled(const msg::PlanRequest& request, std::int64_t stamp_ns);
@@ -104,14 +114,14 @@ class PlannerNode final : public Node {
   PlanService service_;
   transport::Writer<msg::PlanResult> results_;
   transport::Reader<msg::PlanRequest> requests_reader_;
-  transport::Reader<msg::WorldTruth> world_reader_;
+  transport::Reader<msg::SpatialFacts> facts_reader_;
   std::vector<msg::PlanRequest> pending_;
   std::int64_t last_answered_id_ = -1;
   int answered_ = 0;
 
   // Worker mode.
   bool worker_mode_ = false;
-  msg::WorldTruth world_;              // the latest, for the next job
+  msg::SpatialFacts facts_;            // the latest, for the next job
   mutable std::mutex mutex_;           // guards the fields below
   std::condition_variable wake_;
   std::optional<Job> queued_;

@@ -49,6 +49,11 @@ struct PlanningScene {
   std::vector<HumanModel> humans;
   std::optional<HeldSolid> held;
   std::string ignored_object;    // the object being grasped (the fingers touch it)
+  // Where objects may be put: containers (a basket's outer box; its walls and floor
+  // are among `fixtures`) and supports (a table's box). For place poses only; the
+  // collision geometry is `fixtures`.
+  std::vector<Solid> containers;
+  std::vector<Solid> supports;
 };
 
 // Body capsules of a human reduced to the facts a PlanRequest carries (pelvis, gaze,
@@ -56,9 +61,13 @@ struct PlanningScene {
 // a capsule from each shoulder to its hand. The eyes are 0.65 m above the pelvis.
 HumanModel human_from_facts(const msg::HumanFacts& facts);
 
-// Boxes and cylinders of the objects; a table fixture as a box; a basket as five
-// thin boxes (floor and walls) so that the inside stays free.
-Solid solid_from_object(const msg::ObjectTruth& object);
-std::vector<Solid> solids_from_fixture(const msg::FixtureTruth& fixture);
+// Boxes and cylinders of the objects, as perceived; a table fixture as a box; a basket
+// as five thin boxes (floor and walls) so that the inside stays free.
+Solid solid_from_object(const msg::ObjectFacts& object);
+std::vector<Solid> solids_from_fixture(const msg::FixtureFacts& fixture);
+
+// The fixture's solids into scene.fixtures, and a basket's outer box into
+// scene.containers, a table's into scene.supports.
+void add_fixture(PlanningScene& scene, const msg::FixtureFacts& fixture);
 
 }  // namespace heed::planner

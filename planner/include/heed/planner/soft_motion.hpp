@@ -39,6 +39,7 @@
 #include <vector>
 
 #include "heed/core/messages.hpp"
+#include "heed/core/status.hpp"
 
 namespace heed::planner {
 
@@ -120,7 +121,7 @@ struct SoftMotionOutput {
 
 // Checks sizes, finiteness and limits. The message names the item, the value and
 // what is allowed: "max_jerk[3] = 0: must be a finite number > 0".
-[[nodiscard]] std::optional<std::string> validate(const SoftMotionInput& input);
+Status validate(const SoftMotionInput& input);
 
 // Builds the trajectory into output (reusing its storage). Never throws on bad input:
 // returns InvalidInput with the validator's message.

@@ -8,8 +8,8 @@
 // prismatic fingers by velocity motors, every joint within its URDF limits. Tables and
 // baskets are static boxes; objects are dynamic boxes and cylinders; human body
 // segments are kinematic capsules posed from outside each step. Human bodies touch
-// the robot only (a contact is a safety event, counted by robot_human_contacts()),
-// without contact response: a person's animated body of unbounded force would shove
+// the robot and the object it holds only (a contact is a safety event, logged by
+// contact_log()), without contact response: a person's animated body of unbounded force would shove
 // the arm (it did, up to 2.5 m/s), so it pushes nothing. They pass through objects, so
 // a hand under an object it is about to take does not push it out of the gripper.
 //
@@ -38,6 +38,22 @@ class RobotModel;
 }
 
 namespace heed::twin {
+
+// A human body segment touching a robot link or the object the gripper holds, at one
+// physics step (Bullet's deepest contact point of the pair).
+struct HumanContact {
+  int human = -1;
+  int segment = -1;     // index of the capsule (heed::model::HumanSegment)
+  int robot_link = -1;  // URDF link index of the robot part (the holding part for an object)
+  int object = -1;      // the held object touching it, -1 for a link
+  msg::Vec3 position{0, 0, 0};  // world, midway between the surfaces
+  msg::Vec3 normal{0, 0, 1};    // unit, from the robot into the human
+  double depth = 0.0;           // overlap (m)
+  double segment_radius = 0.0;  // the capsule's radius (m)
+  msg::Vec3 human_velocity{0, 0, 0};  // of the segment's point in contact, from its last two poses
+  double began_s = 0.0;         // when this pair began touching (simulated time)
+  double at_s = 0.0;            // the step of this sample
+};
 
 struct PhysicsOptions {
   double step_s = 0.001;
@@ -105,6 +121,10 @@ class PhysicsWorld {
 
   // Number of contact points between the robot and any human body in the last step.
   int robot_human_contacts() const;
+  // Every pair (human segment, robot link or held object) that touched since the last
+  // clear_contact_log(), with its last sample in contact; one entry per pair.
+  const std::vector<HumanContact>& contact_log() const;
+  void clear_contact_log();
 
  private:
   struct Impl;

@@ -147,6 +147,7 @@ struct HumanSpec {
 // The expected outcome (used by the evaluation of a later issue; kept as parsed).
 struct Expectation {
   std::vector<std::string> tasks;  // e.g. {"pick", "place"}
+  bool any_order = false;          // "order": "any": a multiset of tasks, not the first ones in order
   std::optional<bool> success;
   std::map<std::string, double> safety;  // e.g. min_separation_m, max_contacts
 };

@@ -64,6 +64,9 @@ class Simulation {
   // Inputs (applied on the next step).
   void command_arm(const msg::JointCommand& command);
   void command_gripper(msg::GripperAction action);
+  // The controller is gone (its JointCommand writer lost liveliness): hold the arm at
+  // the next step, as when JointCommands stop for command_timeout_s.
+  void controller_lost() { last_command_time_ = -1.0; }
 
   void step();
   double time() const { return static_cast<double>(steps_) * options_.physics.step_s; }
@@ -73,7 +76,9 @@ class Simulation {
   ArmSource arm_source() const { return arm_source_; }
 
   void fill_joint_state(msg::JointState& out) const;
+  // With the robot-human contacts logged since the last clear_contact_log().
   void fill_world_truth(msg::WorldTruth& out) const;
+  void clear_contact_log() { physics_->clear_contact_log(); }
 
   // Events since the last clear_events().
   const std::vector<SimEvent>& events() const { return events_; }
@@ -111,6 +116,7 @@ class Simulation {
   Scenario scenario_;
   SimulationOptions options_;
   std::unique_ptr<PhysicsWorld> physics_;
+  std::vector<std::string> link_names_;  // the robot's URDF link names, by index
   std::vector<HumanMotion> humans_;
   std::int64_t steps_ = 0;
 

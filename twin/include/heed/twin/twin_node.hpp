@@ -108,6 +108,7 @@ class TwinNode final : public ClockSource {
   std::uint8_t last_arm_source_ = 0xff;  // ArmSource, 0xff before the first step
   bool held_by_timeout_ = false;
   bool last_command_stop_ = false;  // the last JointCommand was a clean Stop
+  bool command_writer_lost_ = false;  // every JointCommand writer lost its liveliness
   // twin.perturbation.level > 0: command latency and sensor noise (mirror.hpp).
   std::unique_ptr<PlantPerturbation> plant_;
 

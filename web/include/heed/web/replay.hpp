@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "heed/core/status.hpp"
 #include "heed/core/transport.hpp"
 
 namespace heed::web {
@@ -25,12 +26,13 @@ struct ReplayResult {
   std::int64_t published = 0;
   std::int64_t skipped = 0;   // not a heed topic, filtered out, or not decodable
   bool complete = false;      // the file ended with Data End
-  std::string error;          // why it could not be played ("" = fine)
   std::string stop_reason;    // why reading stopped early (truncated file)
 };
 
-[[nodiscard]] ReplayResult replay(const std::filesystem::path& file, transport::Transport& transport,
-                                  const ReplayOptions& options, const std::atomic<bool>* stop = nullptr);
+// Plays `file` onto `transport`; the error when it cannot be played (no such file, not
+// MCAP, an unknown --topic).
+Result<ReplayResult> replay(const std::filesystem::path& file, transport::Transport& transport,
+                            const ReplayOptions& options, const std::atomic<bool>* stop = nullptr);
 
 // `heed replay FILE.mcap [--speed X] [--loop] [--topic NAME]... [--config FILE]`.
 int replay_main(int argc, char** argv);

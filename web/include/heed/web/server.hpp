@@ -41,6 +41,8 @@
 #include <string_view>
 #include <vector>
 
+#include "heed/core/status.hpp"
+
 namespace heed::web {
 
 // The high-rate streams of a dashboard frame; each keeps only its latest value.
@@ -86,8 +88,8 @@ struct ServerOptions {
   std::vector<FoxgloveChannel> foxglove_channels;
   std::string server_name = "heed";
 
-  // Empty when valid, else what is wrong ("web.stream_rate_hz = 0: must be > 0").
-  [[nodiscard]] std::optional<std::string> validate() const;
+  // The error says what is wrong ("web.stream_rate_hz = 0: must be in (0, 1000]").
+  Status validate() const;
 };
 
 // Cumulative counts since start().
@@ -118,9 +120,9 @@ class WebServer {
   // Set before start().
   void set_message_handler(MessageHandler handler);
 
-  // Binds both ports and starts the io thread. Returns the error message on failure
-  // (invalid options, address in use).
-  [[nodiscard]] std::optional<std::string> start();
+  // Binds both ports and starts the io thread. The error on failure (invalid options,
+  // address in use).
+  Status start();
   // Closes every connection and joins the io thread. Idempotent.
   void stop();
 
@@ -144,7 +146,7 @@ class WebServer {
   struct Impl;
 
  private:
-  std::shared_ptr<Impl> impl_;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace heed::web

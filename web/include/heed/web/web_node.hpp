@@ -38,10 +38,14 @@ struct WebNodeOptions {
 };
 
 // The Foxglove channels WebNode publishes: one per topic (id = topic index + 1),
-// "/scene" (foxglove.SceneUpdate) and "/tf" (foxglove.FrameTransform).
+// "/scene" (foxglove.SceneUpdate), and for the 3D panel's URDF layer
+// "/robot_description" (the URDF, std_msgs/msg/String), "/tf" (foxglove.FrameTransforms
+// of every URDF link) and "/joint_states" (foxglove.JointStates).
 std::vector<FoxgloveChannel> default_foxglove_channels();
 inline constexpr std::uint32_t kSceneChannel = 100;
 inline constexpr std::uint32_t kTransformChannel = 101;
+inline constexpr std::uint32_t kRobotDescriptionChannel = 102;
+inline constexpr std::uint32_t kJointStatesChannel = 103;
 
 // The /api/schemas body: {"<topic>": <JSON Schema>, ...} for every topic.
 std::string all_schemas_json();
@@ -65,8 +69,8 @@ class WebNode final : public Node {
   void pump();
 
   // Recording of every topic to MCAP (node thread). The error if it cannot start.
-  [[nodiscard]] std::optional<std::string> start_recording(const std::filesystem::path& file);
-  [[nodiscard]] std::optional<std::string> stop_recording();
+  Status start_recording(const std::filesystem::path& file);
+  Status stop_recording();
   bool recording() const;
   std::int64_t recorded_messages() const;
 
