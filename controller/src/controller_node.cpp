@@ -21,6 +21,7 @@
 #include "heed/core/kinematics.hpp"
 #include "heed/core/robot_model.hpp"
 #include "heed/perception/human_view.hpp"
+#include "heed/perception/skeleton_gate.hpp"
 
 namespace heed::controller {
 
@@ -73,6 +74,8 @@ struct ControllerNode::Impl : StopListener {
   bool retreating = false;         // moving away during that demand
   double separation_demand_since_s = 0;
   std::vector<perception::HumanView> bodies;  // the latest tracked skeleton of each human
+  perception::SkeletonGate skeleton_gate;     // its joints' outliers (skeleton_gate.hpp)
+  msg::HumanSkeleton gated_skeleton;          // scratch
   std::vector<geometry::Capsule> human_parts;  // scratch: the tracked humans' capsules
 
   TaskOutput task_out;  // scratch: what the sequencer's last call asked for
@@ -99,6 +102,7 @@ struct ControllerNode::Impl : StopListener {
         physics_step_s(c.number("clock.physics_step_s")),
         tick_s(c.number("clock.attention_tick_s")),
         failsafe_hold_s(FailsafeParameters::from_config(c).input_deadline_s),
+        skeleton_gate(perception::TrackFilterOptions::from_config(c)),
         config(c) {
     joint_command = t.writer<msg::JointCommand>();
     gripper_command = t.writer<msg::GripperCommand>();
@@ -120,7 +124,10 @@ struct ControllerNode::Impl : StopListener {
         reset_requested = true;
       if (s.command == msg::ScenarioCommand::SetParameter) pending_parameters.push_back(s.argument);
     });
-    skeleton_reader = t.reader<msg::HumanSkeleton>([this](const msg::HumanSkeleton& k) {
+    skeleton_reader = t.reader<msg::HumanSkeleton>([this](const msg::HumanSkeleton& raw) {
+      gated_skeleton = raw;
+      skeleton_gate.apply(gated_skeleton);
+      const msg::HumanSkeleton& k = gated_skeleton;
       auto it = std::find_if(bodies.begin(), bodies.end(), [&](const perception::HumanView& v) { return v.id == k.id; });
       if (it == bodies.end()) it = bodies.emplace(bodies.end());
       if (k.tracked) perception::view_from_skeleton(k, *it);
@@ -152,6 +159,8 @@ struct ControllerNode::Impl : StopListener {
     q_command = joints.position;
     tasks.reset();
     unseen.reset();
+    skeleton_gate.reset();
+    bodies.clear();
     plan_results.clear();
     figures = ControllerFigures{};
     reset_requested = false;

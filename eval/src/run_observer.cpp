@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <span>
 
 #include <nlohmann/json.hpp>
 
@@ -121,6 +122,13 @@ struct RunObserver::Safety {
   msg::HumanSkeleton skeleton;
   perception::HumanView view;
   std::vector<geometry::Capsule> bodies;  // every human's true capsules, last WorldTruth
+  // One person's capsules in `bodies` and the true S_p for that person with the arm at
+  // rest (v_h their speed toward the end effector, at least the assumed minimum).
+  struct PersonBody {
+    std::size_t first = 0, count = 0;
+    double protective_at_rest_m = 0;
+  };
+  std::vector<PersonBody> people;
   perception::HeldObject held;
   bool holding = false;
   bool in_contact = false;        // a true body touches the arm (not a handover)
@@ -153,12 +161,15 @@ struct RunObserver::Safety {
     return (kinematics.tcp_jacobian(to_joints(q)).topRows<3>() * to_joints(qd)).norm();
   }
 
-  // The retreat rule (separation_monitor.hpp), checked on ground truth: the commanded
-  // motion at most the retreat speed (with 1 cm/s slack) and, over the next 20 ms at
-  // the commanded velocity, not shrinking the true separation to the human bodies of
-  // the last WorldTruth by more than 1 cm/s (the tracker's noise); the arm clear of
-  // them. Returns the rate at which the arm's own motion shrinks the separation (m/s,
-  // ≥ 0), or nullopt when the command is not such a motion away.
+  // The retreat rule (separation_monitor.hpp), checked on ground truth against the
+  // human bodies of the last WorldTruth: the commanded motion at most the retreat
+  // speed (with 1 cm/s slack), the arm clear of every person, and, over the next 20 ms
+  // at the commanded velocity, for each person either the true separation not shrinking
+  // by more than 1 cm/s (the tracker's noise) or (rule 2's part already beyond S_p) the
+  // person staying beyond the true S_p at rest for everything the arm could close at
+  // that rate until it has stopped. Returns the rate at which the arm's motion shrinks
+  // the separation to the people of the first case (m/s, ≥ 0), or nullopt when the
+  // command is not such a motion away.
   std::optional<double> moving_away(const msg::ArmVector& q, const msg::ArmVector& qd, double speed) {
     constexpr double kHorizon = 0.02, kSpeedSlack = 0.01, kApproachSlack = 0.01;
     if (!ssm.retreat_enabled || bodies.empty() || speed > ssm.retreat_speed_mps + kSpeedSlack) return std::nullopt;
@@ -166,11 +177,21 @@ struct RunObserver::Safety {
     const model::JointVector q1 = q0 + to_joints(qd) * kHorizon;
     perception::HeldObject moved = held;
     if (holding) moved.pose = kinematics.tcp_pose(q1) * kinematics.tcp_pose(q0).inverse() * held.pose;
-    const double d0 = body.distance(q0, bodies, holding ? &held : nullptr).distance;
-    const double d1 = body.distance(q1, bodies, holding ? &moved : nullptr).distance;
-    const double approach = std::max(0.0, (d0 - d1) / kHorizon);
-    if (d0 <= 0.0 || approach > kApproachSlack) return std::nullopt;
-    return approach;
+    const double closing_time_s = ssm.reaction_time_s + allowed_stop_s;
+    double worst = 0.0;
+    for (const PersonBody& person : people) {
+      const std::span<const geometry::Capsule> parts(bodies.data() + person.first, person.count);
+      const double d0 = body.distance(q0, parts, holding ? &held : nullptr).distance;
+      const double d1 = body.distance(q1, parts, holding ? &moved : nullptr).distance;
+      const double approach = std::max(0.0, (d0 - d1) / kHorizon);
+      if (d0 <= 0.0) return std::nullopt;
+      if (approach <= kApproachSlack) {
+        worst = std::max(worst, approach);
+        continue;
+      }
+      if (d0 - approach * closing_time_s < person.protective_at_rest_m) return std::nullopt;
+    }
+    return worst;
   }
 };
 
@@ -332,6 +353,7 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
     for (const auto& h : w.humans) present_.push_back(h.id);
   }
   s.bodies.clear();
+  s.people.clear();
   double separation = 1e9, approach = 0.0;
   double separation_free = 1e9;  // of the people not handing an object over now
   bool contact = false;
@@ -342,6 +364,9 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
     s.skeleton.gaze = h.gaze;
     perception::view_from_skeleton(s.skeleton, s.view);
     if (s.view.body.empty()) continue;
+    Safety::PersonBody person;
+    person.first = s.bodies.size();
+    person.count = s.view.body.size();
     s.bodies.insert(s.bodies.end(), s.view.body.begin(), s.view.body.end());
     const double separation_h = s.body.distance(q, s.view.body, held_ptr).distance;
     separation = std::min(separation, separation_h);
@@ -362,8 +387,18 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
     const auto toward = [&](const msg::Vec3& p, const msg::Vec3& v) {
       return iso::speed_toward(geometry::to_eigen(p), geometry::to_eigen(v), ee);
     };
-    approach = std::max(approach, toward(h.pelvis.position, h.pelvis_velocity));
-    for (std::size_t k = 0; k < 2; ++k) approach = std::max(approach, toward(h.hands[k], h.hand_velocity[k]));
+    double approach_h = toward(h.pelvis.position, h.pelvis_velocity);
+    for (std::size_t k = 0; k < 2; ++k) approach_h = std::max(approach_h, toward(h.hands[k], h.hand_velocity[k]));
+    approach = std::max(approach, approach_h);
+    iso::SeparationTerms rest;
+    rest.human_speed_mps = std::max(approach_h, s.ssm.human_speed_min_mps);
+    rest.reaction_time_s = s.ssm.reaction_time_s + s.ssm.tick_s;
+    rest.rate_max = s.ssm.rate_max;
+    rest.accel_max = s.ssm.accel_max;
+    rest.intrusion_m = s.ssm.intrusion_m;
+    rest.robot_uncertainty_m = s.ssm.min_separation_m;
+    person.protective_at_rest_m = iso::protective_separation(rest);
+    s.people.push_back(person);
   }
   if (contact && !s.in_contact) {
     // A touch of an arm at rest (the person moved into it; docs/handover.md): the arm

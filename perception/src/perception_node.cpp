@@ -11,10 +11,7 @@ PerceptionNodeOptions PerceptionNodeOptions::from_config(const config::Config& c
   o.skeleton = SkeletonTrackerOptions::from_config(c);
   o.objects = ObjectLocaliserOptions::from_config(c);
   o.scanner = SafetyScannerOptions::from_config(c);
-  o.filter.alpha = c.number("perception.velocity.alpha");
-  o.filter.beta = c.number("perception.velocity.beta");
-  o.filter.gate_m = c.number("perception.outlier_gate_m");
-  o.filter.max_speed = c.number("human.v_max");
+  o.filter = TrackFilterOptions::from_config(c);
   o.rate_hz = c.number("perception.rate_hz");
   o.track_timeout_s = c.number("perception.track_timeout_s");
   o.seed = static_cast<std::uint64_t>(c.integer("sensors.seed"));
@@ -50,6 +47,8 @@ void PerceptionNode::on_skeleton(const msg::HumanSkeleton& skeleton) {
     track.hands = {TrackFilter(options_.filter), TrackFilter(options_.filter)};
   }
   if (!skeleton.tracked) {
+    gated_ = skeleton;
+    skeleton_gate_.apply(gated_);  // forgets the joints
     // The tracker lost this human (out of view or range): forget the motion.
     track.tracked = false;
     track.view.tracked = false;
@@ -59,7 +58,9 @@ void PerceptionNode::on_skeleton(const msg::HumanSkeleton& skeleton) {
     return;
   }
   const double t = static_cast<double>(skeleton.stamp_ns) * 1e-9;
-  view_from_skeleton(skeleton, track.view);
+  gated_ = skeleton;
+  skeleton_gate_.apply(gated_);
+  view_from_skeleton(gated_, track.view);
   (void)track.pelvis.update(track.view.pelvis, t);
   (void)track.hands[0].update(track.view.hands[0], t);
   (void)track.hands[1].update(track.view.hands[1], t);

@@ -1,6 +1,17 @@
 #include "heed/perception/velocity_filter.hpp"
 
+#include "heed/core/config.hpp"
+
 namespace heed::perception {
+
+TrackFilterOptions TrackFilterOptions::from_config(const config::Config& c) {
+  TrackFilterOptions o;
+  o.alpha = c.number("perception.velocity.alpha");
+  o.beta = c.number("perception.velocity.beta");
+  o.gate_m = c.number("perception.outlier_gate_m");
+  o.max_speed = c.number("human.v_max");
+  return o;
+}
 
 bool TrackFilter::update(const Eigen::Vector3d& z, double t) {
   if (!initialised_) {

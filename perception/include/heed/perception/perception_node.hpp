@@ -38,6 +38,7 @@
 #include "heed/perception/costmaps.hpp"
 #include "heed/perception/facts.hpp"
 #include "heed/perception/sensors.hpp"
+#include "heed/perception/skeleton_gate.hpp"
 #include "heed/perception/velocity_filter.hpp"
 
 namespace heed::config { class Config; }
@@ -102,6 +103,8 @@ class PerceptionNode final : public Node {
   bool truth_changed_ = false;
   std::optional<msg::JointState> joints_;
   std::map<std::string, HumanTrack> humans_;
+  SkeletonGate skeleton_gate_{options_.filter};  // every joint, before the bodies are built
+  msg::HumanSkeleton gated_;     // scratch
   std::map<std::string, ObjectTrack> objects_;
   std::vector<TargetView> targets_;
   std::vector<msg::FixtureFacts> fixtures_;  // the cell map

@@ -13,6 +13,10 @@
 
 #include <Eigen/Core>
 
+namespace heed::config {
+class Config;
+}
+
 namespace heed::perception {
 
 struct TrackFilterOptions {
@@ -21,6 +25,9 @@ struct TrackFilterOptions {
   double gate_m = 0.2;       // perception.outlier_gate_m
   double max_speed = 3.0;    // human.v_max: widens the gate by max_speed·dt
   int max_rejections = 3;
+
+  // perception.velocity.*, perception.outlier_gate_m and human.v_max.
+  static TrackFilterOptions from_config(const config::Config& c);
 };
 
 class TrackFilter {
