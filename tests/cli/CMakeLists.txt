@@ -65,8 +65,13 @@ target_link_libraries(failsafe_probe PRIVATE heed::core)
 heed_warnings(failsafe_probe)
 add_test(NAME cli_failsafe_kill
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/failsafe_kill_test.sh $<TARGET_FILE:heed> $<TARGET_FILE:failsafe_probe>)
+# Its bounds are the monitor's reaction time (0.1 s) and the longest stop, measured in
+# wall time on a real-time cell of four processes: on this 2-core machine it needs the
+# machine to itself (with another test beside it the cell falls behind real time), so
+# it runs alone (RUN_SERIAL). Alone it measured, e.g., perception's stop commanded at
+# 0.372 s against the 0.460 s bound.
 set_tests_properties(cli_failsafe_kill PROPERTIES TIMEOUT 240 LABELS "integration;failsafe"
-  RESOURCE_LOCK heed_dds_cell ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+  RUN_SERIAL TRUE RESOURCE_LOCK heed_dds_cell ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 
 # heed run --processes with a mirror: twin.mirror.enabled starts heed-mirror
 # beside a perturbed sim twin, supervised and in the lock-step barrier; the run report
@@ -161,19 +166,6 @@ foreach(scenario flat-turned-box tall-cylinder)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/safety_scenario_test.sh $<TARGET_FILE:heed> ${scenario} pick,place true)
   set_tests_properties(scenario_${name}_inproc PROPERTIES TIMEOUT 300 LABELS integration
     ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
-endforeach()
-
-# Known failing today (the controller's, not the observer's): a test listed here is
-# registered but DISABLED (ctest reports it "Not Run (Disabled)"); take it off the
-# list when it passes. (noisy-threshold passes since GIVE keeps its target hand
-# unless the other is clearly more reachable: controller/src/behaviours/handover.hpp.)
-# cli_failsafe_kill: its bound is now the monitor's own reaction time (0.1 s) plus the
-# longest stop; on this 2-core machine with ctest -j2 the real-time cell falls behind
-# and the test fails, though detection itself is measured within the budget
-# (RELIABILITY.md). Registered and disabled until it passes under CI's load.
-set(HEED_SAFETY_KNOWN_FAILING cli_failsafe_kill)
-foreach(t ${HEED_SAFETY_KNOWN_FAILING})
-  set_tests_properties(${t} PROPERTIES DISABLED TRUE)
 endforeach()
 
 # The seed campaign: every scenario in scenarios/ over 20 seeds (sensor noise and the
