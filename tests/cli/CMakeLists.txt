@@ -65,11 +65,10 @@ target_link_libraries(failsafe_probe PRIVATE heed::core)
 heed_warnings(failsafe_probe)
 add_test(NAME cli_failsafe_kill
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/failsafe_kill_test.sh $<TARGET_FILE:heed> $<TARGET_FILE:failsafe_probe>)
-# Its bounds are the monitor's reaction time (0.1 s) and the longest stop, measured in
-# wall time on a real-time cell of four processes: on this 2-core machine it needs the
-# machine to itself (with another test beside it the cell falls behind real time), so
-# it runs alone (RUN_SERIAL). Alone it measured, e.g., perception's stop commanded at
-# 0.372 s against the 0.460 s bound.
+# Its bounds are the monitor's reaction time (0.1 s) and the stopping time S_p assumed
+# when the fault struck, measured in wall time on a real-time cell of four processes:
+# on this 2-core machine it needs the machine to itself (with another test beside it
+# the cell falls behind real time), so it runs alone (RUN_SERIAL; RELIABILITY.md).
 set_tests_properties(cli_failsafe_kill PROPERTIES TIMEOUT 240 LABELS "integration;failsafe"
   RUN_SERIAL TRUE RESOURCE_LOCK heed_dds_cell ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 

@@ -7,10 +7,12 @@
 #   - the fail-safe noticed it (an Event "failsafe") within the reaction time the
 #     separation monitor's protective distance assumes (safety.ssm.reaction_time_s,
 #     read from `heed config show`), and the stop began at once: perception, planner:
-#     the controller's commanded velocity reached 0 within that reaction time plus the
-#     speed scale's longest stop (from 1 at motion.alpha_rate_max and
-#     motion.alpha_accel_max) and one attention tick, and stayed 0 until the
-#     controller said the stream was back; controller: the twin held the arm
+#     the controller's commanded velocity reached 0 within the stopping time the
+#     separation monitor's S_p assumed when the fault struck (AttentionState
+#     stop_time_s: T_r + one tick + the executor's stop from its speed then, within its
+#     jerk limit; at least the speed scale's longest stop from 1 at
+#     motion.alpha_rate_max and motion.alpha_accel_max), plus one tick and two physics
+#     steps, and stayed 0 until the controller said the stream was back; controller: the twin held the arm
 #     (measured |q̇| < 0.01 rad/s) within BOUND_S; twin: the controller reported it
 #     silent and stopped commanding;
 #   - the launcher restarted the process (the twin: the whole cell);
@@ -69,7 +71,11 @@ const reaction = config.safety.ssm.reaction_time_s;
 const rate = config.motion.alpha_rate_max, accel = config.motion.alpha_accel_max;
 // The speed scale from 1 to 0 under its rate and acceleration bounds (eval/iso_ts_15066.hpp).
 const stop = 1 >= rate * rate / accel ? 1 / rate + rate / accel : 2 * Math.sqrt(1 / accel);
-const stopped_by = reaction + stop + config.clock.attention_tick_s;
+const tick = config.clock.attention_tick_s, step = config.clock.physics_step_s;
+const stopped_by = reaction + stop + tick;
+// The stopping time the monitor assumed when the fault struck (the jerk-limited stop
+// of the executor from that speed), with the slack of the judge (eval/src/run_observer.cpp).
+const stop_bound = (f) => Math.max(stopped_by, f.stop_time_assumed_s + tick + 2 * step);
 const noticed = (v) => v >= 0 && v <= reaction;
 const faults = fs.readFileSync(process.argv[1] + "/faults.jsonl", "utf8").trim().split("\n").filter(Boolean).map(JSON.parse);
 let run;
@@ -85,8 +91,8 @@ for (const f of faults) {
   else if (!noticed(f.detected_s))
     problems.push(f.fault + ": noticed after " + f.detected_s + " s, the monitor assumes a reaction time of " + reaction + " s");
   if (f.fault === "perception" || f.fault === "planner") {
-    if (!(f.command_zero_s >= 0 && f.command_zero_s <= stopped_by))
-      problems.push(f.fault + ": commanded velocity 0 after " + f.command_zero_s + " s (bound " + stopped_by.toFixed(3) + " s)");
+    if (!(f.command_zero_s >= 0 && f.command_zero_s <= stop_bound(f)))
+      problems.push(f.fault + ": commanded velocity 0 after " + f.command_zero_s + " s (bound " + stop_bound(f).toFixed(3) + " s)");
     if (f.moved_while_stopped !== 0) problems.push(f.fault + ": " + f.moved_while_stopped + " moving commands while stopped");
     if (f.detected_by !== "controller") problems.push(f.fault + ": detected by " + f.detected_by);
   } else if (f.fault === "controller") {
@@ -103,8 +109,9 @@ if (run.success !== true && !(typeof run.failure === "string" && run.failure.len
 for (const f of want) if (!(run.restarts && run.restarts[f] >= 1)) problems.push("launcher did not report restarting " + f);
 for (const f of faults)
   console.log(`${f.fault.padEnd(11)} detected ${f.detected_s.toFixed(3)} s (${f.detected_by}), cmd 0 ${f.command_zero_s.toFixed(3)} s, ` +
-              `arm at rest ${f.arm_rest_s.toFixed(3)} s, restarted ${f.restarted_s.toFixed(3)} s`);
-console.log("bounds: noticed within " + reaction + " s, commanded velocity 0 within " + stopped_by.toFixed(3) + " s");
+              `(bound ${stop_bound(f).toFixed(3)} s), arm at rest ${f.arm_rest_s.toFixed(3)} s, restarted ${f.restarted_s.toFixed(3)} s`);
+console.log("bounds: noticed within " + reaction + " s, commanded velocity 0 within the stopping time of S_p when the fault struck (at least " +
+            stopped_by.toFixed(3) + " s)");
 console.log("run: success " + run.success + (run.failure ? " (" + run.failure + ")" : "") + ", contacts " + run.contacts +
             ", restarts " + JSON.stringify(run.restarts));
 if (problems.length) { console.log(problems.join("\n")); process.exit(1); }

@@ -73,6 +73,7 @@ struct Figures {
   std::string fault;
   pid_t pid = 0, new_pid = 0;
   double detected_s = -1, command_zero_s = -1, arm_rest_s = -1, commands_end_s = -1, restarted_s = -1;
+  double stop_time_assumed_s = 0;  // AttentionState.stop_time_s at the kill (the largest until noticed)
   double max_cmd_speed_after = 0;  // rad/s, largest |q̇_cmd| after the kill
   int moved_while_stopped = 0;     // commands with |q̇_cmd| > 0 between the stop and the clear
   bool cleared = false;            // the controller's failsafe_cleared arrived
@@ -138,6 +139,15 @@ int main(int argc, char** argv) {
     else if (current->command_zero_s >= 0 && !current->cleared && last_command_speed > 1e-3)
       ++current->moved_while_stopped;
   });
+  // The stopping time the separation monitor's S_p assumed (T_r + tick + T_s of the
+  // executor's stop at the current speed): its last value before the kill, and the
+  // largest one after it until the fail-safe noticed the fault.
+  double last_stop_time_s = 0;
+  auto attention = dds.reader<msg::AttentionState>([&](const msg::AttentionState& a) {
+    last_stop_time_s = a.stop_time_s;
+    if (current && kill_at >= 0 && current->detected_s < 0)
+      current->stop_time_assumed_s = std::max(current->stop_time_assumed_s, a.stop_time_s);
+  });
   auto joints = dds.reader<msg::JointState>([&](const msg::JointState& j) {
     if (!current || kill_at < 0) return;
     if (current->arm_rest_s < 0 && norm(j.velocity) < 0.01) current->arm_rest_s = t_now() - kill_at;
@@ -178,6 +188,7 @@ int main(int argc, char** argv) {
     }
     const auto pid = child_pid(launcher, fault);
     f.pid = *pid;
+    f.stop_time_assumed_s = last_stop_time_s;
     current = &f;
     kill_at = t_now();
     std::fprintf(stderr, "probe: kill -9 %s (pid %d)\n", fault.c_str(), f.pid);
@@ -204,9 +215,9 @@ int main(int argc, char** argv) {
     std::printf(
         "{\"fault\":\"%s\",\"pid\":%d,\"new_pid\":%d,\"detected_s\":%.3f,\"detected_by\":\"%s\",\"command_zero_s\":%.3f,"
         "\"arm_rest_s\":%.3f,\"commands_end_s\":%.3f,\"restarted_s\":%.3f,\"max_cmd_speed_after\":%.3f,"
-        "\"moved_while_stopped\":%d}\n",
+        "\"moved_while_stopped\":%d,\"stop_time_assumed_s\":%.3f}\n",
         f.fault.c_str(), f.pid, f.new_pid, f.detected_s, f.detected_by.c_str(), f.command_zero_s, f.arm_rest_s,
-        f.commands_end_s, f.restarted_s, f.max_cmd_speed_after, f.moved_while_stopped);
+        f.commands_end_s, f.restarted_s, f.max_cmd_speed_after, f.moved_while_stopped, f.stop_time_assumed_s);
     std::fflush(stdout);
     if (!back) {
       std::fprintf(stderr, "probe: %s: not measured within 30 s (restarted %.3f, detected %.3f, zero %.3f, rest %.3f)\n",
