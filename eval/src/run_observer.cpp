@@ -172,7 +172,10 @@ struct RunObserver::Safety {
   // command is not such a motion away.
   std::optional<double> moving_away(const msg::ArmVector& q, const msg::ArmVector& qd, double speed) {
     constexpr double kHorizon = 0.02, kSpeedSlack = 0.01, kApproachSlack = 0.01;
-    if (!ssm.retreat_enabled || bodies.empty() || speed > ssm.retreat_speed_mps + kSpeedSlack) return std::nullopt;
+    if (!ssm.retreat_enabled || speed > ssm.retreat_speed_mps + kSpeedSlack) return std::nullopt;
+    // Nobody in the cell (the demand is for a person who has left, kept by the monitor
+    // as an unseen region): the motion comes nearer no one.
+    if (people.empty()) return 0.0;
     const model::JointVector q0 = to_joints(q);
     const model::JointVector q1 = q0 + to_joints(qd) * kHorizon;
     perception::HeldObject moved = held;
