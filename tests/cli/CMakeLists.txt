@@ -184,7 +184,8 @@ option(HEED_SEED_CAMPAIGN "run every scenario over 20 seeds in ctest" ON)
 # motion-away rule, docs/handover.md; and a gripper stopped on its way is not taken
 # as presented); two-boxes and bystander-looks-away (target commitment; AVOID's
 # visibility stop for the people the arm could meet); flat-turned-box and tall-cylinder
-# (grasps and place poses from the objects' shape and size).
+# (grasps and place poses from the objects' shape and size); person-behind and
+# blocked-basket (all 20 seeds after the skeleton gate).
 # Not verified after the run-time grasps and handover poses: two-humans (seed 1003: the
 # executive's hand and the hand that takes differ), place-switched-to-give (its switch
 # window) and look-away-during-give 1011-1020 fail some seeds; they stay registered
@@ -192,7 +193,7 @@ option(HEED_SEED_CAMPAIGN "run every scenario over 20 seeds in ctest" ON)
 set(HEED_CAMPAIGN_VERIFIED look-away-during-give_1001_1010)
 foreach(scenario pick-and-place pick-and-give give-human-leaves fast-intrusion cluttered-table
                  noisy-threshold abrupt-hands receive-and-place receive-while-holding two-boxes
-                 bystander-looks-away flat-turned-box tall-cylinder)
+                 bystander-looks-away flat-turned-box tall-cylinder person-behind blocked-basket)
   list(APPEND HEED_CAMPAIGN_VERIFIED ${scenario}_1001_1010 ${scenario}_1011_1020)
 endforeach()
 if(HEED_SEED_CAMPAIGN)
