@@ -182,11 +182,26 @@ struct PhysicsWorld::Impl {
   }
   void apply_finger_motors() {
     const double v = options.gripper_close_speed * 0.5;
-    for (auto* motor : finger_motors) {
+    for (std::size_t f = 0; f < finger_motors.size(); ++f) {
+      btMultiBodyJointMotor* motor = finger_motors[f];
       if (!motor) continue;
-      motor->setPositionTarget(0, 0);
-      motor->setVelocityTarget(btScalar(gripper == msg::GripperAction::Close ? -v : v), 1.0f);
+      if (grasp) {
+        // Holding: the fingers stay where they closed on the object.
+        motor->setPositionTarget(arm->getJointPos(finger_links[f]), btScalar(options.motor_position_gain));
+        motor->setVelocityTarget(0, btScalar(options.motor_velocity_gain));
+      } else {
+        motor->setPositionTarget(0, 0);
+        motor->setVelocityTarget(btScalar(gripper == msg::GripperAction::Close ? -v : v), 1.0f);
+      }
     }
+  }
+
+  // The colliders of the hand: the link carrying the tcp and the fingers.
+  std::vector<const btCollisionObject*> hand_colliders() const {
+    std::vector<const btCollisionObject*> out;
+    for (int link : {wrist_link, finger_links[0], finger_links[1]})
+      if (link >= 0 && arm->getLink(link).m_collider) out.push_back(arm->getLink(link).m_collider);
+    return out;
   }
 };
 
@@ -632,7 +647,12 @@ void PhysicsWorld::attach_to_gripper(int index) {
   auto& o = m.objects.at(static_cast<std::size_t>(index));
   // Held, the object is part of the robot: it touches the humans' bodies too (a
   // contact to judge), re-added so that Bullet pairs it with them anew.
+  // The constraint below is the grasp. Were the hand's contacts with the object solved
+  // too, the fingers' squeeze and the constraint would push against each other inside
+  // the one multibody: impulses of several N·s a step, which shook the wrist past its
+  // limit. Set before the object is added again, so no old contact of the pair remains.
   m.world.removeRigidBody(o.body.get());
+  for (const btCollisionObject* c : m.hand_colliders()) o.body->setIgnoreCollisionCheck(c, true);
   m.world.addRigidBody(o.body.get(), kGroupObject, kGroupStatic | kGroupObject | kGroupRobot | kGroupHuman);
   const btTransform wrist = m.link_transform(m.wrist_link);
   const btTransform relative = wrist.inverse() * o.body->getWorldTransform();
@@ -642,6 +662,7 @@ void PhysicsWorld::attach_to_gripper(int index) {
   m.grasp->setMaxAppliedImpulse(btScalar(50.0 * m.options.step_s * 100));
   m.world.addMultiBodyConstraint(m.grasp.get());
   m.grasped = index;
+  m.apply_finger_motors();
 }
 
 void PhysicsWorld::detach_from_gripper() {
@@ -650,6 +671,9 @@ void PhysicsWorld::detach_from_gripper() {
   m.world.removeMultiBodyConstraint(m.grasp.get());
   m.grasp.reset();
   btRigidBody* body = m.grasped >= 0 ? m.objects[static_cast<std::size_t>(m.grasped)].body.get() : nullptr;
+  if (body)
+    for (const btCollisionObject* c : m.hand_colliders()) body->setIgnoreCollisionCheck(c, false);
+  m.apply_finger_motors();
   if (body && body->getBroadphaseHandle()) {  // in the world (not taken out to change its kind)
     m.world.removeRigidBody(body);
     m.world.addRigidBody(body, kGroupObject, kGroupStatic | kGroupObject | kGroupRobot);
