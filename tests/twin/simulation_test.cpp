@@ -41,8 +41,8 @@ json base_scenario() {
 
 Scenario make(const json& doc) {
   auto r = parse_scenario(doc.dump(), "unit.json");
-  EXPECT_TRUE(r.ok()) << r.error;
-  return *r.scenario;
+  EXPECT_TRUE(r.ok()) << r.message();
+  return *r;
 }
 
 void run(Simulation& sim, double seconds) {
@@ -148,6 +148,39 @@ TEST(Simulation, GripperGraspsLiftsAndReleasesBox) {
   EXPECT_EQ(sim.holder(0), "");
   EXPECT_NEAR(sim.physics().object_pose(0).position[2], 0.05, 0.02);  // fell back to the table
   EXPECT_EQ(sim.events().back().kind, "release");
+}
+
+// A box held in the gripper, the arm held still with its wrist bent to the limit: the
+// arm stays still. The grasp is the constraint alone; had the fingers' squeeze been
+// solved against it as well, the two would push inside the one multibody (measured
+// before: joints moving at 0.04-0.07 rad/s here, and in a generated cell a wrist
+// shaken 9 mrad past its limit).
+TEST(Simulation, HeldBoxAndArmStayStill) {
+  auto doc = base_scenario();
+  doc["scene"]["objects"][0]["pose"]["yaw"] = 0.6;  // the fingers close on its edges
+  Simulation sim(robot(), make(doc), options());
+  run_commanded(sim, 1.5, top_down(0.5, 0.20));
+  run_commanded(sim, 1.5, top_down(0.5, 0.07));
+  sim.command_gripper(msg::GripperAction::Close);
+  run_commanded(sim, 0.8, top_down(0.5, 0.07));
+  msg::ArmVector q = top_down(0.5, 0.30);
+  run_commanded(sim, 2.0, q);
+  q[5] = robot().upper_limits()[5];
+  run_commanded(sim, 1.5, q);
+  ASSERT_EQ(sim.holder(0), "robot");
+  const double opening = sim.physics().gripper_opening();
+  double fastest = 0;
+  for (int i = 0; i < 3000; ++i) {
+    msg::JointCommand command;
+    command.position = q;
+    sim.command_arm(command);
+    sim.step();
+    for (const double v : sim.physics().joint_velocities()) fastest = std::max(fastest, std::abs(v));
+  }
+  EXPECT_LT(fastest, 0.005);
+  EXPECT_LT(sim.physics().joint_positions()[5], robot().upper_limits()[5] + 0.001);
+  EXPECT_NEAR(sim.physics().gripper_opening(), opening, 0.0005);  // the fingers hold where they closed
+  EXPECT_EQ(sim.holder(0), "robot");
 }
 
 TEST(Simulation, ClosingOnNothingGraspsNothing) {
@@ -262,6 +295,29 @@ TEST(Simulation, HandoverFromHandToGripper) {
   EXPECT_TRUE(handover);
   run_commanded(sim, 1.5, above);
   EXPECT_NEAR(sim.physics().object_pose(0).position[2], box[2] + 0.10, 0.03);
+
+  // Held still, the wrist bent to its limit, the arm and the object in the gripper stay
+  // still: the grasp is the constraint alone, the fingers do not squeeze against it
+  // (they did, and shook the wrist past its limit at up to 15 rad/s).
+  msg::JointCommand command;
+  command.position = above;
+  command.position[5] = robot().upper_limits()[5];
+  run_commanded(sim, 1.5, command.position);
+  const double opening = sim.physics().gripper_opening();
+  double fastest = 0, moved = 0;
+  const auto start = sim.physics().object_pose(0).position;
+  for (int i = 0; i < 2000; ++i) {
+    sim.command_arm(command);
+    sim.step();
+    for (const double v : sim.physics().joint_velocities()) fastest = std::max(fastest, std::abs(v));
+    const auto p = sim.physics().object_pose(0).position;
+    moved = std::max(moved, std::hypot(p[0] - start[0], p[1] - start[1], p[2] - start[2]));
+  }
+  EXPECT_LT(fastest, 0.01);
+  EXPECT_LT(moved, 0.001);
+  EXPECT_LT(sim.physics().joint_positions()[5], robot().upper_limits()[5] + 0.001);
+  EXPECT_NEAR(sim.physics().gripper_opening(), opening, 0.0005);
+  EXPECT_EQ(sim.holder(0), "robot");
 }
 
 }  // namespace
