@@ -463,7 +463,7 @@ int run_main(int argc, char** argv) {
   }
   const auto loaded = twin::load_scenario(options.scenario);
   if (!loaded.ok()) {
-    std::fprintf(stderr, "heed run: %s\n", loaded.error.c_str());
+    std::fprintf(stderr, "heed run: %s\n", loaded.message().c_str());
     return 2;
   }
   RunOptions run = options;
@@ -489,7 +489,7 @@ int run_main(int argc, char** argv) {
     const int rc = run_inproc(in);
     return write_junit(run, result, seconds_since(start), rc);
   }
-  return run_processes(run, *config, *loaded.scenario);
+  return run_processes(run, *config, *loaded);
 }
 
 }  // namespace heed::cli

@@ -9,6 +9,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   const auto result = heed::twin::parse_scenario(text, "fuzz");
   // A value or a reason, exactly one of them.
-  if (result.ok() == !result.error.empty()) __builtin_trap();
+  if (result.ok() == !result.message().empty()) __builtin_trap();
   return 0;
 }

@@ -196,7 +196,7 @@ void TaskSequencer::begin_give() {
 }
 
 // The tcp pose of the current task's MovePose step `index`, or the reason there is none.
-std::optional<Eigen::Isometry3d> TaskSequencer::pose_for_step(std::size_t index, std::string& why) const {
+Result<Eigen::Isometry3d> TaskSequencer::pose_for_step(std::size_t index) const {
   // Count which MovePose of the task this is: 0, 1, 2 ...
   int nth = 0;
   for (std::size_t i = 0; i < index; ++i)
@@ -206,10 +206,7 @@ std::optional<Eigen::Isometry3d> TaskSequencer::pose_for_step(std::size_t index,
     case msg::ExecutiveState::Pick:
     case msg::ExecutiveState::Receive: {
       const auto* o = object(task_.object);
-      if (nth <= 1 && !o) {
-        why = "object '" + task_.object + "' is not seen";
-        return std::nullopt;
-      }
+      if (nth <= 1 && !o) return Error{"object '" + task_.object + "' is not seen"};
       if (task_.state == msg::ExecutiveState::Receive && nth >= 1) {
         // Back toward the robot and a little up, the grasp kept: away from the hand.
         Eigen::Vector3d back(-tcp.translation().x(), -tcp.translation().y(), 0.0);
@@ -225,8 +222,7 @@ std::optional<Eigen::Isometry3d> TaskSequencer::pose_for_step(std::size_t index,
       }
       if (task_.state == msg::ExecutiveState::Receive || nth == 0) {
         // begin_step asks receive_pose() itself; PICK's pre-grasp is the planner's.
-        why = nth == 0 ? "the pre-grasp is the planner's" : "no pre-receive pose";
-        return std::nullopt;
+        return Error{nth == 0 ? "the pre-grasp is the planner's" : "no pre-receive pose"};
       }
       // From the pre-grasp the planner chose, straight along its approach (the tcp's z).
       Eigen::Isometry3d grasp = tcp;
@@ -234,10 +230,7 @@ std::optional<Eigen::Isometry3d> TaskSequencer::pose_for_step(std::size_t index,
       return grasp;
     }
     case msg::ExecutiveState::Place: {
-      if (nth == 0) {
-        why = "the pre-place pose is the planner's";
-        return std::nullopt;
-      }
+      if (nth == 0) return Error{"the pre-place pose is the planner's"};
       // From the pre-place pose the planner chose, straight down to the release, and
       // back up after it, the grasp kept. A descent whose goal collides (the object
       // sits lower in the gripper than when the place pose was chosen) is planned
@@ -248,7 +241,7 @@ std::optional<Eigen::Isometry3d> TaskSequencer::pose_for_step(std::size_t index,
       pose.translation().z() += nth == 1 ? -p_.above_place_m * share : p_.above_place_m;
       return pose;
     }
-    default: why = "no task"; return std::nullopt;
+    default: return Error{"no task"};
   }
 }
 
@@ -502,9 +495,8 @@ void TaskSequencer::begin_step() {
         request_plan(std::span<const JointVector>(), &at);
         return;
       }
-      std::string why;
-      const auto pose = pose_for_step(task_.index, why);
-      if (!pose) return fail_task(why);
+      const auto pose = pose_for_step(task_.index);
+      if (!pose) return fail_task(pose.message());
       const auto options = ik_options();
       // After a failed plan (e.g. a goal that collides), the IK is seeded from the rest
       // posture: a task begun away from rest (rest_skipped) may otherwise land on an
@@ -600,9 +592,8 @@ void TaskSequencer::advance_task(const ExecutorOutput& motion, const TaskSeparat
           next_step();
           return;
         }
-        std::string why;
-        auto trajectory = SampledTrajectory::from_points(r.trajectory, &why);
-        if (!trajectory) return fail_task("planner returned a bad trajectory: " + why);
+        auto trajectory = SampledTrajectory::from_points(r.trajectory);
+        if (!trajectory) return fail_task("planner returned a bad trajectory: " + trajectory.message());
         {
           char detail[160];
           std::snprintf(detail, sizeof detail, "%s step %zu: %.2f s trajectory, planned in %.3f s",

@@ -10,12 +10,8 @@
 
 namespace heed::controller {
 
-std::optional<SampledTrajectory> SampledTrajectory::from_points(std::vector<msg::TrajectoryPoint> points,
-                                                                std::string* error) {
-  const auto fail = [&](std::string why) -> std::optional<SampledTrajectory> {
-    if (error) *error = std::move(why);
-    return std::nullopt;
-  };
+Result<SampledTrajectory> SampledTrajectory::from_points(std::vector<msg::TrajectoryPoint> points) {
+  const auto fail = [](std::string why) -> Result<SampledTrajectory> { return Error{std::move(why)}; };
   if (points.size() < 2) return fail("trajectory has " + std::to_string(points.size()) + " samples, needs at least 2");
   if (points.front().time != 0.0) return fail("trajectory starts at t = " + std::to_string(points.front().time) + ", must start at 0");
   for (std::size_t i = 0; i < points.size(); ++i) {

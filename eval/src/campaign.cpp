@@ -394,13 +394,13 @@ Result<std::vector<TrialJob>> paper_jobs(int participants, int trials, const std
     for (const auto& phase : phases)
       for (int trial = 1; trial <= trials; ++trial) {
         auto doc = twin::participant_scenario(people[static_cast<std::size_t>(p)], phase_of(phase), trial, seed);
-        if (!doc.ok()) return Error{"generated scenario " + doc.name + " is invalid: " + doc.scenario.error};
+        if (!doc.ok()) return Error{"generated scenario " + doc.name + " is invalid: " + doc.scenario.message()};
         TrialJob job;
         job.name = doc.name;
         job.participant = people[static_cast<std::size_t>(p)].id;
         job.phase = phase;
         job.trial = trial;
-        job.seed = static_cast<long>(doc.scenario.scenario->seed);
+        job.seed = static_cast<long>(doc.scenario->seed);
         job.scenario_path = fs::absolute(out / "scenarios" / (doc.name + ".json"));
         // The paper's experiment has one person: Eq. 13's visibility stop is theirs
         // wherever they stand (SPEC §3 keeps that rule for reproducing it).
@@ -656,7 +656,7 @@ Result<std::vector<TrialJob>> safety_jobs(const CampaignOptions& a, const fs::pa
       const auto phase = phase_of(family.substr(12));
       const auto& who = people[static_cast<std::size_t>(rng() % people.size())];
       auto doc = twin::participant_scenario(who, phase, k + 1, static_cast<std::uint64_t>(seed));
-      if (!doc.ok()) return Error{"generated scenario " + doc.name + " is invalid: " + doc.scenario.error};
+      if (!doc.ok()) return Error{"generated scenario " + doc.name + " is invalid: " + doc.scenario.message()};
       job.name = "s" + std::to_string(k + 1) + "-" + doc.name;
       job.phase = std::string(twin::to_string(phase));
       job.scenario_path = fs::absolute(out / "scenarios" / (job.name + ".json"));
@@ -667,9 +667,9 @@ Result<std::vector<TrialJob>> safety_jobs(const CampaignOptions& a, const fs::pa
         if (auto s = write_text(job.scenario_path, doc.json + "\n"); !s) return s;
     } else {
       auto loaded = twin::load_scenario(family);
-      if (!loaded.ok()) return Error{loaded.error};
+      if (!loaded.ok()) return Error{loaded.message()};
       job.name = "s" + std::to_string(k + 1) + "-" + family;
-      job.scenario_path = loaded.scenario->file;
+      job.scenario_path = loaded->file;
       // Timing and speed variation of the scripted humans, from the run's seed.
       job.sets = {"twin.human.timing_jitter_s=1.0", "twin.human.speed_jitter=0.25"};
     }

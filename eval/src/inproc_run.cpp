@@ -48,10 +48,10 @@ Expectations expectations_of(const twin::Scenario& scenario) {
 int run_inproc(const InprocRunOptions& o) {
   const auto loaded = twin::load_scenario(o.scenario);
   if (!loaded.ok()) {
-    std::fprintf(stderr, "heed run: %s\n", loaded.error.c_str());
+    std::fprintf(stderr, "heed run: %s\n", loaded.message().c_str());
     return 2;
   }
-  const twin::Scenario& scenario = *loaded.scenario;
+  const twin::Scenario& scenario = *loaded;
   const long seed = o.seed.value_or(scenario.seed);
   config::Config config = o.config;
   if (auto s = config.set("sensors.seed=" + std::to_string(seed)); !s) {

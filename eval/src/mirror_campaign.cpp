@@ -113,8 +113,8 @@ std::string csv_windows(const std::vector<LevelResult>& results) {
 // run is judged on what happened before the cut (contacts, separation, safety).
 Result<fs::path> scenario_file(const MirrorCampaignOptions& a, const fs::path& out) {
   auto loaded = twin::load_scenario(a.scenario);
-  if (!loaded.ok()) return Error{loaded.error};
-  const auto& s = *loaded.scenario;
+  if (!loaded.ok()) return Error{loaded.message()};
+  const auto& s = *loaded;
   if (!a.duration_s) return s.file.empty() ? fs::path(a.scenario) : s.file;
   std::ifstream in(s.file);
   std::stringstream text;
@@ -144,10 +144,10 @@ int run_mirror_campaign(const MirrorCampaignOptions& a, const config::Config& co
   }
   const auto scenario = twin::load_scenario(path->string());
   if (!scenario.ok()) {
-    std::fprintf(stderr, "heed eval mirror: %s\n", scenario.error.c_str());
+    std::fprintf(stderr, "heed eval mirror: %s\n", scenario.message().c_str());
     return 2;
   }
-  const long seed = a.seed.value_or(static_cast<long>(scenario.scenario->seed));
+  const long seed = a.seed.value_or(static_cast<long>(scenario->seed));
   const auto robot = model::RobotModel::load_default();
   std::vector<LevelResult> results;
   const auto start = std::chrono::steady_clock::now();
@@ -225,7 +225,7 @@ int run_mirror_campaign(const MirrorCampaignOptions& a, const config::Config& co
     std::vector<JUnitCase> cases;
     for (const auto& r : results) {
       JUnitCase c;
-      c.classname = "mirror." + scenario.scenario->name;
+      c.classname = "mirror." + scenario->name;
       c.name = "level " + level_name(r.level) + " seed " + std::to_string(seed);
       c.time_s = r.wall_s;
       if (!r.success) c.failure = r.failure.empty() ? std::string("failed") : r.failure;

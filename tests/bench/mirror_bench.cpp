@@ -51,10 +51,10 @@ void BM_SideBySide(benchmark::State& state) {
   (void)config.set("twin.perturbation.level=1");
   auto loaded = twin::load_scenario("pick-and-give");
   if (!loaded.ok()) {
-    state.SkipWithError(loaded.error.c_str());
+    state.SkipWithError(loaded.message().c_str());
     return;
   }
-  twin::Scenario scenario = *loaded.scenario;
+  twin::Scenario scenario = *loaded;
   scenario.robot.script.reset();
   scenario.duration_limit_s = 1e6;
   scenario.humans.resize(1);

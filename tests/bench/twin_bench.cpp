@@ -76,8 +76,8 @@ heed::twin::Scenario bench_scenario() {
                              {"timeline", timeline}});
   }
   auto r = heed::twin::parse_scenario(doc.dump(), "bench");
-  if (!r.ok()) throw std::runtime_error(r.error);
-  return *r.scenario;
+  if (!r.ok()) throw std::runtime_error(r.message());
+  return *r;
 }
 
 const heed::model::RobotModel& robot() {

@@ -58,9 +58,8 @@ ctl::SampledTrajectory soft_motion(const std::vector<double>& start, const std::
   heed::planner::SoftMotionOutput out;
   const auto status = heed::planner::generate(in, out);
   EXPECT_EQ(status, heed::planner::SoftMotionStatus::Ok) << out.message;
-  std::string error;
-  auto t = ctl::SampledTrajectory::from_points(out.trajectory.sample(0.01), &error);
-  EXPECT_TRUE(t.has_value()) << error;
+  auto t = ctl::SampledTrajectory::from_points(out.trajectory.sample(0.01));
+  EXPECT_TRUE(t.ok()) << t.message();
   return *t;
 }
 

@@ -35,9 +35,8 @@ SampledTrajectory make_trajectory(double T = 2.0, double amplitude = 1.0) {
     }
     points.push_back(p);
   }
-  std::string error;
-  auto t = SampledTrajectory::from_points(std::move(points), &error);
-  EXPECT_TRUE(t.has_value()) << error;
+  auto t = SampledTrajectory::from_points(std::move(points));
+  EXPECT_TRUE(t.ok()) << t.message();
   return *t;
 }
 
@@ -84,18 +83,20 @@ TEST(SampledTrajectory, InterpolatesBetweenSamplesContinuously) {
 }
 
 TEST(SampledTrajectory, BadSamplesAreRefusedWithTheReason) {
-  std::string error;
-  EXPECT_FALSE(SampledTrajectory::from_points({}, &error));
-  EXPECT_NE(error.find("at least 2"), std::string::npos);
+  const auto none = SampledTrajectory::from_points({});
+  EXPECT_FALSE(none.ok());
+  EXPECT_NE(none.message().find("at least 2"), std::string::npos) << none.message();
   std::vector<TrajectoryPoint> pts(3);
   pts[1].time = 0.1;
   pts[2].time = 0.1;
-  EXPECT_FALSE(SampledTrajectory::from_points(pts, &error));
-  EXPECT_NE(error.find("sample 2"), std::string::npos) << error;
+  const auto same_time = SampledTrajectory::from_points(pts);
+  EXPECT_FALSE(same_time.ok());
+  EXPECT_NE(same_time.message().find("sample 2"), std::string::npos) << same_time.message();
   pts[2].time = 0.2;
   pts[1].position[3] = NAN;
-  EXPECT_FALSE(SampledTrajectory::from_points(pts, &error));
-  EXPECT_NE(error.find("joint 4"), std::string::npos) << error;
+  const auto not_finite = SampledTrajectory::from_points(pts);
+  EXPECT_FALSE(not_finite.ok());
+  EXPECT_NE(not_finite.message().find("joint 4"), std::string::npos) << not_finite.message();
 }
 
 TEST(TrajectoryExecutor, FullSpeedFollowsTheTrajectoryInRealTime) {

@@ -68,10 +68,10 @@ TEST(CellGenerator, EveryGeneratedFilePassesTheScenarioCheck) {
     const auto problems = twin::check_scenario_file(file);
     EXPECT_TRUE(problems.empty()) << file << ": " << (problems.empty() ? "" : problems.front());
     const auto loaded = twin::load_scenario(file.string());
-    ASSERT_TRUE(loaded.ok()) << loaded.error;
-    ASSERT_TRUE(loaded.scenario->expect.has_value());
-    EXPECT_TRUE(loaded.scenario->expect->any_order);
-    EXPECT_EQ(loaded.scenario->expect->tasks, cell.expected_tasks);
+    ASSERT_TRUE(loaded.ok()) << loaded.message();
+    ASSERT_TRUE(loaded->expect.has_value());
+    EXPECT_TRUE(loaded->expect->any_order);
+    EXPECT_EQ(loaded->expect->tasks, cell.expected_tasks);
   }
   fs::remove_all(dir);
 }
@@ -148,8 +148,8 @@ TEST(CellGenerator, TheExpectationFollowsFromWhatWasBuilt) {
 TEST(CellGenerator, ObjectsStandOnTheTableApartAndWithinTheSizes) {
   for (const auto& cell : cells().cells) {
     const auto loaded = twin::parse_scenario(cell.json, cell.name);
-    ASSERT_TRUE(loaded.ok()) << loaded.error;
-    const auto& s = *loaded.scenario;
+    ASSERT_TRUE(loaded.ok()) << loaded.message();
+    const auto& s = *loaded;
     ASSERT_TRUE(s.scene.table && s.scene.basket);
     const auto& table = *s.scene.table;
     for (const auto& o : s.scene.objects) {
@@ -206,11 +206,11 @@ std::string with_order(const std::string& order) {
 
 TEST(ScenarioExpect, OrderIsSequenceByDefaultAnyOnRequestAndNothingElse) {
   auto any = twin::parse_scenario(with_order("any"), "x.json");
-  ASSERT_TRUE(any.ok()) << any.error;
-  EXPECT_TRUE(any.scenario->expect->any_order);
+  ASSERT_TRUE(any.ok()) << any.message();
+  EXPECT_TRUE(any->expect->any_order);
   auto seq = twin::parse_scenario(with_order("sequence"), "x.json");
-  ASSERT_TRUE(seq.ok()) << seq.error;
-  EXPECT_FALSE(seq.scenario->expect->any_order);
+  ASSERT_TRUE(seq.ok()) << seq.message();
+  EXPECT_FALSE(seq->expect->any_order);
   const auto bad = twin::check_scenario(with_order("sideways"), "x.json");
   ASSERT_EQ(bad.size(), 1u);
   EXPECT_NE(bad.front().find("expect.order"), std::string::npos) << bad.front();

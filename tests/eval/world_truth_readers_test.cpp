@@ -60,13 +60,13 @@ TEST(WorldTruthReaders, OnlyTheSimulationReadsTheGroundTruth) {
   ASSERT_TRUE(loaded.costmaps) << loaded.message;
   std::shared_ptr<const perception::Costmaps> costmaps(std::move(loaded.costmaps));
   auto scenario = twin::load_scenario("pick-and-place");
-  ASSERT_TRUE(scenario.ok()) << scenario.error;
+  ASSERT_TRUE(scenario.ok()) << scenario.message();
   const auto robot = model::RobotModel::load_default();
 
   InprocSystem system;
   twin::TwinNodeOptions twin_options;
   twin_options.mode = msg::ClockMode::LockStep;
-  twin::TwinNode twin(system.make_transport("twin"), config, *scenario.scenario, twin_options);
+  twin::TwinNode twin(system.make_transport("twin"), config, *scenario, twin_options);
   twin::MirrorNode mirror(system.make_transport("mirror"), robot, twin::MirrorOptions{});
   perception::PerceptionNode perception(system.make_transport("perception"),
                                         perception::PerceptionNodeOptions::from_config(config), costmaps);

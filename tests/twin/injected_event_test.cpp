@@ -42,8 +42,8 @@ Scenario scenario() {
       {"id": "ben", "start": {"position": [0.0, 2.0], "yaw": -1.5708}, "gaze": "robot", "timeline": []}
     ]
   })", "inject.json");
-  EXPECT_TRUE(r.ok()) << r.error;
-  return *r.scenario;
+  EXPECT_TRUE(r.ok()) << r.message();
+  return *r;
 }
 
 struct Cell {

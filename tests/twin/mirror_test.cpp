@@ -55,8 +55,8 @@ class Oscillator final : public Node {
 // pick-and-give with bob standing still 1.1 m in front of the robot, facing it.
 Scenario standing_person() {
   auto r = load_scenario("pick-and-give");
-  EXPECT_TRUE(r.ok()) << r.error;
-  Scenario s = *r.scenario;
+  EXPECT_TRUE(r.ok()) << r.message();
+  Scenario s = *r;
   s.robot.script.reset();
   s.humans.resize(1);
   s.humans[0].start_xy = {1.1, 0.3};

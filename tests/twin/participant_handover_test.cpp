@@ -73,8 +73,8 @@ TEST(ParticipantHandover, ParticipantsFaceTheRobotOnceTheyHaveWalkedIn) {
     for (const auto phase : {TrialPhase::Give, TrialPhase::Receive})
       for (int trial = 1; trial <= 2; ++trial) {
         const auto doc = participant_scenario(who, phase, trial, seed);
-        ASSERT_TRUE(doc.ok()) << doc.scenario.error;
-        const HumanSpec& spec = doc.scenario.scenario->humans.at(0);
+        ASSERT_TRUE(doc.ok()) << doc.scenario.message();
+        const HumanSpec& spec = doc.scenario->humans.at(0);
         double turn_t = -1;
         Vec2 stand{0, 0};
         for (const auto& a : spec.timeline) {

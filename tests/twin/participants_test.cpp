@@ -55,8 +55,8 @@ TEST(Participants, EveryTrialDocumentValidatesAndExpectsItsPhase) {
     for (const auto phase : kTrialPhases)
       for (int trial = 1; trial <= 4; ++trial) {
         const auto doc = participant_scenario(p, phase, trial, seed);
-        ASSERT_TRUE(doc.ok()) << doc.name << ": " << doc.scenario.error << "\n" << doc.json;
-        const Scenario& s = *doc.scenario.scenario;
+        ASSERT_TRUE(doc.ok()) << doc.name << ": " << doc.scenario.message() << "\n" << doc.json;
+        const Scenario& s = *doc.scenario;
         EXPECT_EQ(s.name, doc.name);
         ASSERT_TRUE(s.expect.has_value());
         EXPECT_EQ(s.expect->tasks, doc.expected_tasks);
@@ -81,7 +81,7 @@ TEST(Participants, SameSeedSameDocumentOtherSeedOtherDocument) {
   EXPECT_EQ(a.json, b.json);
   EXPECT_NE(a.json, c.json);
   EXPECT_NE(a.json, d.json);
-  EXPECT_EQ(trial_seed(p.id, TrialPhase::Give, 3, 7), static_cast<std::uint64_t>(a.scenario.scenario->seed));
+  EXPECT_EQ(trial_seed(p.id, TrialPhase::Give, 3, 7), static_cast<std::uint64_t>(a.scenario->seed));
 }
 
 TEST(Participants, HabitsShowInTheTimelines) {
@@ -96,8 +96,8 @@ TEST(Participants, HabitsShowInTheTimelines) {
     for (int trial = 1; trial <= trials; ++trial)
       for (const auto phase : {TrialPhase::Give, TrialPhase::Receive}) {
         const auto doc = participant_scenario(p, phase, trial, seed);
-        ASSERT_TRUE(doc.ok()) << doc.scenario.error;
-        const auto st = stats_of(*doc.scenario.scenario);
+        ASSERT_TRUE(doc.ok()) << doc.scenario.message();
+        const auto st = stats_of(*doc.scenario);
         auto& acc = sum[p.id];
         acc.arrival_speed += st.arrival_speed;
         acc.look_aways += st.look_aways;
@@ -117,7 +117,7 @@ TEST(Participants, HabitsShowInTheTimelines) {
     ASSERT_TRUE(d4.ok() && d5.ok());
     // The stand point is the walk_to just before the turn.
     for (const auto* d : {&d4, &d5}) {
-      const auto& tl = d->scenario.scenario->humans[0].timeline;
+      const auto& tl = d->scenario->humans[0].timeline;
       double stand = 0;
       for (const auto& a : tl) {
         if (a.kind == ActionKind::Turn) break;

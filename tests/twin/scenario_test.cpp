@@ -27,27 +27,27 @@ json minimal() {
 std::string error_of(const json& doc) {
   auto r = parse_scenario(doc.dump(2), "x.json");
   EXPECT_FALSE(r.ok()) << "accepted: " << doc.dump();
-  return r.error;
+  return r.message();
 }
 
 TEST(Scenario, MinimalDocumentParses) {
   auto r = parse_scenario(minimal().dump(), "x.json");
-  ASSERT_TRUE(r.ok()) << r.error;
-  EXPECT_EQ(r.scenario->name, "t");
-  ASSERT_EQ(r.scenario->humans.size(), 1u);
-  EXPECT_EQ(r.scenario->humans[0].timeline.size(), 3u);
-  EXPECT_EQ(r.scenario->humans[0].timeline[1].kind, ActionKind::WalkTo);
-  EXPECT_DOUBLE_EQ(r.scenario->humans[0].timeline[1].target_xy[0], 1.0);
+  ASSERT_TRUE(r.ok()) << r.message();
+  EXPECT_EQ(r->name, "t");
+  ASSERT_EQ(r->humans.size(), 1u);
+  EXPECT_EQ(r->humans[0].timeline.size(), 3u);
+  EXPECT_EQ(r->humans[0].timeline[1].kind, ActionKind::WalkTo);
+  EXPECT_DOUBLE_EQ(r->humans[0].timeline[1].target_xy[0], 1.0);
 }
 
 TEST(Scenario, StarterScenariosLoadByName) {
   for (const char* name : {"pick-and-place", "pick-and-give", "receive-and-place"}) {
     auto r = load_scenario(name);
-    ASSERT_TRUE(r.ok()) << name << ": " << r.error;
-    EXPECT_EQ(r.scenario->name, name);
-    ASSERT_TRUE(r.scenario->robot.script.has_value()) << name;
-    EXPECT_GE(r.scenario->robot.script->trajectory.size(), 3u) << name;
-    EXPECT_TRUE(r.scenario->expect.has_value()) << name;
+    ASSERT_TRUE(r.ok()) << name << ": " << r.message();
+    EXPECT_EQ(r->name, name);
+    ASSERT_TRUE(r->robot.script.has_value()) << name;
+    EXPECT_GE(r->robot.script->trajectory.size(), 3u) << name;
+    EXPECT_TRUE(r->expect.has_value()) << name;
   }
   const auto names = list_scenarios();
   EXPECT_NE(std::find(names.begin(), names.end(), "pick-and-give"), names.end());
@@ -56,20 +56,20 @@ TEST(Scenario, StarterScenariosLoadByName) {
 TEST(Scenario, UnknownNameListsKnownOnes) {
   auto r = load_scenario("no-such-scenario");
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error.find("no-such-scenario"), std::string::npos) << r.error;
-  EXPECT_NE(r.error.find("pick-and-place"), std::string::npos) << r.error;
+  EXPECT_NE(r.message().find("no-such-scenario"), std::string::npos) << r.message();
+  EXPECT_NE(r.message().find("pick-and-place"), std::string::npos) << r.message();
 }
 
 TEST(Scenario, MissingFileNamesThePath) {
   auto r = load_scenario("/nonexistent/dir/s.json");
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error.find("/nonexistent/dir/s.json"), std::string::npos) << r.error;
+  EXPECT_NE(r.message().find("/nonexistent/dir/s.json"), std::string::npos) << r.message();
 }
 
 TEST(Scenario, SyntaxErrorGivesLineAndColumn) {
   auto r = parse_scenario("{\n  \"name\": \"t\",\n  \"seed\": 1,,\n}", "bad.json");
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error.rfind("bad.json:3:", 0), 0u) << r.error;
+  EXPECT_EQ(r.message().rfind("bad.json:3:", 0), 0u) << r.message();
 }
 
 TEST(Scenario, OutOfRangeNamesTheFullPath) {
@@ -157,10 +157,10 @@ TEST(Scenario, ExpectBlockIsKept) {
   auto doc = minimal();
   doc["expect"] = {{"tasks", {"pick", "place"}}, {"success", true}, {"safety", {{"min_separation_m", 0.2}}}};
   auto r = parse_scenario(doc.dump(), "x.json");
-  ASSERT_TRUE(r.ok()) << r.error;
-  ASSERT_TRUE(r.scenario->expect);
-  EXPECT_EQ(r.scenario->expect->tasks, (std::vector<std::string>{"pick", "place"}));
-  EXPECT_DOUBLE_EQ(r.scenario->expect->safety.at("min_separation_m"), 0.2);
+  ASSERT_TRUE(r.ok()) << r.message();
+  ASSERT_TRUE(r->expect);
+  EXPECT_EQ(r->expect->tasks, (std::vector<std::string>{"pick", "place"}));
+  EXPECT_DOUBLE_EQ(r->expect->safety.at("min_separation_m"), 0.2);
   doc["expect"]["tasks"] = {"juggle"};
   EXPECT_NE(error_of(doc).find("expect.tasks[0]"), std::string::npos);
 }
@@ -209,14 +209,14 @@ TEST(ScenarioSchema, DefaultsAreTheLoadersDefaults) {
   auto doc = minimal();
   doc["humans"][0]["timeline"].push_back({{"t", 3}, {"action", "leave"}});
   auto r = parse_scenario(doc.dump(), "x.json");
-  ASSERT_TRUE(r.ok()) << r.error;
-  const auto& leave = r.scenario->humans[0].timeline.back();
+  ASSERT_TRUE(r.ok()) << r.message();
+  const auto& leave = r->humans[0].timeline.back();
   json leave_schema;
   for (const auto& branch : schema["properties"]["humans"]["items"]["properties"]["timeline"]["items"]["allOf"])
     if (branch["if"]["properties"]["action"]["const"] == "leave") leave_schema = branch["then"];
   EXPECT_EQ(json(leave.target_xy), leave_schema["properties"]["target"]["default"]);
   EXPECT_EQ(json(leave.speed), leave_schema["properties"]["speed"]["default"]);
-  EXPECT_EQ(json(r.scenario->seed), schema["properties"]["seed"]["default"]);
+  EXPECT_EQ(json(r->seed), schema["properties"]["seed"]["default"]);
   EXPECT_DOUBLE_EQ(leave.within_m, 0.65);
 }
 

@@ -20,9 +20,9 @@ struct Played {
 
 Played play(const std::string& name) {
   auto loaded = load_scenario(name);
-  EXPECT_TRUE(loaded.ok()) << loaded.error;
+  EXPECT_TRUE(loaded.ok()) << loaded.message();
   static const model::RobotModel robot = model::RobotModel::load_default();
-  Simulation sim(robot, *loaded.scenario, SimulationOptions::from_config(config::Config::load_default()));
+  Simulation sim(robot, *loaded, SimulationOptions::from_config(config::Config::load_default()));
   Played played;
   msg::JointState start;
   sim.fill_joint_state(start);

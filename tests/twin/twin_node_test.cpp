@@ -15,8 +15,8 @@ namespace {
 
 Scenario starter(const std::string& name) {
   auto r = load_scenario(name);
-  EXPECT_TRUE(r.ok()) << r.error;
-  return *r.scenario;
+  EXPECT_TRUE(r.ok()) << r.message();
+  return *r;
 }
 
 // A probe on the bus: records what the twin publishes and sends it commands.

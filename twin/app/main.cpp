@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
   heed::config::Config config = std::move(loaded_config).value();
   auto loaded = heed::twin::load_scenario(args.scenario);
   if (!loaded.ok()) {
-    std::cerr << "heed-twin: " << loaded.error << "\n";
+    std::cerr << "heed-twin: " << loaded.message() << "\n";
     return 2;
   }
 
@@ -144,7 +144,7 @@ int main(int argc, char** argv) {
   options.autostart = !args.paused;
   std::unique_ptr<heed::twin::TwinNode> twin;
   try {
-    twin = std::make_unique<heed::twin::TwinNode>(*transport, config, *loaded.scenario, options);
+    twin = std::make_unique<heed::twin::TwinNode>(*transport, config, *loaded, options);
   } catch (const std::exception& e) {
     std::cerr << "heed-twin: " << e.what() << "\n";
     return 2;
@@ -182,7 +182,7 @@ int main(int argc, char** argv) {
     (void)ros2_publisher->offer(ros2_state, now);
   };
   const double step_s = config.number("clock.physics_step_s");
-  std::cerr << "heed-twin: scenario " << loaded.scenario->name << " (" << loaded.scenario->file.string()
+  std::cerr << "heed-twin: scenario " << loaded->name << " (" << loaded->file.string()
             << "), seed " << twin->seed() << ", " << (args.lockstep ? "lock-step" : "real time") << ", transport "
             << transport->kind() << "\n";
 

@@ -824,8 +824,8 @@ ScenarioResult parse_scenario(std::string_view text, std::string_view origin_vie
   const std::string origin(origin_view);
   Problems problems{origin, {}};
   auto scenario = parse_all(text, problems);
-  if (!scenario) return {std::nullopt, join(problems.list)};
-  return {std::move(scenario), {}};
+  if (!scenario) return Error{join(problems.list)};
+  return std::move(*scenario);
 }
 
 std::vector<std::string> check_scenario(std::string_view text, std::string_view origin_view) {
@@ -860,16 +860,16 @@ ScenarioResult load_scenario(std::string_view name_or_path, const std::filesyste
     if (!std::filesystem::exists(file)) {
       std::string known;
       for (const auto& n : list_scenarios(scenarios_dir)) known += (known.empty() ? "" : ", ") + n;
-      return {std::nullopt, "no scenario named \"" + arg + "\" in " + default_dir(scenarios_dir).string() +
-                                " (known: " + (known.empty() ? "none" : known) + ")"};
+      return Error{"no scenario named \"" + arg + "\" in " + default_dir(scenarios_dir).string() +
+                   " (known: " + (known.empty() ? "none" : known) + ")"};
     }
   }
   std::ifstream in(file);
-  if (!in) return {std::nullopt, file.string() + ": cannot be read"};
+  if (!in) return Error{file.string() + ": cannot be read"};
   std::stringstream text;
   text << in.rdbuf();
   auto result = parse_scenario(text.str(), file.string());
-  if (result.scenario) result.scenario->file = file;
+  if (result) result->file = file;
   return result;
 }
 

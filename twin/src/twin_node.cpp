@@ -121,11 +121,11 @@ void TwinNode::handle(const msg::ScenarioControl& control) {
       }
       auto loaded = load_scenario(control.argument, options_.scenarios_dir);
       if (!loaded.ok()) {
-        result = "load: " + loaded.error;
+        result = "load: " + loaded.message();
         break;
       }
       try {
-        rebuild(std::move(*loaded.scenario));
+        rebuild(std::move(*loaded));
         state_.clear();
         set_state("loaded");
       } catch (const std::exception& e) {

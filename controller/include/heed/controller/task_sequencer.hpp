@@ -186,7 +186,7 @@ class TaskSequencer {
   bool hand_at_object(const msg::HumanFacts* h) const;
   bool person_within(double d) const;
   std::optional<Eigen::Vector3d> follow_point() const;
-  std::optional<Eigen::Isometry3d> pose_for_step(std::size_t index, std::string& why) const;
+  Result<Eigen::Isometry3d> pose_for_step(std::size_t index) const;
 
   void emit(msg::EventLevel level, const char* kind, std::string detail);
   void gripper(msg::GripperAction action);

@@ -58,6 +58,7 @@
 #include <vector>
 
 #include "heed/core/messages.hpp"
+#include "heed/core/status.hpp"
 
 namespace heed::config {
 class Config;
@@ -76,9 +77,8 @@ class SampledTrajectory {
  public:
   SampledTrajectory() = default;
   // Checks the samples: at least two, strictly increasing times starting at 0, all
-  // finite. On failure returns nothing and says why in `error`.
-  [[nodiscard]] static std::optional<SampledTrajectory> from_points(std::vector<msg::TrajectoryPoint> points,
-                                                                    std::string* error = nullptr);
+  // finite; otherwise the error names the first bad sample.
+  static Result<SampledTrajectory> from_points(std::vector<msg::TrajectoryPoint> points);
   double duration() const { return points_.empty() ? 0.0 : points_.back().time; }
   bool empty() const { return points_.empty(); }
   // TR(t), TR'(t), TR''(t); t is clamped to [0, duration()]. Real-time safe.

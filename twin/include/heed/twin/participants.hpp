@@ -77,7 +77,7 @@ const std::vector<Participant>& paper_participants();
 struct [[nodiscard]] ParticipantScenario {
   std::string name;        // "<participant>-<phase>-t<trial>", an identifier
   std::string json;        // the scenario document
-  ScenarioResult scenario; // the document parsed and validated
+  ScenarioResult scenario = Error{"not parsed yet"};  // the document parsed and validated
   std::vector<std::string> expected_tasks;
   bool ok() const { return scenario.ok(); }
 };

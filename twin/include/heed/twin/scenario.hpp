@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "heed/core/messages.hpp"
+#include "heed/core/status.hpp"
 
 namespace heed::twin {
 
@@ -166,12 +167,8 @@ struct Scenario {
   const ObjectSpec* find_object(std::string_view id) const;
 };
 
-// The value or the reason: what load/parse return.
-struct [[nodiscard]] ScenarioResult {
-  std::optional<Scenario> scenario;
-  std::string error;  // empty when scenario is set
-  bool ok() const { return scenario.has_value(); }
-};
+// The scenario, or every problem found in it: what load/parse return.
+using ScenarioResult = Result<Scenario>;
 
 // Parses and validates JSON text; `origin` names it in messages.
 ScenarioResult parse_scenario(std::string_view text, std::string_view origin);
