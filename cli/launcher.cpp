@@ -34,6 +34,7 @@
 #include "heed/core/supervisor.hpp"
 #include "heed/eval/inproc_run.hpp"
 #include "heed/eval/junit.hpp"
+#include "heed/eval/mcap_trial_recorder.hpp"
 #include "heed/eval/run_observer.hpp"
 #include "heed/twin/scenario.hpp"
 
@@ -97,7 +98,8 @@ void add_options(CLI::App& app, RunOptions& o) {
                "robot, predicts twin.mirror.horizon_s ahead and publishes TwinDivergence (set "
                "twin.perturbation.level for a sim twin whose dynamics differ from the mirror's model)");
   app.add_option("--record", o.record,
-                 "record every topic to this MCAP file (in processes by heed-web: not with --headless)")
+                 "record every topic to this MCAP file (in processes heed-web records it; with --headless, "
+                 "this process, as --inproc does)")
       ->type_name("FILE.mcap");
   app.add_option("--junit", o.junit, "write the run's result as a JUnit XML test report (one testcase)")
       ->type_name("FILE.xml");
@@ -137,16 +139,24 @@ std::string self_dir() {
 // --nodes): a NodeRunner on a thread of its own acknowledges every step after the
 // observer has seen it, so it sees exactly what the in-process observer sees and
 // never holds the cell back by more than its own work.
+//
+// Without heed-web (--headless) it also records the run (--record): an
+// eval::McapTrialRecorder on the same transport writes the file heed run --inproc
+// writes, every sample of a step written before the step is acknowledged.
 class ObservedRun {
  public:
+  // `record`: the MCAP file to write, "" for none; recording() says whether it opened.
   ObservedRun(std::unique_ptr<transport::Transport> transport, std::unique_ptr<RunObserver> observer, bool lockstep,
-              const config::Config& config)
+              const config::Config& config, const fs::path& record)
       : transport_(std::move(transport)), observer_(std::move(observer)), adapter_(*this) {
+    if (!record.empty()) {
+      recorder_ = std::make_unique<eval::McapTrialRecorder>(*transport_, eval::McapTrialOptions{0});
+      record_file_ = record;
+      recording_ = recorder_->open(record);
+      if (!recording_) return;  // not started: the launcher refuses the run
+    }
     if (!lockstep) {
-      clock_ = transport_->reader<msg::Clock>([this](const msg::Clock& c) {
-        observer_->on_clock(c);
-        done_ = observer_->done();
-      });
+      clock_ = transport_->reader<msg::Clock>([this](const msg::Clock& c) { on_clock(c); });
       return;
     }
     auto options = node_runner_options(config, true);
@@ -161,6 +171,18 @@ class ObservedRun {
   ObservedRun& operator=(const ObservedRun&) = delete;
 
   bool lockstep() const { return runner_ != nullptr; }
+  // Whether the recording asked for could be started (ok when none was asked for).
+  const Status& recording() const { return recording_; }
+  // Ends the recording (after finish()): the file is complete; the error if a write failed.
+  Status close_recording() {
+    stop();
+    if (!recorder_) return {};
+    const auto recorder = std::move(recorder_);
+    if (auto s = recorder->close(); !s) return Error{"--record " + record_file_.string() + ": " + s.message()};
+    std::fprintf(stderr, "heed run: recorded %lld messages to %s\n", static_cast<long long>(recorder->messages()),
+                 record_file_.string().c_str());
+    return {};
+  }
   // Counts the mirror's TwinDivergence windows (read once finish() has returned).
   void watch_divergence() {
     divergence_ = transport_->reader<msg::TwinDivergence>([this](const msg::TwinDivergence& d) {
@@ -201,12 +223,14 @@ class ObservedRun {
   struct Adapter final : Node {
     explicit Adapter(ObservedRun& r) : run(r) {}
     std::string_view name() const override { return "observer"; }
-    void on_clock(const msg::Clock& c) override {
-      run.observer_->on_clock(c);
-      run.done_ = run.observer_->done();
-    }
+    void on_clock(const msg::Clock& c) override { run.on_clock(c); }
     ObservedRun& run;
   };
+  void on_clock(const msg::Clock& c) {
+    observer_->on_clock(c);
+    done_ = observer_->done();
+    if (recorder_) recorder_->on_clock(c);
+  }
   void stop() {
     if (!thread_.joinable()) return;
     runner_->request_stop();
@@ -215,6 +239,9 @@ class ObservedRun {
 
   std::unique_ptr<transport::Transport> transport_;
   std::unique_ptr<RunObserver> observer_;
+  std::unique_ptr<eval::McapTrialRecorder> recorder_;
+  fs::path record_file_;
+  Status recording_;
   Adapter adapter_;
   transport::Reader<msg::Clock> clock_;
   transport::Reader<msg::TwinDivergence> divergence_;
@@ -267,12 +294,12 @@ std::optional<std::vector<supervisor::ProcessSpec>> plan_processes(const RunOpti
   const auto exists = [&](const std::string& name) { return access(exe(name).c_str(), X_OK) == 0; };
   std::vector<supervisor::ProcessSpec> plan;
   std::vector<std::string> barrier;  // the twin's lock-step --nodes
-  if (!o.headless && exists("web")) {
+  if (!o.headless) {
+    if (!exists("web")) {
+      std::fprintf(stderr, "heed run: %s not found (build it first, or run --headless)\n", exe("web").c_str());
+      return std::nullopt;
+    }
     plan.push_back({"web", exe("web"), web_args(o)});
-  } else if (!o.record.empty()) {
-    std::fprintf(stderr, "heed run: --record in processes needs the web process, which is %s\n",
-                 o.headless ? "off with --headless" : (exe("web") + " not found").c_str());
-    return std::nullopt;
   }
   for (const std::string name : {"planner", "controller", "perception"}) {
     if (!exists(name)) continue;
@@ -308,11 +335,12 @@ std::optional<std::vector<supervisor::ProcessSpec>> plan_processes(const RunOpti
 }
 
 // The observer measures the run over DDS, as any other reader would (only for
-// --json and --until-done); made before the processes start, so that in lock step it
-// is one of the twin's --nodes. Null when not wanted or when it cannot join.
+// --json, --until-done and --junit), and records it with --headless --record; made
+// before the processes start, so that in lock step it is one of the twin's --nodes.
+// Null when not wanted or when it cannot join. `record` is the file to write.
 std::unique_ptr<ObservedRun> observe(const RunOptions& o, const config::Config& config,
-                                     const twin::Scenario& scenario, long seed) {
-  if (!o.json && !o.until_done && o.junit.empty()) return nullptr;
+                                     const twin::Scenario& scenario, long seed, const fs::path& record) {
+  if (!o.json && !o.until_done && o.junit.empty() && record.empty()) return nullptr;
   try {
     transport::DdsOptions dds;
     // Lock step: the name the twin's barrier waits for (StepAck carries the transport's).
@@ -323,7 +351,8 @@ std::unique_ptr<ObservedRun> observe(const RunOptions& o, const config::Config& 
     auto observer = std::make_unique<RunObserver>(*transport, scenario.name, seed, expectations_of(scenario),
                                                   scenario.duration_limit_s);
     observer->enable_safety(config);
-    auto observed = std::make_unique<ObservedRun>(std::move(transport), std::move(observer), o.lockstep, config);
+    auto observed =
+        std::make_unique<ObservedRun>(std::move(transport), std::move(observer), o.lockstep, config, record);
     if (o.mirror) observed->watch_divergence();
     return observed;
   } catch (const std::exception& e) {
@@ -410,7 +439,25 @@ int run_processes(const RunOptions& o, const config::Config& config, const twin:
   // The run's seed: --seed, else the scenario's (as heed run --inproc), so that every
   // process gets the same one.
   const long seed = o.seed.value_or(scenario.seed);
-  std::unique_ptr<ObservedRun> observed = observe(o, config, scenario, seed);
+  // --record with --headless: this process records (heed-web does otherwise). A cell
+  // restarted anew records to a file of its own (NAME-restart-N.mcap), so the first
+  // part is kept.
+  int cells = 0;
+  const auto record_file = [&]() -> fs::path {
+    if (o.record.empty() || !o.headless) return {};
+    fs::path p(o.record);
+    if (cells++ > 0) p.replace_filename(p.stem().string() + "-restart-" + std::to_string(cells - 1) + p.extension().string());
+    return p;
+  };
+  std::unique_ptr<ObservedRun> observed = observe(o, config, scenario, seed, record_file());
+  if (!o.record.empty() && o.headless && !observed) {
+    std::fprintf(stderr, "heed run: --record %s: cannot join the cell to record it\n", o.record.c_str());
+    return 1;
+  }
+  if (observed && !observed->recording()) {
+    std::fprintf(stderr, "heed run: --record %s: %s\n", o.record.c_str(), observed->recording().message().c_str());
+    return 2;
+  }
   const auto plan = plan_processes(o, bin, node_args(o, seed), o.lockstep && observed);
   if (!plan) return 2;
 
@@ -425,17 +472,30 @@ int run_processes(const RunOptions& o, const config::Config& config, const twin:
     const int port = o.http_port >= 0 ? o.http_port : config.integer("web.http_port");
     std::fprintf(stderr, "heed run: dashboard at http://127.0.0.1:%d  (Ctrl-C stops everything)\n", port);
   }
+  int recording_failed = 0;
+  const auto close_recording = [&] {
+    if (!observed) return;
+    if (auto s = observed->close_recording(); !s) {
+      std::fprintf(stderr, "heed run: %s\n", s.message().c_str());
+      recording_failed = 1;
+    }
+  };
   const Outcome outcome = supervise(cell, observed, o, [&] {
+    close_recording();
     observed.reset();
-    observed = observe(o, config, scenario, seed);
+    observed = observe(o, config, scenario, seed, record_file());
+    if (observed && !observed->recording())
+      std::fprintf(stderr, "heed run: --record: %s\n", observed->recording().message().c_str());
   });
   cell.stop_all();
+  int exit_code = outcome.exit_code;
   if (observed && (o.json || !o.junit.empty())) {
     const std::string result = run_report(*observed, cell, o, outcome.gave_up);
     if (o.json) std::printf("%s\n", result.c_str());
-    return write_junit(o, result, seconds_since(run_start), outcome.exit_code);
+    exit_code = write_junit(o, result, seconds_since(run_start), exit_code);
   }
-  return outcome.exit_code;
+  close_recording();
+  return exit_code != 0 ? exit_code : recording_failed;
 }
 
 }  // namespace

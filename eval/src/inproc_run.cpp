@@ -123,9 +123,8 @@ int run_inproc(const InprocRunOptions& o) {
       std::fprintf(stderr, "heed run: --record %s: %s\n", o.record.c_str(), s.message().c_str());
       return 1;
     }
-    if (!o.json)
-      std::fprintf(stderr, "heed run: recorded %lld messages to %s\n", static_cast<long long>(recorder->messages()),
-                   o.record.c_str());
+    std::fprintf(stderr, "heed run: recorded %lld messages to %s\n", static_cast<long long>(recorder->messages()),
+                 o.record.c_str());
   }
   if (o.result_json != nullptr) *o.result_json = observer.json();
   if (o.json) std::printf("%s\n", observer.json().c_str());

@@ -214,10 +214,10 @@ if(HEED_SEED_CAMPAIGN)
   endforeach()
 endif()
 
-# heed run --inproc --record: a recording of a CI run without the dashboard process,
-# read completely by @mcap/core's indexed reader; an unwritable file refused before the
-# run starts. About 20 s wall.
-add_test(NAME cli_record_inproc
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record_inproc_test.sh $<TARGET_FILE:heed> ${CMAKE_SOURCE_DIR}/tests/eval/mcap_read.mjs)
-set_tests_properties(cli_record_inproc PROPERTIES TIMEOUT 300 LABELS integration
-  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR};HEED_WEB_DIR=${CMAKE_SOURCE_DIR}/web")
+# heed run --headless --record, in process and as processes over DDS: a recording of a
+# CI run without the dashboard process, read completely by @mcap/core's indexed
+# reader; an unwritable file refused before the run starts. About 60 s wall.
+add_test(NAME cli_record
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record_test.sh $<TARGET_FILE:heed> ${CMAKE_SOURCE_DIR}/tests/eval/mcap_read.mjs)
+set_tests_properties(cli_record PROPERTIES TIMEOUT 400 LABELS "integration;dds"
+  RESOURCE_LOCK heed_dds_cell ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR};HEED_WEB_DIR=${CMAKE_SOURCE_DIR}/web")

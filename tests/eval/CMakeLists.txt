@@ -2,8 +2,8 @@
 
 # heed eval paper, short form (one participant, one trial per phase, both attention
 # modes): the report is complete and the attentional mode beats the fixed-rate one.
-# Each run's MCAP log (mcap/<run>.mcap) is read back with heed's reader and, when node,
-# web/node_modules/@mcap/core and the zstd command are there, with @mcap/core too.
+# Each run's MCAP log (mcap/<run>.mcap) is read back with heed's reader and with
+# @mcap/core.
 heed_test(NAME eval_campaign SOURCES campaign_test.cpp DEPS nlohmann_json::nlohmann_json heed::mcap
   LABELS integration TIMEOUT 900)
 target_compile_definitions(eval_campaign PRIVATE HEED_BIN="$<TARGET_FILE:heed>"

@@ -66,13 +66,8 @@ void check_mcap_logs(const fs::path& out, const json& summary, const std::string
     for (const char* ch : kTrialChannels) EXPECT_GT(per_topic[ch], 0) << ch;
     EXPECT_EQ(per_topic.count("heed/Clock"), 0u);
   }
-  // @mcap/core (the reader Foxglove's tools use), if it and the zstd command are there.
-  const std::string probe = "command -v node >/dev/null && command -v zstd >/dev/null && test -d " +
-                            std::string(HEED_WEB_DIR) + "/node_modules/@mcap/core";
-  if (std::system(probe.c_str()) != 0) {
-    std::printf("@mcap/core check skipped (no node, zstd or web/node_modules/@mcap/core)\n");
-    return;
-  }
+  // And with @mcap/core, the reader Foxglove's tools use (node, zstd and the npm
+  // packages come from deploy/install-deps.sh).
   std::string cmd = "HEED_WEB_DIR=" + std::string(HEED_WEB_DIR) + " node " + HEED_MCAP_READ_MJS;
   for (const auto& f : files) cmd += " " + f.string();
   cmd += " > " + (out / "mcap_read.jsonl").string();

@@ -4,30 +4,29 @@ heed_executable(NAME web_scripted_system SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/scr
   DEPS heed::web)
 target_compile_options(web_scripted_system PRIVATE -Wno-shadow)
 
+# node and web/node_modules come from deploy/install-deps.sh; without them the tests
+# cannot run, so configuring stops and says so.
 find_program(HEED_NODE node)
 set(HEED_WEB_DIR ${CMAKE_SOURCE_DIR}/web)
-if(HEED_NODE AND EXISTS ${HEED_WEB_DIR}/node_modules/playwright-core)
-  foreach(suite foxglove mcap dashboard mirror)
-    add_test(NAME web_node_${suite}
-      COMMAND ${HEED_NODE} --test --test-reporter=spec ${CMAKE_CURRENT_SOURCE_DIR}/${suite}.test.mjs)
-    set_tests_properties(web_node_${suite} PROPERTIES TIMEOUT 120 LABELS "web;node"
-      ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR};HEED_WEB_DIR=${HEED_WEB_DIR};HEED_WEB_SCRIPTED=$<TARGET_FILE:web_scripted_system>;HEED_TEST_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts/web")
-  endforeach()
-  # Two scripted systems and a browser: give it room on a loaded machine.
-  set_tests_properties(web_node_mirror PROPERTIES TIMEOUT 300)
-else()
-  message(STATUS "web: node or web/node_modules missing: the browser and protocol tests are not registered (run npm ci in web/)")
+if(NOT HEED_NODE OR NOT EXISTS ${HEED_WEB_DIR}/node_modules/playwright-core)
+  message(FATAL_ERROR "web tests: node or web/node_modules missing; run deploy/install-deps.sh (npm ci in web/)")
 endif()
+foreach(suite foxglove mcap dashboard mirror)
+  add_test(NAME web_node_${suite}
+    COMMAND ${HEED_NODE} --test --test-reporter=spec ${CMAKE_CURRENT_SOURCE_DIR}/${suite}.test.mjs)
+  set_tests_properties(web_node_${suite} PROPERTIES TIMEOUT 120 LABELS "web;node"
+    ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR};HEED_WEB_DIR=${HEED_WEB_DIR};HEED_WEB_SCRIPTED=$<TARGET_FILE:web_scripted_system>;HEED_TEST_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts/web")
+endforeach()
+# Two scripted systems and a browser: give it room on a loaded machine.
+set_tests_properties(web_node_mirror PROPERTIES TIMEOUT 300)
 
 # The dashboard against the real cell (heed run: twin, perception, planner, controller
 # and web over DDS in real time): an event injected from the browser reaches the Bullet
 # twin and moves its person; a bad one is refused by the twin with the reason.
-if(HEED_NODE AND EXISTS ${HEED_WEB_DIR}/node_modules/playwright-core AND TARGET heed AND TARGET heed-twin)
-  add_test(NAME web_node_live
-    COMMAND ${HEED_NODE} --test --test-reporter=spec ${CMAKE_CURRENT_SOURCE_DIR}/live.test.mjs)
-  set_tests_properties(web_node_live PROPERTIES TIMEOUT 240 LABELS "web;node;integration"
-    RESOURCE_LOCK heed_dds_cell ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR};HEED_WEB_DIR=${HEED_WEB_DIR};HEED_BIN=$<TARGET_FILE:heed>;HEED_TEST_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts/web")
-endif()
+add_test(NAME web_node_live
+  COMMAND ${HEED_NODE} --test --test-reporter=spec ${CMAKE_CURRENT_SOURCE_DIR}/live.test.mjs)
+set_tests_properties(web_node_live PROPERTIES TIMEOUT 240 LABELS "web;node;integration"
+  RESOURCE_LOCK heed_dds_cell ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR};HEED_WEB_DIR=${HEED_WEB_DIR};HEED_BIN=$<TARGET_FILE:heed>;HEED_TEST_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts/web")
 
 # The recorder as a process: no message lost under load, a file readable to its last
 # chunk after kill -9 (record_kill_test.sh; reads with @mcap/core through node).
