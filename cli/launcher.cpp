@@ -534,6 +534,11 @@ int run_main(int argc, char** argv) {
     if (options.mirror) return 2;
     run.mirror = false;  // from the parameter file: the in-process run goes on without it
   }
+  if (run.mirror && run.lockstep && config->string("twin.mirror.source") == "ros2") {
+    std::fprintf(stderr, "heed run: --mirror with twin.mirror.source = ros2 follows a ROS 2 robot, which runs in real "
+                         "time: --lockstep cannot step it (run with --realtime)\n");
+    return 2;
+  }
   if (run.inproc) {
     InprocRunOptions in;
     in.scenario = run.scenario;

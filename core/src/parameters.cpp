@@ -291,6 +291,10 @@ constexpr ParamSpec kRegistry[] = {
   {"twin.ros2.joint_names", String, 0, 0, "", "ROS 2 names of URDF joints: 'urdf_name=ros_name,...'; empty = prefix + URDF name"},
   {"twin.ros2.republish", Boolean, 0, 1, "", "heed-mirror (source ros2) republishes the robot's state as heed's JointState: only where no heed twin publishes the arm"},
   {"twin.ros2.stale_s", Number, 0, 60, "s", "a ROS 2 joint state whose header.stamp is older than this (host clock) is refused as stale; 0 = no check"},
+  {"twin.ros2.command_out", Boolean, 0, 1, "", "heed-mirror (source ros2) sends heed's JointCommand to the robot as trajectory_msgs/JointTrajectory on twin.ros2.command_topic; heed's monitor is not a certified safety function (deploy/ROS2.md)"},
+  {"twin.ros2.command_topic", String, 0, 0, "", "the ROS 2 topic of the robot's joint_trajectory_controller (a ROS name starting with '/')"},
+  {"twin.ros2.command_rate_hz", Number, 1, 1000, "Hz", "at most this many trajectories a second to the robot (a stop is sent at once)"},
+  {"twin.ros2.command_lead_s", Number, 0.001, 1, "s", "time_from_start of the one point of each trajectory sent to the robot"},
 
   // --- transport ---------------------------------------------------------------------
   {"transport.domain_id", Integer, 0, 232, "", "DDS domain (one per robot cell)"},

@@ -153,6 +153,19 @@ JointState from_heed(const msg::JointState& state, const JointNames& names, std:
   return ros;
 }
 
+JointTrajectory trajectory_from_heed(const msg::JointCommand& command, const JointNames& names,
+                                     std::int64_t lead_ns) {
+  JointTrajectory t;
+  t.joint_names.assign(names.arm().begin(), names.arm().end());
+  if (command.mode == msg::JointCommandMode::Stop) return t;
+  TrajectoryPoint p;
+  p.positions.assign(command.position.begin(), command.position.end());
+  p.velocities.assign(command.velocity.begin(), command.velocity.end());
+  p.time_from_start = time_from_ns(lead_ns);
+  t.points.push_back(std::move(p));
+  return t;
+}
+
 // --- transforms ----------------------------------------------------------------------
 
 struct TransformTree::Impl {
@@ -253,6 +266,7 @@ struct Participant::Impl {
   dds_entity_t joint_writer = 0;
   dds_entity_t description_writer = 0;
   dds_entity_t tf_writer = 0;
+  dds_entity_t trajectory_writer = 0;
   std::vector<char*> names;  // scratch of a write
 
   ~Impl() {
@@ -363,6 +377,50 @@ void Participant::publish_joint_state(const JointState& s) {
   point_to(c.effort, s.effort);
   const dds_return_t rc = dds_write(impl_->joint_writer, &c);
   if (rc < 0) std::fprintf(stderr, "heed: ROS 2 joint state write failed: %s\n", dds_strretcode(rc));
+}
+
+void Participant::advertise_trajectory(std::string_view topic) {
+  if (impl_->trajectory_writer > 0) throw std::logic_error("ROS 2 participant: the trajectory advertised twice");
+  const dds_entity_t t = impl_->topic(&trajectory_msgs_msg_dds__JointTrajectory__desc, topic);
+  const auto q = ros_qos(true, false, 10);
+  impl_->trajectory_writer = dds_create_writer(impl_->participant, t, q.get(), nullptr);
+  check(impl_->trajectory_writer, "a writer of " + std::string(topic));
+}
+
+void Participant::publish_trajectory(const JointTrajectory& trajectory) {
+  if (impl_->trajectory_writer <= 0) throw std::logic_error("ROS 2 participant: publish before advertise_trajectory()");
+  trajectory_msgs_msg_dds__JointTrajectory_ c{};
+  c.header.stamp.sec = trajectory.stamp.sec;
+  c.header.stamp.nanosec = trajectory.stamp.nanosec;
+  c.header.frame_id = const_cast<char*>(trajectory.frame_id.c_str());
+  impl_->names.resize(trajectory.joint_names.size());
+  for (std::size_t i = 0; i < trajectory.joint_names.size(); ++i)
+    impl_->names[i] = const_cast<char*>(trajectory.joint_names[i].c_str());
+  c.joint_names._length = c.joint_names._maximum = static_cast<std::uint32_t>(trajectory.joint_names.size());
+  c.joint_names._buffer = impl_->names.data();
+  c.joint_names._release = false;
+  std::vector<trajectory_msgs_msg_dds__JointTrajectoryPoint_> points(trajectory.points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const TrajectoryPoint& p = trajectory.points[i];
+    point_to(points[i].positions, p.positions);
+    point_to(points[i].velocities, p.velocities);
+    point_to(points[i].accelerations, p.accelerations);
+    point_to(points[i].effort, p.effort);
+    points[i].time_from_start.sec = p.time_from_start.sec;
+    points[i].time_from_start.nanosec = p.time_from_start.nanosec;
+  }
+  c.points._length = c.points._maximum = static_cast<std::uint32_t>(points.size());
+  c.points._buffer = points.data();
+  c.points._release = false;
+  const dds_return_t rc = dds_write(impl_->trajectory_writer, &c);
+  if (rc < 0) std::fprintf(stderr, "heed: ROS 2 trajectory write failed: %s\n", dds_strretcode(rc));
+}
+
+int Participant::matched_trajectory_subscribers() const {
+  if (impl_->trajectory_writer <= 0) return 0;
+  dds_publication_matched_status_t st{};
+  if (dds_get_publication_matched_status(impl_->trajectory_writer, &st) != DDS_RETCODE_OK) return 0;
+  return static_cast<int>(st.current_count);
 }
 
 void Participant::publish_robot_description(const std::string& urdf) {

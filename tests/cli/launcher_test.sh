@@ -147,6 +147,7 @@ node -e 'const fs=require("fs");const c=JSON.parse(fs.readFileSync(process.argv[
 refused "$WORK/bad-config.json: supervisor.backoff_s = -2" --config "$WORK/bad-config.json" --headless
 refused '--seed: Value x not in range 0 to 2147483647' --seed x
 refused '--realtime excludes --lockstep' --lockstep --realtime
+refused 'twin.mirror.source = ros2 follows a ROS 2 robot' --mirror --lockstep --set twin.mirror.source=ros2 --headless
 refused 'The following argument was not expected: --no-such-option' --no-such-option
 pass=$((pass+1))
 

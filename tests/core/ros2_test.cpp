@@ -144,6 +144,38 @@ TEST(Ros2, WritesTheArmThenTheFingersAndReadsItBack) {
   EXPECT_EQ(back.state.effort, s.effort);
 }
 
+TEST(Ros2, ACommandIsAOnePointTrajectoryAndAStopHasNoPoints) {
+  const ros2::JointNames names(robot(), "left_");
+  msg::JointCommand c;
+  c.stamp_ns = 5'000'000'000;
+  for (int i = 0; i < msg::kArmJoints; ++i) {
+    c.position[static_cast<std::size_t>(i)] = 0.1 * (i + 1);
+    c.velocity[static_cast<std::size_t>(i)] = -0.01 * (i + 1);
+  }
+  const auto t = ros2::trajectory_from_heed(c, names, 20'000'000);
+  // Zero stamp: joint_trajectory_controller starts it on receipt, not at heed's clock.
+  EXPECT_EQ(t.stamp.sec, 0);
+  EXPECT_EQ(t.stamp.nanosec, 0u);
+  ASSERT_EQ(t.joint_names.size(), 7u);
+  for (int i = 0; i < msg::kArmJoints; ++i)
+    EXPECT_EQ(t.joint_names[static_cast<std::size_t>(i)], "left_" + robot().arm_joint(i).name);
+  ASSERT_EQ(t.points.size(), 1u);
+  const auto& p = t.points[0];
+  ASSERT_EQ(p.positions.size(), 7u);
+  ASSERT_EQ(p.velocities.size(), 7u);
+  EXPECT_TRUE(p.accelerations.empty());
+  EXPECT_TRUE(p.effort.empty());
+  EXPECT_DOUBLE_EQ(p.positions[3], 0.4);
+  EXPECT_DOUBLE_EQ(p.velocities[6], -0.07);
+  EXPECT_EQ(p.time_from_start.sec, 0);
+  EXPECT_EQ(p.time_from_start.nanosec, 20'000'000u);
+
+  c.mode = msg::JointCommandMode::Stop;
+  const auto stop = ros2::trajectory_from_heed(c, names, 20'000'000);
+  EXPECT_EQ(stop.joint_names, t.joint_names);
+  EXPECT_TRUE(stop.points.empty());  // the controller stops and holds
+}
+
 TEST(Ros2, TransformTreeIsTheUrdfAtTheJointPositions) {
   msg::JointState s;
   s.position = {0.3, -0.5, 0.2, 1.1, -0.4, 0.9, 0.1};

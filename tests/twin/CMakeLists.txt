@@ -16,6 +16,12 @@ add_test(NAME twin_ros2_publish COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ros2_twin_te
   $<TARGET_FILE:heed-twin> $<TARGET_FILE:heed_ros2_probe>)
 set_tests_properties(twin_ros2_publish PROPERTIES TIMEOUT 120 LABELS "integration;dds"
   RESOURCE_LOCK heed_dds_cell ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
+# heed-mirror sending heed's JointCommand to a ROS 2 joint_trajectory_controller
+# (twin.ros2.command_out), decoded by Foxglove's serialiser (ros2_command_test.sh).
+add_test(NAME twin_ros2_command COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ros2_command_test.sh
+  $<TARGET_FILE:heed-mirror> $<TARGET_FILE:heed_ros2_tool> $<TARGET_FILE:heed_ros2_probe>)
+set_tests_properties(twin_ros2_command PROPERTIES TIMEOUT 120 LABELS "integration;dds"
+  ENVIRONMENT "HEED_ROOT=${CMAKE_SOURCE_DIR}")
 add_test(NAME twin_ros2_foxglove COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ros2_foxglove_test.sh
   $<TARGET_FILE:heed_ros2_tool> $<TARGET_FILE:heed_ros2_probe>)
 set_tests_properties(twin_ros2_foxglove PROPERTIES TIMEOUT 120 LABELS "integration;dds"

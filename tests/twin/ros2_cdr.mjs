@@ -12,6 +12,13 @@
 //       OUT.cdr, and writes what heed must read from it to OUT.json.
 //   node ros2_cdr.mjs check READ_JSONL OUT.json
 //       checks heed's reading of those bytes (heed_ros2_tool read).
+//   node ros2_cdr.mjs trajectories DIR SENT_JSON NAMES RATE_HZ LEAD_NS
+//       decodes DIR/traj-N.cdr (trajectory_msgs/JointTrajectory, as heed-mirror sent
+//       heed's JointCommand to a robot; DIR/arrivals.txt their arrival times) and checks
+//       them against the commands sent (heed_ros2_tool command): the arm's joint names
+//       NAMES (comma-separated), a zero stamp, one point per motion command carrying
+//       a sent command's position and velocity bit for bit, in the order sent, at most
+//       RATE_HZ, reached LEAD_NS from now; then one trajectory without points (the stop).
 // HEED_WEB_DIR: web/, for node_modules.
 import { readFileSync, writeFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
@@ -134,6 +141,43 @@ if (mode === 'decode') {
   expectArray('heed velocity', got.velocity, want.position.map(() => 0));
   expectArray('heed effort', got.effort, want.effort);
   console.log(`PASS: heed read Foxglove's JointState (${raw.length} received): the arm in URDF order`);
+} else if (mode === 'trajectories') {
+  const [dir, sentFile, namesArg, rateArg, leadArg] = args;
+  const sent = JSON.parse(readFileSync(sentFile, 'utf8'));
+  const names = namesArg.split(',');
+  const rate = Number(rateArg), lead = Number(leadArg);
+  const key = (a) => a.join(',');
+  const index = new Map();
+  sent.commands.forEach((c, i) => { if (c.mode === 'position') index.set(key(c.position), i); });
+  const arrivals = readFileSync(path.join(dir, 'arrivals.txt'), 'utf8').split('\n').filter(Boolean).map(BigInt);
+  const motion = [], stops = [];
+  let last = -1;
+  for (let n = 0; n < arrivals.length; ++n) {
+    const m = read(path.join(dir, `traj-${n}.cdr`), 'trajectory_msgs/JointTrajectory').message;
+    if (m.header.stamp.sec !== 0 || m.header.stamp.nanosec !== 0) fail(`trajectory ${n}: stamp not zero`);
+    expectArray(`trajectory ${n} joint_names`, m.joint_names, names);
+    if (m.points.length === 0) { stops.push(n); continue; }
+    if (stops.length) fail(`trajectory ${n}: motion after the stop`);
+    if (m.points.length !== 1) fail(`trajectory ${n}: ${m.points.length} points, expected 1`);
+    const p = m.points[0];
+    const i = index.get(key(Array.from(p.positions)));
+    if (i === undefined) fail(`trajectory ${n}: positions ${Array.from(p.positions)} were never sent`);
+    if (i <= last) fail(`trajectory ${n}: command ${i} after command ${last}`);
+    last = i;
+    expectArray(`trajectory ${n} velocities`, Array.from(p.velocities), sent.commands[i].velocity);
+    if (p.accelerations.length || p.effort.length) fail(`trajectory ${n}: accelerations or effort given`);
+    if (p.time_from_start.sec * 1e9 + p.time_from_start.nanosec !== lead)
+      fail(`trajectory ${n}: time_from_start ${p.time_from_start.sec}.${p.time_from_start.nanosec}, expected ${lead} ns`);
+    motion.push(n);
+  }
+  if (stops.length !== 1) fail(`${stops.length} trajectories without points, expected one (the stop)`);
+  const moving = sent.commands.filter((c) => c.mode === 'position').length / 1000;  // s of motion commands
+  if (motion.length > rate * moving * 1.05 + 2) fail(`${motion.length} motion trajectories in ${moving} s: more than ${rate} Hz`);
+  if (motion.length < rate * moving * 0.5) fail(`${motion.length} motion trajectories in ${moving} s: under half of ${rate} Hz`);
+  const latency_ms = Number(arrivals[stops[0]] - BigInt(sent.first_stop_ns)) / 1e6;
+  console.log(`PASS: ${motion.length} motion trajectories in ${moving.toFixed(2)} s of commands (${(motion.length / moving).toFixed(1)} Hz), ` +
+    `then the stop, ${latency_ms.toFixed(2)} ms after heed's first Stop command`);
+  if (latency_ms > 50) fail(`the stop reached the robot ${latency_ms.toFixed(1)} ms after the Stop command`);
 } else {
-  fail('usage: ros2_cdr.mjs decode|encode|check ...');
+  fail('usage: ros2_cdr.mjs decode|encode|check|trajectories ...');
 }

@@ -19,6 +19,12 @@
  *       publishes the serialized JointState in FILE (as another serialiser wrote it)
  *       on rt/joint_states, best effort, COUNT times at RATE_HZ once a subscriber
  *       matched; Cyclone does not decode it on this side.
+ *   ros2_probe trajectories DOMAIN XML TOPIC OUTDIR SECONDS
+ *       a joint_trajectory_controller's subscription: reads trajectory_msgs/
+ *       JointTrajectory on TOPIC (the DDS name, "rt/..."; reliable, volatile, keep
+ *       last 100) for SECONDS and writes each sample's bytes as OUTDIR/traj-N.cdr,
+ *       N from 0 in arrival order, and the arrival time (host clock, ns) of each as
+ *       a line of OUTDIR/arrivals.txt. Exit 0 when at least one arrived.
  */
 #include <math.h>
 #include <stdio.h>
@@ -306,10 +312,55 @@ static int replay(int argc, char **argv) {
   return 0;
 }
 
+static int trajectories(int argc, char **argv) {
+  if (argc < 7) return fail("trajectories DOMAIN XML TOPIC OUTDIR SECONDS", 0);
+  const char *topic = argv[4], *dir = argv[5];
+  const double seconds = atof(argv[6]);
+  const dds_entity_t p = participant(argv[2], argv[3]);
+  if (p < 0) return fail("participant", p);
+  const dds_entity_t t = dds_create_topic(p, &trajectory_msgs_msg_dds__JointTrajectory__desc, topic, NULL, NULL);
+  if (t < 0) return fail(topic, t);
+  dds_qos_t *q = qos(1, 0, 100);
+  const dds_entity_t reader = dds_create_reader(p, t, q, NULL);
+  dds_delete_qos(q);
+  if (reader < 0) return fail("reader", reader);
+  char path[4096];
+  snprintf(path, sizeof path, "%s/arrivals.txt", dir);
+  FILE *arrivals = fopen(path, "w");
+  if (!arrivals) return fail("cannot write arrivals.txt", 0);
+  const dds_time_t end = dds_time() + (dds_duration_t)(seconds * 1e9);
+  int n = 0;
+  while (dds_time() < end) {
+    struct ddsi_serdata *sd = NULL;
+    dds_sample_info_t info;
+    if (dds_takecdr(reader, &sd, 1, &info, DDS_ANY_STATE) != 1) {
+      dds_sleepfor(DDS_MSECS(1));
+      continue;
+    }
+    if (info.valid_data) {
+      const uint32_t size = ddsi_serdata_size(sd);
+      char *bytes = malloc(size);
+      ddsi_serdata_to_ser(sd, 0, size, bytes);
+      snprintf(path, sizeof path, "%s/traj-%d.cdr", dir, n++);
+      FILE *f = fopen(path, "wb");
+      fwrite(bytes, 1, size, f);
+      fclose(f);
+      free(bytes);
+      fprintf(arrivals, "%lld\n", (long long)dds_time());
+    }
+    ddsi_serdata_unref(sd);
+  }
+  fclose(arrivals);
+  dds_delete(p);
+  if (n == 0) fprintf(stderr, "ros2_probe: nothing on %s within %g s\n", topic, seconds);
+  return n > 0 ? 0 : 1;
+}
+
 int main(int argc, char **argv) {
   if (argc >= 2 && strcmp(argv[1], "joints") == 0) return joints(argc, argv);
   if (argc >= 2 && strcmp(argv[1], "capture") == 0) return capture(argc, argv);
   if (argc >= 2 && strcmp(argv[1], "replay") == 0) return replay(argc, argv);
-  fprintf(stderr, "usage: ros2_probe joints|capture|replay ... (see the source)\n");
+  if (argc >= 2 && strcmp(argv[1], "trajectories") == 0) return trajectories(argc, argv);
+  fprintf(stderr, "usage: ros2_probe joints|capture|replay|trajectories ... (see the source)\n");
   return 2;
 }

@@ -11,6 +11,12 @@
 //   heed_ros2_tool echo DOMAIN SECONDS
 //       prints heed's JointState, Event and TwinDivergence on heed's domain DOMAIN as
 //       JSON lines {"topic": ..., "sample": ...}.
+//   heed_ros2_tool command DOMAIN SECONDS EXPECTED_JSON
+//       publishes heed's JointCommand on heed's domain DOMAIN at 1 kHz, as the
+//       controller does: a slow sine on every joint for the first two thirds of
+//       SECONDS, then Stop; writes every command sent to EXPECTED_JSON
+//       ({"commands": [{"mode", "position", "velocity"}...], "first_stop_ns": host
+//       clock of the first Stop sent}).
 // The robot is config/heed.json's (core/models/lwr4.urdf), with its joint names.
 #include <chrono>
 #include <cmath>
@@ -136,11 +142,49 @@ int echo(int domain, double seconds) {
   return 0;
 }
 
+int command(int domain, double seconds, const std::string& expected_file) {
+  transport::DdsOptions o;
+  o.node_name = "ros2_tool";
+  o.domain_id = domain;
+  transport::DdsTransport t(o);
+  auto writer = t.writer<msg::JointCommand>();
+  nlohmann::json sent = nlohmann::json::array();
+  std::int64_t first_stop_ns = 0;  // host clock, as the probe's arrivals
+  const auto start = steady::now();
+  const auto end = start + std::chrono::duration<double>(seconds);
+  auto next = start;
+  for (int k = 0; steady::now() < end; ++k) {
+    const double s = 1e-3 * k;
+    msg::JointCommand c;
+    c.stamp_ns = static_cast<std::int64_t>(k) * 1'000'000;
+    c.source = "controller";
+    c.mode = s < seconds * 2 / 3 ? msg::JointCommandMode::Position : msg::JointCommandMode::Stop;
+    for (int i = 0; i < msg::kArmJoints; ++i) {
+      const auto j = static_cast<std::size_t>(i);
+      c.position[j] = 0.2 * std::sin(0.5 * s + i) + 1e-9 * k;
+      c.velocity[j] = 0.1 * std::cos(0.5 * s + i);
+    }
+    writer.publish(c);
+    if (c.mode == msg::JointCommandMode::Stop && first_stop_ns == 0)
+      first_stop_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::system_clock::now().time_since_epoch())
+                          .count();
+    sent.push_back({{"mode", c.mode == msg::JointCommandMode::Stop ? "stop" : "position"},
+                    {"position", c.position},
+                    {"velocity", c.velocity}});
+    next += std::chrono::milliseconds(1);
+    std::this_thread::sleep_until(next);
+  }
+  std::ofstream(expected_file) << nlohmann::json{{"commands", sent}, {"first_stop_ns", std::to_string(first_stop_ns)}}.dump()
+                               << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 4) {
-    std::fprintf(stderr, "usage: heed_ros2_tool write|read|echo DOMAIN SECONDS [EXPECTED_JSON]\n");
+    std::fprintf(stderr, "usage: heed_ros2_tool write|read|echo|command DOMAIN SECONDS [EXPECTED_JSON]\n");
     return 2;
   }
   const std::string mode = argv[1];
@@ -150,6 +194,7 @@ int main(int argc, char** argv) {
     if (mode == "write" && argc >= 5) return write(domain, seconds, argv[4]);
     if (mode == "read") return read(domain, seconds);
     if (mode == "echo") return echo(domain, seconds);
+    if (mode == "command" && argc >= 5) return command(domain, seconds, argv[4]);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "heed_ros2_tool: %s\n", e.what());
     return 1;

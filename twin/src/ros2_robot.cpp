@@ -107,4 +107,33 @@ bool Ros2Publisher::offer(const msg::JointState& state, std::int64_t now_ns) {
   return true;
 }
 
+Ros2Commander::Ros2Commander(transport::Transport& heed, ros2::Participant& ros, ros2::JointNames names,
+                             std::string_view dds_topic, double rate_hz, double lead_s)
+    : ros_(ros), names_(std::move(names)), period_ns_(static_cast<std::int64_t>(std::llround(1e9 / rate_hz))),
+      lead_ns_(static_cast<std::int64_t>(std::llround(lead_s * 1e9))) {
+  ros_.advertise_trajectory(dds_topic);
+  reader_ = heed.reader<msg::JointCommand>([this](const msg::JointCommand& c) {
+    latest_ = c;
+    pending_ = true;
+  });
+}
+
+int Ros2Commander::poll(std::int64_t now_ns) {
+  if (!pending_) return 0;
+  const bool stop = latest_.mode == msg::JointCommandMode::Stop;
+  // A stop goes out at once (and once); motion at the rate, the latest command.
+  if (stop && stopped_) {
+    pending_ = false;
+    return 0;
+  }
+  if (!stop && !stopped_ && now_ns < next_ns_) return 0;
+  ros_.publish_trajectory(ros2::trajectory_from_heed(latest_, names_, lead_ns_));
+  pending_ = false;
+  stopped_ = stop;
+  ++sent_;
+  if (stop) ++stops_sent_;
+  next_ns_ = now_ns - next_ns_ >= period_ns_ ? now_ns + period_ns_ : next_ns_ + period_ns_;
+  return 1;
+}
+
 }  // namespace heed::twin

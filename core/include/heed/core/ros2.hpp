@@ -63,6 +63,22 @@ struct JointState {
   std::vector<double> effort;    // empty or one per name
 };
 
+// trajectory_msgs/JointTrajectoryPoint (time_from_start a builtin_interfaces/Duration,
+// the same two fields as Time).
+struct TrajectoryPoint {
+  std::vector<double> positions, velocities, accelerations, effort;
+  Time time_from_start;
+};
+
+// trajectory_msgs/JointTrajectory. A zero stamp means "start now" to
+// joint_trajectory_controller; no points means "stop and hold where you are".
+struct JointTrajectory {
+  Time stamp;
+  std::string frame_id;
+  std::vector<std::string> joint_names;
+  std::vector<TrajectoryPoint> points;
+};
+
 // geometry_msgs/TransformStamped: `child_frame_id` in `frame_id`.
 struct Transform {
   Time stamp;
@@ -113,6 +129,13 @@ struct Conversion {
 // heed's arm (and gripper joints, from gripper_opening shared equally between the
 // fingers, as the twin's plant does) as a ROS 2 JointState.
 JointState from_heed(const msg::JointState& state, const JointNames& names, std::string frame_id = {});
+
+// heed's JointCommand as the one-point trajectory a joint_trajectory_controller
+// follows: the arm joints by their ROS names, the commanded position and velocity,
+// reached `lead_ns` from now (zero stamp). A Stop command is the trajectory with no
+// points: the controller stops and holds (with its own stop behaviour, not heed's).
+JointTrajectory trajectory_from_heed(const msg::JointCommand& command, const JointNames& names,
+                                     std::int64_t lead_ns);
 
 // The transforms robot_state_publisher would publish for this URDF at `state`: one
 // per joint (fixed ones included), parent link -> child link, computed with heed's
@@ -173,6 +196,14 @@ class Participant {
   void publish_tf(const std::vector<Transform>& transforms);
   // Readers matched by the joint-state writer.
   int matched_subscribers() const;
+
+  // A writer of trajectory_msgs/JointTrajectory on `topic` (the DDS name: "rt/" and
+  // the ROS topic) as a ROS 2 publisher with the default QoS: reliable, volatile,
+  // keep last 10 (joint_trajectory_controller's subscription matches it).
+  void advertise_trajectory(std::string_view topic);
+  void publish_trajectory(const JointTrajectory& trajectory);
+  // Readers matched by the trajectory writer.
+  int matched_trajectory_subscribers() const;
 
   struct Impl;
 

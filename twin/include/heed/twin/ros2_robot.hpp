@@ -21,6 +21,16 @@
 // once), and tf2_msgs/TFMessage on rt/tf (one transform per URDF joint, from heed's
 // kinematics), at twin.ros2.publish_rate_hz, stamped with this host's clock (ROS
 // tools compare stamps with theirs).
+//
+// Ros2Commander: heed-mirror sending heed's JointCommand to the ROS 2 robot it follows
+// (twin.ros2.command_out, off by default), as trajectory_msgs/JointTrajectory on
+// twin.ros2.command_topic, the topic a joint_trajectory_controller listens on: one
+// point per command, reached twin.ros2.command_lead_s from now, at most
+// twin.ros2.command_rate_hz (host clock). A Stop command (heed's protective stop) is
+// sent at once, whatever the rate, as the trajectory with no points: the controller
+// stops and holds. heed's separation monitor is not a certified safety function:
+// the robot's own safety (its controller's limits, a safety-rated monitored stop)
+// must stand on its own (deploy/ROS2.md).
 #pragma once
 
 #include <cstdint>
@@ -91,6 +101,32 @@ class Ros2Publisher {
   std::int64_t next_ns_ = 0;
   std::int64_t published_ = 0;
   std::vector<ros2::Transform> transforms_;
+};
+
+class Ros2Commander {
+ public:
+  // Reads heed's JointCommand on `heed`; advertises `dds_topic` ("rt/...") on `ros`.
+  Ros2Commander(transport::Transport& heed, ros2::Participant& ros, ros2::JointNames names,
+                std::string_view dds_topic, double rate_hz, double lead_s);
+
+  // Sends what is due of the commands received (call after the transport's poll);
+  // `now_ns` is this host's clock. Returns how many trajectories it sent.
+  int poll(std::int64_t now_ns);
+
+  std::int64_t sent() const { return sent_; }
+  std::int64_t stops_sent() const { return stops_sent_; }
+
+ private:
+  ros2::Participant& ros_;
+  ros2::JointNames names_;
+  std::int64_t period_ns_;
+  std::int64_t lead_ns_;
+  std::int64_t next_ns_ = 0;
+  bool pending_ = false;
+  bool stopped_ = false;
+  msg::JointCommand latest_;
+  std::int64_t sent_ = 0, stops_sent_ = 0;
+  transport::Reader<msg::JointCommand> reader_;
 };
 
 }  // namespace heed::twin
