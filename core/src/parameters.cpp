@@ -271,8 +271,6 @@ constexpr ParamSpec kRegistry[] = {
   {"twin.gripper.max_opening_m", Number, 0.01, 0.3, "m", "gripper stroke"},
   {"twin.handover.grasp_distance_m", Number, 0.001, 0.5, "m", "a hand this close to an object can take it"},
   {"twin.gravity", Number, -20, 0, "m/s^2", "gravity along z"},
-  {"twin.object.rolling_friction_m", Number, 0, 0.05, "m",
-   "rolling and spinning resistance of the objects (Bullet's coefficients, a lever arm): without it a narrow cylinder standing on the table rocks and spins on one contact point and falls"},
   {"twin.command_timeout_s", Number, 0.001, 10, "s", "arm holds still when no JointCommand arrives for this long"},
   {"twin.human.timing_jitter_s", Number, 0, 5, "s", "seeded shift of each human action's start, up to +-this (0: the timeline as written)"},
   {"twin.human.speed_jitter", Number, 0, 0.9, "1", "seeded relative change of each walking speed, up to +-this (0: as written)"},

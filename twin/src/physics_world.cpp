@@ -157,14 +157,14 @@ struct PhysicsWorld::Impl {
     return keep(new btSphereShape(0.01f));
   }
 
-  void add_static_box(const btTransform& pose, const btVector3& half, int mask = kGroupObject | kGroupRobot) {
+  void add_static_box(const btTransform& pose, const btVector3& half) {
     auto* shape = keep(new btBoxShape(half));
     shape->setMargin(0.002f);
     auto object = std::make_unique<btCollisionObject>();
     object->setCollisionShape(shape);
     object->setWorldTransform(pose);
     object->setFriction(0.6f);
-    world.addCollisionObject(object.get(), kGroupStatic, mask);
+    world.addCollisionObject(object.get(), kGroupStatic, kGroupObject | kGroupRobot);
     statics.push_back(std::move(object));
   }
 
@@ -357,14 +357,6 @@ void PhysicsWorld::Impl::build_arm(const model::RobotModel& robot) {
 }
 
 void PhysicsWorld::Impl::build_scene(const SceneSpec& scene) {
-  // The floor the people stand on, for the objects only: one that falls off the table
-  // lies there (out of reach) instead of falling for ever.
-  {
-    btTransform floor;
-    floor.setIdentity();
-    floor.setOrigin(btVector3(0, 0, btScalar(scene.floor_z - 0.05)));
-    add_static_box(floor, btVector3(20, 20, 0.05f), kGroupObject);
-  }
   if (scene.table) {
     const auto& t = *scene.table;
     add_static_box(yaw_pose(t.top, -t.size[2] * 0.5),
@@ -400,8 +392,6 @@ void PhysicsWorld::Impl::build_scene(const SceneSpec& scene) {
     btRigidBody::btRigidBodyConstructionInfo info(btScalar(spec.mass), nullptr, shape, inertia);
     info.m_startWorldTransform = yaw_pose(spec.pose);
     info.m_friction = 0.9f;
-    info.m_rollingFriction = btScalar(options.object_rolling_friction);
-    info.m_spinningFriction = btScalar(options.object_rolling_friction);
     auto body = std::make_unique<btRigidBody>(info);
     body->setUserIndex(static_cast<int>(objects.size()));
     body->setUserIndex3(kKindObject);

@@ -38,7 +38,6 @@ SimulationOptions SimulationOptions::from_config(const config::Config& c) {
   o.physics.motor_velocity_gain = c.number("twin.motor.velocity_gain");
   o.physics.gripper_close_speed = c.number("twin.gripper.close_speed");
   o.physics.gripper_max_opening = c.number("twin.gripper.max_opening_m");
-  o.physics.object_rolling_friction = c.number("twin.object.rolling_friction_m");
   o.handover_distance = c.number("twin.handover.grasp_distance_m");
   o.command_timeout_s = c.number("twin.command_timeout_s");
   o.human_jitter.time_s = c.number("twin.human.timing_jitter_s");

@@ -63,7 +63,6 @@ struct PhysicsOptions {
   double motor_velocity_gain = 1.0;
   double gripper_close_speed = 0.1;  // m/s of the opening
   double gripper_max_opening = 0.1;  // m
-  double object_rolling_friction = 0.001;  // m: twin.object.rolling_friction_m (rolling and spinning)
   // A plant that differs from the model (side-by-side runs, mirror.hpp): every arm
   // link's mass and inertia times this, and a Coulomb friction torque on each arm
   // joint (a velocity motor to zero with that much torque). 1 and 0: the URDF's arm.
