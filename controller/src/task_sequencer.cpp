@@ -236,7 +236,7 @@ Result<Eigen::Isometry3d> TaskSequencer::pose_for_step(std::size_t index) const 
       // sits lower in the gripper than when the place pose was chosen) is planned
       // again shorter, by an equal share each time, over the plan retries.
       Eigen::Isometry3d pose = tcp;
-      const double share = 1.0 - static_cast<double>(std::min(task_.plan_failures, p_.plan_retries)) /
+      const double share = 1.0 - static_cast<double>(std::min(task_.step_plan_failures, p_.plan_retries)) /
                                      static_cast<double>(p_.plan_retries + 1);
       pose.translation().z() += nth == 1 ? -p_.above_place_m * share : p_.above_place_m;
       return pose;
@@ -398,6 +398,7 @@ void TaskSequencer::fail_task(const std::string& why) {
 
 void TaskSequencer::next_step() {
   ++task_.index;
+  task_.step_plan_failures = 0;
   if (task_.index >= task_.steps.size()) {
     out_->completed.push_back(std::string(msg::state_name(task_.state)) + " " +
                               (handover(task_.state) ? task_.human : task_.object));
@@ -503,9 +504,9 @@ void TaskSequencer::begin_step() {
       // arm configuration that reaches the pose through the basket or the table.
       const bool descent = task_.state == msg::ExecutiveState::Place && !step.tail;  // from the planner's pre-place
       const JointVector seed =
-          task_.plan_failures > 0 && !descent ? kinematics_.rest_posture() : to_eigen(in_->q_command);
+          task_.step_plan_failures > 0 && !descent ? kinematics_.rest_posture() : to_eigen(in_->q_command);
       auto ik = kinematics_.solve_pose(*pose, seed, options);
-      if (!ik.converged && task_.plan_failures > 0) ik = kinematics_.solve_pose(*pose, to_eigen(in_->q_command), options);
+      if (!ik.converged && task_.step_plan_failures > 0) ik = kinematics_.solve_pose(*pose, to_eigen(in_->q_command), options);
       if (!ik.converged && handover(task_.state) && !step.tail) {
         // The hand is still out of the arm's reach (the human is walking up): wait
         // for it, trying again every retry period; the executive aborts if the
@@ -568,6 +569,7 @@ void TaskSequencer::advance_task(const ExecutorOutput& motion, const TaskSeparat
             // moment (a hand that has just taken or given the object): wait for it
             // to draw back, then plan again.
             ++task_.plan_failures;
+            ++task_.step_plan_failures;
             emit(msg::EventLevel::Info, "plan_retry",
                  std::string(msg::state_name(task_.state)) + " step " + std::to_string(task_.index) +
                      ": waiting a retry period (a person at the arm or the handover): " + r.reason);
@@ -575,6 +577,7 @@ void TaskSequencer::advance_task(const ExecutorOutput& motion, const TaskSeparat
             task_.phase_start_s = now_s;
             return;
           }
+          ++task_.step_plan_failures;
           if (++task_.plan_failures > p_.plan_retries + (with_human || person_at_arm ? p_.handover_plan_retries : 0))
             return fail_task("planning failed: " + r.reason);
           emit(msg::EventLevel::Info, "plan_retry",

@@ -530,6 +530,26 @@ Failures place_top_down(const TaskParameters& p) {
   return f;
 }
 
+// A pre-place plan that fails once (its path collides) and succeeds when planned again
+// leaves the descent whole: only the descent's own failures shorten it.
+Failures place_descent_after_a_failed_pre_place(const TaskParameters& p) {
+  Failures f;
+  Cell cell(p);
+  cell.facts.targets.push_back(basket());
+  cell.facts.objects.push_back(box(kBoxAt));
+  cell.joints.gripper_holding = true;
+  cell.joints.held_object = "box1";
+  cell.facts.objects[0].holder = "robot";
+  cell.plan_statuses = {msg::PlanStatus::Timeout};
+  cell.command(Command::StartTask, msg::ExecutiveState::Place, "", "basket");
+  expect_true(f, "place completes", cell.run_until_event("task_done", 10.0));
+  expect_true(f, "five plans (the first failed)", cell.plans.size() == 5);
+  if (!f.empty()) return f;
+  expect_near(f, "release z", cell.plans[2].target.z(), 0.23, 0.002);
+  expect_near(f, "up z", cell.plans[3].target.z(), 0.35, 0.004);
+  return f;
+}
+
 // PLACE of an object held from the side (received): the grasp is kept on the way down.
 Failures place_side_held(const TaskParameters& p) {
   Failures f;
@@ -864,6 +884,7 @@ const Scenario kScenarios[] = {
     {"planner_silence_fails_the_task", planner_silence_fails_the_task},
     {"place_top_down", place_top_down},
     {"place_side_held", place_side_held},
+    {"place_descent_after_a_failed_pre_place", place_descent_after_a_failed_pre_place},
     {"give_hand_at_9cm_takes", give_hand_at_9cm_takes},
     {"give_hand_at_11cm_does_not", give_hand_at_11cm_does_not},
     {"give_times_out", give_times_out},

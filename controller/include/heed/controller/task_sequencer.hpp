@@ -174,7 +174,8 @@ class TaskSequencer {
     Eigen::Vector3d planned_hand = Eigen::Vector3d::Zero();  // where the handover point was when planned
     Eigen::Vector3d handover_offset = Eigen::Vector3d::Zero();  // GIVE: the handover point from the pelvis
     int planned_hand_index = -1;  // GIVE: the hand the handover point was planned for
-    int plan_failures = 0;
+    int plan_failures = 0;       // of the task: its retry budget
+    int step_plan_failures = 0;  // of the current step: its goal planned again shorter, or IK from rest
     int rest_replans = 0;  // MoveRest planned again because a person blocked the way
     bool active() const { return state != msg::ExecutiveState::Idle && index < steps.size(); }
     bool in_tail() const { return active() && steps[index].tail; }
