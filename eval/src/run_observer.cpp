@@ -86,6 +86,18 @@ struct SsmParameters {
         human_speed_min_mps(c.number("safety.ssm.human_speed_min_mps")),
         retreat_enabled(c.boolean("safety.ssm.retreat_enabled")),
         retreat_speed_mps(c.number("safety.ssm.retreat_speed_mps")) {}
+  // The true S_p's terms for a person approaching at `approach` (at least the assumed
+  // minimum speed), the robot at rest; without the allowance for sensing error Z_d.
+  iso::SeparationTerms at_rest(double approach) const {
+    iso::SeparationTerms t;
+    t.human_speed_mps = std::max(approach, human_speed_min_mps);
+    t.reaction_time_s = reaction_time_s + tick_s;
+    t.rate_max = rate_max;
+    t.accel_max = accel_max;
+    t.intrusion_m = intrusion_m;
+    t.robot_uncertainty_m = min_separation_m;
+    return t;
+  }
 };
 }  // namespace
 
@@ -393,14 +405,7 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
     double approach_h = toward(h.pelvis.position, h.pelvis_velocity);
     for (std::size_t k = 0; k < 2; ++k) approach_h = std::max(approach_h, toward(h.hands[k], h.hand_velocity[k]));
     approach = std::max(approach, approach_h);
-    iso::SeparationTerms rest;
-    rest.human_speed_mps = std::max(approach_h, s.ssm.human_speed_min_mps);
-    rest.reaction_time_s = s.ssm.reaction_time_s + s.ssm.tick_s;
-    rest.rate_max = s.ssm.rate_max;
-    rest.accel_max = s.ssm.accel_max;
-    rest.intrusion_m = s.ssm.intrusion_m;
-    rest.robot_uncertainty_m = s.ssm.min_separation_m;
-    person.protective_at_rest_m = iso::protective_separation(rest);
+    person.protective_at_rest_m = iso::protective_separation(s.ssm.at_rest(approach_h));
     s.people.push_back(person);
   }
   if (contact && !s.in_contact) {
@@ -427,15 +432,9 @@ void RunObserver::on_truth(const msg::WorldTruth& w) {
   // The true S_p (also with the monitor off: the paper's behaviour measured the same
   // way) at the robot's current α_s, without the allowance for sensing error Z_d.
   const double alpha = std::clamp(s.alpha_s, 0.0, 1.0);
-  iso::SeparationTerms terms;
-  terms.human_speed_mps = std::max(approach, s.ssm.human_speed_min_mps);
+  iso::SeparationTerms terms = s.ssm.at_rest(approach);
   terms.robot_full_speed_mps = alpha > 1e-3 ? s.command_ee_speed / alpha : s.command_ee_speed;
   terms.scale = alpha;
-  terms.reaction_time_s = s.ssm.reaction_time_s + s.ssm.tick_s;
-  terms.rate_max = s.ssm.rate_max;
-  terms.accel_max = s.ssm.accel_max;
-  terms.intrusion_m = s.ssm.intrusion_m;
-  terms.robot_uncertainty_m = s.ssm.min_separation_m;
   const double protective = iso::protective_separation(terms);
   const bool inside = separation < protective;
   // An episode starts at a crossing while the arm moves and ends at the first still

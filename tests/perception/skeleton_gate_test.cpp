@@ -8,6 +8,7 @@
 #include "heed/core/geometry.hpp"
 #include "heed/perception/sensors.hpp"
 #include "heed/perception/skeleton_gate.hpp"
+#include "walking_person.hpp"
 
 namespace hp = heed::perception;
 namespace msg = heed::msg;
@@ -114,41 +115,30 @@ TEST(SkeletonGate, BoundsTheErrorOfATrackerWithOutliers) {
   // gated one's the noise and one frame of motion.
   const std::uint64_t seed = 4242;
   std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
-  hp::SkeletonTrackerOptions o;
-  o.noise_m = 0.01;
-  o.dropout_probability = 0.02;
-  o.outlier_probability = 0.02;
-  o.outlier_m = 0.3;
+  hp::SkeletonTrackerOptions o = heed::perception::testing::noisy_tracker(0.02);
   o.latency_s = 0.0;
-  o.pose.position = {-0.5, 0, 1.6};
   hp::SkeletonTracker tracker(o, seed);
   hp::SkeletonGate gate(options());
-  std::vector<msg::HumanSkeleton> out;
   double raw_worst = 0.0, gated_worst = 0.0;
   int frames = 0;
-  for (std::int64_t t = 0; t <= 3'000'000'000LL; t += 1'000'000) {
-    const double s = t * 1e-9;
-    msg::WorldTruth w;
-    w.stamp_ns = t;
+  const auto walker = [](double s) {
     msg::HumanTruth h;
     h.id = "bob";
     h.pelvis.position = {2.5, -1.8 + 1.2 * s, 1.0};
     h.head = {2.5, -1.8 + 1.2 * s, 1.7};
     h.hands[0] = {2.3, -1.6 + 1.2 * s, 1.0};
     h.hands[1] = {2.3, -2.0 + 1.2 * s, 1.0};
-    w.humans.push_back(h);
-    out.clear();
-    tracker.step(&w, t, out);
-    for (auto& k : out) {
-      if (!k.tracked) continue;
-      const double ks = k.stamp_ns * 1e-9;
-      const Vector3d truth_hand(2.3, -1.6 + 1.2 * ks, 1.0);
-      raw_worst = std::max(raw_worst, (joint(k, "left_hand") - truth_hand).norm());
-      gate.apply(k);
-      gated_worst = std::max(gated_worst, (joint(k, "left_hand") - truth_hand).norm());
-      ++frames;
-    }
-  }
+    return h;
+  };
+  heed::perception::testing::walk_past(tracker, 3'000'000'000LL, walker, [&](msg::HumanSkeleton& k) {
+    if (!k.tracked) return;
+    const double ks = k.stamp_ns * 1e-9;
+    const Vector3d truth_hand(2.3, -1.6 + 1.2 * ks, 1.0);
+    raw_worst = std::max(raw_worst, (joint(k, "left_hand") - truth_hand).norm());
+    gate.apply(k);
+    gated_worst = std::max(gated_worst, (joint(k, "left_hand") - truth_hand).norm());
+    ++frames;
+  });
   std::printf("%d frames: worst left-hand error raw %.3f m, gated %.3f m, %lld joints replaced\n", frames, raw_worst,
               gated_worst, static_cast<long long>(gate.rejected()));
   ASSERT_GT(frames, 80);

@@ -7,6 +7,7 @@
 
 #include "heed/perception/sensors.hpp"
 #include "heed/perception/velocity_filter.hpp"
+#include "walking_person.hpp"
 
 namespace hp = heed::perception;
 namespace msg = heed::msg;
@@ -17,38 +18,26 @@ TEST(TrackFilter, EstimatesTheVelocityOfANoisyMovingHuman) {
   // dropouts and outliers; the filter sees only the tracker's output.
   const std::uint64_t seed = 2026;
   std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
-  hp::SkeletonTrackerOptions o;
-  o.noise_m = 0.01;
-  o.dropout_probability = 0.02;
-  o.outlier_probability = 0.01;
-  o.outlier_m = 0.3;
-  o.pose.position = {-0.5, 0, 1.6};
-  hp::SkeletonTracker tracker(o, seed);
+  hp::SkeletonTracker tracker(heed::perception::testing::noisy_tracker(0.01), seed);
   hp::TrackFilter filter;
-  std::vector<msg::HumanSkeleton> out;
   const Vector3d velocity(0.0, 1.2, 0.0);
   double sum2 = 0.0;
   int n = 0;
-  for (std::int64_t t = 0; t <= 4'000'000'000LL; t += 1'000'000) {
-    const double s = t * 1e-9;
-    msg::WorldTruth w;
-    w.stamp_ns = t;
+  const auto walker = [&](double s) {
     msg::HumanTruth h;
     h.id = "bob";
     h.pelvis.position = {2.5, -2.4 + velocity.y() * s, 1.0};
-    w.humans.push_back(h);
-    out.clear();
-    tracker.step(&w, t, out);
-    for (const auto& m : out) {
-      ASSERT_TRUE(m.tracked);
-      const auto& p = m.joints.front().position;
-      (void)filter.update({p[0], p[1], p[2]}, m.stamp_ns * 1e-9);
-      if (s > 1.0) {  // after a second of settling
-        sum2 += (filter.velocity() - velocity).squaredNorm();
-        ++n;
-      }
+    return h;
+  };
+  heed::perception::testing::walk_past(tracker, 4'000'000'000LL, walker, [&](msg::HumanSkeleton& m) {
+    EXPECT_TRUE(m.tracked);
+    const auto& p = m.joints.front().position;
+    (void)filter.update({p[0], p[1], p[2]}, m.stamp_ns * 1e-9);
+    if (m.stamp_ns > 1'000'000'000) {  // after a second of settling
+      sum2 += (filter.velocity() - velocity).squaredNorm();
+      ++n;
     }
-  }
+  });
   const double rms = std::sqrt(sum2 / n);
   std::printf("velocity rms error %.4f m/s over %d updates\n", rms, n);
   EXPECT_LT(rms, 0.12);
