@@ -22,6 +22,7 @@
 #include "heed/perception/facts.hpp"
 #include "heed/perception/grid_file.hpp"
 #include "heed/perception/human_reach.hpp"
+#include "heed/perception/skeleton_gate.hpp"
 
 namespace hp = heed::perception;
 using Eigen::Vector3d;
@@ -199,6 +200,49 @@ void BM_SpatialFactsUpdate(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SpatialFactsUpdate)->Args({2, 10})->Args({4, 20});
+
+// --- the skeleton gate ------------------------------------------------------------
+
+// A tracked skeleton walking at 1 m/s along y, one frame every 33 ms.
+heed::msg::HumanSkeleton walking_skeleton() {
+  static const heed::model::HumanModel model;
+  heed::msg::HumanSkeleton s;
+  s.id = "bob";
+  s.tracked = true;
+  s.joints = heed::model::HumanModel::joints_message(model.compute(model.rest_posture({1.5, -1.0, 0}, M_PI)));
+  return s;
+}
+
+// The gate on every joint of one frame, as perception and the controller run it.
+void BM_SkeletonGate(benchmark::State& state) {
+  hp::SkeletonGate gate(hp::TrackFilterOptions::from_config(heed::config::Config::load_default()));
+  const heed::msg::HumanSkeleton start = walking_skeleton();
+  heed::msg::HumanSkeleton frame;
+  std::int64_t k = 0;
+  for (auto _ : state) {
+    frame = start;
+    frame.stamp_ns = k * 33'000'000;
+    for (auto& j : frame.joints) j.position[1] += 0.033 * static_cast<double>(k);
+    benchmark::DoNotOptimize(gate.apply(frame));
+    ++k;
+  }
+}
+BENCHMARK(BM_SkeletonGate);
+
+// Baseline: the same frame made without the gate (the copy and the motion).
+void BM_SkeletonFrameOnly(benchmark::State& state) {
+  const heed::msg::HumanSkeleton start = walking_skeleton();
+  heed::msg::HumanSkeleton frame;
+  std::int64_t k = 0;
+  for (auto _ : state) {
+    frame = start;
+    frame.stamp_ns = k * 33'000'000;
+    for (auto& j : frame.joints) j.position[1] += 0.033 * static_cast<double>(k);
+    benchmark::DoNotOptimize(frame.joints.data());
+    ++k;
+  }
+}
+BENCHMARK(BM_SkeletonFrameOnly);
 
 // --- offline grid: build and load -------------------------------------------------------
 
