@@ -249,10 +249,28 @@ std::vector<std::string> strings(const dds_sequence_string& s) {
   return v;
 }
 template <class S> std::vector<double> doubles(const S& s) { return std::vector<double>(s._buffer, s._buffer + s._length); }
-template <class S> void point_to(S& s, const std::vector<double>& v) {
+// A C sequence over `v`'s elements, not owning them (written before `v` changes).
+template <class S, class T> void point_to(S& s, const std::vector<T>& v) {
   s._length = s._maximum = static_cast<std::uint32_t>(v.size());
-  s._buffer = const_cast<double*>(v.data());
+  s._buffer = const_cast<T*>(v.data());
   s._release = false;
+}
+// std_msgs/Header from a stamp and a frame, and a sequence<string> over `names`
+// (`scratch` holds the pointers).
+template <class H> void set_header(H& h, const Time& stamp, const std::string& frame_id) {
+  h.stamp.sec = stamp.sec;
+  h.stamp.nanosec = stamp.nanosec;
+  h.frame_id = const_cast<char*>(frame_id.c_str());
+}
+void point_to_names(dds_sequence_string& s, const std::vector<std::string>& names, std::vector<char*>& scratch) {
+  scratch.resize(names.size());
+  for (std::size_t i = 0; i < names.size(); ++i) scratch[i] = const_cast<char*>(names[i].c_str());
+  point_to(s, scratch);
+}
+int matched_readers(dds_entity_t writer) {
+  dds_publication_matched_status_t st{};
+  if (writer <= 0 || dds_get_publication_matched_status(writer, &st) != DDS_RETCODE_OK) return 0;
+  return static_cast<int>(st.current_count);
 }
 
 }  // namespace
@@ -364,14 +382,8 @@ void Participant::advertise_robot() {
 void Participant::publish_joint_state(const JointState& s) {
   if (impl_->joint_writer <= 0) throw std::logic_error("ROS 2 participant: publish before advertise_robot()");
   sensor_msgs_msg_dds__JointState_ c{};
-  c.header.stamp.sec = s.stamp.sec;
-  c.header.stamp.nanosec = s.stamp.nanosec;
-  c.header.frame_id = const_cast<char*>(s.frame_id.c_str());
-  impl_->names.resize(s.name.size());
-  for (std::size_t i = 0; i < s.name.size(); ++i) impl_->names[i] = const_cast<char*>(s.name[i].c_str());
-  c.name._length = c.name._maximum = static_cast<std::uint32_t>(s.name.size());
-  c.name._buffer = impl_->names.data();
-  c.name._release = false;
+  set_header(c.header, s.stamp, s.frame_id);
+  point_to_names(c.name, s.name, impl_->names);
   point_to(c.position, s.position);
   point_to(c.velocity, s.velocity);
   point_to(c.effort, s.effort);
@@ -390,15 +402,8 @@ void Participant::advertise_trajectory(std::string_view topic) {
 void Participant::publish_trajectory(const JointTrajectory& trajectory) {
   if (impl_->trajectory_writer <= 0) throw std::logic_error("ROS 2 participant: publish before advertise_trajectory()");
   trajectory_msgs_msg_dds__JointTrajectory_ c{};
-  c.header.stamp.sec = trajectory.stamp.sec;
-  c.header.stamp.nanosec = trajectory.stamp.nanosec;
-  c.header.frame_id = const_cast<char*>(trajectory.frame_id.c_str());
-  impl_->names.resize(trajectory.joint_names.size());
-  for (std::size_t i = 0; i < trajectory.joint_names.size(); ++i)
-    impl_->names[i] = const_cast<char*>(trajectory.joint_names[i].c_str());
-  c.joint_names._length = c.joint_names._maximum = static_cast<std::uint32_t>(trajectory.joint_names.size());
-  c.joint_names._buffer = impl_->names.data();
-  c.joint_names._release = false;
+  set_header(c.header, trajectory.stamp, trajectory.frame_id);
+  point_to_names(c.joint_names, trajectory.joint_names, impl_->names);
   std::vector<trajectory_msgs_msg_dds__JointTrajectoryPoint_> points(trajectory.points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     const TrajectoryPoint& p = trajectory.points[i];
@@ -409,19 +414,12 @@ void Participant::publish_trajectory(const JointTrajectory& trajectory) {
     points[i].time_from_start.sec = p.time_from_start.sec;
     points[i].time_from_start.nanosec = p.time_from_start.nanosec;
   }
-  c.points._length = c.points._maximum = static_cast<std::uint32_t>(points.size());
-  c.points._buffer = points.data();
-  c.points._release = false;
+  point_to(c.points, points);
   const dds_return_t rc = dds_write(impl_->trajectory_writer, &c);
   if (rc < 0) std::fprintf(stderr, "heed: ROS 2 trajectory write failed: %s\n", dds_strretcode(rc));
 }
 
-int Participant::matched_trajectory_subscribers() const {
-  if (impl_->trajectory_writer <= 0) return 0;
-  dds_publication_matched_status_t st{};
-  if (dds_get_publication_matched_status(impl_->trajectory_writer, &st) != DDS_RETCODE_OK) return 0;
-  return static_cast<int>(st.current_count);
-}
+int Participant::matched_trajectory_subscribers() const { return matched_readers(impl_->trajectory_writer); }
 
 void Participant::publish_robot_description(const std::string& urdf) {
   if (impl_->description_writer <= 0) throw std::logic_error("ROS 2 participant: publish before advertise_robot()");
@@ -437,25 +435,17 @@ void Participant::publish_tf(const std::vector<Transform>& transforms) {
   for (std::size_t i = 0; i < transforms.size(); ++i) {
     const Transform& t = transforms[i];
     auto& c = buffer[i];
-    c.header.stamp.sec = t.stamp.sec;
-    c.header.stamp.nanosec = t.stamp.nanosec;
-    c.header.frame_id = const_cast<char*>(t.frame_id.c_str());
+    set_header(c.header, t.stamp, t.frame_id);
     c.child_frame_id = const_cast<char*>(t.child_frame_id.c_str());
     c.transform.translation = {t.translation[0], t.translation[1], t.translation[2]};
     c.transform.rotation = {t.rotation[0], t.rotation[1], t.rotation[2], t.rotation[3]};
   }
   tf2_msgs_msg_dds__TFMessage_ c{};
-  c.transforms._length = c.transforms._maximum = static_cast<std::uint32_t>(buffer.size());
-  c.transforms._buffer = buffer.data();
-  c.transforms._release = false;
+  point_to(c.transforms, buffer);
   const dds_return_t rc = dds_write(impl_->tf_writer, &c);
   if (rc < 0) std::fprintf(stderr, "heed: ROS 2 tf write failed: %s\n", dds_strretcode(rc));
 }
 
-int Participant::matched_subscribers() const {
-  dds_publication_matched_status_t st{};
-  if (impl_->joint_writer <= 0 || dds_get_publication_matched_status(impl_->joint_writer, &st) < 0) return 0;
-  return static_cast<int>(st.current_count);
-}
+int Participant::matched_subscribers() const { return matched_readers(impl_->joint_writer); }
 
 }  // namespace heed::ros2

@@ -213,18 +213,21 @@ heed::msg::HumanSkeleton walking_skeleton() {
   return s;
 }
 
+// Frame k of that walk: every joint 3.3 cm further along y than in frame k-1.
+void next_frame(const heed::msg::HumanSkeleton& start, std::int64_t k, heed::msg::HumanSkeleton& frame) {
+  frame = start;
+  frame.stamp_ns = k * 33'000'000;
+  for (auto& j : frame.joints) j.position[1] += 0.033 * static_cast<double>(k);
+}
+
 // The gate on every joint of one frame, as perception and the controller run it.
 void BM_SkeletonGate(benchmark::State& state) {
   hp::SkeletonGate gate(hp::TrackFilterOptions::from_config(heed::config::Config::load_default()));
   const heed::msg::HumanSkeleton start = walking_skeleton();
   heed::msg::HumanSkeleton frame;
-  std::int64_t k = 0;
-  for (auto _ : state) {
-    frame = start;
-    frame.stamp_ns = k * 33'000'000;
-    for (auto& j : frame.joints) j.position[1] += 0.033 * static_cast<double>(k);
+  for (std::int64_t k = 0; auto _ : state) {
+    next_frame(start, k++, frame);
     benchmark::DoNotOptimize(gate.apply(frame));
-    ++k;
   }
 }
 BENCHMARK(BM_SkeletonGate);
@@ -233,13 +236,9 @@ BENCHMARK(BM_SkeletonGate);
 void BM_SkeletonFrameOnly(benchmark::State& state) {
   const heed::msg::HumanSkeleton start = walking_skeleton();
   heed::msg::HumanSkeleton frame;
-  std::int64_t k = 0;
-  for (auto _ : state) {
-    frame = start;
-    frame.stamp_ns = k * 33'000'000;
-    for (auto& j : frame.joints) j.position[1] += 0.033 * static_cast<double>(k);
+  for (std::int64_t k = 0; auto _ : state) {
+    next_frame(start, k++, frame);
     benchmark::DoNotOptimize(frame.joints.data());
-    ++k;
   }
 }
 BENCHMARK(BM_SkeletonFrameOnly);

@@ -506,16 +506,21 @@ Failures planner_silence_fails_the_task(const TaskParameters& p) {
   return f;
 }
 
-// PLACE of an object held top-down: the pre-place pose (the planner's, from the
-// target), down, open, up, rest.
-Failures place_top_down(const TaskParameters& p) {
-  Failures f;
-  Cell cell(p);
+// A cell whose gripper holds box1, the basket on the table.
+void hold_box_above_basket(Cell& cell) {
   cell.facts.targets.push_back(basket());
   cell.facts.objects.push_back(box(kBoxAt));
   cell.joints.gripper_holding = true;
   cell.joints.held_object = "box1";
   cell.facts.objects[0].holder = "robot";
+}
+
+// PLACE of an object held top-down: the pre-place pose (the planner's, from the
+// target), down, open, up, rest.
+Failures place_top_down(const TaskParameters& p) {
+  Failures f;
+  Cell cell(p);
+  hold_box_above_basket(cell);
   cell.command(Command::StartTask, msg::ExecutiveState::Place, "", "basket");
   expect_true(f, "place completes", cell.run_until_event("task_done", 10.0));
   expect_true(f, "four plans", cell.plans.size() == 4);
@@ -535,11 +540,7 @@ Failures place_top_down(const TaskParameters& p) {
 Failures place_descent_after_a_failed_pre_place(const TaskParameters& p) {
   Failures f;
   Cell cell(p);
-  cell.facts.targets.push_back(basket());
-  cell.facts.objects.push_back(box(kBoxAt));
-  cell.joints.gripper_holding = true;
-  cell.joints.held_object = "box1";
-  cell.facts.objects[0].holder = "robot";
+  hold_box_above_basket(cell);
   cell.plan_statuses = {msg::PlanStatus::Timeout};
   cell.command(Command::StartTask, msg::ExecutiveState::Place, "", "basket");
   expect_true(f, "place completes", cell.run_until_event("task_done", 10.0));
